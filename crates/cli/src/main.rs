@@ -1,0 +1,2 @@
+//! `jumpctl`: the command line of the jumpctl workspace.
+fn main() {}

@@ -1,0 +1,3 @@
+//! The jump MDP on MuJoCo: episodes, noise, observation, reward.
+//!
+//! Work in progress: see the crate README and the issue tracker for what is implemented.

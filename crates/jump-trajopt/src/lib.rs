@@ -1,0 +1,3 @@
+//! Three-phase direct-collocation jump trajectory optimizer (faer + clarabel SQP).
+//!
+//! Work in progress: see the crate README and the issue tracker for what is implemented.

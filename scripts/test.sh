@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Every test of the workspace: formatting, lints, unit/integration/doc tests of the default members
+# (no simulator), then the MuJoCo-backed crates, then the docs.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+scripts/setup.sh
+unset RUSTFLAGS # it would replace the rpath flags of .cargo/config.toml
+
+echo "== cargo fmt --check"
+cargo fmt --all -- --check
+echo "== cargo clippy"
+cargo clippy --locked --workspace --all-targets --features cli/mujoco -- -D warnings
+echo "== tests: default members (no simulator)"
+cargo test --locked
+echo "== tests: simulator-backed crates"
+cargo test --locked -p sim-mujoco -p jump-env -p model-gap -p cli --features cli/mujoco
+echo "== docs"
+RUSTDOCFLAGS="-D warnings" cargo doc --locked --workspace --no-deps --features cli/mujoco
+echo "== all tests passed"
