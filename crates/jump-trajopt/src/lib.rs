@@ -1,3 +1,7 @@
 //! Three-phase direct-collocation jump trajectory optimizer (faer + clarabel SQP).
-//!
-//! Work in progress: see the crate README and the issue tracker for what is implemented.
+
+mod error;
+mod model;
+
+pub use error::{Error, Result};
+pub use model::{FOOT_FRONT, FOOT_REAR, NQ, NU, PlanarModel, PointSet, RigidBodyTerms};

@@ -1,0 +1,518 @@
+//! Rigid-body terms of the planar model, generic over the scalar.
+
+use num_dual::DualNum;
+
+use super::PlanarModel;
+
+/// Number of generalized coordinates.
+pub const NQ: usize = 7;
+/// Number of actuated joints (thigh_F, calf_F, thigh_R, calf_R).
+pub const NU: usize = 4;
+/// Index of the front foot in foot-indexed arrays.
+pub const FOOT_FRONT: usize = 0;
+/// Index of the rear foot in foot-indexed arrays.
+pub const FOOT_REAR: usize = 1;
+
+/// Gravitational acceleration, m/s^2.
+pub(crate) const GRAVITY_M_S2: f64 = 9.81;
+
+/// Mass matrix and bias forces: `M(q) qdd + h(q, qd) = S tau + sum_c J_c^T f_c`.
+#[derive(Clone, Debug)]
+pub struct RigidBodyTerms<T> {
+    /// Mass matrix `M(q)` (symmetric, 7 x 7).
+    pub mass: [[T; NQ]; NQ],
+    /// Bias `h(q, qd)`: Coriolis/centrifugal plus gravity.
+    pub bias: [T; NQ],
+}
+
+/// World (x, z) positions of the points that need ground clearance, per leg (front, rear).
+#[derive(Clone, Debug)]
+pub struct PointSet<T> {
+    /// Thigh joint (hip) positions.
+    pub hip: [[T; 2]; 2],
+    /// Calf joint (knee) positions.
+    pub knee: [[T; 2]; 2],
+    /// Foot-sphere centres.
+    pub foot: [[T; 2]; 2],
+}
+
+/// A point fixed in one body: position, Jacobian (2 x 7) and `Jdot qd` (the acceleration at
+/// `qdd = 0`).
+#[derive(Clone, Debug)]
+pub(crate) struct PointKin<T> {
+    pub(crate) pos: [T; 2],
+    pub(crate) jac: [[T; NQ]; 2],
+    pub(crate) bias_acc: [T; 2],
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Body {
+    Trunk,
+    Thigh(usize),
+    Calf(usize),
+}
+
+/// sin/cos of the absolute body angles and their rates.
+struct Frames<T> {
+    base: [T; 2],
+    trunk: (T, T, T),
+    thigh: [(T, T, T); 2],
+    calf: [(T, T, T); 2],
+}
+
+#[inline]
+fn rot<T: DualNum<Primitive = f64> + Copy>(cs: (T, T, T), p: [f64; 2]) -> [T; 2] {
+    let (s, c, _) = cs;
+    [c * p[0] + s * p[1], -s * p[0] + c * p[1]]
+}
+
+/// d/dphi of a rotated vector `r`: `(r_z, -r_x)`.
+#[inline]
+fn perp<T: Copy + std::ops::Neg<Output = T>>(r: [T; 2]) -> [T; 2] {
+    [r[1], -r[0]]
+}
+
+#[inline]
+fn add<T: DualNum<Primitive = f64> + Copy>(a: [T; 2], b: [T; 2]) -> [T; 2] {
+    [a[0] + b[0], a[1] + b[1]]
+}
+
+impl PlanarModel {
+    fn hip_m(&self, leg: usize) -> [f64; 2] {
+        if leg == FOOT_FRONT {
+            self.hip_front_m
+        } else {
+            self.hip_rear_m
+        }
+    }
+
+    fn frames<T: DualNum<Primitive = f64> + Copy>(&self, q: &[T; NQ], v: &[T; NQ]) -> Frames<T> {
+        let ang = |phi: T, w: T| {
+            let (s, c) = phi.sin_cos();
+            (s, c, w)
+        };
+        let trunk = ang(q[2], v[2]);
+        let mut thigh = [trunk; 2];
+        let mut calf = [trunk; 2];
+        for leg in 0..2 {
+            let (jt, jc) = (3 + 2 * leg, 4 + 2 * leg);
+            thigh[leg] = ang(q[2] + q[jt], v[2] + v[jt]);
+            calf[leg] = ang(q[2] + q[jt] + q[jc], v[2] + v[jt] + v[jc]);
+        }
+        Frames {
+            base: [q[0], q[1]],
+            trunk,
+            thigh,
+            calf,
+        }
+    }
+
+    fn point<T: DualNum<Primitive = f64> + Copy>(
+        &self,
+        fr: &Frames<T>,
+        body: Body,
+        local: [f64; 2],
+    ) -> PointKin<T> {
+        let zero = T::from(0.0);
+        let mut jac = [[zero; NQ]; 2];
+        jac[0][0] = T::from(1.0);
+        jac[1][1] = T::from(1.0);
+        let set = |jac: &mut [[T; NQ]; 2], col: usize, r: [T; 2]| {
+            let d = perp(r);
+            jac[0][col] = d[0];
+            jac[1][col] = d[1];
+        };
+        let cent = |cs: (T, T, T), r: [T; 2]| {
+            let w2 = cs.2 * cs.2;
+            [-w2 * r[0], -w2 * r[1]]
+        };
+        match body {
+            Body::Trunk => {
+                let r0 = rot(fr.trunk, local);
+                set(&mut jac, 2, r0);
+                PointKin {
+                    pos: add(fr.base, r0),
+                    jac,
+                    bias_acc: cent(fr.trunk, r0),
+                }
+            }
+            Body::Thigh(leg) => {
+                let rh = rot(fr.trunk, self.hip_m(leg));
+                let r1 = rot(fr.thigh[leg], local);
+                set(&mut jac, 2, add(rh, r1));
+                set(&mut jac, 3 + 2 * leg, r1);
+                PointKin {
+                    pos: add(add(fr.base, rh), r1),
+                    jac,
+                    bias_acc: add(cent(fr.trunk, rh), cent(fr.thigh[leg], r1)),
+                }
+            }
+            Body::Calf(leg) => {
+                let rh = rot(fr.trunk, self.hip_m(leg));
+                let rk = rot(fr.thigh[leg], [0.0, -self.thigh_length_m]);
+                let r2 = rot(fr.calf[leg], local);
+                set(&mut jac, 2, add(add(rh, rk), r2));
+                set(&mut jac, 3 + 2 * leg, add(rk, r2));
+                set(&mut jac, 4 + 2 * leg, r2);
+                PointKin {
+                    pos: add(add(add(fr.base, rh), rk), r2),
+                    jac,
+                    bias_acc: add(
+                        add(cent(fr.trunk, rh), cent(fr.thigh[leg], rk)),
+                        cent(fr.calf[leg], r2),
+                    ),
+                }
+            }
+        }
+    }
+
+    /// Mass matrix and bias forces (Coriolis, centrifugal, gravity) at `(q, qd)`.
+    ///
+    /// Built body by body from COM Jacobians: `M = sum m J^T J + I w w^T`,
+    /// `h = sum m J^T (Jdot qd + g e_z)` (planar bodies have no gyroscopic term).
+    pub fn rigid_body_terms<T: DualNum<Primitive = f64> + Copy>(
+        &self,
+        q: &[T; NQ],
+        qd: &[T; NQ],
+    ) -> RigidBodyTerms<T> {
+        let fr = self.frames(q, qd);
+        let zero = T::from(0.0);
+        let mut mass = [[zero; NQ]; NQ];
+        let mut bias = [zero; NQ];
+        let mut bodies: Vec<(Body, f64, f64, [f64; 2], [usize; 3], usize)> = Vec::with_capacity(5);
+        bodies.push((
+            Body::Trunk,
+            self.trunk_mass_kg,
+            self.trunk_inertia_kg_m2,
+            self.trunk_com_m,
+            [2, 0, 0],
+            1,
+        ));
+        for leg in 0..2 {
+            let (jt, jc) = (3 + 2 * leg, 4 + 2 * leg);
+            bodies.push((
+                Body::Thigh(leg),
+                self.thigh_mass_kg,
+                self.thigh_inertia_kg_m2,
+                self.thigh_com_m,
+                [2, jt, 0],
+                2,
+            ));
+            bodies.push((
+                Body::Calf(leg),
+                self.calf_mass_kg,
+                self.calf_inertia_kg_m2,
+                self.calf_com_m,
+                [2, jt, jc],
+                3,
+            ));
+        }
+        for (body, m, inertia, com, wcols, nw) in bodies {
+            let pk = self.point(&fr, body, com);
+            let acc = [pk.bias_acc[0], pk.bias_acc[1] + GRAVITY_M_S2];
+            for i in 0..NQ {
+                let ji = [pk.jac[0][i], pk.jac[1][i]];
+                bias[i] += (ji[0] * acc[0] + ji[1] * acc[1]) * m;
+                for j in i..NQ {
+                    mass[i][j] += (ji[0] * pk.jac[0][j] + ji[1] * pk.jac[1][j]) * m;
+                }
+            }
+            for &i in &wcols[..nw] {
+                for &j in &wcols[..nw] {
+                    if j >= i {
+                        mass[i][j] += T::from(inertia);
+                    }
+                }
+            }
+        }
+        for i in 0..NQ {
+            for j in 0..i {
+                mass[i][j] = mass[j][i];
+            }
+        }
+        RigidBodyTerms { mass, bias }
+    }
+
+    /// World position (x, z) of foot `leg` (0 front, 1 rear): the foot-sphere centre.
+    pub fn foot_position<T: DualNum<Primitive = f64> + Copy>(
+        &self,
+        q: &[T; NQ],
+        leg: usize,
+    ) -> [T; 2] {
+        self.foot_kin(q, &[T::from(0.0); NQ], leg).pos
+    }
+
+    /// Foot Jacobian `d foot_position / d q` (2 x 7).
+    pub fn foot_jacobian<T: DualNum<Primitive = f64> + Copy>(
+        &self,
+        q: &[T; NQ],
+        leg: usize,
+    ) -> [[T; NQ]; 2] {
+        self.foot_kin(q, &[T::from(0.0); NQ], leg).jac
+    }
+
+    /// `Jdot qd` of foot `leg`: its acceleration when `qdd = 0`.
+    pub fn foot_bias_acceleration<T: DualNum<Primitive = f64> + Copy>(
+        &self,
+        q: &[T; NQ],
+        qd: &[T; NQ],
+        leg: usize,
+    ) -> [T; 2] {
+        self.foot_kin(q, qd, leg).bias_acc
+    }
+
+    pub(crate) fn foot_kin<T: DualNum<Primitive = f64> + Copy>(
+        &self,
+        q: &[T; NQ],
+        qd: &[T; NQ],
+        leg: usize,
+    ) -> PointKin<T> {
+        let fr = self.frames(q, qd);
+        self.point(&fr, Body::Calf(leg), [0.0, -self.calf_length_m])
+    }
+
+    /// World positions of hips, knees and feet.
+    pub fn points<T: DualNum<Primitive = f64> + Copy>(&self, q: &[T; NQ]) -> PointSet<T> {
+        let fr = self.frames(q, &[T::from(0.0); NQ]);
+        let mut out = PointSet {
+            hip: [[T::from(0.0); 2]; 2],
+            knee: [[T::from(0.0); 2]; 2],
+            foot: [[T::from(0.0); 2]; 2],
+        };
+        for leg in 0..2 {
+            out.hip[leg] = self.point(&fr, Body::Thigh(leg), [0.0, 0.0]).pos;
+            out.knee[leg] = self.point(&fr, Body::Calf(leg), [0.0, 0.0]).pos;
+            out.foot[leg] = self
+                .point(&fr, Body::Calf(leg), [0.0, -self.calf_length_m])
+                .pos;
+        }
+        out
+    }
+
+    /// Inverse-dynamics residual `M a + h - S tau - sum_c J_c^T f_c` (7 entries, N and N m).
+    ///
+    /// `forces[c]` is `Some([fx, fz])` (world frame, N) for a foot in contact, `None` otherwise.
+    pub fn dynamics_residual<T: DualNum<Primitive = f64> + Copy>(
+        &self,
+        q: &[T; NQ],
+        qd: &[T; NQ],
+        qdd: &[T; NQ],
+        tau: &[T; NU],
+        forces: &[Option<[T; 2]>; 2],
+    ) -> [T; NQ] {
+        let rb = self.rigid_body_terms(q, qd);
+        let mut r = rb.bias;
+        for i in 0..NQ {
+            for j in 0..NQ {
+                r[i] += rb.mass[i][j] * qdd[j];
+            }
+        }
+        for j in 0..NU {
+            r[3 + j] -= tau[j];
+        }
+        for (leg, f) in forces.iter().enumerate() {
+            if let Some(f) = f {
+                let jac = self.foot_jacobian(q, leg);
+                for i in 0..NQ {
+                    r[i] -= jac[0][i] * f[0] + jac[1][i] * f[1];
+                }
+            }
+        }
+        r
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use num_dual::Dual64;
+
+    fn model() -> PlanarModel {
+        PlanarModel::a1()
+    }
+
+    fn sample_q(k: f64) -> [f64; NQ] {
+        [
+            0.1 * k,
+            0.25 + 0.01 * k,
+            0.2 - 0.1 * k,
+            1.1 + 0.05 * k,
+            -2.0 + 0.1 * k,
+            0.8 - 0.1 * k,
+            -1.5,
+        ]
+    }
+
+    fn sample_v(k: f64) -> [f64; NQ] {
+        [0.5, -0.3 * k, 1.2, -2.0, 3.0 * k, 0.7, -1.1]
+    }
+
+    /// Kinetic + potential energy, computed independently of the mass-matrix code path.
+    fn energy(m: &PlanarModel, q: &[f64; NQ], v: &[f64; NQ]) -> f64 {
+        let rb = m.rigid_body_terms(q, &[0.0; NQ]);
+        let mut ke = 0.0;
+        for i in 0..NQ {
+            for j in 0..NQ {
+                ke += 0.5 * v[i] * rb.mass[i][j] * v[j];
+            }
+        }
+        ke + potential(m, q)
+    }
+
+    fn potential(m: &PlanarModel, q: &[f64; NQ]) -> f64 {
+        let fr = m.frames(q, &[0.0; NQ]);
+        let mut pe = m.trunk_mass_kg * m.point(&fr, Body::Trunk, m.trunk_com_m).pos[1];
+        for leg in 0..2 {
+            pe += m.thigh_mass_kg * m.point(&fr, Body::Thigh(leg), m.thigh_com_m).pos[1];
+            pe += m.calf_mass_kg * m.point(&fr, Body::Calf(leg), m.calf_com_m).pos[1];
+        }
+        pe * GRAVITY_M_S2
+    }
+
+    #[test]
+    fn foot_matches_closed_form() {
+        let m = model();
+        let q = sample_q(1.0);
+        let p = m.foot_position(&q, FOOT_FRONT);
+        let rel = m.foot_in_hip_m(q[3], q[4]);
+        // rotate hip + rel by the pitch
+        let (s, c) = q[2].sin_cos();
+        let local = [m.hip_front_m[0] + rel[0], m.hip_front_m[1] + rel[1]];
+        assert_relative_eq!(p[0], q[0] + c * local[0] + s * local[1], epsilon = 1e-12);
+        assert_relative_eq!(p[1], q[1] - s * local[0] + c * local[1], epsilon = 1e-12);
+    }
+
+    #[test]
+    fn foot_jacobian_matches_finite_differences() {
+        let m = model();
+        for k in 0..4 {
+            let q = sample_q(k as f64);
+            for leg in 0..2 {
+                let jac = m.foot_jacobian(&q, leg);
+                for j in 0..NQ {
+                    let h = 1e-6;
+                    let mut qp = q;
+                    let mut qm = q;
+                    qp[j] += h;
+                    qm[j] -= h;
+                    let (pp, pm) = (m.foot_position(&qp, leg), m.foot_position(&qm, leg));
+                    for r in 0..2 {
+                        assert_relative_eq!(jac[r][j], (pp[r] - pm[r]) / (2.0 * h), epsilon = 1e-8);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn foot_bias_acceleration_is_jdot_qd() {
+        let m = model();
+        let q = sample_q(2.0);
+        let v = sample_v(1.0);
+        for leg in 0..2 {
+            let b = m.foot_bias_acceleration(&q, &v, leg);
+            // d/dt (J(q) v) at fixed v, by finite differences along q + t v
+            let h = 1e-6;
+            let qp: [f64; NQ] = std::array::from_fn(|i| q[i] + h * v[i]);
+            let qm: [f64; NQ] = std::array::from_fn(|i| q[i] - h * v[i]);
+            let (jp, jm) = (m.foot_jacobian(&qp, leg), m.foot_jacobian(&qm, leg));
+            for r in 0..2 {
+                let fd: f64 =
+                    (0..NQ).map(|j| (jp[r][j] - jm[r][j]) * v[j]).sum::<f64>() / (2.0 * h);
+                assert_relative_eq!(b[r], fd, epsilon = 1e-7);
+            }
+        }
+    }
+
+    #[test]
+    fn mass_matrix_is_symmetric_positive_definite() {
+        let m = model();
+        let rb = m.rigid_body_terms(&sample_q(1.0), &[0.0; NQ]);
+        let mm = nalgebra::SMatrix::<f64, NQ, NQ>::from_fn(|i, j| rb.mass[i][j]);
+        assert_relative_eq!(mm, mm.transpose(), epsilon = 1e-14);
+        let eig = mm.symmetric_eigen();
+        assert!(eig.eigenvalues.min() > 1e-4, "{:?}", eig.eigenvalues);
+        // total mass appears in the translational block
+        assert_relative_eq!(rb.mass[0][0], m.total_mass_kg(), epsilon = 1e-12);
+        assert_relative_eq!(rb.mass[1][1], m.total_mass_kg(), epsilon = 1e-12);
+    }
+
+    #[test]
+    fn gravity_is_gradient_of_potential() {
+        let m = model();
+        let q = sample_q(3.0);
+        let g = m.rigid_body_terms(&q, &[0.0; NQ]).bias;
+        for j in 0..NQ {
+            let h = 1e-6;
+            let mut qp = q;
+            let mut qm = q;
+            qp[j] += h;
+            qm[j] -= h;
+            let fd = (potential(&m, &qp) - potential(&m, &qm)) / (2.0 * h);
+            assert_relative_eq!(g[j], fd, epsilon = 1e-6);
+        }
+    }
+
+    /// Coriolis terms: the unforced equations conserve energy. Check dE/dt = 0 with qdd from the
+    /// equations of motion, i.e. qd^T (M qdd + 1/2 Mdot qd + dV/dq) = 0.
+    #[test]
+    fn unforced_motion_conserves_energy() {
+        let m = model();
+        for k in 0..3 {
+            let q = sample_q(k as f64);
+            let v = sample_v(k as f64);
+            let rb = m.rigid_body_terms(&q, &v);
+            let mm = nalgebra::SMatrix::<f64, NQ, NQ>::from_fn(|i, j| rb.mass[i][j]);
+            let h = nalgebra::SVector::<f64, NQ>::from_fn(|i, _| rb.bias[i]);
+            let qdd = mm.lu().solve(&(-h)).unwrap();
+            // dE/dt by finite differences along the flow
+            let dt = 1e-6;
+            let qp: [f64; NQ] = std::array::from_fn(|i| q[i] + dt * v[i]);
+            let qm: [f64; NQ] = std::array::from_fn(|i| q[i] - dt * v[i]);
+            let vp: [f64; NQ] = std::array::from_fn(|i| v[i] + dt * qdd[i]);
+            let vm: [f64; NQ] = std::array::from_fn(|i| v[i] - dt * qdd[i]);
+            let de = (energy(&m, &qp, &vp) - energy(&m, &qm, &vm)) / (2.0 * dt);
+            assert!(de.abs() < 1e-5, "dE/dt = {de}");
+        }
+    }
+
+    #[test]
+    fn dual_numbers_match_finite_differences_of_residual() {
+        let m = model();
+        let q = sample_q(1.0);
+        let v = sample_v(2.0);
+        let a = [0.3, -1.0, 2.0, 5.0, -3.0, 1.0, 0.5];
+        let tau = [10.0, -5.0, 3.0, 8.0];
+        let f = [Some([20.0, 60.0]), Some([-5.0, 40.0])];
+        for j in 0..NQ {
+            let qd: [Dual64; NQ] =
+                std::array::from_fn(|i| Dual64::new(q[i], if i == j { 1.0 } else { 0.0 }));
+            let lift =
+                |x: &[f64; NQ]| -> [Dual64; NQ] { std::array::from_fn(|i| Dual64::from_re(x[i])) };
+            let taud: [Dual64; NU] = std::array::from_fn(|i| Dual64::from_re(tau[i]));
+            let fd = f.map(|o| o.map(|x| x.map(Dual64::from_re)));
+            let r = m.dynamics_residual(&qd, &lift(&v), &lift(&a), &taud, &fd);
+            let h = 1e-6;
+            let mut qp = q;
+            let mut qm = q;
+            qp[j] += h;
+            qm[j] -= h;
+            let rp = m.dynamics_residual(&qp, &v, &a, &tau, &f);
+            let rm = m.dynamics_residual(&qm, &v, &a, &tau, &f);
+            for i in 0..NQ {
+                assert_relative_eq!(
+                    r[i].eps,
+                    (rp[i] - rm[i]) / (2.0 * h),
+                    epsilon = 1e-5,
+                    max_relative = 1e-6
+                );
+                assert_relative_eq!(
+                    r[i].re,
+                    m.dynamics_residual(&q, &v, &a, &tau, &f)[i],
+                    epsilon = 1e-12
+                );
+            }
+        }
+    }
+}
