@@ -1,3 +1,16 @@
-//! Unitree A1 (or any same-topology quadruped) from URDF: typed joints, leg kinematics, planar jump model.
-//!
-//! Work in progress: see the crate README and the issue tracker for what is implemented.
+#![doc = include_str!("../README.md")]
+
+mod error;
+mod joint;
+mod kinematics;
+mod names;
+mod planar;
+mod robot;
+mod urdf;
+
+pub use error::{Error, Result};
+pub use joint::{JointId, JointKind, Leg, NUM_JOINTS, NUM_LEGS};
+pub use kinematics::IK_LIMIT_TOL_RAD;
+pub use names::JointNameMap;
+pub use planar::PlanarParams;
+pub use robot::{A1_URDF, A1_URDF_PATH, HOME_LEG_RAD, JointInfo, LegGeometry, LinkInfo, Robot};
