@@ -1,0 +1,565 @@
+//! The SAC gradient update on the networks, generic over the float type so that the very code the
+//! agent runs in `f32` is checked against finite differences in `f64`.
+
+use faer::Par;
+
+use crate::adam::{Adam, AdamConfig};
+use crate::mlp::{Activation, Mlp, MlpCache};
+use crate::squashed::{self, LogStdBounds};
+use crate::{Rng, Scalar};
+
+/// A sampled mini-batch in the layout the update consumes.
+#[derive(Clone, Debug, Default)]
+pub struct Batch<T> {
+    /// Samples in the batch.
+    pub size: usize,
+    /// `[obs | action]`, `size x (obs_dim + act_dim)`, column-major.
+    pub critic_in: Vec<T>,
+    /// `[next_obs | (filled by the update)]`, `size x (obs_dim + act_dim)`, column-major.
+    pub next_in: Vec<T>,
+    /// Rewards (`size`).
+    pub reward: Vec<T>,
+    /// `1 - terminated` (`size`): 0 cuts the bootstrap; truncation keeps it.
+    pub not_done: Vec<T>,
+}
+
+impl<T: Scalar> Batch<T> {
+    /// A zeroed batch of `size` samples.
+    pub fn zeros(size: usize, obs_dim: usize, act_dim: usize) -> Self {
+        let z = T::of(0.0);
+        Self {
+            size,
+            critic_in: vec![z; size * (obs_dim + act_dim)],
+            next_in: vec![z; size * (obs_dim + act_dim)],
+            reward: vec![z; size],
+            not_done: vec![z; size],
+        }
+    }
+}
+
+/// Scalar hyper-parameters of the update.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UpdateConfig {
+    /// Discount.
+    pub gamma: f64,
+    /// Target smoothing coefficient.
+    pub tau: f64,
+    /// Target entropy of the temperature update.
+    pub target_entropy: f64,
+    /// Whether alpha is learned (else fixed at its initial value).
+    pub learn_alpha: bool,
+    /// Log-std clamp of the policy head.
+    pub log_std: LogStdBounds,
+}
+
+/// Losses and diagnostics of one update.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct UpdateStats {
+    /// `0.5 * (mse(Q1, y) + mse(Q2, y))`.
+    pub critic_loss: f64,
+    /// `mean(alpha log pi - min Q)`.
+    pub actor_loss: f64,
+    /// Temperature used in this update (before its own step).
+    pub alpha: f64,
+    /// `-mean(log_alpha (log pi + target_entropy))`.
+    pub alpha_loss: f64,
+    /// `-mean(log pi)` of the batch.
+    pub entropy: f64,
+    /// Mean of `Q1` on the batch.
+    pub mean_q: f64,
+}
+
+#[derive(Clone, Debug, Default)]
+struct Workspace<T> {
+    actor: MlpCache<T>,
+    actor_next: MlpCache<T>,
+    critic: [MlpCache<T>; 2],
+    target: [MlpCache<T>; 2],
+    a_pi: Vec<T>,
+    logp_pi: Vec<T>,
+    a_next: Vec<T>,
+    logp_next: Vec<T>,
+    pi_in: Vec<T>,
+    y: Vec<T>,
+    d_q: [Vec<T>; 2],
+    d_a: [Vec<T>; 2],
+    d_head: Vec<T>,
+    d_logp: Vec<T>,
+}
+
+/// Networks, temperature and optimizer states of SAC.
+#[derive(Clone, Debug)]
+pub struct Learner<T> {
+    /// Policy network: obs -> `[mean | log_std]`.
+    pub actor: Mlp<T>,
+    /// Twin critics: `[obs | action]` -> Q.
+    pub critics: [Mlp<T>; 2],
+    /// Target copies of the critics.
+    pub targets: [Mlp<T>; 2],
+    /// `ln alpha` (a one-element vector so that Adam applies to it).
+    pub log_alpha: Vec<T>,
+    /// Actor optimizer.
+    pub adam_actor: Adam<T>,
+    /// Critic optimizers.
+    pub adam_critics: [Adam<T>; 2],
+    /// Temperature optimizer.
+    pub adam_alpha: Adam<T>,
+    /// Update hyper-parameters.
+    pub config: UpdateConfig,
+    /// Standard normal noise for the policy sample at `obs` (`batch x act_dim`); filled by the
+    /// caller before [`Learner::update`].
+    pub eps: Vec<T>,
+    /// Standard normal noise for the policy sample at `next_obs`.
+    pub eps_next: Vec<T>,
+    /// Gradient buffers (kept to avoid allocation; public for the gradient checks).
+    pub grad_actor: Vec<T>,
+    /// Critic gradient buffers.
+    pub grad_critics: [Vec<T>; 2],
+    obs_dim: usize,
+    act_dim: usize,
+    ws: Workspace<T>,
+}
+
+impl<T: Scalar> Learner<T> {
+    /// Fresh networks (targets copied from the critics) and zeroed optimizer states.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        obs_dim: usize,
+        act_dim: usize,
+        hidden: &[usize],
+        activation: Activation,
+        adam: AdamConfig,
+        initial_alpha: f64,
+        config: UpdateConfig,
+        rng: &mut Rng,
+    ) -> Self {
+        let sizes = |n_in: usize, n_out: usize| {
+            let mut s = vec![n_in];
+            s.extend_from_slice(hidden);
+            s.push(n_out);
+            s
+        };
+        let actor = Mlp::new(&sizes(obs_dim, 2 * act_dim), activation, rng);
+        let q_sizes = sizes(obs_dim + act_dim, 1);
+        let critics = [
+            Mlp::new(&q_sizes, activation, rng),
+            Mlp::new(&q_sizes, activation, rng),
+        ];
+        let targets = critics.clone();
+        let n_a = actor.params().len();
+        let n_q = critics[0].params().len();
+        Self {
+            adam_actor: Adam::new(adam, n_a),
+            adam_critics: [Adam::new(adam, n_q), Adam::new(adam, n_q)],
+            adam_alpha: Adam::new(adam, 1),
+            log_alpha: vec![T::of(initial_alpha.ln())],
+            grad_actor: vec![T::of(0.0); n_a],
+            grad_critics: [vec![T::of(0.0); n_q], vec![T::of(0.0); n_q]],
+            actor,
+            critics,
+            targets,
+            config,
+            eps: Vec::new(),
+            eps_next: Vec::new(),
+            obs_dim,
+            act_dim,
+            ws: Workspace::default(),
+        }
+    }
+
+    /// Observation width.
+    pub fn obs_dim(&self) -> usize {
+        self.obs_dim
+    }
+
+    /// Action width.
+    pub fn act_dim(&self) -> usize {
+        self.act_dim
+    }
+
+    /// Current temperature `exp(log_alpha)`.
+    pub fn alpha(&self) -> f64 {
+        self.log_alpha[0].to_f64().exp()
+    }
+
+    /// Resizes the noise buffers for `batch` samples (contents unspecified).
+    pub fn prepare_noise(&mut self, batch: usize) {
+        self.eps.resize(batch * self.act_dim, T::of(0.0));
+        self.eps_next.resize(batch * self.act_dim, T::of(0.0));
+    }
+
+    /// Multiply-adds of the matrix products of one [`Learner::update`] with batch `b`.
+    pub fn update_macs(&self, b: usize) -> u64 {
+        let a = &self.actor;
+        let q = &self.critics[0];
+        let s = q.sizes();
+        let q_fwd = q.forward_macs(b);
+        // Backward: weight gradients cost a forward; input gradients skip the first layer
+        // except for the action columns.
+        let q_in_grad = q_fwd - (b * s[0] * s[1]) as u64 + (b * self.act_dim * s[1]) as u64;
+        let a_fwd = a.forward_macs(b);
+        let a_in_grad = a_fwd - (b * a.sizes()[0] * a.sizes()[1]) as u64;
+        let target = a_fwd + 2 * q_fwd;
+        let critic = 2 * q_fwd + 2 * q_fwd + 2 * (q_in_grad - (b * self.act_dim * s[1]) as u64);
+        let actor = a_fwd + 2 * q_fwd + 2 * q_in_grad + a_fwd + a_in_grad;
+        target + critic + actor
+    }
+
+    /// Forward pass of the actor on `obs` with noise [`Learner::eps`]: fills the sampled actions
+    /// and log-probabilities used by the temperature and actor losses.
+    pub fn actor_forward(&mut self, obs: &[T], batch: usize, par: Par) {
+        let ws = &mut self.ws;
+        let head = self.actor.forward(obs, batch, &mut ws.actor, par);
+        ws.a_pi.resize(batch * self.act_dim, T::of(0.0));
+        ws.logp_pi.resize(batch, T::of(0.0));
+        squashed::sample(
+            head,
+            &self.eps,
+            batch,
+            self.config.log_std,
+            &mut ws.a_pi,
+            &mut ws.logp_pi,
+        );
+    }
+
+    /// Temperature loss and its gradient with respect to `log_alpha`, from the last
+    /// [`Learner::actor_forward`].
+    pub fn alpha_loss_grad(&self) -> (f64, f64) {
+        let n = self.ws.logp_pi.len().max(1) as f64;
+        let mean = self.ws.logp_pi.iter().map(|l| l.to_f64()).sum::<f64>() / n
+            + self.config.target_entropy;
+        (-self.log_alpha[0].to_f64() * mean, -mean)
+    }
+
+    /// Critic loss on `batch` with temperature `alpha`; leaves the gradients in
+    /// [`Learner::grad_critics`]. Uses [`Learner::eps_next`] for the next-state action.
+    pub fn critic_loss_grad(&mut self, batch: &mut Batch<T>, alpha: T, par: Par) -> f64 {
+        let (b, od, ad) = (batch.size, self.obs_dim, self.act_dim);
+        let ws = &mut self.ws;
+        // Soft target y = r + gamma (1 - terminated) (min Q_targ(s', a') - alpha log pi(a'|s')).
+        let head = self
+            .actor
+            .forward(&batch.next_in[..b * od], b, &mut ws.actor_next, par);
+        ws.a_next.resize(b * ad, T::of(0.0));
+        ws.logp_next.resize(b, T::of(0.0));
+        squashed::sample(
+            head,
+            &self.eps_next,
+            b,
+            self.config.log_std,
+            &mut ws.a_next,
+            &mut ws.logp_next,
+        );
+        batch.next_in[b * od..].copy_from_slice(&ws.a_next);
+        let [t0, t1] = &mut ws.target;
+        let q0 = self.targets[0].forward(&batch.next_in, b, t0, par);
+        let q1 = self.targets[1].forward(&batch.next_in, b, t1, par);
+        let gamma = T::of(self.config.gamma);
+        ws.y.resize(b, T::of(0.0));
+        for i in 0..b {
+            let next_v = q0[i].min(q1[i]) - alpha * ws.logp_next[i];
+            ws.y[i] = batch.reward[i] + gamma * batch.not_done[i] * next_v;
+        }
+        let scale = T::of(1.0 / b as f64);
+        let mut loss = 0.0;
+        for k in 0..2 {
+            let q = self.critics[k].forward(&batch.critic_in, b, &mut ws.critic[k], par);
+            let d = &mut ws.d_q[k];
+            d.resize(b, T::of(0.0));
+            for i in 0..b {
+                let r = q[i] - ws.y[i];
+                loss += 0.5 * r.to_f64() * r.to_f64() / b as f64;
+                d[i] = r * scale;
+            }
+            self.critics[k].backward(
+                &batch.critic_in,
+                &mut ws.critic[k],
+                &ws.d_q[k],
+                Some(&mut self.grad_critics[k]),
+                None,
+                par,
+            );
+        }
+        loss
+    }
+
+    /// Actor loss at `obs` with temperature `alpha`, from the last [`Learner::actor_forward`]
+    /// on the same `obs`; leaves the gradient in [`Learner::grad_actor`]. Returns the loss.
+    pub fn actor_loss_grad(&mut self, obs: &[T], batch: usize, alpha: T, par: Par) -> f64 {
+        let (b, od, ad) = (batch, self.obs_dim, self.act_dim);
+        let ws = &mut self.ws;
+        ws.pi_in.resize(b * (od + ad), T::of(0.0));
+        ws.pi_in[..b * od].copy_from_slice(obs);
+        ws.pi_in[b * od..].copy_from_slice(&ws.a_pi);
+        let [c0, c1] = &mut ws.critic;
+        let q0 = self.critics[0].forward(&ws.pi_in, b, c0, par);
+        let q1 = self.critics[1].forward(&ws.pi_in, b, c1, par);
+        let (zero, neg) = (T::of(0.0), T::of(-1.0 / b as f64));
+        ws.d_q[0].resize(b, zero);
+        ws.d_q[1].resize(b, zero);
+        ws.d_logp.resize(b, zero);
+        let mut loss = 0.0;
+        for i in 0..b {
+            let first = q0[i] <= q1[i];
+            let q_min = if first { q0[i] } else { q1[i] };
+            loss += (alpha * ws.logp_pi[i] - q_min).to_f64() / b as f64;
+            ws.d_q[0][i] = if first { neg } else { zero };
+            ws.d_q[1][i] = if first { zero } else { neg };
+            ws.d_logp[i] = alpha * T::of(1.0 / b as f64);
+        }
+        for k in 0..2 {
+            ws.d_a[k].resize(b * ad, zero);
+            self.critics[k].backward(
+                &ws.pi_in,
+                &mut ws.critic[k],
+                &ws.d_q[k],
+                None,
+                Some((&mut ws.d_a[k], od)),
+                par,
+            );
+        }
+        let [da0, da1] = &mut ws.d_a;
+        for (x, &y) in da0.iter_mut().zip(da1.iter()) {
+            *x += y;
+        }
+        ws.d_head.resize(b * 2 * ad, zero);
+        squashed::sample_backward(
+            ws.actor.output(),
+            &self.eps,
+            &ws.a_pi,
+            &ws.d_a[0],
+            &ws.d_logp,
+            b,
+            self.config.log_std,
+            &mut ws.d_head,
+        );
+        self.actor.backward(
+            obs,
+            &mut ws.actor,
+            &ws.d_head,
+            Some(&mut self.grad_actor),
+            None,
+            par,
+        );
+        loss
+    }
+
+    /// One SAC update in Stable-Baselines3's order: temperature step, critic step (with the
+    /// Polyak update of the targets fused into it), actor step. The noise buffers
+    /// ([`Learner::eps`], [`Learner::eps_next`]) must be filled for `batch.size` samples.
+    pub fn update(&mut self, batch: &mut Batch<T>, par: Par) -> UpdateStats {
+        let (b, od) = (batch.size, self.obs_dim);
+        let obs_len = b * od;
+        self.actor_forward(&batch.critic_in[..obs_len], b, par);
+        let alpha_used = self.alpha();
+        let (alpha_loss, g_alpha) = self.alpha_loss_grad();
+        if self.config.learn_alpha {
+            self.adam_alpha.step(&mut self.log_alpha, &[T::of(g_alpha)]);
+        }
+        let alpha = T::of(alpha_used);
+        let critic_loss = self.critic_loss_grad(batch, alpha, par);
+        let mean_q = self.ws.critic[0]
+            .output()
+            .iter()
+            .map(|q| q.to_f64())
+            .sum::<f64>()
+            / b as f64;
+        for k in 0..2 {
+            self.adam_critics[k].step_with_polyak(
+                self.critics[k].params_mut(),
+                &self.grad_critics[k],
+                self.targets[k].params_mut(),
+                self.config.tau,
+            );
+        }
+        let obs = &batch.critic_in[..obs_len];
+        let actor_loss = self.actor_loss_grad(obs, b, alpha, par);
+        self.adam_actor
+            .step(self.actor.params_mut(), &self.grad_actor);
+        let entropy = -self.ws.logp_pi.iter().map(|l| l.to_f64()).sum::<f64>() / b as f64;
+        UpdateStats {
+            critic_loss,
+            actor_loss,
+            alpha: alpha_used,
+            alpha_loss,
+            entropy,
+            mean_q,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const OD: usize = 3;
+    const AD: usize = 2;
+    const B: usize = 5;
+
+    fn learner(rng: &mut Rng) -> Learner<f64> {
+        let cfg = UpdateConfig {
+            gamma: 0.9,
+            tau: 0.05,
+            target_entropy: -(AD as f64),
+            learn_alpha: true,
+            log_std: LogStdBounds {
+                min: -20.0,
+                max: 2.0,
+            },
+        };
+        let mut l = Learner::<f64>::new(
+            OD,
+            AD,
+            &[8, 6],
+            Activation::Tanh,
+            AdamConfig::with_learning_rate(1e-3),
+            0.7,
+            cfg,
+            rng,
+        );
+        // Make the targets differ from the critics.
+        for p in l.targets[1].params_mut() {
+            *p *= 0.9;
+        }
+        l.prepare_noise(B);
+        rng.fill_normal(&mut l.eps);
+        rng.fill_normal(&mut l.eps_next);
+        l
+    }
+
+    fn batch(rng: &mut Rng) -> Batch<f64> {
+        let mut b = Batch::<f64>::zeros(B, OD, AD);
+        rng.fill_normal(&mut b.critic_in);
+        for a in &mut b.critic_in[B * OD..] {
+            *a = a.tanh();
+        }
+        rng.fill_normal(&mut b.next_in);
+        rng.fill_normal(&mut b.reward);
+        b.not_done = vec![1.0, 0.0, 1.0, 1.0, 0.0];
+        b
+    }
+
+    fn rel(a: f64, b: f64) -> f64 {
+        (a - b).abs() / (1.0 + a.abs().max(b.abs()))
+    }
+
+    #[test]
+    fn critic_gradient_matches_finite_differences() {
+        let mut rng = Rng::new(7);
+        let mut l = learner(&mut rng);
+        let mut b = batch(&mut rng);
+        l.critic_loss_grad(&mut b, 0.3, Par::Seq);
+        let g = l.grad_critics.clone();
+        let h = 1e-6;
+        for k in 0..2 {
+            for p in (0..l.critics[k].params().len()).step_by(3) {
+                let mut lp = l.clone();
+                lp.critics[k].params_mut()[p] += h;
+                let fp = lp.critic_loss_grad(&mut b.clone(), 0.3, Par::Seq);
+                let mut lm = l.clone();
+                lm.critics[k].params_mut()[p] -= h;
+                let fm = lm.critic_loss_grad(&mut b.clone(), 0.3, Par::Seq);
+                let fd = (fp - fm) / (2.0 * h);
+                assert!(
+                    rel(fd, g[k][p]) < 1e-7,
+                    "critic {k} param {p}: fd {fd} vs {}",
+                    g[k][p]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn actor_gradient_matches_finite_differences() {
+        let mut rng = Rng::new(8);
+        let mut l = learner(&mut rng);
+        let b = batch(&mut rng);
+        let obs = b.critic_in[..B * OD].to_vec();
+        let f = |l: &mut Learner<f64>| {
+            l.actor_forward(&obs, B, Par::Seq);
+            l.actor_loss_grad(&obs, B, 0.3, Par::Seq)
+        };
+        f(&mut l);
+        let g = l.grad_actor.clone();
+        let h = 1e-6;
+        let mut nonzero = 0;
+        for p in 0..l.actor.params().len() {
+            let mut lp = l.clone();
+            lp.actor.params_mut()[p] += h;
+            let mut lm = l.clone();
+            lm.actor.params_mut()[p] -= h;
+            let fd = (f(&mut lp) - f(&mut lm)) / (2.0 * h);
+            assert!(rel(fd, g[p]) < 1e-6, "actor param {p}: fd {fd} vs {}", g[p]);
+            nonzero += usize::from(g[p].abs() > 1e-6);
+        }
+        assert!(nonzero > l.actor.params().len() / 2);
+    }
+
+    #[test]
+    fn temperature_moves_towards_target_entropy() {
+        let mut rng = Rng::new(9);
+        let mut l = learner(&mut rng);
+        let b = batch(&mut rng);
+        let obs = b.critic_in[..B * OD].to_vec();
+        l.actor_forward(&obs, B, Par::Seq);
+        let entropy = -l.ws.logp_pi.iter().sum::<f64>() / B as f64;
+        let (_, g) = l.alpha_loss_grad();
+        // d loss / d log_alpha = entropy - target_entropy: alpha must fall when the policy is
+        // more random than the target and rise when it is less random.
+        assert!((g - (entropy - l.config.target_entropy)).abs() < 1e-12);
+        let before = l.alpha();
+        l.update(&mut b.clone(), Par::Seq);
+        if entropy > l.config.target_entropy {
+            assert!(l.alpha() < before);
+        } else {
+            assert!(l.alpha() > before);
+        }
+        // Force a very low target entropy: the first update must lower alpha.
+        let mut l2 = learner(&mut Rng::new(9));
+        l2.config.target_entropy = -1e3;
+        let a0 = l2.alpha();
+        l2.update(&mut b.clone(), Par::Seq);
+        assert!(l2.alpha() < a0);
+        let mut l3 = learner(&mut Rng::new(9));
+        l3.config.target_entropy = 1e3;
+        l3.update(&mut b.clone(), Par::Seq);
+        assert!(l3.alpha() > a0);
+    }
+
+    #[test]
+    fn terminal_transitions_do_not_bootstrap() {
+        let mut rng = Rng::new(10);
+        let mut l = learner(&mut rng);
+        let mut b = batch(&mut rng);
+        l.critic_loss_grad(&mut b, 0.3, Par::Seq);
+        for i in 0..B {
+            let y = l.ws.y[i];
+            if b.not_done[i] == 0.0 {
+                assert_eq!(y, b.reward[i], "terminated sample {i} must have y = r");
+            } else {
+                let q = l.ws.target[0].output()[i].min(l.ws.target[1].output()[i]);
+                let v = q - 0.3 * l.ws.logp_next[i];
+                assert!((y - (b.reward[i] + 0.9 * v)).abs() < 1e-12);
+                assert!((y - b.reward[i]).abs() > 1e-6);
+            }
+        }
+    }
+
+    #[test]
+    fn update_moves_targets_by_tau() {
+        let mut rng = Rng::new(12);
+        let mut l = learner(&mut rng);
+        let mut b = batch(&mut rng);
+        let old_t = l.targets[1].params().to_vec();
+        l.update(&mut b, Par::Seq);
+        let tau = l.config.tau;
+        for ((t, o), p) in l.targets[1]
+            .params()
+            .iter()
+            .zip(&old_t)
+            .zip(l.critics[1].params())
+        {
+            assert!((t - ((1.0 - tau) * o + tau * p)).abs() < 1e-14);
+        }
+    }
+}

@@ -1,0 +1,434 @@
+//! Batched multi-layer perceptrons with hand-written backward passes on faer matrix products.
+//!
+//! Layout: a batch of `B` inputs of width `n` is one column-major `B x n` matrix stored in a flat
+//! slice (element `(sample i, feature j)` at `j * B + i`). All parameters of a network live in one
+//! flat vector: for each layer the weight matrix `W` (`n_in x n_out`, column-major) followed by the
+//! bias (`n_out`). A layer computes `Z = X W + 1 b^T`; hidden layers apply the activation, the
+//! last layer is linear.
+
+use faer::linalg::matmul::matmul;
+use faer::{Accum, MatMut, MatRef, Par};
+use serde::{Deserialize, Serialize};
+
+use crate::{Rng, Scalar};
+
+/// Hidden-layer nonlinearity.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Activation {
+    /// Hyperbolic tangent (the paper's choice).
+    #[default]
+    Tanh,
+    /// Rectified linear unit (Stable-Baselines3's default).
+    Relu,
+}
+
+impl Activation {
+    fn apply<T: Scalar>(self, xs: &mut [T]) {
+        match self {
+            Self::Tanh => T::tanh_in_place(xs),
+            Self::Relu => {
+                let zero = T::of(0.0);
+                for x in xs.iter_mut() {
+                    *x = x.max(zero);
+                }
+            }
+        }
+    }
+
+    /// `d <- d * f'(z)` where `a = f(z)` is the stored post-activation value.
+    fn backprop<T: Scalar>(self, d: &mut [T], a: &[T]) {
+        match self {
+            Self::Tanh => {
+                let one = T::of(1.0);
+                for (d, &a) in d.iter_mut().zip(a) {
+                    *d = *d * (one - a * a);
+                }
+            }
+            Self::Relu => {
+                let zero = T::of(0.0);
+                for (d, &a) in d.iter_mut().zip(a) {
+                    if a <= zero {
+                        *d = zero;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Stable numeric code used in checkpoints.
+    pub(crate) fn code(self) -> u32 {
+        match self {
+            Self::Tanh => 0,
+            Self::Relu => 1,
+        }
+    }
+}
+
+/// A multi-layer perceptron; see the module docs for the parameter layout.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mlp<T> {
+    sizes: Vec<usize>,
+    activation: Activation,
+    params: Vec<T>,
+}
+
+/// Per-batch buffers of one network: layer outputs kept for the backward pass, plus scratch.
+#[derive(Clone, Debug, Default)]
+pub struct MlpCache<T> {
+    batch: usize,
+    acts: Vec<Vec<T>>,
+    scratch: [Vec<T>; 2],
+}
+
+impl<T> MlpCache<T> {
+    /// An empty cache (buffers are sized on first use).
+    pub fn new() -> Self {
+        Self {
+            batch: 0,
+            acts: Vec::new(),
+            scratch: [Vec::new(), Vec::new()],
+        }
+    }
+}
+
+impl<T: Scalar> MlpCache<T> {
+    /// The output of the last forward pass (`batch x n_out`, column-major).
+    pub fn output(&self) -> &[T] {
+        self.acts.last().map_or(&[], Vec::as_slice)
+    }
+
+    /// Batch size of the last forward pass.
+    pub fn batch(&self) -> usize {
+        self.batch
+    }
+}
+
+fn mat<T>(s: &[T], rows: usize, cols: usize) -> MatRef<'_, T> {
+    MatRef::from_column_major_slice(s, rows, cols)
+}
+fn mat_mut<T>(s: &mut [T], rows: usize, cols: usize) -> MatMut<'_, T> {
+    MatMut::from_column_major_slice_mut(s, rows, cols)
+}
+
+impl<T: Scalar> Mlp<T> {
+    /// A network with layer widths `sizes` (`[n_in, hidden.., n_out]`), initialised like PyTorch's
+    /// `nn.Linear`: weights and biases uniform in `±1/sqrt(fan_in)`.
+    ///
+    /// # Panics
+    /// If `sizes` has fewer than two entries or a zero width (settings validation prevents this).
+    pub fn new(sizes: &[usize], activation: Activation, rng: &mut Rng) -> Self {
+        assert!(
+            sizes.len() >= 2 && sizes.iter().all(|&s| s > 0),
+            "bad MLP sizes {sizes:?}"
+        );
+        let n = Self::param_count(sizes);
+        let mut params = Vec::with_capacity(n);
+        for w in sizes.windows(2) {
+            let bound = 1.0 / (w[0] as f64).sqrt();
+            for _ in 0..(w[0] * w[1] + w[1]) {
+                params.push(T::of(rng.uniform_in(-bound, bound)));
+            }
+        }
+        Self {
+            sizes: sizes.to_vec(),
+            activation,
+            params,
+        }
+    }
+
+    /// A network with the given flat parameters.
+    ///
+    /// # Errors
+    /// [`crate::Error::LengthMismatch`] if `params` does not fit `sizes`.
+    pub fn from_params(
+        sizes: &[usize],
+        activation: Activation,
+        params: Vec<T>,
+    ) -> crate::Result<Self> {
+        let expected = Self::param_count(sizes);
+        if params.len() != expected || sizes.len() < 2 {
+            return Err(crate::Error::LengthMismatch {
+                what: "MLP parameters",
+                expected,
+                got: params.len(),
+            });
+        }
+        Ok(Self {
+            sizes: sizes.to_vec(),
+            activation,
+            params,
+        })
+    }
+
+    /// Number of parameters of a network with layer widths `sizes`.
+    pub fn param_count(sizes: &[usize]) -> usize {
+        sizes.windows(2).map(|w| w[0] * w[1] + w[1]).sum()
+    }
+
+    /// Layer widths `[n_in, hidden.., n_out]`.
+    pub fn sizes(&self) -> &[usize] {
+        &self.sizes
+    }
+
+    /// Input width.
+    pub fn n_in(&self) -> usize {
+        self.sizes[0]
+    }
+
+    /// Output width.
+    pub fn n_out(&self) -> usize {
+        self.sizes[self.sizes.len() - 1]
+    }
+
+    /// Hidden activation.
+    pub fn activation(&self) -> Activation {
+        self.activation
+    }
+
+    /// All parameters, flat.
+    pub fn params(&self) -> &[T] {
+        &self.params
+    }
+
+    /// All parameters, flat and mutable.
+    pub fn params_mut(&mut self) -> &mut [T] {
+        &mut self.params
+    }
+
+    /// Multiply-adds of one forward pass over `batch` samples (matrix products only).
+    pub fn forward_macs(&self, batch: usize) -> u64 {
+        self.sizes
+            .windows(2)
+            .map(|w| (batch * w[0] * w[1]) as u64)
+            .sum()
+    }
+
+    fn offsets(&self, layer: usize) -> (usize, usize) {
+        let mut off = 0;
+        for w in self.sizes.windows(2).take(layer) {
+            off += w[0] * w[1] + w[1];
+        }
+        (off, off + self.sizes[layer] * self.sizes[layer + 1])
+    }
+
+    /// Forward pass over `batch` samples `x` (`batch x n_in`, column-major); the layer outputs
+    /// stay in `cache` for [`Mlp::backward`]. Returns the output (`batch x n_out`).
+    ///
+    /// # Panics
+    /// If `x.len() != batch * n_in` (an internal invariant of the callers).
+    pub fn forward<'c>(
+        &self,
+        x: &[T],
+        batch: usize,
+        cache: &'c mut MlpCache<T>,
+        par: Par,
+    ) -> &'c [T] {
+        assert_eq!(x.len(), batch * self.n_in(), "MLP input length");
+        let n_layers = self.sizes.len() - 1;
+        cache.batch = batch;
+        cache.acts.resize_with(n_layers, Vec::new);
+        for l in 0..n_layers {
+            let (n_in, n_out) = (self.sizes[l], self.sizes[l + 1]);
+            let (w_off, b_off) = self.offsets(l);
+            let w = mat(&self.params[w_off..b_off], n_in, n_out);
+            let b = &self.params[b_off..b_off + n_out];
+            let (done, rest) = cache.acts.split_at_mut(l);
+            let z = &mut rest[0];
+            z.resize(batch * n_out, T::of(0.0));
+            for (col, &bj) in z.chunks_exact_mut(batch).zip(b) {
+                col.fill(bj);
+            }
+            let input = if l == 0 { x } else { &done[l - 1] };
+            matmul(
+                mat_mut(z, batch, n_out),
+                Accum::Add,
+                mat(input, batch, n_in),
+                w,
+                T::of(1.0),
+                par,
+            );
+            if l + 1 < n_layers {
+                self.activation.apply(z);
+            }
+        }
+        cache.output()
+    }
+
+    /// Backward pass for the loss gradient `d_out` (`batch x n_out`) at the last forward pass
+    /// over `x` stored in `cache`.
+    ///
+    /// * `grad`: if given, receives d loss / d parameters (overwritten, same layout as
+    ///   [`Mlp::params`]).
+    /// * `d_input`: if given as `(buffer, first)`, receives d loss / d input columns
+    ///   `first..first + buffer.len() / batch` (`batch x k`, column-major).
+    ///
+    /// # Panics
+    /// On buffer lengths that do not match the network (internal invariants).
+    pub fn backward(
+        &self,
+        x: &[T],
+        cache: &mut MlpCache<T>,
+        d_out: &[T],
+        mut grad: Option<&mut [T]>,
+        d_input: Option<(&mut [T], usize)>,
+        par: Par,
+    ) {
+        let batch = cache.batch;
+        let n_layers = self.sizes.len() - 1;
+        assert_eq!(
+            d_out.len(),
+            batch * self.n_out(),
+            "MLP output gradient length"
+        );
+        if let Some(g) = grad.as_deref() {
+            assert_eq!(g.len(), self.params.len(), "MLP gradient length");
+        }
+        let MlpCache { acts, scratch, .. } = cache;
+        let [s0, s1] = scratch;
+        // `cur` holds dL/dZ of layer l; the next one is written into `nxt`.
+        let (mut cur, mut nxt) = (s0, s1);
+        cur.clear();
+        cur.extend_from_slice(d_out);
+        let mut d_input = d_input;
+        for l in (0..n_layers).rev() {
+            let (n_in, n_out) = (self.sizes[l], self.sizes[l + 1]);
+            let (w_off, b_off) = self.offsets(l);
+            let w = mat(&self.params[w_off..b_off], n_in, n_out);
+            let input = if l == 0 { x } else { &acts[l - 1] };
+            let dz = mat(cur, batch, n_out);
+            if let Some(g) = grad.as_deref_mut() {
+                let (gw, gb) = g[w_off..b_off + n_out].split_at_mut(b_off - w_off);
+                matmul(
+                    mat_mut(gw, n_in, n_out),
+                    Accum::Replace,
+                    mat(input, batch, n_in).transpose(),
+                    dz,
+                    T::of(1.0),
+                    par,
+                );
+                for (gbj, col) in gb.iter_mut().zip(cur.chunks_exact(batch)) {
+                    let mut s = T::of(0.0);
+                    for &v in col {
+                        s += v;
+                    }
+                    *gbj = s;
+                }
+            }
+            if l > 0 {
+                nxt.resize(batch * n_in, T::of(0.0));
+                matmul(
+                    mat_mut(nxt, batch, n_in),
+                    Accum::Replace,
+                    dz,
+                    w.transpose(),
+                    T::of(1.0),
+                    par,
+                );
+                self.activation.backprop(nxt, &acts[l - 1]);
+                std::mem::swap(&mut cur, &mut nxt);
+            } else if let Some((buf, first)) = d_input.take() {
+                let k = buf.len() / batch.max(1);
+                assert!(
+                    first + k <= n_in && buf.len() == k * batch,
+                    "MLP input gradient shape"
+                );
+                matmul(
+                    mat_mut(buf, batch, k),
+                    Accum::Replace,
+                    dz,
+                    w.subrows(first, k).transpose(),
+                    T::of(1.0),
+                    par,
+                );
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn loss(net: &Mlp<f64>, x: &[f64], batch: usize, c: &[f64]) -> f64 {
+        let mut cache = MlpCache::new();
+        let y = net.forward(x, batch, &mut cache, Par::Seq);
+        y.iter().zip(c).map(|(y, c)| 0.5 * c * y * y + y).sum()
+    }
+
+    fn check(activation: Activation) {
+        let mut rng = Rng::new(11);
+        let sizes = [5, 7, 6, 3];
+        let net = Mlp::<f64>::new(&sizes, activation, &mut rng);
+        let batch = 4;
+        let mut x = vec![0.0; batch * 5];
+        rng.fill_normal(&mut x);
+        let c: Vec<f64> = (0..batch * 3).map(|i| 0.3 + 0.1 * i as f64).collect();
+        let mut cache = MlpCache::new();
+        let y = net.forward(&x, batch, &mut cache, Par::Seq).to_vec();
+        let d_out: Vec<f64> = y.iter().zip(&c).map(|(y, c)| c * y + 1.0).collect();
+        let mut grad = vec![0.0; net.params().len()];
+        let mut dx = vec![0.0; batch * 2];
+        net.backward(
+            &x,
+            &mut cache,
+            &d_out,
+            Some(&mut grad),
+            Some((&mut dx, 3)),
+            Par::Seq,
+        );
+        let h = 1e-6;
+        let mut worst = 0.0_f64;
+        for p in 0..net.params().len() {
+            let (mut a, mut b) = (net.clone(), net.clone());
+            a.params_mut()[p] += h;
+            b.params_mut()[p] -= h;
+            let fd = (loss(&a, &x, batch, &c) - loss(&b, &x, batch, &c)) / (2.0 * h);
+            worst = worst.max((fd - grad[p]).abs() / (1.0 + fd.abs()));
+        }
+        for col in 0..2 {
+            for i in 0..batch {
+                let (mut xa, mut xb) = (x.clone(), x.clone());
+                xa[(3 + col) * batch + i] += h;
+                xb[(3 + col) * batch + i] -= h;
+                let fd = (loss(&net, &xa, batch, &c) - loss(&net, &xb, batch, &c)) / (2.0 * h);
+                worst = worst.max((fd - dx[col * batch + i]).abs() / (1.0 + fd.abs()));
+            }
+        }
+        assert!(
+            worst < 1e-7,
+            "{activation:?}: worst relative gradient error {worst}"
+        );
+    }
+
+    #[test]
+    fn gradients_match_finite_differences_tanh() {
+        check(Activation::Tanh);
+    }
+
+    #[test]
+    fn gradients_match_finite_differences_relu() {
+        check(Activation::Relu);
+    }
+
+    #[test]
+    fn f32_forward_matches_f64() {
+        let mut rng = Rng::new(5);
+        let n64 = Mlp::<f64>::new(&[9, 16, 16, 2], Activation::Tanh, &mut rng);
+        let n32 = Mlp::<f32>::from_params(
+            n64.sizes(),
+            Activation::Tanh,
+            n64.params().iter().map(|&p| p as f32).collect(),
+        )
+        .unwrap();
+        let mut x = vec![0.0_f64; 3 * 9];
+        rng.fill_normal(&mut x);
+        let x32: Vec<f32> = x.iter().map(|&v| v as f32).collect();
+        let (mut c64, mut c32) = (MlpCache::new(), MlpCache::new());
+        let y64 = n64.forward(&x, 3, &mut c64, Par::Seq);
+        let y32 = n32.forward(&x32, 3, &mut c32, Par::Seq);
+        for (a, b) in y64.iter().zip(y32) {
+            assert!((a - f64::from(*b)).abs() < 1e-5, "{a} vs {b}");
+        }
+    }
+}
