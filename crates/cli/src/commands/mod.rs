@@ -1,0 +1,15 @@
+//! One module per subcommand.
+
+#[cfg(feature = "mujoco")]
+pub(crate) mod bench;
+#[cfg(feature = "mujoco")]
+pub(crate) mod stand;
+
+pub(crate) fn version() -> anyhow::Result<()> {
+    println!("jumpctl {}", env!("CARGO_PKG_VERSION"));
+    #[cfg(feature = "mujoco")]
+    println!("libmujoco {}", sim_mujoco::loaded_mujoco_version());
+    #[cfg(not(feature = "mujoco"))]
+    println!("built without the simulator (feature `mujoco` off)");
+    Ok(())
+}

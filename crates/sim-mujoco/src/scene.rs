@@ -1,0 +1,492 @@
+//! Building the MuJoCo scene: the robot from its URDF, a floor, 12 torque motors, foot sites, and
+//! optional blocks under the feet, a landing platform and physics overrides — all applied on the
+//! `MjSpec` before compiling, so every change is a fresh, consistent model.
+
+use std::sync::Arc;
+
+use a1_model::{JointId, Leg, NUM_JOINTS, NUM_LEGS, Robot};
+use mujoco_rs::mujoco_c::{
+    _mjtGeomBase as GeomType, _mjtObjBase as Obj, mjtIntegrator, mjtLimited, mjtTrn,
+};
+use mujoco_rs::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::sim::Sim;
+use crate::version::check_mujoco_version;
+
+/// A box standing on the floor, e.g. under one foot. Its top is at `height_m`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Block {
+    /// Centre of the block in the world x-y plane (m).
+    pub center_xy_m: [f64; 2],
+    /// Half extents in x and y (m).
+    #[serde(default = "Block::default_half_size")]
+    pub half_size_xy_m: [f64; 2],
+    /// Height of the top face above the floor (m); must be > 0.
+    pub height_m: f64,
+}
+
+impl Block {
+    fn default_half_size() -> [f64; 2] {
+        [0.05, 0.05]
+    }
+
+    /// A 0.1 m x 0.1 m block of the given height centred at `center_xy_m`.
+    pub fn new(center_xy_m: [f64; 2], height_m: f64) -> Self {
+        Self {
+            center_xy_m,
+            half_size_xy_m: Self::default_half_size(),
+            height_m,
+        }
+    }
+}
+
+/// A landing platform: a box whose top is at `height_m`, starting at `near_edge_x_m` in x.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Platform {
+    /// x of the edge facing the robot (m).
+    pub near_edge_x_m: f64,
+    /// Height of the top face (m); must be > 0.
+    pub height_m: f64,
+    /// Extent in x (m).
+    #[serde(default = "Platform::default_extent")]
+    pub length_m: f64,
+    /// Extent in y, centred on y = 0 (m).
+    #[serde(default = "Platform::default_extent")]
+    pub width_m: f64,
+}
+
+impl Platform {
+    fn default_extent() -> f64 {
+        1.0
+    }
+
+    /// A 1 m x 1 m platform.
+    pub fn new(near_edge_x_m: f64, height_m: f64) -> Self {
+        Self {
+            near_edge_x_m,
+            height_m,
+            length_m: Self::default_extent(),
+            width_m: Self::default_extent(),
+        }
+    }
+}
+
+/// Tunables of the scene. The defaults are the nominal A1 model (see `assets/a1/README.md`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SceneSettings {
+    /// Physics time step (s). The controller runs at 1 kHz, so 0.001.
+    pub timestep_s: f64,
+    /// Sliding friction coefficient of the feet, the floor, blocks and platform.
+    pub foot_friction: f64,
+    /// MuJoCo `solref` (time constant s, damping ratio) of the ground, blocks and platform:
+    /// larger time constants make softer ground. MuJoCo's default is (0.02, 1).
+    pub ground_solref: [f64; 2],
+    /// Rotor inertia reflected to each joint (kg m^2), MuJoCo `armature`. No measured public
+    /// value exists for the A1; 0 by default.
+    pub joint_armature_kg_m2: f64,
+    /// Viscous damping of every joint (N m s/rad); `None` keeps the URDF's values.
+    pub joint_damping_nm_s_per_rad: Option<f64>,
+    /// Coulomb friction of every joint (N m), MuJoCo `frictionloss`; `None` keeps the URDF's.
+    pub joint_friction_nm: Option<f64>,
+    /// Scale of the trunk's mass (1 = nominal).
+    pub trunk_mass_scale: f64,
+    /// Scale of the trunk's rotational inertia (1 = nominal).
+    pub trunk_inertia_scale: f64,
+    /// Boxes on the floor (e.g. one under each foot).
+    pub blocks: Vec<Block>,
+    /// A landing platform, if any.
+    pub platform: Option<Platform>,
+}
+
+impl Default for SceneSettings {
+    fn default() -> Self {
+        Self {
+            timestep_s: 0.001,
+            foot_friction: 0.8,
+            ground_solref: [0.02, 1.0],
+            joint_armature_kg_m2: 0.0,
+            joint_damping_nm_s_per_rad: None,
+            joint_friction_nm: None,
+            trunk_mass_scale: 1.0,
+            trunk_inertia_scale: 1.0,
+            blocks: Vec::new(),
+            platform: None,
+        }
+    }
+}
+
+impl SceneSettings {
+    /// Checks every field; called by [`Scene::build`].
+    ///
+    /// # Errors
+    /// [`Error::InvalidSetting`] naming the first bad field.
+    pub fn validate(&self) -> Result<()> {
+        fn bad(field: &'static str, reason: impl Into<String>) -> Result<()> {
+            Err(Error::InvalidSetting {
+                field,
+                reason: reason.into(),
+            })
+        }
+        let positive = |x: f64| x.is_finite() && x > 0.0;
+        if !positive(self.timestep_s) || self.timestep_s > 0.01 {
+            return bad(
+                "timestep_s",
+                format!("{} is not in (0, 0.01] s", self.timestep_s),
+            );
+        }
+        if !positive(self.foot_friction) {
+            return bad(
+                "foot_friction",
+                format!("{} must be > 0", self.foot_friction),
+            );
+        }
+        if !self.ground_solref.iter().all(|&x| positive(x)) {
+            return bad(
+                "ground_solref",
+                format!("{:?} must be positive", self.ground_solref),
+            );
+        }
+        if !(self.joint_armature_kg_m2.is_finite() && self.joint_armature_kg_m2 >= 0.0) {
+            return bad("joint_armature_kg_m2", "must be finite and >= 0");
+        }
+        for (field, v) in [
+            (
+                "joint_damping_nm_s_per_rad",
+                self.joint_damping_nm_s_per_rad,
+            ),
+            ("joint_friction_nm", self.joint_friction_nm),
+        ] {
+            if let Some(v) = v
+                && !(v.is_finite() && v >= 0.0)
+            {
+                return bad(field, format!("{v} must be finite and >= 0"));
+            }
+        }
+        for (field, v) in [
+            ("trunk_mass_scale", self.trunk_mass_scale),
+            ("trunk_inertia_scale", self.trunk_inertia_scale),
+        ] {
+            if !positive(v) {
+                return bad(field, format!("{v} must be > 0"));
+            }
+        }
+        for b in &self.blocks {
+            let finite = b
+                .center_xy_m
+                .iter()
+                .chain(&b.half_size_xy_m)
+                .all(|x| x.is_finite());
+            if !finite || !positive(b.height_m) || !b.half_size_xy_m.iter().all(|&x| x > 0.0) {
+                return bad(
+                    "blocks",
+                    format!("{b:?} needs a finite centre and positive sizes"),
+                );
+            }
+        }
+        if let Some(p) = &self.platform
+            && (!p.near_edge_x_m.is_finite()
+                || !positive(p.height_m)
+                || !positive(p.length_m)
+                || !positive(p.width_m))
+        {
+            return bad(
+                "platform",
+                format!("{p:?} needs a finite edge and positive sizes"),
+            );
+        }
+        Ok(())
+    }
+}
+
+/// Where each robot quantity lives in the compiled model; computed once per scene.
+#[derive(Debug)]
+pub(crate) struct Layout {
+    pub(crate) free_qpos: usize,
+    pub(crate) free_dof: usize,
+    pub(crate) joint_qpos: [usize; NUM_JOINTS],
+    pub(crate) joint_dof: [usize; NUM_JOINTS],
+    /// Actuator index of each joint (equal to the joint index: actuators are added in order).
+    pub(crate) actuator: [usize; NUM_JOINTS],
+    pub(crate) trunk_body: usize,
+    pub(crate) foot_site: [usize; NUM_LEGS],
+    pub(crate) foot_geom: [usize; NUM_LEGS],
+}
+
+/// A compiled scene: the MuJoCo model plus the layout that maps it to the robot's joints and feet.
+/// Cheap to clone; the model is shared (`Arc`) by every [`Sim`] made from it.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    model: Arc<MjModel>,
+    layout: Arc<Layout>,
+    robot: Arc<Robot>,
+    settings: SceneSettings,
+}
+
+/// The name given to the foot site of `leg`.
+pub fn foot_site_name(robot: &Robot, leg: Leg) -> String {
+    format!("{}_site", robot.foot_link(leg))
+}
+
+/// The names of the scene's static geoms.
+pub const FLOOR_GEOM: &str = "floor";
+/// Name of the `i`-th block geom.
+pub fn block_geom_name(i: usize) -> String {
+    format!("block_{i}")
+}
+/// Name of the platform geom.
+pub const PLATFORM_GEOM: &str = "platform";
+
+impl Scene {
+    /// The bundled A1 with the given settings.
+    ///
+    /// # Errors
+    /// As [`Scene::build`].
+    pub fn a1(settings: &SceneSettings) -> Result<Self> {
+        Self::build(&Robot::a1(), a1_model::A1_URDF, settings)
+    }
+
+    /// Builds the scene for `robot`, whose URDF text is `urdf_xml` (the same text the robot was
+    /// parsed from). Checks the MuJoCo version first.
+    ///
+    /// # Errors
+    /// [`Error::VersionMismatch`], [`Error::InvalidSetting`], [`Error::Model`] if MuJoCo rejects
+    /// the model, [`Error::MissingElement`] if the URDF lacks a joint or link the robot names.
+    pub fn build(robot: &Robot, urdf_xml: &str, settings: &SceneSettings) -> Result<Self> {
+        check_mujoco_version()?;
+        settings.validate()?;
+        let mut spec = MjSpec::from_xml_string(urdf_xml).map_err(|e| Error::Model {
+            stage: "parse",
+            message: e.to_string(),
+        })?;
+        edit_spec(&mut spec, robot, settings)?;
+        let model = spec.compile().map_err(|e| Error::Model {
+            stage: "compile",
+            message: e.to_string(),
+        })?;
+        let layout = Layout::from_model(&model, robot)?;
+        Ok(Self {
+            model: Arc::new(model),
+            layout: Arc::new(layout),
+            robot: Arc::new(robot.clone()),
+            settings: settings.clone(),
+        })
+    }
+
+    /// A fresh simulation of this scene, in the model's reference configuration (call
+    /// [`Sim::reset`] to place the robot).
+    ///
+    /// # Errors
+    /// [`Error::Model`] if MuJoCo cannot allocate the data.
+    pub fn sim(&self) -> Result<Sim> {
+        Sim::new(self.model.clone(), self.layout.clone())
+    }
+
+    /// The compiled MuJoCo model.
+    pub fn model(&self) -> &MjModel {
+        &self.model
+    }
+
+    /// The shared model handle (for building bare MuJoCo loops, e.g. benchmarks).
+    pub fn model_arc(&self) -> Arc<MjModel> {
+        self.model.clone()
+    }
+
+    /// The robot this scene was built from.
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+
+    /// The settings the scene was built with.
+    pub fn settings(&self) -> &SceneSettings {
+        &self.settings
+    }
+
+    /// Mass of the named body in the compiled model (kg), if it exists.
+    pub fn body_mass_kg(&self, name: &str) -> Option<f64> {
+        let id = self.model.name_to_id(Obj::mjOBJ_BODY, name)?;
+        self.model.body_mass().get(id).copied()
+    }
+
+    /// Total mass of all bodies of the compiled model (kg).
+    pub fn total_mass_kg(&self) -> f64 {
+        self.model.body_mass().iter().sum()
+    }
+
+    /// Index of the MuJoCo site at the foot of `leg`.
+    pub fn foot_site_id(&self, leg: Leg) -> usize {
+        self.layout.foot_site[leg.index()]
+    }
+
+    /// Index of the first DoF (in `qvel`) of joint `id`.
+    pub fn joint_dof(&self, id: JointId) -> usize {
+        self.layout.joint_dof[id.index()]
+    }
+
+    /// Index of the first `qvel` entry of the floating base (6 DoF: linear world, angular body).
+    pub fn base_dof(&self) -> usize {
+        self.layout.free_dof
+    }
+}
+
+fn missing(kind: &'static str, name: &str) -> Error {
+    Error::MissingElement {
+        kind,
+        name: name.to_owned(),
+    }
+}
+
+fn edit_spec(spec: &mut MjSpec, robot: &Robot, s: &SceneSettings) -> Result<()> {
+    {
+        let opt = spec.option_mut();
+        opt.timestep = s.timestep_s;
+        opt.integrator = mjtIntegrator::mjINT_IMPLICITFAST as i32;
+    }
+
+    // Floating base and trunk mass/inertia.
+    {
+        let trunk = spec
+            .body_mut(robot.trunk_link())
+            .ok_or_else(|| missing("body", robot.trunk_link()))?;
+        trunk
+            .add_free_joint()
+            .set_name("base_free")
+            .map_err(edit_err)?;
+        let mass = trunk.mass() * s.trunk_mass_scale;
+        trunk.set_mass(mass);
+        for v in trunk.inertia_mut() {
+            *v *= s.trunk_inertia_scale;
+        }
+        for v in trunk.fullinertia_mut() {
+            *v *= s.trunk_inertia_scale;
+        }
+    }
+
+    // Joint physics overrides.
+    for id in JointId::ALL {
+        let name = &robot.joint(id).name;
+        let joint = spec.joint_mut(name).ok_or_else(|| missing("joint", name))?;
+        joint.set_armature(s.joint_armature_kg_m2);
+        if let Some(d) = s.joint_damping_nm_s_per_rad {
+            joint.damping_mut()[0] = d;
+        }
+        if let Some(f) = s.joint_friction_nm {
+            joint.set_frictionloss(f);
+        }
+    }
+
+    // Robot geoms collide with the environment only (no self-collision), with the foot friction.
+    for geom in spec.geom_iter_mut() {
+        geom.set_contype(1);
+        geom.set_conaffinity(0);
+        geom.friction_mut()[0] = s.foot_friction;
+    }
+
+    // Foot sites (for positions, velocities and Jacobians) at the foot-link origins.
+    for leg in Leg::ALL {
+        let foot = robot.foot_link(leg);
+        let site_name = foot_site_name(robot, leg);
+        let body = spec.body_mut(foot).ok_or_else(|| missing("body", foot))?;
+        body.add_site().set_name(&site_name).map_err(edit_err)?;
+    }
+
+    // Environment: floor, blocks and platform collide with the robot.
+    let world = spec.world_body_mut();
+    let env_geom = |g: &mut mujoco_rs::wrappers::mj_editing::MjsGeom, name: &str| -> Result<()> {
+        g.set_name(name).map_err(edit_err)?;
+        g.set_contype(0);
+        g.set_conaffinity(1);
+        g.friction_mut()[0] = s.foot_friction;
+        g.solref_mut()[0] = s.ground_solref[0];
+        g.solref_mut()[1] = s.ground_solref[1];
+        Ok(())
+    };
+    {
+        let floor = world.add_geom();
+        floor.set_type(GeomType::mjGEOM_PLANE);
+        *floor.size_mut() = [0.0, 0.0, 0.05];
+        env_geom(floor, FLOOR_GEOM)?;
+    }
+    for (i, b) in s.blocks.iter().enumerate() {
+        let g = world.add_geom();
+        g.set_type(GeomType::mjGEOM_BOX);
+        *g.size_mut() = [b.half_size_xy_m[0], b.half_size_xy_m[1], b.height_m / 2.0];
+        *g.pos_mut() = [b.center_xy_m[0], b.center_xy_m[1], b.height_m / 2.0];
+        env_geom(g, &block_geom_name(i))?;
+    }
+    if let Some(p) = &s.platform {
+        let g = world.add_geom();
+        g.set_type(GeomType::mjGEOM_BOX);
+        *g.size_mut() = [p.length_m / 2.0, p.width_m / 2.0, p.height_m / 2.0];
+        *g.pos_mut() = [p.near_edge_x_m + p.length_m / 2.0, 0.0, p.height_m / 2.0];
+        env_geom(g, PLATFORM_GEOM)?;
+    }
+
+    // One torque motor per joint, in a1-model's joint order, limited to the URDF effort.
+    for id in JointId::ALL {
+        let info = robot.joint(id);
+        let act = spec.add_actuator();
+        act.set_name(&format!("{}_motor", info.name))
+            .map_err(edit_err)?;
+        act.set_trntype(mjtTrn::mjTRN_JOINT);
+        act.set_target(&info.name);
+        act.set_to_motor();
+        act.set_ctrllimited(mjtLimited::mjLIMITED_TRUE);
+        *act.ctrlrange_mut() = [-info.effort_nm, info.effort_nm];
+    }
+    Ok(())
+}
+
+fn edit_err(e: MjEditError) -> Error {
+    Error::Model {
+        stage: "edit",
+        message: e.to_string(),
+    }
+}
+
+impl Layout {
+    fn from_model(model: &MjModel, robot: &Robot) -> Result<Self> {
+        let id_of = |kind: &'static str, obj: Obj, name: &str| {
+            model
+                .name_to_id(obj, name)
+                .ok_or_else(|| missing(kind, name))
+        };
+        let free = id_of("joint", Obj::mjOBJ_JOINT, "base_free")?;
+        let mut joint_qpos = [0; NUM_JOINTS];
+        let mut joint_dof = [0; NUM_JOINTS];
+        let mut actuator = [0; NUM_JOINTS];
+        for id in JointId::ALL {
+            let name = &robot.joint(id).name;
+            let j = id_of("joint", Obj::mjOBJ_JOINT, name)?;
+            joint_qpos[id.index()] = model.jnt_qposadr()[j] as usize;
+            joint_dof[id.index()] = model.jnt_dofadr()[j] as usize;
+            actuator[id.index()] =
+                id_of("actuator", Obj::mjOBJ_ACTUATOR, &format!("{name}_motor"))?;
+        }
+        let mut foot_site = [0; NUM_LEGS];
+        let mut foot_geom = [0; NUM_LEGS];
+        for leg in Leg::ALL {
+            foot_site[leg.index()] = id_of("site", Obj::mjOBJ_SITE, &foot_site_name(robot, leg))?;
+            let body = id_of("body", Obj::mjOBJ_BODY, robot.foot_link(leg))?;
+            let first = model.body_geomadr()[body];
+            if model.body_geomnum()[body] < 1 || first < 0 {
+                return Err(missing("foot collision geom on body", robot.foot_link(leg)));
+            }
+            foot_geom[leg.index()] = first as usize;
+        }
+        Ok(Self {
+            free_qpos: model.jnt_qposadr()[free] as usize,
+            free_dof: model.jnt_dofadr()[free] as usize,
+            joint_qpos,
+            joint_dof,
+            actuator,
+            trunk_body: id_of("body", Obj::mjOBJ_BODY, robot.trunk_link())?,
+            foot_site,
+            foot_geom,
+        })
+    }
+}
