@@ -180,6 +180,8 @@ fn blocks_and_platform_appear_where_asked() {
         ..SceneSettings::default()
     };
     let scene = Scene::a1(&settings).unwrap();
+    // MuJoCo's contacts are soft: a loaded foot sinks a few millimetres into what it stands on.
+    let tol = 4e-3;
 
     // Robot at the origin, dropped from 6 cm higher: the FR foot rests on the block.
     let mut sim = scene.sim().unwrap();
@@ -190,14 +192,24 @@ fn blocks_and_platform_appear_where_asked() {
     assert!(s.foot_contact[Leg::FrontRight.index()]);
     let z_fr = s.foot_pos_world[Leg::FrontRight.index()].z;
     assert!(
-        (z_fr - (h_block + r)).abs() < 2e-3,
+        (z_fr - (h_block + r)).abs() < tol,
         "FR foot centre at {z_fr}"
     );
-    // The other feet are on the floor (the body tilts over the block).
-    for leg in [Leg::FrontLeft, Leg::RearRight, Leg::RearLeft] {
-        let z = s.foot_pos_world[leg.index()].z;
-        assert!((z - r).abs() < 2e-3, "{leg:?} foot centre at {z}");
-    }
+    // With stiff legs the robot rests on three feet: the FR foot on the block and two of the
+    // others on the floor; no foot is below the floor.
+    let on_floor = [Leg::FrontLeft, Leg::RearRight, Leg::RearLeft]
+        .iter()
+        .filter(|leg| {
+            let z = s.foot_pos_world[leg.index()].z;
+            assert!(z > r - tol, "{leg:?} foot centre at {z}, below the floor");
+            (z - r).abs() < tol
+        })
+        .count();
+    assert!(
+        on_floor >= 2,
+        "{on_floor} feet on the floor: {:?}",
+        s.foot_pos_world
+    );
 
     // Robot over the platform: every foot rests at the platform's height.
     let mut sim = scene.sim().unwrap();
@@ -209,7 +221,7 @@ fn blocks_and_platform_appear_where_asked() {
         let z = s.foot_pos_world[leg.index()].z;
         assert!(s.foot_contact[leg.index()]);
         assert!(
-            (z - (platform.height_m + r)).abs() < 2e-3,
+            (z - (platform.height_m + r)).abs() < tol,
             "{leg:?} foot centre at {z}"
         );
     }
