@@ -1,3 +1,13 @@
-//! Motor-dynamics (voltage) and battery-power torque limits (paper Algorithm 1).
-//!
-//! Work in progress: see the crate README and the issue tracker for what is implemented.
+#![doc = include_str!("../README.md")]
+
+pub mod algorithm;
+mod error;
+mod estimate;
+mod mask;
+mod params;
+
+pub use algorithm::{LimitMode, LimitReport};
+pub use error::{Error, Result};
+pub use estimate::{PowerGradient, VoltageConstraint};
+pub use mask::{MAX_MOTORS, MotorMask};
+pub use params::{MotorModel, MotorParams};
