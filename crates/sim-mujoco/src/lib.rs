@@ -32,8 +32,8 @@ mod version;
 
 pub use error::{Error, Result};
 pub use scene::{
-    Block, FLOOR_GEOM, PLATFORM_GEOM, Platform, Scene, SceneSettings, block_geom_name,
-    foot_site_name,
+    Block, FLOOR_GEOM, PAYLOAD_BODY, PLATFORM_GEOM, Payload, Platform, Scene, SceneSettings,
+    block_geom_name, foot_site_name,
 };
 pub use sim::{EXPLOSION_SPEED, InitialState, RobotState, Sim};
 pub use version::{

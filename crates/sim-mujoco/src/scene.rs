@@ -75,6 +75,16 @@ impl Platform {
     }
 }
 
+/// A point mass rigidly attached to the trunk (e.g. a payload or a mis-modelled battery).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Payload {
+    /// Mass (kg); must be > 0.
+    pub mass_kg: f64,
+    /// Position in the trunk frame (m).
+    pub pos_trunk_m: [f64; 3],
+}
+
 /// Tunables of the scene. The defaults are the nominal A1 model (see `assets/a1/README.md`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -97,6 +107,8 @@ pub struct SceneSettings {
     pub trunk_mass_scale: f64,
     /// Scale of the trunk's rotational inertia (1 = nominal).
     pub trunk_inertia_scale: f64,
+    /// A point mass welded to the trunk, if any (added as a body named `payload`).
+    pub payload: Option<Payload>,
     /// Boxes on the floor (e.g. one under each foot).
     pub blocks: Vec<Block>,
     /// A landing platform, if any.
@@ -114,6 +126,7 @@ impl Default for SceneSettings {
             joint_friction_nm: None,
             trunk_mass_scale: 1.0,
             trunk_inertia_scale: 1.0,
+            payload: None,
             blocks: Vec::new(),
             platform: None,
         }
@@ -174,6 +187,14 @@ impl SceneSettings {
             if !positive(v) {
                 return bad(field, format!("{v} must be > 0"));
             }
+        }
+        if let Some(p) = &self.payload
+            && (!positive(p.mass_kg) || !p.pos_trunk_m.iter().all(|x| x.is_finite()))
+        {
+            return bad(
+                "payload",
+                format!("{p:?} needs a positive mass and a finite position"),
+            );
         }
         for b in &self.blocks {
             let finite = b
@@ -238,6 +259,8 @@ pub const FLOOR_GEOM: &str = "floor";
 pub fn block_geom_name(i: usize) -> String {
     format!("block_{i}")
 }
+/// Name of the payload body, when [`SceneSettings::payload`] is set.
+pub const PAYLOAD_BODY: &str = "payload";
 /// Name of the platform geom.
 pub const PLATFORM_GEOM: &str = "platform";
 
@@ -363,6 +386,16 @@ fn edit_spec(spec: &mut MjSpec, robot: &Robot, s: &SceneSettings) -> Result<()> 
         }
         for v in trunk.fullinertia_mut() {
             *v *= s.trunk_inertia_scale;
+        }
+        if let Some(p) = &s.payload {
+            // A joint-less child body is welded to the trunk; the inertia of a 2 cm sphere.
+            let body = trunk.add_body();
+            body.set_name(PAYLOAD_BODY).map_err(edit_err)?;
+            *body.pos_mut() = p.pos_trunk_m;
+            body.set_mass(p.mass_kg);
+            let i = 0.4 * p.mass_kg * 0.02 * 0.02;
+            *body.inertia_mut() = [i, i, i];
+            body.set_explicitinertial(true);
         }
     }
 

@@ -120,6 +120,33 @@ fn trunk_mass_scale_changes_the_model() {
     assert!((scene.body_mass_kg(&trunk).unwrap() - 1.05 * nominal).abs() < 1e-12);
 }
 
+#[test]
+fn a_payload_adds_its_mass_at_its_place() {
+    let s = SceneSettings {
+        payload: Some(sim_mujoco::Payload {
+            mass_kg: 1.5,
+            pos_trunk_m: [0.1, 0.0, 0.05],
+        }),
+        ..SceneSettings::default()
+    };
+    let scene = Scene::a1(&s).unwrap();
+    assert!((scene.total_mass_kg() - (12.453 + 1.5)).abs() < 1e-9);
+    assert!((scene.body_mass_kg(sim_mujoco::PAYLOAD_BODY).unwrap() - 1.5).abs() < 1e-12);
+    // The payload rides with the trunk: 10 cm ahead of the trunk origin in the world.
+    let mut sim = scene.sim().unwrap();
+    sim.reset(&InitialState::at_rest(0.5, scene.robot().home_pose()))
+        .unwrap();
+    let id = scene
+        .model()
+        .name_to_id(mujoco_rs::mujoco_c::_mjtObjBase::mjOBJ_BODY, "payload")
+        .unwrap();
+    let p = sim.data().xpos()[id];
+    assert!(
+        (p[0] - 0.1).abs() < 1e-12 && (p[2] - 0.55).abs() < 1e-12,
+        "{p:?}"
+    );
+}
+
 fn stand(sim: &mut Sim, home: &[f64; 12], seconds: f64) -> Vec<sim_mujoco::RobotState> {
     let mut out = Vec::new();
     let mut state = sim.state();
