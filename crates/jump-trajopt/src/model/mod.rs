@@ -12,6 +12,7 @@
 
 mod dynamics;
 
+pub(crate) use dynamics::GRAVITY_M_S2;
 pub use dynamics::{FOOT_FRONT, FOOT_REAR, NQ, NU, PointSet, RigidBodyTerms};
 
 use serde::{Deserialize, Serialize};

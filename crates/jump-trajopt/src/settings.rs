@@ -1,0 +1,342 @@
+//! Settings of the transcription and the SQP solver.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+/// Durations of the three contact phases, s.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PhaseDurations {
+    /// Both feet on the ground.
+    pub double_contact_s: f64,
+    /// Only the rear foot on the ground.
+    pub rear_contact_s: f64,
+    /// No foot on the ground (ends at touchdown).
+    pub flight_s: f64,
+}
+
+impl Default for PhaseDurations {
+    /// The paper's hardware timing 0.5 / 0.3 / 0.4 s.
+    fn default() -> Self {
+        Self {
+            double_contact_s: 0.5,
+            rear_contact_s: 0.3,
+            flight_s: 0.4,
+        }
+    }
+}
+
+/// Minimum normal forces per planar foot (= two A1 feet), N.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MinNormalForces {
+    /// Front foot in double contact.
+    pub double_front_n: f64,
+    /// Rear foot in double contact.
+    pub double_rear_n: f64,
+    /// Rear foot in rear-only contact.
+    pub rear_only_n: f64,
+}
+
+impl Default for MinNormalForces {
+    /// The DRCL values: 50 / 30 N in double contact, 50 N rear-only.
+    fn default() -> Self {
+        Self {
+            double_front_n: 50.0,
+            double_rear_n: 30.0,
+            rear_only_n: 50.0,
+        }
+    }
+}
+
+/// Cost weights. Cost = `torque_sq * sum_k dt |tau_k|^2 + terminal_rate_sq * |qd_N[2..7]|^2`
+/// (planar torques in N m; the terminal term penalises the pitch rate and joint speeds at
+/// touchdown, rad/s).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CostWeights {
+    /// Weight of the integrated squared planar torques, 1/(N^2 m^2 s).
+    pub torque_sq: f64,
+    /// Weight of the squared pitch rate and joint speeds at touchdown, s^2/rad^2.
+    pub terminal_rate_sq: f64,
+}
+
+impl Default for CostWeights {
+    fn default() -> Self {
+        Self {
+            torque_sq: 0.01,
+            terminal_rate_sq: 0.1,
+        }
+    }
+}
+
+/// Settings of the sequential quadratic programming solver.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SqpSettings {
+    /// Iteration limit.
+    pub max_iterations: usize,
+    /// Converged when the max-norm of the constraint violation (natural units) is below this...
+    pub violation_tol: f64,
+    /// ... and the max-norm of the step, relative to `1 + |x|`, is below this.
+    pub step_tol: f64,
+    /// Diagonal added to the (convexified) Lagrangian Hessian.
+    pub hessian_regularization: f64,
+    /// Armijo sufficient-decrease constant of the merit line search.
+    pub armijo: f64,
+    /// Smallest line-search step before the iteration is declared stalled.
+    pub min_step: f64,
+}
+
+impl Default for SqpSettings {
+    fn default() -> Self {
+        Self {
+            max_iterations: 150,
+            violation_tol: 1e-6,
+            step_tol: 1e-6,
+            hessian_regularization: 1e-6,
+            armijo: 1e-4,
+            min_step: 1e-6,
+        }
+    }
+}
+
+/// All settings of a jump optimization.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrajoptSettings {
+    /// Grid step, s (the paper: 10 ms).
+    pub dt_s: f64,
+    /// Phase durations; each must be a whole number of grid steps.
+    pub phases: PhaseDurations,
+    /// Coulomb friction coefficient of the feet.
+    pub friction_coefficient: f64,
+    /// Minimum normal forces.
+    pub min_normal_force: MinNormalForces,
+    /// Thigh-joint (hip) height above the ground (or platform) at all times, m.
+    pub hip_clearance_m: f64,
+    /// Calf-joint (knee) height above the ground (or platform) at all times, m.
+    pub knee_clearance_m: f64,
+    /// Swing-foot clearance above the ground/platform (beyond the foot radius), m.
+    pub foot_clearance_m: f64,
+    /// The landing platform starts this far behind the rear foot's landing point, m.
+    pub platform_margin_m: f64,
+    /// Width of the smoothed platform edge (tanh profile), m.
+    pub platform_edge_width_m: f64,
+    /// Bound on |pitch|, degrees; `None` leaves pitch free.
+    pub pitch_bound_deg: Option<f64>,
+    /// Enforce the joint speed limit |qd| <= joint_speed_limit_rad_s.
+    pub speed_limit: bool,
+    /// Enforce the motor voltage constraint |alpha tau + beta qd| <= V_bat on every motor.
+    pub voltage_limit: bool,
+    /// Enforce the total battery power <= P_bat (nonlinear; beyond the paper).
+    pub power_limit: bool,
+    /// Thigh and calf angles of both legs in the initial crouch, rad (DRCL jump start pose).
+    pub initial_joints_rad: [f64; 2],
+    /// Thigh and calf angles of both legs at touchdown, rad (the A1 home pose).
+    pub landing_joints_rad: [f64; 2],
+    /// Cost weights.
+    pub weights: CostWeights,
+    /// Solver settings.
+    pub sqp: SqpSettings,
+}
+
+impl Default for TrajoptSettings {
+    fn default() -> Self {
+        Self {
+            dt_s: 0.01,
+            phases: PhaseDurations::default(),
+            friction_coefficient: 0.8,
+            min_normal_force: MinNormalForces::default(),
+            hip_clearance_m: 0.07,
+            knee_clearance_m: 0.05,
+            foot_clearance_m: 0.0,
+            platform_margin_m: 0.1,
+            platform_edge_width_m: 0.01,
+            pitch_bound_deg: Some(45.0),
+            speed_limit: true,
+            voltage_limit: true,
+            power_limit: false,
+            initial_joints_rad: [1.2566, -2.355],
+            landing_joints_rad: [0.9, -1.8],
+            weights: CostWeights::default(),
+            sqp: SqpSettings::default(),
+        }
+    }
+}
+
+/// Number of grid steps of a duration, if it is a positive whole multiple of `dt_s`.
+pub(crate) fn steps_on_grid(phase: &'static str, duration_s: f64, dt_s: f64) -> Result<usize> {
+    let err = Error::PhaseNotOnGrid {
+        phase,
+        duration_s,
+        dt_s,
+    };
+    if !duration_s.is_finite() || duration_s <= 0.0 {
+        return Err(err);
+    }
+    let n = (duration_s / dt_s).round();
+    if n < 1.0 || (n * dt_s - duration_s).abs() > 1e-9 * duration_s.max(1.0) || n > 10_000.0 {
+        return Err(err);
+    }
+    Ok(n as usize)
+}
+
+fn check(name: &'static str, value: f64, ok: bool, reason: &'static str) -> Result<()> {
+    if value.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(Error::InvalidSetting {
+            name,
+            value,
+            reason,
+        })
+    }
+}
+
+impl TrajoptSettings {
+    /// Check every setting; returns the number of grid steps per phase.
+    ///
+    /// # Errors
+    /// [`Error::PhaseNotOnGrid`] or [`Error::InvalidSetting`].
+    pub fn validate(&self) -> Result<[usize; 3]> {
+        check(
+            "dt_s",
+            self.dt_s,
+            self.dt_s > 1e-4 && self.dt_s <= 0.1,
+            "must lie in (1e-4, 0.1] s",
+        )?;
+        let n = [
+            steps_on_grid("double-contact", self.phases.double_contact_s, self.dt_s)?,
+            steps_on_grid("rear-contact", self.phases.rear_contact_s, self.dt_s)?,
+            steps_on_grid("flight", self.phases.flight_s, self.dt_s)?,
+        ];
+        let mu = self.friction_coefficient;
+        check(
+            "friction_coefficient",
+            mu,
+            mu > 0.0 && mu <= 5.0,
+            "must lie in (0, 5]",
+        )?;
+        let m = &self.min_normal_force;
+        for (name, v) in [
+            ("min_normal_force.double_front_n", m.double_front_n),
+            ("min_normal_force.double_rear_n", m.double_rear_n),
+            ("min_normal_force.rear_only_n", m.rear_only_n),
+        ] {
+            check(name, v, v >= 0.0, "must be >= 0")?;
+        }
+        for (name, v) in [
+            ("hip_clearance_m", self.hip_clearance_m),
+            ("knee_clearance_m", self.knee_clearance_m),
+            ("foot_clearance_m", self.foot_clearance_m),
+            ("platform_margin_m", self.platform_margin_m),
+        ] {
+            check(name, v, (0.0..1.0).contains(&v), "must lie in [0, 1) m")?;
+        }
+        let w = self.platform_edge_width_m;
+        check(
+            "platform_edge_width_m",
+            w,
+            w > 0.0 && w < 0.5,
+            "must lie in (0, 0.5) m",
+        )?;
+        if let Some(p) = self.pitch_bound_deg {
+            check(
+                "pitch_bound_deg",
+                p,
+                p > 0.0 && p <= 180.0,
+                "must lie in (0, 180]",
+            )?;
+        }
+        let wt = &self.weights;
+        check(
+            "weights.torque_sq",
+            wt.torque_sq,
+            wt.torque_sq > 0.0,
+            "must be > 0",
+        )?;
+        check(
+            "weights.terminal_rate_sq",
+            wt.terminal_rate_sq,
+            wt.terminal_rate_sq >= 0.0,
+            "must be >= 0",
+        )?;
+        let s = &self.sqp;
+        check(
+            "sqp.max_iterations",
+            s.max_iterations as f64,
+            s.max_iterations >= 1,
+            "must be >= 1",
+        )?;
+        check(
+            "sqp.violation_tol",
+            s.violation_tol,
+            s.violation_tol > 0.0,
+            "must be > 0",
+        )?;
+        check("sqp.step_tol", s.step_tol, s.step_tol > 0.0, "must be > 0")?;
+        check(
+            "sqp.hessian_regularization",
+            s.hessian_regularization,
+            s.hessian_regularization >= 0.0,
+            "must be >= 0",
+        )?;
+        check(
+            "sqp.armijo",
+            s.armijo,
+            s.armijo > 0.0 && s.armijo < 0.5,
+            "must lie in (0, 0.5)",
+        )?;
+        check(
+            "sqp.min_step",
+            s.min_step,
+            s.min_step > 0.0 && s.min_step < 1.0,
+            "must lie in (0, 1)",
+        )?;
+        for v in self
+            .initial_joints_rad
+            .iter()
+            .chain(&self.landing_joints_rad)
+        {
+            check("initial/landing joints", *v, true, "must be finite")?;
+        }
+        Ok(n)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_grid() {
+        assert_eq!(TrajoptSettings::default().validate().unwrap(), [50, 30, 40]);
+    }
+
+    #[test]
+    fn off_grid_phase_is_an_error() {
+        let mut s = TrajoptSettings::default();
+        s.phases.rear_contact_s = 0.305;
+        assert!(matches!(
+            s.validate(),
+            Err(Error::PhaseNotOnGrid {
+                phase: "rear-contact",
+                ..
+            })
+        ));
+        s.phases.rear_contact_s = 0.0;
+        assert!(matches!(s.validate(), Err(Error::PhaseNotOnGrid { .. })));
+        s.phases.rear_contact_s = f64::NAN;
+        assert!(matches!(s.validate(), Err(Error::PhaseNotOnGrid { .. })));
+    }
+
+    #[test]
+    fn settings_parse_with_defaults_and_reject_unknown_fields() {
+        let s: TrajoptSettings = serde_json::from_str(r#"{"pitch_bound_deg": null}"#).unwrap();
+        assert_eq!(s.pitch_bound_deg, None);
+        assert_eq!(s.dt_s, 0.01);
+        assert!(serde_json::from_str::<TrajoptSettings>(r#"{"dtt": 1}"#).is_err());
+    }
+}

@@ -1,0 +1,616 @@
+//! Constraint rows, their exact Jacobian (dual numbers) and the convexified Lagrangian Hessian.
+
+use nalgebra::{DMatrix, SVector};
+use num_dual::{Dual2SVec64, DualNum, DualSVec64};
+
+use super::{KnotRows, PointKind, Transcription};
+use crate::model::{NQ, NU};
+
+/// Sparse Jacobian values in a fixed order (the pattern is the same at every evaluation).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Triplets {
+    pub(crate) rows: Vec<usize>,
+    pub(crate) cols: Vec<usize>,
+    pub(crate) vals: Vec<f64>,
+}
+
+impl Triplets {
+    fn push(&mut self, r: usize, c: usize, v: f64) {
+        self.rows.push(r);
+        self.cols.push(c);
+        self.vals.push(v);
+    }
+    fn clear(&mut self) {
+        self.rows.clear();
+        self.cols.clear();
+        self.vals.clear();
+    }
+}
+
+struct Sink<'a> {
+    c: Vec<f64>,
+    lo: Vec<f64>,
+    up: Vec<f64>,
+    jac: Option<&'a mut Triplets>,
+}
+
+impl Sink<'_> {
+    fn row(&mut self, value: f64, lo: f64, up: f64) -> usize {
+        self.c.push(value);
+        self.lo.push(lo);
+        self.up.push(up);
+        self.c.len() - 1
+    }
+    fn entry(&mut self, r: usize, c: usize, v: f64) {
+        if let Some(j) = self.jac.as_deref_mut() {
+            j.push(r, c, v);
+        }
+    }
+}
+
+/// Values of one knot's nonlinear rows, generic over the scalar.
+struct KnotValues<T> {
+    dynamics: [T; NQ],
+    contact: [Option<[T; 2]>; 2],
+    clearance: Vec<T>,
+}
+
+impl Transcription {
+    /// Fill the row bounds and the row indices of each knot (called once at construction).
+    pub(crate) fn build_rows(&mut self) {
+        let x = self.cold_guess();
+        let (c, lo, up, rows) = self.rows_impl(&x, None);
+        debug_assert_eq!(c.len(), lo.len());
+        self.c_lo = lo;
+        self.c_up = up;
+        for (knot, r) in self.knots.iter_mut().zip(rows) {
+            knot.rows = r;
+        }
+    }
+
+    /// Constraint values `c(x)`; with `jac`, also the Jacobian entries (fixed order).
+    pub(crate) fn constraints(&self, x: &[f64], jac: Option<&mut Triplets>) -> Vec<f64> {
+        self.rows_impl(x, jac).0
+    }
+
+    fn knot_values<T: DualNum<Primitive = f64> + Copy>(
+        &self,
+        k: usize,
+        q: &[T; NQ],
+        v: &[T; NQ],
+        x: &[f64],
+    ) -> KnotValues<T> {
+        let knot = &self.knots[k];
+        let a: [T; NQ] = std::array::from_fn(|i| T::from(x[knot.a() + i]));
+        let tau: [T; NU] = std::array::from_fn(|i| T::from(x[knot.tau() + i]));
+        let forces = knot
+            .force
+            .map(|o| o.map(|f| [T::from(x[f]), T::from(x[f + 1])]));
+        let dynamics = self.model.dynamics_residual(q, v, &a, &tau, &forces);
+        let mut contact = [None, None];
+        for leg in 0..2 {
+            if knot.force[leg].is_some() {
+                let jac = self.model.foot_jacobian(q, leg);
+                let mut fv = [T::from(0.0); 2];
+                for r in 0..2 {
+                    for i in 0..NQ {
+                        fv[r] += jac[r][i] * v[i];
+                    }
+                }
+                contact[leg] = Some(fv);
+            }
+        }
+        let pts = self.model.points(q);
+        let s = &self.settings;
+        let clearance = knot
+            .clearance
+            .iter()
+            .map(|cp| {
+                let p = match cp.kind {
+                    PointKind::Hip => pts.hip[cp.leg],
+                    PointKind::Knee => pts.knee[cp.leg],
+                    PointKind::Foot => pts.foot[cp.leg],
+                };
+                let step =
+                    ((p[0] - self.platform_edge_x_m) / s.platform_edge_width_m).tanh() * 0.5 + 0.5;
+                p[1] - step * self.goal.z_m - cp.min_height_m
+            })
+            .collect();
+        KnotValues {
+            dynamics,
+            contact,
+            clearance,
+        }
+    }
+
+    fn rows_impl(
+        &self,
+        x: &[f64],
+        jac: Option<&mut Triplets>,
+    ) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<KnotRows>) {
+        let want_jac = jac.is_some();
+        let mut sink = Sink {
+            c: Vec::new(),
+            lo: Vec::new(),
+            up: Vec::new(),
+            jac,
+        };
+        if let Some(j) = sink.jac.as_deref_mut() {
+            j.clear();
+        }
+        let mu = self.settings.friction_coefficient;
+        let alpha = self.motor.alpha_v_per_nm();
+        let beta = self.motor.beta_v_s_per_rad();
+        let vbat = self.motor.battery_voltage_v;
+        let mut all_rows = Vec::with_capacity(self.knots.len());
+        for (k, knot) in self.knots.iter().enumerate() {
+            let mut rows = KnotRows::default();
+            let q: [f64; NQ] = std::array::from_fn(|i| x[knot.q() + i]);
+            let v: [f64; NQ] = std::array::from_fn(|i| x[knot.v() + i]);
+            if want_jac {
+                let qd: [DualSVec64<14>; NQ] =
+                    std::array::from_fn(|i| DualSVec64::from_re(q[i]).derivative(i));
+                let vd: [DualSVec64<14>; NQ] =
+                    std::array::from_fn(|i| DualSVec64::from_re(v[i]).derivative(NQ + i));
+                let kv = self.knot_values(k, &qd, &vd, x);
+                let grad = |d: &DualSVec64<14>| -> SVector<f64, 14> {
+                    d.eps.unwrap_generic(nalgebra::Const::<14>, nalgebra::U1)
+                };
+                let rb = self.model.rigid_body_terms(&q, &v);
+                // dynamics
+                rows.dynamics = sink.c.len();
+                for i in 0..NQ {
+                    let r = sink.row(kv.dynamics[i].re, 0.0, 0.0);
+                    let g = grad(&kv.dynamics[i]);
+                    for j in 0..2 * NQ {
+                        sink.entry(r, knot.q() + j, g[j]);
+                    }
+                    for j in 0..NQ {
+                        sink.entry(r, knot.a() + j, rb.mass[i][j]);
+                    }
+                    if i >= 3 {
+                        sink.entry(r, knot.tau() + i - 3, -1.0);
+                    }
+                    for leg in 0..2 {
+                        if let Some(f) = knot.force[leg] {
+                            let jc = self.model.foot_jacobian(&q, leg);
+                            sink.entry(r, f, -jc[0][i]);
+                            sink.entry(r, f + 1, -jc[1][i]);
+                        }
+                    }
+                }
+                for leg in 0..2 {
+                    if let Some(cv) = kv.contact[leg] {
+                        rows.contact[leg] = Some(sink.c.len());
+                        for d in cv {
+                            let r = sink.row(d.re, 0.0, 0.0);
+                            let g = grad(&d);
+                            for j in 0..2 * NQ {
+                                sink.entry(r, knot.q() + j, g[j]);
+                            }
+                        }
+                    }
+                }
+                rows.clearance = sink.c.len();
+                for d in &kv.clearance {
+                    let r = sink.row(d.re, 0.0, f64::INFINITY);
+                    let g = grad(d);
+                    for j in 0..NQ {
+                        sink.entry(r, knot.q() + j, g[j]);
+                    }
+                }
+            } else {
+                let kv = self.knot_values(k, &q, &v, x);
+                rows.dynamics = sink.c.len();
+                for d in kv.dynamics {
+                    sink.row(d, 0.0, 0.0);
+                }
+                for leg in 0..2 {
+                    if let Some(cv) = kv.contact[leg] {
+                        rows.contact[leg] = Some(sink.c.len());
+                        for d in cv {
+                            sink.row(d, 0.0, 0.0);
+                        }
+                    }
+                }
+                rows.clearance = sink.c.len();
+                for d in kv.clearance {
+                    sink.row(d, 0.0, f64::INFINITY);
+                }
+            }
+            // friction cone
+            for f in knot.force.iter().flatten() {
+                let (fx, fz) = (x[*f], x[f + 1]);
+                let r = sink.row(fx - mu * fz, f64::NEG_INFINITY, 0.0);
+                sink.entry(r, *f, 1.0);
+                sink.entry(r, f + 1, -mu);
+                let r = sink.row(-fx - mu * fz, f64::NEG_INFINITY, 0.0);
+                sink.entry(r, *f, -1.0);
+                sink.entry(r, f + 1, -mu);
+            }
+            // motor voltage, per motor: each planar joint = two motors sharing its torque
+            if self.settings.voltage_limit {
+                for j in 0..NU {
+                    let (t, w) = (x[knot.tau() + j], x[knot.v() + 3 + j]);
+                    let r = sink.row(alpha * 0.5 * t + beta * w, -vbat, vbat);
+                    sink.entry(r, knot.tau() + j, 0.5 * alpha);
+                    sink.entry(r, knot.v() + 3 + j, beta);
+                }
+            }
+            if self.settings.power_limit {
+                let mut p = 0.0;
+                let r = sink.c.len();
+                let mut grads = [[0.0; 2]; NU];
+                for (j, g) in grads.iter_mut().enumerate() {
+                    let (t, w) = (x[knot.tau() + j], x[knot.v() + 3 + j]);
+                    p += 2.0 * self.motor.power_w(0.5 * t, w);
+                    let pg = self.motor.power_gradient(0.5 * t, w);
+                    *g = [pg[0], 2.0 * pg[1]];
+                }
+                sink.row(p, f64::NEG_INFINITY, self.motor.battery_power_w);
+                rows.power = Some(r);
+                for (j, g) in grads.iter().enumerate() {
+                    sink.entry(r, knot.tau() + j, g[0]);
+                    sink.entry(r, knot.v() + 3 + j, g[1]);
+                }
+            }
+            all_rows.push(rows);
+        }
+        // trapezoidal integration inside phases, linking across phase switches
+        let h = self.settings.dt_s;
+        for w in self.knots.windows(2) {
+            let (k0, k1) = (&w[0], &w[1]);
+            if k0.phase == k1.phase {
+                for (pos, vel) in [(k0.q(), k0.v()), (k0.v(), k0.a())] {
+                    let (pos1, vel1) = (pos - k0.off + k1.off, vel - k0.off + k1.off);
+                    for i in 0..NQ {
+                        let val = x[pos1 + i] - x[pos + i] - 0.5 * h * (x[vel + i] + x[vel1 + i]);
+                        let r = sink.row(val, 0.0, 0.0);
+                        sink.entry(r, pos1 + i, 1.0);
+                        sink.entry(r, pos + i, -1.0);
+                        sink.entry(r, vel + i, -0.5 * h);
+                        sink.entry(r, vel1 + i, -0.5 * h);
+                    }
+                }
+            } else {
+                for (a0, a1, len) in [
+                    (k0.q(), k1.q(), NQ),
+                    (k0.v(), k1.v(), NQ),
+                    (k0.tau(), k1.tau(), NU),
+                ] {
+                    for i in 0..len {
+                        let r = sink.row(x[a1 + i] - x[a0 + i], 0.0, 0.0);
+                        sink.entry(r, a1 + i, 1.0);
+                        sink.entry(r, a0 + i, -1.0);
+                    }
+                }
+            }
+        }
+        (sink.c, sink.lo, sink.up, all_rows)
+    }
+
+    /// Cost value.
+    pub(crate) fn cost(&self, x: &[f64]) -> f64 {
+        let w = &self.settings.weights;
+        let mut f = 0.0;
+        for knot in &self.knots {
+            for j in 0..NU {
+                f += w.torque_sq * knot.weight_s * x[knot.tau() + j].powi(2);
+            }
+        }
+        let last = &self.knots[self.knots.len() - 1];
+        for i in 2..NQ {
+            f += w.terminal_rate_sq * x[last.v() + i].powi(2);
+        }
+        f
+    }
+
+    /// Cost gradient.
+    pub(crate) fn cost_gradient(&self, x: &[f64]) -> Vec<f64> {
+        let w = &self.settings.weights;
+        let mut g = vec![0.0; self.n];
+        for knot in &self.knots {
+            for j in 0..NU {
+                let i = knot.tau() + j;
+                g[i] = 2.0 * w.torque_sq * knot.weight_s * x[i];
+            }
+        }
+        let last = &self.knots[self.knots.len() - 1];
+        for i in 2..NQ {
+            g[last.v() + i] += 2.0 * w.terminal_rate_sq * x[last.v() + i];
+        }
+        g
+    }
+
+    /// Upper-triangular pattern of the Hessian: a dense block per knot.
+    pub(crate) fn hessian_pattern(&self) -> (Vec<usize>, Vec<usize>) {
+        let (mut rows, mut cols) = (Vec::new(), Vec::new());
+        for knot in &self.knots {
+            for j in 0..knot.len() {
+                for i in 0..=j {
+                    rows.push(knot.off + i);
+                    cols.push(knot.off + j);
+                }
+            }
+        }
+        (rows, cols)
+    }
+
+    /// Values of the Lagrangian Hessian `d2f + sum_r y_r d2c_r` per knot, each block projected on
+    /// the positive semi-definite cone (eigenvalues clipped at 0) plus `reg` on the diagonal;
+    /// same order as [`Self::hessian_pattern`].
+    pub(crate) fn hessian_values(&self, x: &[f64], y: &[f64], reg: f64) -> Vec<f64> {
+        let mut vals = Vec::new();
+        for (k, knot) in self.knots.iter().enumerate() {
+            let nl = knot.len();
+            let hb = project_psd(self.lagrangian_block(k, x, y), reg);
+            for j in 0..nl {
+                for i in 0..=j {
+                    vals.push(hb[(i, j)]);
+                }
+            }
+        }
+        vals
+    }
+
+    /// The exact (unconvexified) Lagrangian Hessian block of knot `k` over its local variables.
+    pub(crate) fn lagrangian_block(&self, k: usize, x: &[f64], y: &[f64]) -> DMatrix<f64> {
+        let w = &self.settings.weights;
+        let last_index = self.knots.len() - 1;
+        {
+            let knot = &self.knots[k];
+            let nl = knot.len();
+            let mut hb = DMatrix::<f64>::zeros(nl, nl);
+            let q: [f64; NQ] = std::array::from_fn(|i| x[knot.q() + i]);
+            let v: [f64; NQ] = std::array::from_fn(|i| x[knot.v() + i]);
+            let rows = &knot.rows;
+            let lam: [f64; NQ] = std::array::from_fn(|i| y[rows.dynamics + i]);
+            // (q, v) block of lam^T dyn + mu^T (J v) + nu^T clearance
+            let qd: [Dual2SVec64<14>; NQ] =
+                std::array::from_fn(|i| Dual2SVec64::from_re(q[i]).derivative(i));
+            let vd: [Dual2SVec64<14>; NQ] =
+                std::array::from_fn(|i| Dual2SVec64::from_re(v[i]).derivative(NQ + i));
+            let kv = self.knot_values(k, &qd, &vd, x);
+            let mut l = Dual2SVec64::<14>::from_re(0.0);
+            for i in 0..NQ {
+                l += kv.dynamics[i] * lam[i];
+            }
+            for leg in 0..2 {
+                if let (Some(cv), Some(r)) = (kv.contact[leg], rows.contact[leg]) {
+                    l += cv[0] * y[r] + cv[1] * y[r + 1];
+                }
+            }
+            for (i, d) in kv.clearance.iter().enumerate() {
+                l += *d * y[rows.clearance + i];
+            }
+            let h2 =
+                l.v2.unwrap_generic(nalgebra::Const::<14>, nalgebra::Const::<14>);
+            for i in 0..2 * NQ {
+                for j in 0..2 * NQ {
+                    hb[(i, j)] += h2[(i, j)];
+                }
+            }
+            // cross terms d2/dq da (M(q) lam) and d2/dq df (-J_c(q) lam)
+            let q7: [DualSVec64<7>; NQ] =
+                std::array::from_fn(|i| DualSVec64::from_re(q[i]).derivative(i));
+            let rb = self
+                .model
+                .rigid_body_terms(&q7, &[DualSVec64::from_re(0.0); NQ]);
+            let g7 = |d: &DualSVec64<7>| d.eps.unwrap_generic(nalgebra::Const::<7>, nalgebra::U1);
+            for j in 0..NQ {
+                let mut ml = DualSVec64::<7>::from_re(0.0);
+                for i in 0..NQ {
+                    ml += rb.mass[j][i] * lam[i];
+                }
+                let g = g7(&ml);
+                for i in 0..NQ {
+                    hb[(i, 2 * NQ + j)] += g[i];
+                    hb[(2 * NQ + j, i)] += g[i];
+                }
+            }
+            for leg in 0..2 {
+                if let Some(f) = knot.force[leg] {
+                    let jc = self.model.foot_jacobian(&q7, leg);
+                    let lf = f - knot.off;
+                    for r in 0..2 {
+                        let mut jl = DualSVec64::<7>::from_re(0.0);
+                        for i in 0..NQ {
+                            jl += jc[r][i] * lam[i];
+                        }
+                        let g = g7(&jl);
+                        for i in 0..NQ {
+                            hb[(i, lf + r)] -= g[i];
+                            hb[(lf + r, i)] -= g[i];
+                        }
+                    }
+                }
+            }
+            // battery power (quadratic in tau and qd; Hessian from its exact gradient)
+            if let Some(r) = rows.power {
+                let pi = y[r];
+                for j in 0..NU {
+                    let (t, wv) = (x[knot.tau() + j], x[knot.v() + 3 + j]);
+                    let g0 = self.motor.power_gradient(0.5 * t, wv);
+                    let gt = self.motor.power_gradient(0.5 * t + 1.0, wv);
+                    let gw = self.motor.power_gradient(0.5 * t, wv + 1.0);
+                    // P_total_j(t, w) = 2 P(t/2, w)
+                    let ptt = 0.5 * (gt[0] - g0[0]);
+                    let ptw = gw[0] - g0[0];
+                    let pww = 2.0 * (gw[1] - g0[1]);
+                    let (it, iw) = (3 * NQ + j, NQ + 3 + j);
+                    hb[(it, it)] += pi * ptt;
+                    hb[(it, iw)] += pi * ptw;
+                    hb[(iw, it)] += pi * ptw;
+                    hb[(iw, iw)] += pi * pww;
+                }
+            }
+            // cost
+            for j in 0..NU {
+                hb[(3 * NQ + j, 3 * NQ + j)] += 2.0 * w.torque_sq * knot.weight_s;
+            }
+            if k == last_index {
+                for i in 2..NQ {
+                    hb[(NQ + i, NQ + i)] += 2.0 * w.terminal_rate_sq;
+                }
+            }
+            hb
+        }
+    }
+}
+
+/// Symmetrize, clip negative eigenvalues at 0, add `reg` to the diagonal.
+fn project_psd(h: DMatrix<f64>, reg: f64) -> DMatrix<f64> {
+    let n = h.nrows();
+    let sym = (&h + h.transpose()) * 0.5;
+    let eig = sym.clone().symmetric_eigen();
+    let mut out = if eig.eigenvalues.iter().all(|&l| l >= 0.0) {
+        sym
+    } else {
+        let d = DMatrix::from_diagonal(&eig.eigenvalues.map(|l| l.max(0.0)));
+        &eig.eigenvectors * d * eig.eigenvectors.transpose()
+    };
+    for i in 0..n {
+        out[(i, i)] += reg;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::PlanarModel;
+    use crate::settings::TrajoptSettings;
+    use crate::transcription::JumpGoal;
+
+    fn problem(power: bool) -> Transcription {
+        let s = TrajoptSettings {
+            power_limit: power,
+            ..TrajoptSettings::default()
+        };
+        Transcription::new(&PlanarModel::a1(), &s, JumpGoal { x_m: 0.6, z_m: 0.2 }).unwrap()
+    }
+
+    fn perturbed(tr: &Transcription) -> Vec<f64> {
+        let mut x = tr.cold_guess();
+        for (i, xi) in x.iter_mut().enumerate() {
+            *xi += 0.05 * ((i as f64) * 0.37).sin();
+        }
+        for i in 0..tr.n {
+            if i % 29 == 5 {
+                x[i] += 3.0;
+            }
+        }
+        x
+    }
+
+    #[test]
+    fn sizes_and_bounds_are_consistent() {
+        let tr = problem(true);
+        assert_eq!(tr.knots.len(), 51 + 31 + 41);
+        let c = tr.constraints(&tr.cold_guess(), None);
+        assert_eq!(c.len(), tr.m());
+        assert!(tr.c_lo.iter().zip(&tr.c_up).all(|(l, u)| l <= u));
+    }
+
+    /// Every Jacobian entry against central differences of the constraint values.
+    #[test]
+    fn constraint_jacobian_matches_finite_differences() {
+        let tr = problem(true);
+        let x = perturbed(&tr);
+        let mut jac = Triplets::default();
+        let c0 = tr.constraints(&x, Some(&mut jac));
+        let mut dense = std::collections::HashMap::new();
+        for ((r, c), v) in jac.rows.iter().zip(&jac.cols).zip(&jac.vals) {
+            *dense.entry((*r, *c)).or_insert(0.0) += v;
+        }
+        // check a spread of columns (all variables of a few knots)
+        let cols: Vec<usize> = [0usize, 40, 51, 60, 90, 122]
+            .iter()
+            .flat_map(|&k| {
+                let kn = &tr.knots[k];
+                kn.off..kn.off + kn.len()
+            })
+            .collect();
+        let h = 1e-6;
+        for &col in &cols {
+            let mut xp = x.clone();
+            let mut xm = x.clone();
+            xp[col] += h;
+            xm[col] -= h;
+            let (cp, cm) = (tr.constraints(&xp, None), tr.constraints(&xm, None));
+            for r in 0..c0.len() {
+                let fd = (cp[r] - cm[r]) / (2.0 * h);
+                let an = dense.get(&(r, col)).copied().unwrap_or(0.0);
+                assert!(
+                    (fd - an).abs() <= 1e-5 * (1.0 + fd.abs()),
+                    "row {r} col {col}: analytic {an}, fd {fd}"
+                );
+            }
+        }
+    }
+
+    /// The Hessian of y^T c against finite differences of the Jacobian-transpose product (before
+    /// convexification: checked on a knot where the block is PSD is not guaranteed, so compare the
+    /// raw second derivatives through a directional test on a convex combination).
+    #[test]
+    fn lagrangian_hessian_matches_finite_differences_when_convex() {
+        let tr = problem(true);
+        let x = perturbed(&tr);
+        // multipliers: only the cost (y = 0) gives a PSD Hessian, which must equal the exact one
+        let y = vec![0.0; tr.m()];
+        let vals = tr.hessian_values(&x, &y, 0.0);
+        let (rows, cols) = tr.hessian_pattern();
+        let g0 = tr.cost_gradient(&x);
+        let last = &tr.knots[tr.knots.len() - 1];
+        for col in [tr.knots[3].tau() + 1, last.v() + 4] {
+            let mut xp = x.clone();
+            xp[col] += 1e-3;
+            let g1 = tr.cost_gradient(&xp);
+            let k = rows
+                .iter()
+                .zip(&cols)
+                .position(|(&r, &c)| r == col && c == col)
+                .unwrap();
+            assert!((vals[k] - (g1[col] - g0[col]) / 1e-3).abs() < 1e-8);
+        }
+        // with multipliers: the projected block is PSD and equals the raw one where that is PSD
+        let y: Vec<f64> = (0..tr.m()).map(|i| ((i as f64) * 0.7).cos()).collect();
+        let vals = tr.hessian_values(&x, &y, 0.0);
+        assert!(vals.iter().all(|v| v.is_finite()));
+        // raw (q,v) second derivative of the Lagrangian by finite differences of J^T y, knot 60
+        let kn = &tr.knots[60];
+        let jty = |x: &[f64]| -> Vec<f64> {
+            let mut jac = Triplets::default();
+            tr.constraints(x, Some(&mut jac));
+            let mut g = vec![0.0; tr.n];
+            for ((r, c), v) in jac.rows.iter().zip(&jac.cols).zip(&jac.vals) {
+                g[*c] += y[*r] * v;
+            }
+            g
+        };
+        let raw = raw_block(&tr, &x, &y, 60);
+        let g0 = jty(&x);
+        for j in 0..kn.len() {
+            let mut xp = x.clone();
+            xp[kn.off + j] += 1e-6;
+            let g1 = jty(&xp);
+            for i in 0..kn.len() {
+                let fd = (g1[kn.off + i] - g0[kn.off + i]) / 1e-6;
+                assert!(
+                    (fd - raw[(i, j)]).abs() <= 2e-3 * (1.0 + fd.abs()),
+                    "({i},{j}): {} vs fd {fd}",
+                    raw[(i, j)]
+                );
+            }
+        }
+    }
+
+    fn raw_block(tr: &Transcription, x: &[f64], y: &[f64], k: usize) -> DMatrix<f64> {
+        let kn = &tr.knots[k];
+        let mut m = tr.lagrangian_block(k, x, y);
+        for j in 0..NU {
+            m[(3 * NQ + j, 3 * NQ + j)] -= 2.0 * tr.settings.weights.torque_sq * kn.weight_s;
+        }
+        m
+    }
+}

@@ -1,0 +1,391 @@
+//! Direct-collocation transcription of the three-phase jump.
+//!
+//! # Discretization
+//! Each phase `p` has `N_p + 1` knots on the `dt` grid; the last knot of a phase and the first
+//! knot of the next one are two copies of the same instant, linked by `q`, `qd`, `tau` equality
+//! (so the contact force and the acceleration may jump at the switch, as they do physically).
+//! Every knot carries `q, qd, qdd` (7 each), `tau` (4) and the forces of the feet in contact
+//! (world x, z; 2 per foot).
+//!
+//! * **Dynamics** at every knot, in inverse-dynamics form:
+//!   `M(q) qdd + h(q, qd) - S tau - sum_c J_c(q)^T f_c = 0`.
+//! * **Integration: trapezoidal** between consecutive knots of a phase,
+//!   `q+ = q + dt/2 (qd + qd+)` and `qd+ = qd + dt/2 (qdd + qdd+)`. Trapezoidal is second order
+//!   and time-symmetric, so the flight conserves momentum to O(dt^2) (implicit Euler does not:
+//!   see the issue), which the replay test checks.
+//! * **Contact: velocity level.** A foot in contact has zero velocity `J_c(q) qd = 0` at every knot
+//!   of its contact phases; its position is fixed only through the initial configuration. Fixing
+//!   both the position and the velocity at every knot would over-constrain the trapezoidal rule
+//!   (it forces the O(dt^2) curvature terms to vanish and freezes the robot); with the velocity form
+//!   the stance foot drifts only by O(dt^2) (reported as `max_foot_drift_m`, below 1 mm).
+//! * Friction cone `|f_x| <= mu f_z`, minimum normal forces (bounds), joint position / speed /
+//!   torque bounds, the motor voltage `|alpha tau_m + beta qd| <= V_bat` per motor (linear), the
+//!   optional battery power `sum P_i <= P_bat` (nonlinear), an optional pitch bound, and clearance
+//!   rows: hips, knees (always) and swing feet above the ground or, past the platform edge, the
+//!   platform (a tanh-smoothed step).
+//! * Boundary: the initial crouch (feet on the ground, zero velocity) is fixed; the touchdown knot
+//!   has the trunk at the goal, zero pitch and the landing joint angles (so both feet touch the
+//!   platform).
+//! * Cost: `w_tau sum_k w_k |tau_k|^2 + w_term |qd_N[2..]|^2` with trapezoidal quadrature weights.
+
+mod eval;
+
+use crate::error::{Error, Result};
+use crate::model::{FOOT_FRONT, FOOT_REAR, NQ, NU, PlanarModel};
+use crate::motor::MotorConstants;
+use crate::settings::TrajoptSettings;
+
+/// A jump target: trunk displacement from the initial crouch to touchdown.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JumpGoal {
+    /// Forward distance, m.
+    pub x_m: f64,
+    /// Height of the landing platform above the take-off ground, m.
+    pub z_m: f64,
+}
+
+impl JumpGoal {
+    /// Range of goals this optimizer accepts (`solve` returns [`Error::GoalOutOfRange`] outside).
+    pub const RANGE: &'static str = "0 <= x <= 1.2 m, 0 <= z <= 0.6 m";
+
+    /// Check the goal against [`Self::RANGE`].
+    ///
+    /// # Errors
+    /// [`Error::GoalOutOfRange`].
+    pub fn validate(&self) -> Result<()> {
+        let ok = self.x_m.is_finite()
+            && self.z_m.is_finite()
+            && (0.0..=1.2).contains(&self.x_m)
+            && (0.0..=0.6).contains(&self.z_m);
+        if ok {
+            Ok(())
+        } else {
+            Err(Error::GoalOutOfRange {
+                x_m: self.x_m,
+                z_m: self.z_m,
+                range: Self::RANGE,
+            })
+        }
+    }
+}
+
+/// Contact phase.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Phase {
+    /// Both feet on the ground.
+    DoubleContact,
+    /// Rear foot only.
+    RearContact,
+    /// No contact.
+    Flight,
+}
+
+impl Phase {
+    /// Feet in contact (front, rear).
+    pub fn contacts(self) -> [bool; 2] {
+        match self {
+            Phase::DoubleContact => [true, true],
+            Phase::RearContact => [false, true],
+            Phase::Flight => [false, false],
+        }
+    }
+
+    pub(crate) const ALL: [Phase; 3] = [Phase::DoubleContact, Phase::RearContact, Phase::Flight];
+}
+
+/// One knot of the transcription.
+#[derive(Clone, Debug)]
+pub(crate) struct Knot {
+    pub(crate) phase: Phase,
+    pub(crate) t_s: f64,
+    /// Offset of `q` in the decision vector; `qd` at +7, `qdd` at +14, `tau` at +21, forces at +25.
+    pub(crate) off: usize,
+    /// Offset of each contact foot's force (x, z), if in contact.
+    pub(crate) force: [Option<usize>; 2],
+    /// Quadrature weight of the torque cost, s.
+    pub(crate) weight_s: f64,
+    /// Clearance points of this knot.
+    pub(crate) clearance: Vec<ClearancePoint>,
+    /// Row indices (filled by the row pass).
+    pub(crate) rows: KnotRows,
+}
+
+/// Where the nonlinear rows of a knot are (their multipliers enter the Hessian).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct KnotRows {
+    pub(crate) dynamics: usize,
+    pub(crate) contact: [Option<usize>; 2],
+    pub(crate) clearance: usize,
+    pub(crate) power: Option<usize>,
+}
+
+impl Knot {
+    pub(crate) fn q(&self) -> usize {
+        self.off
+    }
+    pub(crate) fn v(&self) -> usize {
+        self.off + NQ
+    }
+    pub(crate) fn a(&self) -> usize {
+        self.off + 2 * NQ
+    }
+    pub(crate) fn tau(&self) -> usize {
+        self.off + 3 * NQ
+    }
+    /// Number of local variables.
+    pub(crate) fn len(&self) -> usize {
+        3 * NQ + NU + 2 * self.force.iter().flatten().count()
+    }
+}
+
+/// A point that must stay above the ground/platform.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct ClearancePoint {
+    pub(crate) kind: PointKind,
+    pub(crate) leg: usize,
+    pub(crate) min_height_m: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum PointKind {
+    Hip,
+    Knee,
+    Foot,
+}
+
+/// The transcribed nonlinear program: `min f(x)` s.t. `lo <= c(x) <= up`, `x_lo <= x <= x_up`.
+#[derive(Clone, Debug)]
+pub(crate) struct Transcription {
+    pub(crate) model: PlanarModel,
+    pub(crate) settings: TrajoptSettings,
+    pub(crate) motor: MotorConstants,
+    pub(crate) goal: JumpGoal,
+    pub(crate) knots: Vec<Knot>,
+    pub(crate) n: usize,
+    pub(crate) x_lo: Vec<f64>,
+    pub(crate) x_up: Vec<f64>,
+    pub(crate) c_lo: Vec<f64>,
+    pub(crate) c_up: Vec<f64>,
+    pub(crate) q_init: [f64; NQ],
+    pub(crate) q_final: [f64; NQ],
+    pub(crate) platform_edge_x_m: f64,
+    pub(crate) initial_feet_m: [[f64; 2]; 2],
+}
+
+impl Transcription {
+    pub(crate) fn new(
+        model: &PlanarModel,
+        settings: &TrajoptSettings,
+        goal: JumpGoal,
+    ) -> Result<Self> {
+        let steps = settings.validate()?;
+        goal.validate()?;
+        let motor = MotorConstants::a1();
+        let dt = settings.dt_s;
+        let [t0, c0] = settings.initial_joints_rad;
+        let [t1, c1] = settings.landing_joints_rad;
+        check_pose(model, "initial_joints_rad", t0, c0)?;
+        check_pose(model, "landing_joints_rad", t1, c1)?;
+        let z_init = model.standing_height_m(t0, c0);
+        let z_land = model.standing_height_m(t1, c1);
+        let q_init = [0.0, z_init, 0.0, t0, c0, t0, c0];
+        let q_final = [goal.x_m, goal.z_m + z_land, 0.0, t1, c1, t1, c1];
+        let rear_land_x = goal.x_m + model.hip_rear_m[0] + model.foot_in_hip_m(t1, c1)[0];
+        let platform_edge_x_m = rear_land_x - settings.platform_margin_m;
+        let initial_feet_m = [
+            model.foot_position(&q_init, FOOT_FRONT),
+            model.foot_position(&q_init, FOOT_REAR),
+        ];
+        if goal.z_m > 0.0
+            && platform_edge_x_m <= initial_feet_m[FOOT_FRONT][0] + model.foot_radius_m
+        {
+            return Err(Error::GoalOutOfRange {
+                x_m: goal.x_m,
+                z_m: goal.z_m,
+                range: "the platform edge must lie ahead of the initial front foot (goal too short)",
+            });
+        }
+
+        let mut knots = Vec::new();
+        let mut off = 0;
+        let mut t_start = 0.0;
+        for (p, &phase) in Phase::ALL.iter().enumerate() {
+            let contacts = phase.contacts();
+            for i in 0..=steps[p] {
+                let mut force = [None, None];
+                let mut nf = 0;
+                for leg in 0..2 {
+                    if contacts[leg] {
+                        force[leg] = Some(off + 3 * NQ + NU + 2 * nf);
+                        nf += 1;
+                    }
+                }
+                let weight_s = if i == 0 || i == steps[p] {
+                    0.5 * dt
+                } else {
+                    dt
+                };
+                let mut clearance = Vec::new();
+                for leg in 0..2 {
+                    clearance.push(ClearancePoint {
+                        kind: PointKind::Hip,
+                        leg,
+                        min_height_m: settings.hip_clearance_m,
+                    });
+                    clearance.push(ClearancePoint {
+                        kind: PointKind::Knee,
+                        leg,
+                        min_height_m: settings.knee_clearance_m,
+                    });
+                }
+                // swing feet (not at the touchdown knot, where the landing pose puts them on the platform)
+                let last = p == 2 && i == steps[p];
+                for leg in 0..2 {
+                    if !contacts[leg] && !last && !(p == 1 && i == 0) {
+                        clearance.push(ClearancePoint {
+                            kind: PointKind::Foot,
+                            leg,
+                            min_height_m: model.foot_radius_m + settings.foot_clearance_m,
+                        });
+                    }
+                }
+                let knot = Knot {
+                    phase,
+                    t_s: t_start + i as f64 * dt,
+                    off,
+                    force,
+                    weight_s,
+                    clearance,
+                    rows: KnotRows::default(),
+                };
+                off += knot.len();
+                knots.push(knot);
+            }
+            t_start += steps[p] as f64 * dt;
+        }
+        let n = off;
+        let mut x_lo = vec![f64::NEG_INFINITY; n];
+        let mut x_up = vec![f64::INFINITY; n];
+        let tau_max = model.joint_torque_limit_nm;
+        let speed_max = model.joint_speed_limit_rad_s;
+        let pitch_max = settings.pitch_bound_deg.map(f64::to_radians);
+        for knot in &knots {
+            for j in 0..NU {
+                let [lo, up] = model.joint_limits_rad(j);
+                x_lo[knot.q() + 3 + j] = lo;
+                x_up[knot.q() + 3 + j] = up;
+                if settings.speed_limit {
+                    x_lo[knot.v() + 3 + j] = -speed_max;
+                    x_up[knot.v() + 3 + j] = speed_max;
+                }
+                x_lo[knot.tau() + j] = -tau_max;
+                x_up[knot.tau() + j] = tau_max;
+            }
+            if let Some(pm) = pitch_max {
+                x_lo[knot.q() + 2] = -pm;
+                x_up[knot.q() + 2] = pm;
+            }
+            let fmin = &settings.min_normal_force;
+            for leg in 0..2 {
+                if let Some(f) = knot.force[leg] {
+                    x_lo[f + 1] = match (knot.phase, leg) {
+                        (Phase::DoubleContact, FOOT_FRONT) => fmin.double_front_n,
+                        (Phase::DoubleContact, _) => fmin.double_rear_n,
+                        _ => fmin.rear_only_n,
+                    };
+                }
+            }
+        }
+        let first = &knots[0];
+        for i in 0..NQ {
+            x_lo[first.q() + i] = q_init[i];
+            x_up[first.q() + i] = q_init[i];
+            x_lo[first.v() + i] = 0.0;
+            x_up[first.v() + i] = 0.0;
+        }
+        let last = &knots[knots.len() - 1];
+        for i in 0..NQ {
+            x_lo[last.q() + i] = q_final[i];
+            x_up[last.q() + i] = q_final[i];
+        }
+        let mut tr = Self {
+            model: model.clone(),
+            settings: settings.clone(),
+            motor,
+            goal,
+            knots,
+            n,
+            x_lo,
+            x_up,
+            c_lo: Vec::new(),
+            c_up: Vec::new(),
+            q_init,
+            q_final,
+            platform_edge_x_m,
+            initial_feet_m,
+        };
+        tr.build_rows();
+        Ok(tr)
+    }
+
+    /// Number of constraint rows.
+    pub(crate) fn m(&self) -> usize {
+        self.c_lo.len()
+    }
+
+    /// Ranges of knots of each phase.
+    pub(crate) fn phase_knots(&self, phase: Phase) -> impl Iterator<Item = &Knot> {
+        self.knots.iter().filter(move |k| k.phase == phase)
+    }
+
+    /// The cold initial guess: every coordinate interpolated linearly in time from the initial
+    /// crouch to the touchdown pose, constant velocities, zero accelerations and torques, the
+    /// weight shared by the feet in contact.
+    pub(crate) fn cold_guess(&self) -> Vec<f64> {
+        let mut x = vec![0.0; self.n];
+        let t_end = self.knots[self.knots.len() - 1].t_s;
+        let mg = self.model.total_mass_kg() * crate::model::GRAVITY_M_S2;
+        for (k, knot) in self.knots.iter().enumerate() {
+            let s = knot.t_s / t_end;
+            for i in 0..NQ {
+                x[knot.q() + i] = self.q_init[i] + s * (self.q_final[i] - self.q_init[i]);
+                if k > 0 {
+                    x[knot.v() + i] = (self.q_final[i] - self.q_init[i]) / t_end;
+                }
+            }
+            let nc = knot.force.iter().flatten().count();
+            for f in knot.force.iter().flatten() {
+                x[f + 1] = mg / nc as f64;
+            }
+        }
+        self.clamp_to_bounds(&mut x);
+        x
+    }
+
+    pub(crate) fn clamp_to_bounds(&self, x: &mut [f64]) {
+        for i in 0..self.n {
+            x[i] = x[i].clamp(self.x_lo[i], self.x_up[i]);
+        }
+    }
+}
+
+fn check_pose(model: &PlanarModel, which: &'static str, thigh: f64, calf: f64) -> Result<()> {
+    let [tl, tu] = model.thigh_limits_rad;
+    let [cl, cu] = model.calf_limits_rad;
+    if !(tl..=tu).contains(&thigh) || !(cl..=cu).contains(&calf) {
+        return Err(Error::BadConfiguration {
+            which,
+            reason: format!("joint angles ({thigh}, {calf}) rad outside the joint limits"),
+        });
+    }
+    let foot = model.foot_in_hip_m(thigh, calf);
+    if foot[1] > -0.05 {
+        return Err(Error::BadConfiguration {
+            which,
+            reason: format!("foot only {:.3} m below the hip", -foot[1]),
+        });
+    }
+    Ok(())
+}
