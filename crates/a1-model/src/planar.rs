@@ -31,6 +31,9 @@ use crate::robot::{JointInfo, LegGeometry};
 /// (link Iyy about its own COM, in trunk-parallel axes) + m ((x_i - x_c)^2 + (z_i - z_c)^2)
 /// (parallel-axis theorem; lateral offsets do not enter Iyy).
 ///
+/// The struct has one thigh and one calf description for both planar legs: they are the mean of
+/// the front (FR + FL) and rear (RR + RL) pair bodies, which are equal for the A1.
+///
 /// Geometry: `hip_front_m` / `hip_rear_m` = mean (x, z) of the left and right thigh-joint
 /// positions at zero hip angle; `thigh_length_m` = mean over the 4 legs of the x-z length of the
 /// calf-joint offset in the thigh frame; `calf_length_m` = same for the foot-sphere centre in the
@@ -216,7 +219,8 @@ pub(crate) fn derive(
         calf_limits_rad: limits(JointKind::Calf),
     };
 
-    // Exactness: segments straight down, left/right mirror images in x-z, equal lengths.
+    // Exactness: segments straight down, left/right mirror images in x-z, equal lengths, and
+    // front and rear leg bodies equal (1e-12 in SI units).
     let straight = legs.iter().all(|l| {
         l.calf_origin_m.x.abs() <= EXACT_TOL_M
             && l.calf_origin_m.z < 0.0
@@ -229,8 +233,16 @@ pub(crate) fn derive(
         let (pa, pb) = (thigh_joint(a), thigh_joint(b));
         (pa.x - pb.x).abs() <= EXACT_TOL_M && (pa.z - pb.z).abs() <= EXACT_TOL_M
     };
+    let same_body = |a: (f64, [f64; 2], f64), b: (f64, [f64; 2], f64)| {
+        (a.0 - b.0).abs() <= EXACT_TOL_M
+            && (a.1[0] - b.1[0]).abs() <= EXACT_TOL_M
+            && (a.1[1] - b.1[1]).abs() <= EXACT_TOL_M
+            && (a.2 - b.2).abs() <= EXACT_TOL_M
+    };
     let exact = straight
         && mirror(Leg::FrontRight, Leg::FrontLeft)
-        && mirror(Leg::RearRight, Leg::RearLeft);
+        && mirror(Leg::RearRight, Leg::RearLeft)
+        && same_body(thigh_f, thigh_r)
+        && same_body(calf_f, calf_r);
     (params, exact)
 }

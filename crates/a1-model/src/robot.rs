@@ -105,6 +105,12 @@ pub struct Robot {
     pub(crate) planar_exact: bool,
 }
 
+// `Robot` is shared across threads by the simulator and the training loop.
+const _: fn() = || {
+    fn check<T: Clone + std::fmt::Debug + Send + Sync>() {}
+    check::<Robot>();
+};
+
 impl Robot {
     /// The Unitree A1 from the bundled `assets/a1/a1.urdf` with the default (A1) names.
     ///
@@ -236,11 +242,12 @@ impl Robot {
         self.planar.clone()
     }
 
-    /// `true` if the planar model reproduces the 3-D legs exactly (with hips at 0): every
-    /// thigh and calf segment points straight down (-z) at zero angles, left and right legs are
-    /// mirror images in x-z, and front and rear segment lengths agree (to 1e-12 m). True for the A1.
-    /// When false, [`Robot::planar_params`] still returns lengths and masses averaged as documented,
-    /// but its foot positions differ from [`Robot::foot_position`].
+    /// `true` if the planar model reproduces the 3-D robot exactly (with hips at 0): every
+    /// thigh and calf segment points straight down (-z) at zero angles, left and right thigh
+    /// joints coincide in x-z, all four legs have the same segment lengths, and the front and rear
+    /// pair bodies have the same mass, COM and Iyy (all to 1e-12 in SI units). True for the A1.
+    /// When false, [`Robot::planar_params`] still returns lengths and bodies averaged as
+    /// documented on [`PlanarParams`], but its feet and dynamics differ from the 3-D ones.
     pub fn planar_is_exact(&self) -> bool {
         self.planar_exact
     }
