@@ -1,3 +1,11 @@
-//! Jump tracking controller: joint PD + Cartesian PD + learned foot offsets, through motor limits.
-//!
-//! Work in progress: see the crate README and the issue tracker for what is implemented.
+#![doc = include_str!("../README.md")]
+
+pub mod controller;
+mod error;
+mod reference;
+mod settings;
+
+pub use controller::{ControlOutput, TorqueTerms, TrackingController};
+pub use error::{Error, Result};
+pub use reference::{FootOffsets, JointState, Phase, ReferenceSample};
+pub use settings::{CartesianGains, ControllerSettings, JointGains, JointOffsetMap};

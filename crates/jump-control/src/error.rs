@@ -1,0 +1,34 @@
+//! Error type of the crate.
+
+/// Everything that can go wrong in the tracking controller.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A gain, bound or damping in [`crate::ControllerSettings`] is negative, zero where it must
+    /// be positive, or not finite.
+    #[error("controller setting `{name}` is invalid ({requirement}): {value}")]
+    InvalidSetting {
+        /// Field name.
+        name: &'static str,
+        /// What it must satisfy.
+        requirement: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// An input (reference, measured state or offsets) is NaN or infinite.
+    #[error("`{what}[{index}]` is not finite: {value}")]
+    NonFinite {
+        /// Which input, e.g. `"state.q_rad"`.
+        what: &'static str,
+        /// Index in that input (joint index, or `3 * leg + axis` for foot vectors).
+        index: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// The motor limits rejected their parameters or input.
+    #[error("motor limits")]
+    MotorLimits(#[from] motor_limits::Error),
+}
+
+/// Result type of the crate.
+pub type Result<T> = std::result::Result<T, Error>;

@@ -1,0 +1,184 @@
+//! [`ControllerSettings`]: gains, offset bound, joint-offset map and motor-limit mode.
+
+use motor_limits::{LimitMode, MotorParams};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+/// Diagonal joint PD gains, the same for all 12 joints (the paper's `K_p,joint`, `K_d,joint`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct JointGains {
+    /// Proportional gain (N m / rad).
+    pub kp_nm_per_rad: f64,
+    /// Derivative gain (N m s / rad).
+    pub kd_nm_s_per_rad: f64,
+}
+
+impl JointGains {
+    /// The paper's "high" joint gains: Kp 300, Kd 3.
+    pub const HIGH: JointGains = JointGains {
+        kp_nm_per_rad: 300.0,
+        kd_nm_s_per_rad: 3.0,
+    };
+    /// The paper's "low" joint gains: Kp 100, Kd 2.
+    pub const LOW: JointGains = JointGains {
+        kp_nm_per_rad: 100.0,
+        kd_nm_s_per_rad: 2.0,
+    };
+    /// The lab code's landing gains: Kp 5, Kd 1.
+    pub const LANDING: JointGains = JointGains {
+        kp_nm_per_rad: 5.0,
+        kd_nm_s_per_rad: 1.0,
+    };
+}
+
+impl Default for JointGains {
+    fn default() -> Self {
+        Self::HIGH
+    }
+}
+
+/// Diagonal Cartesian (foot) PD gains, the same on x, y, z for all four feet.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CartesianGains {
+    /// Proportional gain (N / m).
+    pub kp_n_per_m: f64,
+    /// Derivative gain (N s / m).
+    pub kd_n_s_per_m: f64,
+}
+
+impl CartesianGains {
+    /// The paper's Cartesian gains: Kp 500, Kd 10.
+    pub const PAPER: CartesianGains = CartesianGains {
+        kp_n_per_m: 500.0,
+        kd_n_s_per_m: 10.0,
+    };
+}
+
+impl Default for CartesianGains {
+    fn default() -> Self {
+        Self::PAPER
+    }
+}
+
+/// How a Cartesian foot offset `Delta p` becomes the joint offset `Delta q` (kebab-case).
+///
+/// The paper writes `Delta q = J(q_d)^T Delta p`. A transpose maps forces to torques, not
+/// displacements to joint displacements (the units would be m^2/rad), so the default reads it as
+/// the first-order inverse kinematics `Delta q = J(q_d)^{-1} Delta p`, computed as damped least
+/// squares so that it stays bounded near a straight (singular) leg. The literal transpose is
+/// kept for comparison.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum JointOffsetMap {
+    /// `damped-inverse`: `Delta q = J^T (J J^T + lambda^2 I)^{-1} Delta p` at `q_d`.
+    #[default]
+    DampedInverse,
+    /// `transpose`: the paper's formula taken literally, `Delta q = J(q_d)^T Delta p`.
+    Transpose,
+    /// `none`: no joint offset; the joint PD keeps pulling towards `q_d`.
+    None,
+}
+
+/// Tunables of [`crate::TrackingController`].
+///
+/// Defaults: the paper's high joint gains, Cartesian Kp 500 / Kd 10, offsets bounded to
+/// ±0.05 m, damped-inverse joint offsets, and both motor limits on the A1 motors.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControllerSettings {
+    /// Joint PD gains.
+    pub joint: JointGains,
+    /// Cartesian PD gains.
+    pub cartesian: CartesianGains,
+    /// Whether the Cartesian PD term (and the Cartesian offset term) is used. Off for the
+    /// joint-PD-only landing controller.
+    pub cartesian_enabled: bool,
+    /// Each component of a foot offset is clipped to `±max_offset_m` (m). The paper: 0.05.
+    pub max_offset_m: f64,
+    /// How foot offsets become joint offsets.
+    pub joint_offset_map: JointOffsetMap,
+    /// Damping `lambda` of [`JointOffsetMap::DampedInverse`] (m/rad): the joint offset is at
+    /// most `|Delta p| / (2 lambda)`. Well below the A1's leg Jacobian's singular values in the
+    /// jump poses (about 0.1 to 0.4 m/rad), so it is nearly the exact inverse there.
+    pub joint_offset_damping_m: f64,
+    /// Which motor limits the output goes through.
+    pub limit_mode: LimitMode,
+    /// Motor and battery constants for the limits.
+    pub motor: MotorParams,
+}
+
+impl ControllerSettings {
+    /// The paper's "high" joint gains (Kp 300, Kd 3) with the Cartesian PD (the default).
+    pub fn high_gains() -> Self {
+        Self {
+            joint: JointGains::HIGH,
+            cartesian: CartesianGains::PAPER,
+            cartesian_enabled: true,
+            max_offset_m: 0.05,
+            joint_offset_map: JointOffsetMap::DampedInverse,
+            joint_offset_damping_m: 0.02,
+            limit_mode: LimitMode::VoltageAndPower,
+            motor: MotorParams::a1(),
+        }
+    }
+
+    /// The paper's "low" joint gains (Kp 100, Kd 2) with the Cartesian PD.
+    pub fn low_gains() -> Self {
+        Self {
+            joint: JointGains::LOW,
+            ..Self::high_gains()
+        }
+    }
+
+    /// Joint-PD-only landing controller with the lab's gains (Kp 5, Kd 1), no Cartesian PD.
+    pub fn landing() -> Self {
+        Self {
+            joint: JointGains::LANDING,
+            cartesian_enabled: false,
+            ..Self::high_gains()
+        }
+    }
+
+    /// Checks gains (finite, `>= 0`), the offset bound (finite, `>= 0`), the damping (finite,
+    /// `> 0`) and the motor constants.
+    ///
+    /// # Errors
+    /// [`Error::InvalidSetting`] naming the field, or [`Error::MotorLimits`].
+    pub fn validate(&self) -> Result<()> {
+        let nonneg = [
+            ("joint.kp_nm_per_rad", self.joint.kp_nm_per_rad),
+            ("joint.kd_nm_s_per_rad", self.joint.kd_nm_s_per_rad),
+            ("cartesian.kp_n_per_m", self.cartesian.kp_n_per_m),
+            ("cartesian.kd_n_s_per_m", self.cartesian.kd_n_s_per_m),
+            ("max_offset_m", self.max_offset_m),
+        ];
+        for (name, value) in nonneg {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(Error::InvalidSetting {
+                    name,
+                    requirement: "finite and >= 0",
+                    value,
+                });
+            }
+        }
+        let d = self.joint_offset_damping_m;
+        if !(d.is_finite() && d > 0.0) {
+            return Err(Error::InvalidSetting {
+                name: "joint_offset_damping_m",
+                requirement: "finite and > 0",
+                value: d,
+            });
+        }
+        self.motor.validate()?;
+        Ok(())
+    }
+}
+
+impl Default for ControllerSettings {
+    fn default() -> Self {
+        Self::high_gains()
+    }
+}
