@@ -1,0 +1,512 @@
+//! One jump environment: an episode tracks a [`JumpReference`] in MuJoCo with the tracking
+//! controller, the policy's foot offsets acting at 50 Hz during the contact phases, and a sparse
+//! terminal reward after the landing controller has held the robot for `landing.settle_s`.
+//!
+//! Episode structure (all at 1 kHz physics):
+//! 1. `reset(seed)`: pick a reference (uniformly, unless fixed), draw the noise, build the scene
+//!    (a block under each foot, a landing platform when the goal is raised, trunk mass and
+//!    inertia scaled), place the robot at the reference's start pose above its blocks and let it
+//!    settle for `pre_settle_s` holding the first sample.
+//! 2. Each `step(action)` runs `physics_steps_per_action` (20) control steps of the contact
+//!    phases with the action's offsets. The step that reaches the flight phase also simulates
+//!    the rest of the episode — flight (tau_opt only, actions would be ignored anyway), then the
+//!    landing controller for `settle_s` — and returns the terminal reward with
+//!    `terminated = true`. The agent therefore sees only the steps where its actions matter.
+//! 3. A simulator instability ends the episode (`terminated`), with reward `-w` and the
+//!    `unstable` flag in its [`EpisodeReport`].
+
+use a1_model::{Leg, NUM_JOINTS, Robot};
+use jump_control::{FootOffsets, JointState, Phase, ReferenceSample, TrackingController};
+use motor_limits::MotorModel;
+use nalgebra::{UnitQuaternion, Vector3};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use sac::{Env, Step};
+use serde::{Deserialize, Serialize};
+use sim_mujoco::{Block, InitialState, Platform, RobotState, Scene, SceneSettings, Sim};
+
+use crate::error::{Error, Result};
+use crate::noise::NoiseSample;
+use crate::observation::{HISTORY_LEN, OBSERVATION_DIM, STATE_DIM, StateValues};
+use crate::reference::JumpReference;
+use crate::settings::EnvSettings;
+
+/// Number of action components: a 3-D offset per foot.
+pub const ACTION_DIM: usize = 12;
+
+/// What happened in one episode.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeReport {
+    /// The reset seed.
+    pub seed: u64,
+    /// Name of the reference tracked.
+    pub reference: String,
+    /// The noise drawn.
+    pub noise: NoiseSample,
+    /// Terminal reward.
+    pub reward: f64,
+    /// Body position error to the goal at the end (m).
+    pub landing_error_m: f64,
+    /// Final roll (deg).
+    pub final_roll_deg: f64,
+    /// Final pitch (deg).
+    pub final_pitch_deg: f64,
+    /// Within the success criteria.
+    pub success: bool,
+    /// Largest |V_i| of the torques sent to the motors over the episode (V).
+    pub peak_voltage_v: f64,
+    /// Largest total electrical power of the torques sent to the motors (W).
+    pub peak_power_w: f64,
+    /// The simulator became unstable and the episode was cut.
+    pub unstable: bool,
+    /// Policy steps taken.
+    pub policy_steps: usize,
+}
+
+struct Episode {
+    seed: u64,
+    reference: usize,
+    noise: NoiseSample,
+    sim: Sim,
+    state: RobotState,
+    k: usize,
+    x0: f64,
+    start_features: [f64; STATE_DIM],
+    goal_features: [f64; STATE_DIM],
+    history: Vec<[f64; STATE_DIM]>,
+    peak_voltage_v: f64,
+    peak_power_w: f64,
+    policy_steps: usize,
+}
+
+/// The jump MDP. Implements [`sac::Env`].
+pub struct JumpEnv {
+    settings: EnvSettings,
+    robot: Robot,
+    references: Vec<JumpReference>,
+    fixed_reference: Option<usize>,
+    controller: TrackingController,
+    landing: TrackingController,
+    motors: MotorModel,
+    episode: Option<Episode>,
+    last_report: Option<EpisodeReport>,
+    cached_scene: Option<(SceneSettings, Scene)>,
+}
+
+impl std::fmt::Debug for JumpEnv {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("JumpEnv")
+            .field("references", &self.references.len())
+            .finish_non_exhaustive()
+    }
+}
+
+impl JumpEnv {
+    /// An environment over `references` (at least one) for the bundled A1.
+    ///
+    /// # Errors
+    /// [`Error::InvalidSetting`], [`Error::InvalidReference`].
+    pub fn new(settings: EnvSettings, references: Vec<JumpReference>) -> Result<Self> {
+        settings.validate()?;
+        if references.is_empty() {
+            return Err(Error::InvalidSetting {
+                field: "references",
+                reason: "empty".into(),
+            });
+        }
+        for r in &references {
+            r.validate()?;
+        }
+        let robot = Robot::a1();
+        let controller =
+            TrackingController::new(robot.clone(), settings.controller).map_err(Error::Control)?;
+        let mut landing_settings = settings.controller;
+        landing_settings.cartesian_enabled = false;
+        landing_settings.joint.kp_nm_per_rad = settings.landing.kp_nm_per_rad;
+        landing_settings.joint.kd_nm_s_per_rad = settings.landing.kd_nm_s_per_rad;
+        let landing =
+            TrackingController::new(robot.clone(), landing_settings).map_err(Error::Control)?;
+        let motors = MotorModel::new(settings.controller.motor).map_err(Error::Limits)?;
+        Ok(Self {
+            settings,
+            robot,
+            references,
+            fixed_reference: None,
+            controller,
+            landing,
+            motors,
+            episode: None,
+            last_report: None,
+            cached_scene: None,
+        })
+    }
+
+    /// Always track reference `index` (None: pick uniformly at random each episode).
+    ///
+    /// # Errors
+    /// [`Error::InvalidSetting`] if the index is out of range.
+    pub fn set_fixed_reference(&mut self, index: Option<usize>) -> Result<()> {
+        if let Some(i) = index
+            && i >= self.references.len()
+        {
+            return Err(Error::InvalidSetting {
+                field: "reference",
+                reason: format!("index {i} but only {} references", self.references.len()),
+            });
+        }
+        self.fixed_reference = index;
+        Ok(())
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &EnvSettings {
+        &self.settings
+    }
+
+    /// The references.
+    pub fn references(&self) -> &[JumpReference] {
+        &self.references
+    }
+
+    /// The report of the last finished episode.
+    pub fn last_report(&self) -> Option<&EpisodeReport> {
+        self.last_report.as_ref()
+    }
+
+    /// The robot's current state, if an episode is running.
+    pub fn robot_state(&self) -> Option<&RobotState> {
+        self.episode.as_ref().map(|e| &e.state)
+    }
+
+    fn scene_for(&mut self, settings: SceneSettings) -> Result<Scene> {
+        if let Some((s, scene)) = &self.cached_scene
+            && *s == settings
+        {
+            return Ok(scene.clone());
+        }
+        let scene = Scene::build(&self.robot, a1_model::A1_URDF, &settings).map_err(Error::Sim)?;
+        self.cached_scene = Some((settings, scene.clone()));
+        Ok(scene)
+    }
+
+    /// Starts an episode. See the module docs.
+    ///
+    /// # Errors
+    /// [`Error::Sim`] if the scene cannot be built.
+    pub fn reset_episode(&mut self, seed: u64) -> Result<Vec<f64>> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let reference = match self.fixed_reference {
+            Some(i) => i,
+            None => rng.random_range(0..self.references.len()),
+        };
+        let noise = self.settings.noise.draw(rng.random());
+        let (first, start, goal, landing_q, scene) = {
+            let r = &self.references[reference];
+            let first = r.samples[0];
+            let rot = UnitQuaternion::from_euler_angles(0.0, r.start.pitch_rad, 0.0);
+            let base = Vector3::new(r.start.x_m, 0.0, r.start.z_m);
+            let mut scene = self.settings.scene.clone();
+            scene.trunk_mass_scale *= noise.mass_scale;
+            scene.trunk_inertia_scale *= noise.inertia_scale;
+            for leg in Leg::ALL {
+                let h = noise.block_heights_m[leg.index()];
+                if h > 1e-4 {
+                    let p = base + rot * self.robot.foot_position(leg, &leg.of(&first.q_rad));
+                    scene.blocks.push(Block::new([p.x, p.y], h));
+                }
+            }
+            if r.goal.z_m > 0.02 {
+                scene.platform = Some(platform_for(&self.robot, r));
+            }
+            (first, r.start, r.goal, r.landing_q_rad, scene)
+        };
+        let rot = UnitQuaternion::from_euler_angles(0.0, start.pitch_rad, 0.0);
+        let base = Vector3::new(start.x_m, 0.0, start.z_m);
+        let scene = self.scene_for(scene)?;
+        let mut sim = scene.sim().map_err(Error::Sim)?;
+        let lift = noise.block_heights_m.iter().fold(0.0_f64, |m, &h| m.max(h));
+        let init = InitialState {
+            base_pos_world: base + Vector3::new(0.0, 0.0, lift + 0.002),
+            base_quat: rot,
+            base_lin_vel_world: Vector3::zeros(),
+            base_ang_vel_body: Vector3::zeros(),
+            q: first.q_rad,
+            qdot: [0.0; NUM_JOINTS],
+        };
+        sim.reset(&init).map_err(Error::Sim)?;
+        let mut state = sim.state();
+        let settle_steps = (self.settings.pre_settle_s * 1000.0).round() as usize;
+        for _ in 0..settle_steps {
+            let out = self
+                .controller
+                .compute(&first, &joint_state(&state), None, Phase::Contact)
+                .map_err(Error::Control)?;
+            sim.step(&out.torque_nm).map_err(Error::Sim)?;
+            sim.read_state(&mut state);
+        }
+        let x0 = start.x_m;
+        let mut start_features = [0.0; STATE_DIM];
+        StateValues::from_sim(&state, x0).write(&mut start_features);
+        let mut goal_features = [0.0; STATE_DIM];
+        StateValues::goal(&self.robot, &goal, x0, &landing_q).write(&mut goal_features);
+        self.episode = Some(Episode {
+            seed,
+            reference,
+            noise,
+            sim,
+            state,
+            k: 0,
+            x0,
+            start_features,
+            goal_features,
+            history: vec![start_features; HISTORY_LEN],
+            peak_voltage_v: 0.0,
+            peak_power_w: 0.0,
+            policy_steps: 0,
+        });
+        Ok(self.observation())
+    }
+
+    fn observation(&self) -> Vec<f64> {
+        let mut obs = Vec::with_capacity(OBSERVATION_DIM);
+        if let Some(e) = &self.episode {
+            obs.extend_from_slice(&e.start_features);
+            obs.extend_from_slice(&e.goal_features);
+            for h in &e.history {
+                obs.extend_from_slice(h);
+            }
+        }
+        obs
+    }
+
+    /// One policy step (see the module docs). `action` has [`ACTION_DIM`] values in `[-1, 1]`
+    /// (larger values are clipped), scaled to `±max_offset_m`.
+    ///
+    /// # Errors
+    /// [`Error::NoEpisode`], [`Error::InvalidAction`]; simulator instability is not an error
+    /// (it ends the episode with a flag).
+    pub fn step_episode(&mut self, action: &[f64]) -> Result<Step> {
+        if action.len() != ACTION_DIM {
+            return Err(Error::InvalidAction {
+                reason: format!("expected {ACTION_DIM} values, got {}", action.len()),
+            });
+        }
+        if let Some(i) = action.iter().position(|a| !a.is_finite()) {
+            return Err(Error::InvalidAction {
+                reason: format!("component {i} is {}", action[i]),
+            });
+        }
+        let Some(mut e) = self.episode.take() else {
+            return Err(Error::NoEpisode);
+        };
+        let bound = self.settings.controller.max_offset_m;
+        let offsets_m: [f64; ACTION_DIM] =
+            std::array::from_fn(|i| action[i].clamp(-1.0, 1.0) * bound);
+        let offsets = FootOffsets::from_action(&offsets_m);
+        let r_len;
+        let flight_start;
+        {
+            let r = &self.references[e.reference];
+            r_len = r.samples.len();
+            flight_start = r.flight_start_index;
+        }
+        let mut unstable = false;
+        for _ in 0..self.settings.physics_steps_per_action {
+            if e.k >= flight_start {
+                break;
+            }
+            let sample = self.references[e.reference].samples[e.k];
+            if self
+                .control_step(&mut e, &sample, Some(&offsets), Phase::Contact, false)?
+                .is_err()
+            {
+                unstable = true;
+                break;
+            }
+            e.k += 1;
+        }
+        e.policy_steps += 1;
+        if !unstable && e.k < flight_start {
+            let mut h = [0.0; STATE_DIM];
+            StateValues::from_sim(&e.state, e.x0).write(&mut h);
+            e.history.rotate_left(1);
+            if let Some(last) = e.history.last_mut() {
+                *last = h;
+            }
+            self.episode = Some(e);
+            return Ok(Step {
+                obs: self.observation(),
+                reward: 0.0,
+                terminated: false,
+                truncated: false,
+            });
+        }
+        // Flight and landing, then the terminal reward.
+        if !unstable {
+            while e.k < r_len {
+                let sample = self.references[e.reference].samples[e.k];
+                if self
+                    .control_step(&mut e, &sample, None, Phase::Flight, false)?
+                    .is_err()
+                {
+                    unstable = true;
+                    break;
+                }
+                e.k += 1;
+            }
+        }
+        if !unstable {
+            let hold =
+                ReferenceSample::hold(&self.robot, self.references[e.reference].landing_q_rad);
+            for _ in 0..(self.settings.landing.settle_s * 1000.0).round() as usize {
+                if self
+                    .control_step(&mut e, &hold, None, Phase::Flight, true)?
+                    .is_err()
+                {
+                    unstable = true;
+                    break;
+                }
+            }
+        }
+        let report = self.report(&e, unstable);
+        let mut h = [0.0; STATE_DIM];
+        StateValues::from_sim(&e.state, e.x0).write(&mut h);
+        e.history.rotate_left(1);
+        if let Some(last) = e.history.last_mut() {
+            *last = h;
+        }
+        self.episode = Some(e);
+        let obs = self.observation();
+        self.episode = None;
+        let reward = report.reward;
+        self.last_report = Some(report);
+        Ok(Step {
+            obs,
+            reward,
+            terminated: true,
+            truncated: false,
+        })
+    }
+
+    /// One 1 kHz control step. The outer `Result` is a real error; the inner `Err(())` means
+    /// the simulator became unstable.
+    fn control_step(
+        &self,
+        e: &mut Episode,
+        sample: &ReferenceSample,
+        offsets: Option<&FootOffsets>,
+        phase: Phase,
+        landing: bool,
+    ) -> Result<std::result::Result<(), ()>> {
+        let ctl = if landing {
+            &self.landing
+        } else {
+            &self.controller
+        };
+        let js = joint_state(&e.state);
+        let out = ctl
+            .compute(sample, &js, offsets, phase)
+            .map_err(Error::Control)?;
+        let mut torque = out.torque_nm;
+        if let Some(mode) = self.settings.plant_limits {
+            self.motors
+                .apply(mode, &mut torque, &js.qdot_rad_s)
+                .map_err(Error::Limits)?;
+        }
+        let v = torque
+            .iter()
+            .zip(&js.qdot_rad_s)
+            .fold(0.0_f64, |m, (&t, &w)| {
+                m.max(self.motors.voltage_v(t, w).abs())
+            });
+        let p = self
+            .motors
+            .total_power_w(&torque, &js.qdot_rad_s)
+            .map_err(Error::Limits)?;
+        e.peak_voltage_v = e.peak_voltage_v.max(v);
+        e.peak_power_w = e.peak_power_w.max(p);
+        match e.sim.step(&torque) {
+            Ok(()) => {
+                e.sim.read_state(&mut e.state);
+                Ok(Ok(()))
+            }
+            Err(sim_mujoco::Error::Unstable { .. }) => Ok(Err(())),
+            Err(other) => Err(Error::Sim(other)),
+        }
+    }
+
+    fn report(&self, e: &Episode, unstable: bool) -> EpisodeReport {
+        let r = &self.references[e.reference];
+        let w = self.settings.reward_weight;
+        let s = &e.state;
+        let goal = Vector3::new(r.goal.x_m, 0.0, r.goal.z_m);
+        let pos_err = (s.base_pos_world - goal).norm();
+        let (roll, pitch, yaw) = s.base_quat.euler_angles();
+        let orient_err = Vector3::new(roll, pitch - r.goal.pitch_rad, yaw).norm();
+        let reward = if unstable {
+            -w
+        } else {
+            w * (1.0 - pos_err - orient_err)
+        };
+        let c = &self.settings.success;
+        let tilt = roll
+            .abs()
+            .max((pitch - r.goal.pitch_rad).abs())
+            .to_degrees();
+        EpisodeReport {
+            seed: e.seed,
+            reference: r.name.clone(),
+            noise: e.noise,
+            reward,
+            landing_error_m: pos_err,
+            final_roll_deg: roll.to_degrees(),
+            final_pitch_deg: pitch.to_degrees(),
+            success: !unstable && pos_err <= c.max_position_error_m && tilt <= c.max_tilt_deg,
+            peak_voltage_v: e.peak_voltage_v,
+            peak_power_w: e.peak_power_w,
+            unstable,
+            policy_steps: e.policy_steps,
+        }
+    }
+}
+
+fn joint_state(s: &RobotState) -> JointState {
+    JointState {
+        q_rad: s.q,
+        qdot_rad_s: s.qdot,
+    }
+}
+
+/// The landing platform for a raised goal: its top at the goal's foot height, its near edge
+/// 5 cm behind the rear feet of the landing pose.
+pub fn platform_for(robot: &Robot, r: &JumpReference) -> Platform {
+    let feet_x = Leg::ALL.map(|leg| robot.foot_position(leg, &leg.of(&r.landing_q_rad)).x);
+    let rear = feet_x.iter().fold(f64::INFINITY, |m, &x| m.min(x));
+    let stand_height = r.goal.z_m
+        - Leg::ALL
+            .iter()
+            .map(|leg| -robot.foot_position(*leg, &leg.of(&r.landing_q_rad)).z)
+            .fold(0.0_f64, f64::max)
+        - robot.foot_radius_m();
+    Platform::new(r.goal.x_m + rear - 0.05, stand_height.max(0.01))
+}
+
+impl Env for JumpEnv {
+    type Error = Error;
+
+    fn observation_dim(&self) -> usize {
+        OBSERVATION_DIM
+    }
+
+    fn action_dim(&self) -> usize {
+        ACTION_DIM
+    }
+
+    fn reset(&mut self, seed: u64) -> Result<Vec<f64>> {
+        self.reset_episode(seed)
+    }
+
+    fn step(&mut self, action: &[f64]) -> Result<Step> {
+        self.step_episode(action)
+    }
+}

@@ -1,0 +1,54 @@
+//! The crate's error type.
+
+/// Errors of the jump environment.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A preset name that does not exist.
+    #[error("unknown {kind} preset '{name}' (known: {known})")]
+    UnknownPreset {
+        /// "noise", "gains", ...
+        kind: &'static str,
+        /// The name given.
+        name: String,
+        /// The names that exist.
+        known: String,
+    },
+    /// A setting is out of range.
+    #[error("invalid setting {field}: {reason}")]
+    InvalidSetting {
+        /// The setting.
+        field: &'static str,
+        /// Why.
+        reason: String,
+    },
+    /// A reference trajectory is unusable.
+    #[error("invalid reference trajectory '{name}': {reason}")]
+    InvalidReference {
+        /// The trajectory's name.
+        name: String,
+        /// Why.
+        reason: String,
+    },
+    /// An action of the wrong length or with NaN.
+    #[error("invalid action: {reason}")]
+    InvalidAction {
+        /// Why.
+        reason: String,
+    },
+    /// `step` was called before `reset` or after the episode ended.
+    #[error("step called with no episode running (call reset first)")]
+    NoEpisode,
+    /// The simulator failed (other than an instability, which ends the episode with a flag).
+    #[error("simulator error")]
+    Sim(#[source] sim_mujoco::Error),
+    /// The controller rejected its inputs.
+    #[error("controller error")]
+    Control(#[source] jump_control::Error),
+    /// The motor limits rejected their inputs.
+    #[error("motor-limit error")]
+    Limits(#[source] motor_limits::Error),
+}
+
+/// Result alias of this crate.
+pub type Result<T> = std::result::Result<T, Error>;

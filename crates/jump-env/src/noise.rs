@@ -1,0 +1,170 @@
+//! Per-episode environment noise: a block of random height under each foot, and the trunk's
+//! mass and inertia varied, drawn from a seeded generator (paper Section III-C "Training details").
+
+use a1_model::NUM_LEGS;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+/// The paper's noise settings by name (kebab-case in configs and on the command line).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NoisePreset {
+    /// `ideal`: flat ground, nominal masses.
+    Ideal,
+    /// `blocks-5cm`: a block of 0–5 cm under each foot, trunk mass and inertia ±5 %.
+    Blocks5cm,
+    /// `blocks-10cm`: a block of 0–10 cm under each foot, trunk mass and inertia ±5 %.
+    Blocks10cm,
+}
+
+impl NoisePreset {
+    /// All presets.
+    pub const ALL: [NoisePreset; 3] = [Self::Ideal, Self::Blocks5cm, Self::Blocks10cm];
+
+    /// The kebab-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Ideal => "ideal",
+            Self::Blocks5cm => "blocks-5cm",
+            Self::Blocks10cm => "blocks-10cm",
+        }
+    }
+
+    /// The settings this preset stands for.
+    pub fn settings(self) -> NoiseSettings {
+        match self {
+            Self::Ideal => NoiseSettings::default(),
+            Self::Blocks5cm => NoiseSettings {
+                max_block_height_m: 0.05,
+                mass_variation: 0.05,
+                inertia_variation: 0.05,
+            },
+            Self::Blocks10cm => NoiseSettings {
+                max_block_height_m: 0.10,
+                mass_variation: 0.05,
+                inertia_variation: 0.05,
+            },
+        }
+    }
+}
+
+impl std::str::FromStr for NoisePreset {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        Self::ALL
+            .into_iter()
+            .find(|p| p.name() == s)
+            .ok_or_else(|| Error::UnknownPreset {
+                kind: "noise",
+                name: s.to_owned(),
+                known: Self::ALL
+                    .iter()
+                    .map(|p| p.name())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })
+    }
+}
+
+/// Ranges of the per-episode noise.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NoiseSettings {
+    /// Each foot stands on a block of height uniform in `[0, max_block_height_m]` (m); 0 = none.
+    pub max_block_height_m: f64,
+    /// The trunk mass is scaled by a factor uniform in `[1 - v, 1 + v]`.
+    pub mass_variation: f64,
+    /// The trunk inertia is scaled by a factor uniform in `[1 - v, 1 + v]`, drawn independently.
+    pub inertia_variation: f64,
+}
+
+impl NoiseSettings {
+    /// Checks the ranges.
+    ///
+    /// # Errors
+    /// [`Error::InvalidSetting`] for negative, non-finite or too large values.
+    pub fn validate(&self) -> Result<()> {
+        let check = |field: &'static str, v: f64, max: f64| {
+            if v.is_finite() && (0.0..=max).contains(&v) {
+                Ok(())
+            } else {
+                Err(Error::InvalidSetting {
+                    field,
+                    reason: format!("{v} is not in [0, {max}]"),
+                })
+            }
+        };
+        check("noise.max_block_height_m", self.max_block_height_m, 0.3)?;
+        check("noise.mass_variation", self.mass_variation, 0.5)?;
+        check("noise.inertia_variation", self.inertia_variation, 0.5)
+    }
+
+    /// Draws one episode's noise from `seed`.
+    pub fn draw(&self, seed: u64) -> NoiseSample {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut unit = || -> f64 { rng.random::<f64>() };
+        let block_heights_m = std::array::from_fn(|_| self.max_block_height_m * unit());
+        let mass_scale = 1.0 + self.mass_variation * (2.0 * unit() - 1.0);
+        let inertia_scale = 1.0 + self.inertia_variation * (2.0 * unit() - 1.0);
+        NoiseSample {
+            block_heights_m,
+            mass_scale,
+            inertia_scale,
+        }
+    }
+}
+
+/// One episode's noise.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct NoiseSample {
+    /// Height of the block under each foot (m), a1-model leg order; 0 = no block.
+    pub block_heights_m: [f64; NUM_LEGS],
+    /// Trunk mass scale.
+    pub mass_scale: f64,
+    /// Trunk inertia scale.
+    pub inertia_scale: f64,
+}
+
+impl NoiseSample {
+    /// No noise at all.
+    pub const NONE: NoiseSample = NoiseSample {
+        block_heights_m: [0.0; NUM_LEGS],
+        mass_scale: 1.0,
+        inertia_scale: 1.0,
+    };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn draws_are_seeded_and_within_range() {
+        let s = NoisePreset::Blocks10cm.settings();
+        assert_eq!(s.draw(3), s.draw(3));
+        assert_ne!(s.draw(3), s.draw(4));
+        for seed in 0..200 {
+            let n = s.draw(seed);
+            assert!(n.block_heights_m.iter().all(|h| (0.0..=0.1).contains(h)));
+            assert!((0.95..=1.05).contains(&n.mass_scale));
+            assert!((0.95..=1.05).contains(&n.inertia_scale));
+        }
+        assert_eq!(NoisePreset::Ideal.settings().draw(9), NoiseSample::NONE);
+    }
+
+    #[test]
+    fn presets_parse_by_name_and_unknown_names_are_errors() {
+        assert_eq!(
+            "blocks-5cm".parse::<NoisePreset>().unwrap(),
+            NoisePreset::Blocks5cm
+        );
+        let err = "blocks-7cm".parse::<NoisePreset>().unwrap_err().to_string();
+        assert!(
+            err.contains("blocks-7cm") && err.contains("blocks-10cm"),
+            "{err}"
+        );
+    }
+}

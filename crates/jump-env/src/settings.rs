@@ -1,0 +1,141 @@
+//! Tunables of the jump environment.
+
+use jump_control::ControllerSettings;
+use motor_limits::LimitMode;
+use serde::{Deserialize, Serialize};
+use sim_mujoco::SceneSettings;
+
+use crate::error::{Error, Result};
+use crate::noise::NoiseSettings;
+
+/// Joint PD that holds the landing pose after the trajectory ends.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LandingSettings {
+    /// Stiffness (N m/rad). Default 100: the paper's "low" joint gain; the lab's code uses 5.
+    pub kp_nm_per_rad: f64,
+    /// Damping (N m s/rad). Default 2; the lab's code uses 1.
+    pub kd_nm_s_per_rad: f64,
+    /// How long the landing controller holds the robot before the reward is taken (s).
+    pub settle_s: f64,
+}
+
+impl Default for LandingSettings {
+    fn default() -> Self {
+        Self {
+            kp_nm_per_rad: 100.0,
+            kd_nm_s_per_rad: 2.0,
+            settle_s: 0.5,
+        }
+    }
+}
+
+impl LandingSettings {
+    /// The lab's landing gains (Kp 5, Kd 1).
+    pub fn lab() -> Self {
+        Self {
+            kp_nm_per_rad: 5.0,
+            kd_nm_s_per_rad: 1.0,
+            ..Self::default()
+        }
+    }
+}
+
+/// When an episode counts as a success: decided up front and kept.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SuccessCriteria {
+    /// Largest body position error to the goal (m).
+    pub max_position_error_m: f64,
+    /// Largest |roll| and |pitch| at the end (deg).
+    pub max_tilt_deg: f64,
+}
+
+impl Default for SuccessCriteria {
+    fn default() -> Self {
+        Self {
+            max_position_error_m: 0.05,
+            max_tilt_deg: 10.0,
+        }
+    }
+}
+
+/// All settings of [`crate::JumpEnv`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EnvSettings {
+    /// The tracking controller: gains, offset bound, and the motor-limit mode the controller
+    /// (and the policy) is trained with.
+    pub controller: ControllerSettings,
+    /// The landing controller.
+    pub landing: LandingSettings,
+    /// Per-episode noise.
+    pub noise: NoiseSettings,
+    /// The nominal physics of the scene (blocks and platform are added per episode).
+    pub scene: SceneSettings,
+    /// "Plant vs model": when set, the simulated motors obey these limits as physics, whatever
+    /// the controller believes (the stand-in for hardware in the sim-to-real ablation).
+    pub plant_limits: Option<LimitMode>,
+    /// Time the robot settles on the ground (blocks) holding the first reference sample before
+    /// the trajectory starts (s).
+    pub pre_settle_s: f64,
+    /// Physics steps per policy step: 20 at 1 kHz is the paper's 50 Hz.
+    pub physics_steps_per_action: usize,
+    /// Terminal reward weight `w` (paper: 100).
+    pub reward_weight: f64,
+    /// Success definition.
+    pub success: SuccessCriteria,
+}
+
+impl Default for EnvSettings {
+    fn default() -> Self {
+        Self {
+            controller: ControllerSettings::high_gains(),
+            landing: LandingSettings::default(),
+            noise: NoiseSettings::default(),
+            scene: SceneSettings::default(),
+            plant_limits: None,
+            pre_settle_s: 0.3,
+            physics_steps_per_action: 20,
+            reward_weight: 100.0,
+            success: SuccessCriteria::default(),
+        }
+    }
+}
+
+impl EnvSettings {
+    /// Checks every field.
+    ///
+    /// # Errors
+    /// [`Error::InvalidSetting`] naming the field.
+    pub fn validate(&self) -> Result<()> {
+        let bad =
+            |field: &'static str, reason: String| Err(Error::InvalidSetting { field, reason });
+        self.noise.validate()?;
+        self.scene.validate().map_err(Error::Sim)?;
+        self.controller.validate().map_err(Error::Control)?;
+        let l = &self.landing;
+        if ![l.kp_nm_per_rad, l.kd_nm_s_per_rad, l.settle_s]
+            .iter()
+            .all(|v| v.is_finite() && *v >= 0.0)
+        {
+            return bad("landing", format!("{l:?} must be finite and >= 0"));
+        }
+        if !(self.pre_settle_s.is_finite() && self.pre_settle_s >= 0.0) {
+            return bad(
+                "pre_settle_s",
+                format!("{} must be finite and >= 0", self.pre_settle_s),
+            );
+        }
+        if self.physics_steps_per_action == 0 {
+            return bad("physics_steps_per_action", "must be >= 1".into());
+        }
+        if !(self.reward_weight.is_finite() && self.reward_weight > 0.0) {
+            return bad(
+                "reward_weight",
+                format!("{} must be > 0", self.reward_weight),
+            );
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,170 @@
+//! The jump environment in MuJoCo with hold references: the controller holds the stand, feet
+//! follow offset references, determinism, the vector env, and bad input.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use a1_model::{Leg, Robot};
+use jump_env::{
+    ACTION_DIM, EnvSettings, Error, JumpEnv, JumpReference, NoisePreset, OBSERVATION_DIM,
+    VecJumpEnv,
+};
+use sac::Env;
+
+fn hold_env(settings: EnvSettings, seconds: f64) -> JumpEnv {
+    let robot = Robot::a1();
+    JumpEnv::new(
+        settings,
+        vec![JumpReference::hold(&robot, robot.home_pose(), seconds)],
+    )
+    .unwrap()
+}
+
+fn run_episode(env: &mut JumpEnv, seed: u64, action: &[f64; ACTION_DIM]) -> (Vec<f64>, f64, usize) {
+    let mut obs = env.reset(seed).unwrap();
+    assert_eq!(obs.len(), OBSERVATION_DIM);
+    let mut steps = 0;
+    loop {
+        let s = env.step(action).unwrap();
+        steps += 1;
+        obs = s.obs;
+        if s.terminated {
+            return (obs, s.reward, steps);
+        }
+        assert_eq!(s.reward, 0.0, "the reward is sparse");
+    }
+}
+
+#[test]
+fn the_controller_holds_the_standing_pose() {
+    let mut env = hold_env(EnvSettings::default(), 1.0);
+    let (_, reward, steps) = run_episode(&mut env, 0, &[0.0; ACTION_DIM]);
+    let report = env.last_report().unwrap().clone();
+    assert_eq!(steps, 50, "1 s of contact at 50 Hz");
+    assert!(!report.unstable);
+    assert!(report.landing_error_m < 0.01, "{report:?}");
+    assert!(report.success, "{report:?}");
+    assert!(reward > 98.0, "{reward}");
+    // Standing needs little: no motor near its voltage limit, far below the battery power.
+    assert!(
+        report.peak_voltage_v < 10.0 && report.peak_power_w < 300.0,
+        "{report:?}"
+    );
+}
+
+#[test]
+fn the_feet_follow_an_offset_reference() {
+    // Offsets raise every desired foot position by 3 cm in the trunk frame: the trunk sinks.
+    let mut settings = EnvSettings::default();
+    settings.landing.settle_s = 0.0;
+    let mut env = hold_env(settings, 1.0);
+    let dz = 0.03;
+    let mut action = [0.0; ACTION_DIM];
+    for l in 0..4 {
+        action[3 * l + 2] = dz / 0.05; // normalized: 1 = the 5 cm bound
+    }
+    env.reset(1).unwrap();
+    for _ in 0..49 {
+        assert!(!env.step(&action).unwrap().terminated);
+    }
+    let robot = Robot::a1();
+    let state = env.robot_state().unwrap().clone();
+    let home = robot.home_pose();
+    let r_inv = state.base_quat.inverse();
+    for leg in Leg::ALL {
+        let desired = robot.foot_position(leg, &leg.of(&home)).z + dz;
+        let actual = (r_inv * (state.foot_pos_world[leg.index()] - state.base_pos_world)).z;
+        assert!(
+            (actual - desired).abs() < 0.01,
+            "{leg:?}: foot z {actual} vs desired {desired}"
+        );
+    }
+    let sunk = robot.nominal_standing_height_m() - state.base_pos_world.z;
+    assert!(
+        (sunk - dz).abs() < 0.01,
+        "trunk sank {sunk} m for a {dz} m offset"
+    );
+}
+
+#[test]
+fn the_same_seed_gives_the_same_episode_bit_for_bit() {
+    let settings = EnvSettings {
+        noise: NoisePreset::Blocks10cm.settings(),
+        ..EnvSettings::default()
+    };
+    let mut env = hold_env(settings, 0.4);
+    let action = [0.3; ACTION_DIM];
+    let a = run_episode(&mut env, 42, &action);
+    let ra = env.last_report().unwrap().clone();
+    let b = run_episode(&mut env, 42, &action);
+    let rb = env.last_report().unwrap().clone();
+    assert!(
+        a.0.iter()
+            .zip(&b.0)
+            .all(|(x, y)| x.to_bits() == y.to_bits())
+    );
+    assert_eq!(a.1.to_bits(), b.1.to_bits());
+    assert_eq!(ra, rb);
+    // Another seed draws other blocks.
+    run_episode(&mut env, 43, &action);
+    assert_ne!(env.last_report().unwrap().noise, ra.noise);
+}
+
+#[test]
+fn the_vector_env_equals_sequential_stepping() {
+    let settings = EnvSettings {
+        noise: NoisePreset::Blocks5cm.settings(),
+        ..EnvSettings::default()
+    };
+    let seeds = [5_u64, 6, 7];
+    let action = vec![-0.2; ACTION_DIM];
+    let mut sequential = Vec::new();
+    for &s in &seeds {
+        let mut env = hold_env(settings.clone(), 0.2);
+        env.reset(s).unwrap();
+        sequential.push(env.step(&action).unwrap());
+    }
+    let envs = seeds
+        .iter()
+        .map(|_| hold_env(settings.clone(), 0.2))
+        .collect();
+    let mut v = VecJumpEnv::new(envs, 2).unwrap();
+    v.reset(&seeds).unwrap();
+    let batch = v.step(&vec![action.clone(); 3]).unwrap();
+    assert_eq!(batch, sequential);
+}
+
+#[test]
+fn bad_input_gives_clear_errors() {
+    let mut env = hold_env(EnvSettings::default(), 0.2);
+    assert!(matches!(
+        env.step(&[0.0; ACTION_DIM]),
+        Err(Error::NoEpisode)
+    ));
+    env.reset(0).unwrap();
+    assert!(matches!(
+        env.step(&[0.0; 3]),
+        Err(Error::InvalidAction { .. })
+    ));
+    let mut a = [0.0; ACTION_DIM];
+    a[5] = f64::NAN;
+    let err = env.step(&a).unwrap_err().to_string();
+    assert!(err.contains("component 5"), "{err}");
+    assert!(JumpEnv::new(EnvSettings::default(), vec![]).is_err());
+    let mut bad = EnvSettings::default();
+    bad.noise.max_block_height_m = -1.0;
+    let robot = Robot::a1();
+    let err = JumpEnv::new(
+        bad,
+        vec![JumpReference::hold(&robot, robot.home_pose(), 0.1)],
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            Error::InvalidSetting {
+                field: "noise.max_block_height_m",
+                ..
+            }
+        ),
+        "{err}"
+    );
+}
