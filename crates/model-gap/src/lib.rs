@@ -1,3 +1,6 @@
-//! Sim-vs-measured model-gap workflow: find, name and fit the missing physical effect.
-//!
-//! Work in progress: see the crate README and the issue tracker for what is implemented.
+#![doc = include_str!("../README.md")]
+
+mod error;
+pub mod log;
+
+pub use error::{Error, Result};

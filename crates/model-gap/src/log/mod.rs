@@ -1,0 +1,116 @@
+//! The measured-log format (schema version 1, documented in `docs/measured-log-format.md`):
+//! a CSV file, one row per control tick, SI units, the A1 joint order.
+//!
+//! - [`MeasuredLog`] / [`Sample`]: the data in memory.
+//! - [`read_log`] / [`parse_log`] with [`ReadOptions`]: strict by default; corrupt rows can be
+//!   skipped (and are counted in [`LoadedLog::skipped`]) only when asked.
+//! - [`write_log`]: atomic (temporary file in the same directory, then rename).
+
+mod read;
+mod schema;
+mod write;
+
+use std::collections::BTreeMap;
+
+use a1_model::{NUM_JOINTS, NUM_LEGS};
+use serde::{Deserialize, Serialize};
+
+pub use read::{LoadedLog, ReadOptions, SkippedRow, parse_log, read_log};
+pub use schema::{
+    EXTRA_PREFIX, SCHEMA_MAGIC, SCHEMA_VERSION, SUPPORTED_SCHEMA_VERSIONS, header, joint_label,
+};
+pub use write::{log_to_string, write_log};
+
+/// One tick of measured data. Frames: "world" is z up; "body" is the trunk frame.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Sample {
+    /// Time (s), strictly increasing.
+    pub time_s: f64,
+    /// Joint positions (rad), a1-model order.
+    pub q_rad: [f64; NUM_JOINTS],
+    /// Joint velocities (rad/s).
+    pub qd_rad_s: [f64; NUM_JOINTS],
+    /// Commanded joint torques (N m): what the controller sent, before any motor effect.
+    pub tau_cmd_nm: [f64; NUM_JOINTS],
+    /// Trunk-frame origin in the world (m).
+    pub base_pos_m: [f64; 3],
+    /// Trunk orientation, world from body, as (w, x, y, z).
+    pub base_quat_wxyz: [f64; 4],
+    /// Linear velocity of the trunk origin, world frame (m/s).
+    pub base_lin_vel_m_s: [f64; 3],
+    /// Angular velocity of the trunk, body frame (rad/s).
+    pub base_ang_vel_rad_s: [f64; 3],
+    /// Foot contacts (FR, FL, RR, RL), if logged.
+    pub foot_contact: Option<[bool; NUM_LEGS]>,
+    /// Battery voltage (V), if logged.
+    pub battery_v: Option<f64>,
+    /// Battery current (A), if logged.
+    pub battery_a: Option<f64>,
+}
+
+impl Sample {
+    /// A sample at rest: zero velocities and torques, identity orientation.
+    pub fn at_rest(time_s: f64, base_pos_m: [f64; 3], q_rad: [f64; NUM_JOINTS]) -> Self {
+        Self {
+            time_s,
+            q_rad,
+            qd_rad_s: [0.0; NUM_JOINTS],
+            tau_cmd_nm: [0.0; NUM_JOINTS],
+            base_pos_m,
+            base_quat_wxyz: [1.0, 0.0, 0.0, 0.0],
+            base_lin_vel_m_s: [0.0; 3],
+            base_ang_vel_rad_s: [0.0; 3],
+            foot_contact: None,
+            battery_v: None,
+            battery_a: None,
+        }
+    }
+}
+
+/// A measured log: metadata (the `# key=value` lines) and the samples.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MeasuredLog {
+    /// Free-form metadata (`# key=value` lines after the schema line), e.g. `source`.
+    pub meta: BTreeMap<String, String>,
+    /// The samples, in time order.
+    pub samples: Vec<Sample>,
+}
+
+impl MeasuredLog {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.samples.len()
+    }
+
+    /// Whether the log has no samples.
+    pub fn is_empty(&self) -> bool {
+        self.samples.is_empty()
+    }
+
+    /// Duration from the first to the last sample (s).
+    pub fn duration_s(&self) -> f64 {
+        match (self.samples.first(), self.samples.last()) {
+            (Some(a), Some(b)) => b.time_s - a.time_s,
+            _ => 0.0,
+        }
+    }
+
+    /// Median time between consecutive samples (s), `None` with fewer than 2 samples.
+    pub fn median_dt_s(&self) -> Option<f64> {
+        let mut dts: Vec<f64> = self
+            .samples
+            .windows(2)
+            .map(|w| w[1].time_s - w[0].time_s)
+            .collect();
+        if dts.is_empty() {
+            return None;
+        }
+        dts.sort_by(f64::total_cmp);
+        Some(dts[dts.len() / 2])
+    }
+
+    /// Whether every sample has foot contacts.
+    pub fn has_contacts(&self) -> bool {
+        !self.samples.is_empty() && self.samples.iter().all(|s| s.foot_contact.is_some())
+    }
+}
