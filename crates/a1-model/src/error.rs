@@ -180,3 +180,9 @@ pub enum Error {
 
 /// `Result` with this crate's [`Error`].
 pub type Result<T> = std::result::Result<T, Error>;
+
+// `anyhow` (in the composers) needs errors that are `Send + Sync + 'static`.
+const _: fn() = || {
+    fn check<T: std::error::Error + Send + Sync + 'static>() {}
+    check::<Error>();
+};

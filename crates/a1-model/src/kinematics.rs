@@ -169,7 +169,9 @@ impl Robot {
         let beta = sagittal_angle(g.foot_centre_m.x, g.foot_centre_m.z);
         let [hip, thigh, calf] = leg.joints().map(|id| self.joint(id));
 
-        let mut first_error = None;
+        // Errors of the preferred branch first; a limit error (which carries a solution) wins over
+        // an out-of-reach one.
+        let (mut limit_error, mut reach_error) = (None, None);
         for vz in [-h, h] {
             let q_hip = wrap_into(r.z.atan2(r.y) - vz.atan2(d), hip.lower_rad, hip.upper_rad);
             // Sagittal problem in the hip frame, relative to the thigh joint.
@@ -178,12 +180,15 @@ impl Robot {
             let w2 = wx * wx + wz * wz;
             let cos_gamma = (w2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2);
             if !(-1.0 - 1e-12..=1.0 + 1e-12).contains(&cos_gamma) {
-                return Err(unreachable(format!(
-                    "distance {:.6} m from the thigh joint is outside [{:.6}, {:.6}] m",
-                    w2.sqrt(),
-                    (l1 - l2).abs(),
-                    l1 + l2
-                )));
+                reach_error.get_or_insert_with(|| {
+                    unreachable(format!(
+                        "distance {:.6} m from the thigh joint is outside [{:.6}, {:.6}] m",
+                        w2.sqrt(),
+                        (l1 - l2).abs(),
+                        l1 + l2
+                    ))
+                });
+                continue;
             }
             let gamma = -cos_gamma.clamp(-1.0, 1.0).acos(); // knee backward: gamma in [-pi, 0]
             let q_calf = wrap_into(gamma + alpha - beta, calf.lower_rad, calf.upper_rad);
@@ -205,7 +210,7 @@ impl Robot {
             match violation {
                 None => return Ok(q),
                 Some((kind, j)) => {
-                    first_error.get_or_insert(Error::OutsideJointLimits {
+                    limit_error.get_or_insert(Error::OutsideJointLimits {
                         leg,
                         target_trunk_m: target,
                         kind,
@@ -216,11 +221,10 @@ impl Robot {
                     });
                 }
             }
-            if h == 0.0 {
-                break;
-            }
         }
-        Err(first_error.unwrap_or_else(|| unreachable("no solution".to_owned())))
+        Err(limit_error
+            .or(reach_error)
+            .unwrap_or_else(|| unreachable("no solution".to_owned())))
     }
 }
 

@@ -170,8 +170,11 @@ fn invalid_limits_and_non_finite_numbers_are_rejected() {
     let xml = a1_model::A1_URDF.replacen("<mass value=\"0.696\"/>", "<mass value=\"nan\"/>", 1);
     match Robot::from_urdf_str(&xml, &JointNameMap::default()) {
         Err(Error::NonFinite { context }) => assert!(context.contains("FR_hip"), "{context}"),
-        // urdf-rs may refuse "nan" itself; either way it must not load.
-        Err(Error::MalformedUrdf { .. }) => {}
+        other => panic!("expected NonFinite, got {other:?}"),
+    }
+    let xml = a1_model::A1_URDF.replacen("xyz=\"0.1805 0.047 0\"", "xyz=\"inf 0.047 0\"", 1);
+    match Robot::from_urdf_str(&xml, &JointNameMap::default()) {
+        Err(Error::NonFinite { context }) => assert!(context.contains("FL_hip_joint"), "{context}"),
         other => panic!("expected NonFinite, got {other:?}"),
     }
 }
