@@ -25,6 +25,16 @@ pub enum Error {
         /// The offending value.
         value: f64,
     },
+    /// A slice handed to a constructor has the wrong length.
+    #[error("`{what}` has {got} entries, expected {expected}")]
+    LengthMismatch {
+        /// Which argument.
+        what: &'static str,
+        /// Expected length.
+        expected: usize,
+        /// Length given.
+        got: usize,
+    },
     /// The motor limits rejected their parameters or input.
     #[error("motor limits")]
     MotorLimits(#[from] motor_limits::Error),

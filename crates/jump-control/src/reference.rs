@@ -73,6 +73,26 @@ pub struct JointState {
 }
 
 impl JointState {
+    /// From two slices of 12 entries each in [`a1_model::JointId::ALL`] order (e.g. a
+    /// simulator's joint block of `qpos` / `qvel`).
+    ///
+    /// # Errors
+    /// [`Error::LengthMismatch`] unless both have 12 entries.
+    pub fn from_slices(q_rad: &[f64], qdot_rad_s: &[f64]) -> Result<Self> {
+        let q_rad: [f64; NUM_JOINTS] = q_rad.try_into().map_err(|_| Error::LengthMismatch {
+            what: "q_rad",
+            expected: NUM_JOINTS,
+            got: q_rad.len(),
+        })?;
+        let qdot_rad_s: [f64; NUM_JOINTS] =
+            qdot_rad_s.try_into().map_err(|_| Error::LengthMismatch {
+                what: "qdot_rad_s",
+                expected: NUM_JOINTS,
+                got: qdot_rad_s.len(),
+            })?;
+        Ok(Self { q_rad, qdot_rad_s })
+    }
+
     pub(crate) fn check_finite(&self) -> Result<()> {
         check("state.q_rad", &self.q_rad)?;
         check("state.qdot_rad_s", &self.qdot_rad_s)

@@ -363,6 +363,22 @@ fn non_finite_inputs_are_errors() {
 }
 
 #[test]
+fn joint_state_from_slices() {
+    let q: Vec<f64> = (0..12).map(|i| i as f64).collect();
+    let s = JointState::from_slices(&q, &[0.5; 12]).unwrap();
+    assert_eq!(s.q_rad[11], 11.0);
+    assert_eq!(s.qdot_rad_s, [0.5; 12]);
+    assert!(matches!(
+        JointState::from_slices(&q[..11], &[0.0; 12]),
+        Err(Error::LengthMismatch {
+            what: "q_rad",
+            expected: 12,
+            got: 11
+        })
+    ));
+}
+
+#[test]
 fn settings_validate_and_parse() {
     let bad = ControllerSettings {
         joint: JointGains {
