@@ -53,7 +53,7 @@ pub struct UpdateConfig {
 }
 
 /// Losses and diagnostics of one update.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct UpdateStats {
     /// `0.5 * (mse(Q1, y) + mse(Q2, y))`.
     pub critic_loss: f64,
@@ -347,7 +347,8 @@ impl<T: Scalar> Learner<T> {
     /// One SAC update in Stable-Baselines3's order: temperature step, critic step (with the
     /// Polyak update of the targets fused into it), actor step. The noise buffers
     /// ([`Learner::eps`], [`Learner::eps_next`]) must be filled for `batch.size` samples.
-    pub fn update(&mut self, batch: &mut Batch<T>, par: Par) -> UpdateStats {
+    /// With `update_targets` false the targets are left unchanged (target update interval > 1).
+    pub fn update(&mut self, batch: &mut Batch<T>, par: Par, update_targets: bool) -> UpdateStats {
         let (b, od) = (batch.size, self.obs_dim);
         let obs_len = b * od;
         self.actor_forward(&batch.critic_in[..obs_len], b, par);
@@ -365,12 +366,16 @@ impl<T: Scalar> Learner<T> {
             .sum::<f64>()
             / b as f64;
         for k in 0..2 {
-            self.adam_critics[k].step_with_polyak(
-                self.critics[k].params_mut(),
-                &self.grad_critics[k],
-                self.targets[k].params_mut(),
-                self.config.tau,
-            );
+            if update_targets {
+                self.adam_critics[k].step_with_polyak(
+                    self.critics[k].params_mut(),
+                    &self.grad_critics[k],
+                    self.targets[k].params_mut(),
+                    self.config.tau,
+                );
+            } else {
+                self.adam_critics[k].step(self.critics[k].params_mut(), &self.grad_critics[k]);
+            }
         }
         let obs = &batch.critic_in[..obs_len];
         let actor_loss = self.actor_loss_grad(obs, b, alpha, par);
@@ -508,7 +513,7 @@ mod tests {
         // more random than the target and rise when it is less random.
         assert!((g - (entropy - l.config.target_entropy)).abs() < 1e-12);
         let before = l.alpha();
-        l.update(&mut b.clone(), Par::Seq);
+        l.update(&mut b.clone(), Par::Seq, true);
         if entropy > l.config.target_entropy {
             assert!(l.alpha() < before);
         } else {
@@ -518,11 +523,11 @@ mod tests {
         let mut l2 = learner(&mut Rng::new(9));
         l2.config.target_entropy = -1e3;
         let a0 = l2.alpha();
-        l2.update(&mut b.clone(), Par::Seq);
+        l2.update(&mut b.clone(), Par::Seq, true);
         assert!(l2.alpha() < a0);
         let mut l3 = learner(&mut Rng::new(9));
         l3.config.target_entropy = 1e3;
-        l3.update(&mut b.clone(), Par::Seq);
+        l3.update(&mut b.clone(), Par::Seq, true);
         assert!(l3.alpha() > a0);
     }
 
@@ -551,7 +556,7 @@ mod tests {
         let mut l = learner(&mut rng);
         let mut b = batch(&mut rng);
         let old_t = l.targets[1].params().to_vec();
-        l.update(&mut b, Par::Seq);
+        l.update(&mut b, Par::Seq, true);
         let tau = l.config.tau;
         for ((t, o), p) in l.targets[1]
             .params()

@@ -1,17 +1,36 @@
-//! Pure-Rust Soft Actor-Critic; defines the Env trait.
-#![doc = "See the crate README for the overview."]
+#![doc = include_str!("../README.md")]
 
 mod adam;
+mod agent;
+pub mod checkpoint;
+mod env;
 mod error;
 mod learner;
 mod mlp;
+mod normalizer;
+mod pendulum;
+mod policy;
+mod replay;
 mod rng;
 mod scalar;
+mod settings;
 pub mod squashed;
+mod trainer;
 
 pub use adam::{Adam, AdamConfig, polyak};
+pub use agent::Agent;
+pub use env::{Env, Step};
 pub use error::{Error, Result};
 pub use learner::{Batch, Learner, UpdateConfig, UpdateStats};
 pub use mlp::{Activation, Mlp, MlpCache};
+pub use normalizer::ObsNormalizer;
+pub use pendulum::{PENDULUM_MAX_STEPS, Pendulum};
+pub use policy::Policy;
+pub use replay::{ObsScale, ReplayBuffer};
 pub use rng::Rng;
 pub use scalar::Scalar;
+pub use settings::{SacSettings, TrainSettings};
+pub use trainer::{
+    CHECKPOINT_FILE, EpisodeRecord, EvalRecord, Observer, POLICY_FILE, Progress, TrainSummary,
+    Trainer, episode_seed, eval_seed,
+};

@@ -55,14 +55,6 @@ impl Activation {
             }
         }
     }
-
-    /// Stable numeric code used in checkpoints.
-    pub(crate) fn code(self) -> u32 {
-        match self {
-            Self::Tanh => 0,
-            Self::Relu => 1,
-        }
-    }
 }
 
 /// A multi-layer perceptron; see the module docs for the parameter layout.

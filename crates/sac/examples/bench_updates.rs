@@ -1,0 +1,270 @@
+//! SAC update throughput against the machine's f32 matrix-multiply rate, measured in the same
+//! run at the same shapes.
+//!
+//! `cargo run --release -p sac --example bench_updates [-- --seconds 3]`
+//!
+//! For each case (obs 700 / act 12 and obs 8 / act 1; paper networks 2 x 512 tanh, batch 64) and
+//! thread count (1, 2) it prints the median updates/s over repeated timing windows, the GFLOP/s
+//! of one update (2 flops per multiply-add of the matrix products), and the GFLOP/s that faer
+//! reaches when it runs exactly the matrix products of one update (same shapes, transposes and
+//! thread count) back to back, with nothing else: the ratio of the two is the fraction of the
+//! achievable matmul rate the update reaches. It also prints the single-shape rate of
+//! 64x700 @ 700x512 and the ratio to the Stable-Baselines3 reference of the issue.
+#![allow(clippy::print_stdout, missing_docs)]
+
+use std::time::Instant;
+
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, Par};
+use sac::{Agent, Batch, Rng, SacSettings};
+
+#[derive(Clone, Copy)]
+struct Mm {
+    m: usize,
+    k: usize,
+    n: usize,
+    ta: bool,
+    tb: bool,
+}
+
+fn net_products(sizes: &[usize], b: usize, out: &mut Vec<Mm>, fwd: bool, wgrad: bool, igrad: Option<usize>) {
+    for w in sizes.windows(2).enumerate() {
+        let (l, w) = w;
+        let (i, o) = (w[0], w[1]);
+        if fwd {
+            out.push(Mm { m: b, k: i, n: o, ta: false, tb: false });
+        }
+        if wgrad {
+            out.push(Mm { m: i, k: b, n: o, ta: true, tb: false });
+        }
+        if let Some(first_cols) = igrad {
+            if l > 0 {
+                out.push(Mm { m: b, k: o, n: i, ta: false, tb: true });
+            } else if first_cols > 0 {
+                out.push(Mm { m: b, k: o, n: first_cols, ta: false, tb: true });
+            }
+        }
+    }
+}
+
+/// The matrix products of one SAC update, in order.
+fn update_products(od: usize, ad: usize, hidden: &[usize], b: usize) -> Vec<Mm> {
+    let mut a = vec![od];
+    a.extend_from_slice(hidden);
+    a.push(2 * ad);
+    let mut q = vec![od + ad];
+    q.extend_from_slice(hidden);
+    q.push(1);
+    let mut v = Vec::new();
+    net_products(&a, b, &mut v, true, false, None); // actor at obs
+    net_products(&a, b, &mut v, true, false, None); // actor at next obs
+    for _ in 0..2 {
+        net_products(&q, b, &mut v, true, false, None); // targets
+    }
+    for _ in 0..2 {
+        net_products(&q, b, &mut v, true, false, None); // critics
+        net_products(&q, b, &mut v, false, true, Some(0)); // critic backward
+    }
+    for _ in 0..2 {
+        net_products(&q, b, &mut v, true, false, None); // critics at pi
+        net_products(&q, b, &mut v, false, false, Some(ad)); // d/da
+    }
+    net_products(&a, b, &mut v, false, true, Some(0)); // actor backward
+    v
+}
+
+/// On-CPU time of all threads of this process in seconds (from /proc/self/task/*/schedstat,
+/// nanosecond resolution): unlike wall time it does not count the time other processes on the
+/// shared cores take from us.
+fn cpu_s() -> f64 {
+    let mut ns = 0u64;
+    if let Ok(dir) = std::fs::read_dir("/proc/self/task") {
+        for e in dir.flatten() {
+            if let Ok(s) = std::fs::read_to_string(e.path().join("schedstat")) {
+                ns += s.split_whitespace().next().and_then(|x| x.parse::<u64>().ok()).unwrap_or(0);
+            }
+        }
+    }
+    ns as f64 * 1e-9
+}
+
+#[derive(Clone, Copy)]
+struct Clock {
+    wall: Instant,
+    cpu: f64,
+}
+
+impl Clock {
+    fn now() -> Self {
+        Self { wall: Instant::now(), cpu: cpu_s() }
+    }
+    /// (wall seconds, cpu seconds) since `self`.
+    fn elapsed(&self) -> (f64, f64) {
+        (self.wall.elapsed().as_secs_f64(), cpu_s() - self.cpu)
+    }
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Seconds (wall, CPU) of running all `prods` once, medians over windows.
+fn time_products(prods: &[Mm], par: Par, seconds: f64) -> (f64, f64) {
+    let mut rng = Rng::new(1);
+    let mut mats = Vec::new();
+    for p in prods {
+        let mut f = |r: usize, c: usize| {
+            Mat::<f32>::from_fn(r, c, |_, _| rng.uniform_in(-1.0, 1.0) as f32)
+        };
+        let a = if p.ta { f(p.k, p.m) } else { f(p.m, p.k) };
+        let bm = if p.tb { f(p.n, p.k) } else { f(p.k, p.n) };
+        mats.push((a, bm, Mat::<f32>::zeros(p.m, p.n)));
+    }
+    let mut run = || {
+        for (p, (a, b, c)) in prods.iter().zip(mats.iter_mut()) {
+            let av = if p.ta { a.transpose() } else { a.as_ref() };
+            let bv = if p.tb { b.transpose() } else { b.as_ref() };
+            matmul(c.as_mut(), Accum::Replace, av, bv, 1.0, par);
+        }
+    };
+    for _ in 0..3 {
+        run();
+    }
+    let (mut wall, mut cpu) = (Vec::new(), Vec::new());
+    let start = Instant::now();
+    while start.elapsed().as_secs_f64() < seconds || wall.len() < 5 {
+        let c = Clock::now();
+        let mut n = 0u32;
+        while c.wall.elapsed().as_secs_f64() < 0.05 || n == 0 {
+            run();
+            n += 1;
+        }
+        let (w, u) = c.elapsed();
+        wall.push(w / f64::from(n));
+        cpu.push(u / f64::from(n));
+    }
+    (median(wall), median(cpu))
+}
+
+fn in_pool<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {
+    if threads <= 1 {
+        return f();
+    }
+    match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
+        Ok(p) => p.install(f),
+        Err(_) => f(),
+    }
+}
+
+fn loadavg() -> String {
+    std::fs::read_to_string("/proc/loadavg").unwrap_or_default().trim().to_owned()
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().collect();
+    let seconds: f64 = args
+        .iter()
+        .position(|a| a == "--seconds")
+        .and_then(|i| args.get(i + 1))
+        .map_or(Ok(3.0), |s| s.parse())?;
+    println!("load average at start: {}", loadavg());
+    if args.iter().any(|a| a == "--detail") {
+        let prods = update_products(700, 12, &[512, 512], 64);
+        for p in &prods {
+            let t = time_products(std::slice::from_ref(p), Par::Seq, 0.05).1;
+            println!(
+                "{}x{}{} @ {}x{}{}: {:.1} us, {:.1} GFLOP/s",
+                p.m, p.k, if p.ta { "(T)" } else { "" }, p.k, p.n, if p.tb { "(T)" } else { "" },
+                t * 1e6,
+                2.0 * (p.m * p.k * p.n) as f64 / t / 1e9
+            );
+        }
+        let t = time_products(&prods, Par::Seq, 1.0).1;
+        println!("all (CPU time): {:.1} us", t * 1e6);
+        return Ok(());
+    }
+    let reference = |od: usize, threads: usize| match (od, threads) {
+        (700, 1) => Some(30.9),
+        (8, 1) => Some(49.5),
+        (8, 2) => Some(63.4),
+        _ => None,
+    };
+    println!(
+        "columns: updates/s; GFLOP/s of the update; GFLOP/s of the update's matrix products run \
+         alone (each on its own operands); GFLOP/s of 64x700 @ 700x512 repeated; update time \
+         fraction vs its products alone; update GFLOP/s vs the 64x700x512 rate; updates/s vs \
+         the SB3 reference. 'wall' uses wall-clock time, 'cpu' the on-CPU time of this process \
+         (the cores are shared)."
+    );
+    println!(
+        "{:>9} {:>3} {:>5} {:>10} {:>9} {:>10} {:>10} {:>10} {:>10} {:>8}",
+        "obs/act", "thr", "clock", "updates/s", "GFLOP/s", "prods", "64x700x512", "vs prods", "vs 700x512", "vs SB3"
+    );
+    for (od, ad) in [(700usize, 12usize), (8, 1)] {
+        for threads in [1usize, 2] {
+            let settings = SacSettings { threads, ..SacSettings::default() };
+            let b = settings.batch_size;
+            let mut agent = Agent::new(&settings, od, ad, 7)?;
+            let mut batch = Batch::<f32>::zeros(b, od, ad);
+            let mut rng = Rng::new(3);
+            rng.fill_normal(&mut batch.critic_in);
+            rng.fill_normal(&mut batch.next_in);
+            rng.fill_normal(&mut batch.reward);
+            for a in &mut batch.critic_in[b * od..] {
+                *a = a.tanh();
+            }
+            batch.not_done.fill(1.0);
+            let macs = agent.update_macs();
+            let prods = update_products(od, ad, &settings.hidden_sizes, b);
+            let prod_macs: u64 = prods.iter().map(|p| (p.m * p.k * p.n) as u64).sum();
+            assert_eq!(prod_macs, macs, "product list and update_macs disagree");
+            let flops = 2.0 * macs as f64;
+            if threads == 1 {
+                println!("obs {od} / act {ad}: {:.3} GFLOP per update", flops / 1e9);
+            }
+            for _ in 0..5 {
+                agent.update_on_batch(&batch)?;
+            }
+            // Interleave update windows and matmul windows so that both see the same load.
+            let (mut upd_w, mut upd_c, mut mm_w, mut mm_c) = (vec![], vec![], vec![], vec![]);
+            let par = if threads == 1 { Par::Seq } else { Par::rayon(threads) };
+            for _ in 0..5 {
+                let c = Clock::now();
+                let mut n = 0u32;
+                while c.wall.elapsed().as_secs_f64() < seconds / 5.0 || n < 3 {
+                    agent.update_on_batch(&batch)?;
+                    n += 1;
+                }
+                let (w, u) = c.elapsed();
+                upd_w.push(w / f64::from(n));
+                upd_c.push(u / f64::from(n));
+                let (w, u) = in_pool(threads, || time_products(&prods, par, seconds / 5.0));
+                mm_w.push(w);
+                mm_c.push(u);
+            }
+            let (uw, uc, mw, mc) = (median(upd_w), median(upd_c), median(mm_w), median(mm_c));
+            let single = [Mm { m: 64, k: 700, n: 512, ta: false, tb: false }];
+            let (sw, sc) = in_pool(threads, || time_products(&single, par, 0.5));
+            let sflop = 2.0 * (64 * 700 * 512) as f64;
+            let g = |f: f64, t: f64| f / t / 1e9;
+            let vs = |t: f64| {
+                reference(od, threads).map_or("-".to_owned(), |r| format!("{:.2}x", 1.0 / t / r))
+            };
+            println!(
+                "{:>9} {:>3} {:>5} {:>10.1} {:>9.1} {:>10.1} {:>10.1} {:>9.1}% {:>9.1}% {:>8}",
+                format!("{od}/{ad}"), threads, "wall",
+                1.0 / uw, g(flops, uw), g(flops, mw), g(sflop, sw),
+                100.0 * mw / uw, 100.0 * g(flops, uw) / g(sflop, sw), vs(uw)
+            );
+            println!(
+                "{:>9} {:>3} {:>5} {:>10.1} {:>9.1} {:>10.1} {:>10.1} {:>9.1}% {:>9.1}% {:>8}",
+                "", "", "cpu",
+                1.0 / uc, g(flops, uc), g(flops, mc), g(sflop, sc),
+                100.0 * mc / uc, 100.0 * g(flops, uc) / g(sflop, sc), vs(uc)
+            );
+        }
+    }
+    println!("load average at end: {}", loadavg());
+    Ok(())
+}

@@ -1,0 +1,160 @@
+//! The deterministic policy for evaluation, and its export format.
+//!
+//! A policy file is a checkpoint container (see [`crate::checkpoint`]) of kind `policy` whose
+//! header body is
+//! `{"obs_dim", "act_dim", "sizes": [obs_dim, h1, .., 2*act_dim], "activation": "tanh"|"relu",
+//! "normalizer": null | {"count", "clip"}}` and whose arrays are `actor` (`f32`, the flat MLP
+//! parameters: per layer the `n_in x n_out` weight matrix in column-major order, i.e. `W[i, j]`
+//! at `i + j * n_in`, then the `n_out` biases) and, with a normalizer, `norm_mean` and `norm_m2`
+//! (`f64`, `obs_dim` each). The action for an observation `o` is: `x = clip((o - mean) /
+//! sqrt(m2 / count + 1e-8), -clip, clip)` if there is a normalizer, then
+//! `h = act(x W1 + b1)`, ..., `y = h W_L + b_L`, and `action = tanh(y[..act_dim])` (the remaining
+//! `act_dim` outputs are the log-std, unused for evaluation).
+
+use std::path::Path;
+
+use faer::Par;
+use serde::{Deserialize, Serialize};
+
+use crate::agent::NormMeta;
+use crate::checkpoint::{self, ArrayRef};
+use crate::mlp::{Activation, Mlp, MlpCache};
+use crate::normalizer::ObsNormalizer;
+use crate::{Error, Result, squashed};
+
+/// A deterministic policy: `obs -> tanh(mean(obs))`, actions in `[-1, 1]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Policy {
+    actor: Mlp<f32>,
+    act_dim: usize,
+    normalizer: Option<ObsNormalizer>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct PolicyMeta {
+    obs_dim: usize,
+    act_dim: usize,
+    sizes: Vec<usize>,
+    activation: Activation,
+    normalizer: Option<NormMeta>,
+}
+
+impl Policy {
+    pub(crate) fn new(
+        actor: Mlp<f32>,
+        act_dim: usize,
+        normalizer: Option<ObsNormalizer>,
+    ) -> Self {
+        Self { actor, act_dim, normalizer }
+    }
+
+    /// Observation width.
+    pub fn obs_dim(&self) -> usize {
+        self.actor.n_in()
+    }
+
+    /// Action width.
+    pub fn act_dim(&self) -> usize {
+        self.act_dim
+    }
+
+    /// The actor network.
+    pub fn actor(&self) -> &Mlp<f32> {
+        &self.actor
+    }
+
+    /// The deterministic action for `obs`.
+    ///
+    /// # Errors
+    /// [`Error::LengthMismatch`] for a wrongly sized observation.
+    pub fn act(&self, obs: &[f64]) -> Result<Vec<f64>> {
+        if obs.len() != self.obs_dim() {
+            return Err(Error::LengthMismatch {
+                what: "observation",
+                expected: self.obs_dim(),
+                got: obs.len(),
+            });
+        }
+        let mut o = obs.to_vec();
+        if let Some(n) = &self.normalizer {
+            n.normalize(&mut o);
+        }
+        let x: Vec<f32> = o.iter().map(|&v| v as f32).collect();
+        let mut cache = MlpCache::new();
+        let head = self.actor.forward(&x, 1, &mut cache, Par::Seq);
+        let mut a = vec![0.0f32; self.act_dim];
+        squashed::deterministic(head, 1, &mut a);
+        Ok(a.iter().map(|&v| f64::from(v)).collect())
+    }
+
+    /// Writes the policy file (format in the module docs) atomically.
+    ///
+    /// # Errors
+    /// [`Error::Io`].
+    pub fn save(&self, path: &Path) -> Result<()> {
+        let meta = PolicyMeta {
+            obs_dim: self.obs_dim(),
+            act_dim: self.act_dim,
+            sizes: self.actor.sizes().to_vec(),
+            activation: self.actor.activation(),
+            normalizer: self.normalizer.as_ref().map(|n| NormMeta { count: n.count, clip: n.clip }),
+        };
+        let mut arrays = vec![("actor", ArrayRef::F32(self.actor.params()))];
+        if let Some(n) = &self.normalizer {
+            arrays.push(("norm_mean", ArrayRef::F64(&n.mean)));
+            arrays.push(("norm_m2", ArrayRef::F64(&n.m2)));
+        }
+        checkpoint::write(path, "policy", &meta, &arrays)
+    }
+
+    /// Loads a policy file.
+    ///
+    /// # Errors
+    /// [`Error::NotACheckpoint`], [`Error::UnsupportedVersion`], [`Error::CorruptCheckpoint`],
+    /// [`Error::WrongCheckpointKind`], [`Error::ShapeMismatch`], [`Error::Io`].
+    pub fn load(path: &Path) -> Result<Self> {
+        let (meta, mut r) = checkpoint::open::<PolicyMeta>(path, "policy")?;
+        let s = &meta.sizes;
+        if s.len() < 2 || s[0] != meta.obs_dim || s[s.len() - 1] != 2 * meta.act_dim {
+            return Err(Error::ShapeMismatch {
+                what: "policy network sizes",
+                found: format!("{s:?}"),
+                expected: format!("[{}, .., {}]", meta.obs_dim, 2 * meta.act_dim),
+            });
+        }
+        let params = r.f32("actor", Mlp::<f32>::param_count(s))?;
+        let actor = Mlp::from_params(s, meta.activation, params)?;
+        let normalizer = match meta.normalizer {
+            Some(nm) => Some(ObsNormalizer {
+                count: nm.count,
+                mean: r.f64("norm_mean", meta.obs_dim)?,
+                m2: r.f64("norm_m2", meta.obs_dim)?,
+                clip: nm.clip,
+            }),
+            None => None,
+        };
+        r.finish()?;
+        Ok(Self { actor, act_dim: meta.act_dim, normalizer })
+    }
+
+    /// Loads a policy file and checks it fits an environment.
+    ///
+    /// # Errors
+    /// As [`Policy::load`], and [`Error::ShapeMismatch`] for other dimensions.
+    pub fn load_for(path: &Path, obs_dim: usize, act_dim: usize) -> Result<Self> {
+        let p = Self::load(path)?;
+        for (what, found, expected) in [
+            ("observation dimension", p.obs_dim(), obs_dim),
+            ("action dimension", p.act_dim(), act_dim),
+        ] {
+            if found != expected {
+                return Err(Error::ShapeMismatch {
+                    what,
+                    found: found.to_string(),
+                    expected: expected.to_string(),
+                });
+            }
+        }
+        Ok(p)
+    }
+}

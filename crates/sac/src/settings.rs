@@ -1,0 +1,236 @@
+//! Tunables of the agent and of the training loop (TOML-loadable).
+
+use serde::{Deserialize, Serialize};
+
+use crate::{Activation, Error, Result};
+
+/// SAC hyper-parameters; the defaults are the paper's Table II (2 x 512 tanh networks, Adam
+/// 3e-4, gamma 0.99, buffer 1e6, 1000 initial random steps, batch 64, tau 0.005, target update
+/// every step, one gradient step per environment step) plus Stable-Baselines3's choices for what
+/// the table leaves open (alpha learned from 1.0 against -dim(A), log-std in [-20, 2]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SacSettings {
+    /// Hidden layer widths (all networks).
+    pub hidden_sizes: Vec<usize>,
+    /// Hidden nonlinearity.
+    pub activation: Activation,
+    /// Adam learning rate (all networks and alpha).
+    pub learning_rate: f64,
+    /// Discount factor.
+    pub gamma: f64,
+    /// Replay capacity in transitions.
+    pub buffer_size: usize,
+    /// Environment steps with uniformly random actions before learning starts.
+    pub learning_starts: u64,
+    /// Mini-batch size.
+    pub batch_size: usize,
+    /// Target smoothing coefficient.
+    pub tau: f64,
+    /// Gradient steps between target updates.
+    pub target_update_interval: u64,
+    /// Gradient steps per training round.
+    pub gradient_steps: usize,
+    /// Environment steps per training round.
+    pub train_freq: u64,
+    /// Initial entropy temperature.
+    pub initial_alpha: f64,
+    /// Learn alpha (else keep `initial_alpha`).
+    pub learn_alpha: bool,
+    /// Target entropy; `None` means `-dim(A)`.
+    pub target_entropy: Option<f64>,
+    /// Lower clamp of the policy log-std.
+    pub log_std_min: f64,
+    /// Upper clamp of the policy log-std.
+    pub log_std_max: f64,
+    /// Normalize observations with running mean/std (statistics saved in checkpoints).
+    pub normalize_observations: bool,
+    /// Clip of normalized observations.
+    pub obs_clip: f64,
+    /// Threads for the network math (1 = sequential). Results are bit-identical for the same
+    /// seed and thread count.
+    pub threads: usize,
+}
+
+impl Default for SacSettings {
+    fn default() -> Self {
+        Self {
+            hidden_sizes: vec![512, 512],
+            activation: Activation::Tanh,
+            learning_rate: 3e-4,
+            gamma: 0.99,
+            buffer_size: 1_000_000,
+            learning_starts: 1000,
+            batch_size: 64,
+            tau: 0.005,
+            target_update_interval: 1,
+            gradient_steps: 1,
+            train_freq: 1,
+            initial_alpha: 1.0,
+            learn_alpha: true,
+            target_entropy: None,
+            log_std_min: -20.0,
+            log_std_max: 2.0,
+            normalize_observations: false,
+            obs_clip: 10.0,
+            threads: 1,
+        }
+    }
+}
+
+fn invalid(name: &'static str, reason: impl Into<String>) -> Error {
+    Error::InvalidSetting { name, reason: reason.into() }
+}
+
+impl SacSettings {
+    /// Parses TOML (unknown fields are an error; missing ones take the defaults) and validates.
+    ///
+    /// # Errors
+    /// [`Error::Toml`] or [`Error::InvalidSetting`].
+    pub fn from_toml_str(s: &str) -> Result<Self> {
+        let v: Self = toml::from_str(s).map_err(|source| Error::Toml { source })?;
+        v.validate()?;
+        Ok(v)
+    }
+
+    /// Checks every value's range.
+    ///
+    /// # Errors
+    /// [`Error::InvalidSetting`] naming the first bad setting.
+    pub fn validate(&self) -> Result<()> {
+        if self.hidden_sizes.is_empty() || self.hidden_sizes.contains(&0) {
+            return Err(invalid("hidden_sizes", "needs at least one layer, all widths > 0"));
+        }
+        let pos = |name, x: f64| {
+            if x.is_finite() && x > 0.0 { Ok(()) } else { Err(invalid(name, "must be > 0")) }
+        };
+        pos("learning_rate", self.learning_rate)?;
+        pos("initial_alpha", self.initial_alpha)?;
+        pos("obs_clip", self.obs_clip)?;
+        if !(0.0..=1.0).contains(&self.gamma) {
+            return Err(invalid("gamma", "must be in [0, 1]"));
+        }
+        if !(self.tau > 0.0 && self.tau <= 1.0) {
+            return Err(invalid("tau", "must be in (0, 1]"));
+        }
+        for (name, v) in [
+            ("buffer_size", self.buffer_size),
+            ("batch_size", self.batch_size),
+            ("gradient_steps", self.gradient_steps),
+            ("threads", self.threads),
+        ] {
+            if v == 0 {
+                return Err(invalid(name, "must be >= 1"));
+            }
+        }
+        if self.target_update_interval == 0 || self.train_freq == 0 {
+            return Err(invalid("target_update_interval/train_freq", "must be >= 1"));
+        }
+        if !(self.log_std_min < self.log_std_max) {
+            return Err(invalid("log_std_min", "must be below log_std_max"));
+        }
+        if self.target_entropy.is_some_and(|t| !t.is_finite()) {
+            return Err(invalid("target_entropy", "must be finite"));
+        }
+        Ok(())
+    }
+}
+
+/// Tunables of [`crate::Trainer`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainSettings {
+    /// Environment steps to train for.
+    pub total_steps: u64,
+    /// Deterministic evaluation every this many environment steps (at the next episode end);
+    /// 0 disables periodic evaluation.
+    pub eval_every_steps: u64,
+    /// Episodes per evaluation.
+    pub eval_episodes: usize,
+    /// Checkpoint every this many environment steps (at the next episode end, so that a resumed
+    /// run continues exactly); 0 keeps only the final checkpoint.
+    pub checkpoint_every_steps: u64,
+    /// Include the replay buffer in checkpoints (needed for an exact resume; large).
+    pub save_replay_buffer: bool,
+    /// Observer progress report interval in environment steps.
+    pub progress_every_steps: u64,
+    /// Loss log (`losses.csv`) interval in gradient updates (rows are window means).
+    pub log_losses_every_updates: u64,
+    /// Episodes in the moving mean return of the progress report.
+    pub mean_return_window: usize,
+}
+
+impl Default for TrainSettings {
+    fn default() -> Self {
+        Self {
+            total_steps: 1_000_000,
+            eval_every_steps: 10_000,
+            eval_episodes: 10,
+            checkpoint_every_steps: 10_000,
+            save_replay_buffer: true,
+            progress_every_steps: 1000,
+            log_losses_every_updates: 1000,
+            mean_return_window: 20,
+        }
+    }
+}
+
+impl TrainSettings {
+    /// Parses TOML (unknown fields are an error) and validates.
+    ///
+    /// # Errors
+    /// [`Error::Toml`] or [`Error::InvalidSetting`].
+    pub fn from_toml_str(s: &str) -> Result<Self> {
+        let v: Self = toml::from_str(s).map_err(|source| Error::Toml { source })?;
+        v.validate()?;
+        Ok(v)
+    }
+
+    /// Checks every value's range.
+    ///
+    /// # Errors
+    /// [`Error::InvalidSetting`] naming the first bad setting.
+    pub fn validate(&self) -> Result<()> {
+        if self.eval_every_steps > 0 && self.eval_episodes == 0 {
+            return Err(invalid("eval_episodes", "must be >= 1 when evaluation is on"));
+        }
+        if self.progress_every_steps == 0 || self.log_losses_every_updates == 0 {
+            return Err(invalid("progress_every_steps/log_losses_every_updates", "must be >= 1"));
+        }
+        if self.mean_return_window == 0 {
+            return Err(invalid("mean_return_window", "must be >= 1"));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_table_ii() {
+        let s = SacSettings::default();
+        assert_eq!(s.hidden_sizes, [512, 512]);
+        assert_eq!(s.activation, Activation::Tanh);
+        assert_eq!((s.learning_rate, s.gamma, s.tau), (3e-4, 0.99, 0.005));
+        assert_eq!((s.buffer_size, s.learning_starts, s.batch_size), (1_000_000, 1000, 64));
+        assert_eq!((s.target_update_interval, s.gradient_steps), (1, 1));
+        s.validate().unwrap();
+    }
+
+    #[test]
+    fn toml_round_trip_and_unknown_fields() {
+        let s = SacSettings::from_toml_str("batch_size = 256\nactivation = \"relu\"\n").unwrap();
+        assert_eq!(s.batch_size, 256);
+        assert_eq!(s.activation, Activation::Relu);
+        assert_eq!(s.gamma, 0.99);
+        let e = SacSettings::from_toml_str("batch_szie = 3").unwrap_err();
+        assert!(e.to_string().contains("TOML") && matches!(e, Error::Toml { .. }));
+        let e = SacSettings::from_toml_str("tau = 0.0").unwrap_err();
+        assert!(matches!(e, Error::InvalidSetting { name: "tau", .. }));
+        let back = SacSettings::from_toml_str(&toml::to_string(&s).unwrap()).unwrap();
+        assert_eq!(back, s);
+        assert!(TrainSettings::from_toml_str("total_stepz = 1").is_err());
+    }
+}

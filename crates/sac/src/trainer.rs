@@ -1,0 +1,643 @@
+//! The training loop: environment interaction, updates, CSV logs, periodic deterministic
+//! evaluation, checkpoints and resume.
+//!
+//! A run folder holds `checkpoint.sac` (full state, kind `trainer`), `policy.sacp` (policy-only
+//! export written with every checkpoint), `episodes.csv`
+//! (`env_steps,episode,return,length,terminated`), `losses.csv`
+//! (`env_steps,updates,critic_loss,actor_loss,alpha,alpha_loss,entropy,mean_q`, means over
+//! `log_losses_every_updates` updates) and `eval.csv`
+//! (`env_steps,episodes,mean_return,std_return,min_return,max_return`).
+//!
+//! Checkpoints are taken at the first episode end after each `checkpoint_every_steps` steps, so
+//! that [`Trainer::resume`] restarts at an episode boundary and, with the replay buffer saved,
+//! continues exactly as the uninterrupted run would have (same thread count). Log rows written
+//! after the checkpoint by a killed run are dropped on resume.
+
+use std::fs::{File, OpenOptions};
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use crate::agent::AgentMeta;
+use crate::checkpoint::{self, ArrayRef};
+use crate::{
+    Agent, Env, Error, ReplayBuffer, Result, Rng, SacSettings, Step, TrainSettings, UpdateStats,
+};
+
+/// File name of the full checkpoint inside a run folder.
+pub const CHECKPOINT_FILE: &str = "checkpoint.sac";
+/// File name of the policy export inside a run folder.
+pub const POLICY_FILE: &str = "policy.sacp";
+
+/// One finished training episode.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeRecord {
+    /// Environment steps so far (including this episode).
+    pub env_steps: u64,
+    /// Episode index (0-based).
+    pub episode: u64,
+    /// Undiscounted return.
+    pub ret: f64,
+    /// Steps in the episode.
+    pub length: u64,
+    /// Ended by termination (not truncation).
+    pub terminated: bool,
+}
+
+/// Result of a deterministic evaluation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EvalRecord {
+    /// Environment training steps when it ran.
+    pub env_steps: u64,
+    /// Episodes evaluated.
+    pub episodes: usize,
+    /// Mean return.
+    pub mean_return: f64,
+    /// Standard deviation of the returns.
+    pub std_return: f64,
+    /// Lowest return.
+    pub min_return: f64,
+    /// Highest return.
+    pub max_return: f64,
+}
+
+/// A progress report.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Progress {
+    /// Environment steps so far.
+    pub env_steps: u64,
+    /// Steps the run will take in total.
+    pub total_steps: u64,
+    /// Finished episodes.
+    pub episodes: u64,
+    /// Gradient updates so far.
+    pub updates: u64,
+    /// Mean return of the last `mean_return_window` episodes.
+    pub mean_return: Option<f64>,
+    /// Gradient updates per second since the previous report.
+    pub updates_per_s: f64,
+    /// Environment steps per second since the previous report.
+    pub steps_per_s: f64,
+    /// Diagnostics of the latest update.
+    pub last_update: Option<UpdateStats>,
+    /// The latest evaluation.
+    pub last_eval: Option<EvalRecord>,
+}
+
+/// Receives training events (e.g. to drive a progress bar). All methods default to no-ops.
+pub trait Observer {
+    /// Every `progress_every_steps` environment steps.
+    fn on_progress(&mut self, _progress: &Progress) {}
+    /// After every training episode.
+    fn on_episode(&mut self, _episode: &EpisodeRecord) {}
+    /// After every evaluation.
+    fn on_eval(&mut self, _eval: &EvalRecord) {}
+    /// After a checkpoint was written.
+    fn on_checkpoint(&mut self, _env_steps: u64, _path: &Path) {}
+}
+
+impl Observer for () {}
+
+/// What a finished [`Trainer::run`] reports.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrainSummary {
+    /// Environment steps done in total.
+    pub env_steps: u64,
+    /// Episodes finished in total.
+    pub episodes: u64,
+    /// Gradient updates in total.
+    pub updates: u64,
+    /// Final deterministic evaluation (if `eval_episodes > 0`).
+    pub final_eval: Option<EvalRecord>,
+    /// Wall time of this `run` call in seconds.
+    pub wall_s: f64,
+}
+
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+struct LossWindow {
+    n: u64,
+    sum: UpdateStats,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct LoopState {
+    env_steps: u64,
+    episodes: u64,
+    next_eval_step: u64,
+    next_checkpoint_step: u64,
+    recent_returns: Vec<f64>,
+    last_eval: Option<EvalRecord>,
+    losses: LossWindow,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct ReplayMeta {
+    capacity: usize,
+    next: usize,
+    len: usize,
+}
+
+#[derive(Serialize, Deserialize)]
+struct TrainerMeta {
+    agent: AgentMeta,
+    train: TrainSettings,
+    seed: u64,
+    state: LoopState,
+    replay: Option<ReplayMeta>,
+}
+
+struct Episode {
+    obs: Vec<f64>,
+    ret: f64,
+    len: u64,
+}
+
+struct Logs {
+    episodes: BufWriter<File>,
+    losses: BufWriter<File>,
+    eval: BufWriter<File>,
+}
+
+const EPISODES_HEADER: &str = "env_steps,episode,return,length,terminated";
+const LOSSES_HEADER: &str = "env_steps,updates,critic_loss,actor_loss,alpha,alpha_loss,entropy,mean_q";
+const EVAL_HEADER: &str = "env_steps,episodes,mean_return,std_return,min_return,max_return";
+
+fn open_log(path: &Path, header: &str, fresh: bool) -> Result<BufWriter<File>> {
+    let io = |e| Error::io(path, e);
+    let mut f = if fresh {
+        File::create(path).map_err(io)?
+    } else {
+        OpenOptions::new().append(true).create(true).open(path).map_err(io)?
+    };
+    if fresh || f.metadata().map_err(io)?.len() == 0 {
+        writeln!(f, "{header}").map_err(io)?;
+    }
+    Ok(BufWriter::new(f))
+}
+
+/// Keeps the header and the rows whose first field is `<= max_step`.
+fn truncate_log(path: &Path, max_step: u64) -> Result<()> {
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return Ok(());
+    };
+    let mut out = String::with_capacity(text.len());
+    for (i, line) in text.lines().enumerate() {
+        let keep = i == 0
+            || line.split(',').next().and_then(|s| s.parse::<u64>().ok()).is_some_and(|s| s <= max_step);
+        if keep {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    std::fs::write(&tmp, out).map_err(|e| Error::io(PathBuf::from(&tmp), e))?;
+    std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
+}
+
+fn finite(v: &[f64]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+/// Seed of training episode `k` of a run.
+pub fn episode_seed(run_seed: u64, k: u64) -> u64 {
+    Rng::derived(run_seed ^ 0x5EED_0000_0000_0001, k).next_u64()
+}
+
+/// Seed of evaluation episode `i` of a run (the same set at every evaluation).
+pub fn eval_seed(run_seed: u64, i: u64) -> u64 {
+    Rng::derived(run_seed ^ 0xE7A1_0000_0000_0002, i).next_u64()
+}
+
+/// Runs SAC on an environment, with logs and checkpoints in a run folder.
+pub struct Trainer<E: Env> {
+    env: E,
+    agent: Agent,
+    buffer: ReplayBuffer,
+    settings: TrainSettings,
+    seed: u64,
+    run_dir: PathBuf,
+    state: LoopState,
+    episode: Option<Episode>,
+    logs: Logs,
+    last_update: Option<UpdateStats>,
+}
+
+impl<E: Env> std::fmt::Debug for Trainer<E> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Trainer")
+            .field("run_dir", &self.run_dir)
+            .field("env_steps", &self.state.env_steps)
+            .field("episodes", &self.state.episodes)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<E: Env> Trainer<E> {
+    /// A fresh run in `run_dir` (created; existing logs there are overwritten).
+    ///
+    /// # Errors
+    /// Invalid settings, I/O errors.
+    pub fn new(
+        sac: &SacSettings,
+        train: &TrainSettings,
+        env: E,
+        seed: u64,
+        run_dir: impl Into<PathBuf>,
+    ) -> Result<Self> {
+        train.validate()?;
+        let run_dir = run_dir.into();
+        std::fs::create_dir_all(&run_dir).map_err(|e| Error::io(&run_dir, e))?;
+        let (od, ad) = (env.observation_dim(), env.action_dim());
+        let agent = Agent::new(sac, od, ad, seed)?;
+        let logs = Logs {
+            episodes: open_log(&run_dir.join("episodes.csv"), EPISODES_HEADER, true)?,
+            losses: open_log(&run_dir.join("losses.csv"), LOSSES_HEADER, true)?,
+            eval: open_log(&run_dir.join("eval.csv"), EVAL_HEADER, true)?,
+        };
+        Ok(Self {
+            env,
+            buffer: ReplayBuffer::new(od, ad, sac.buffer_size),
+            agent,
+            settings: train.clone(),
+            seed,
+            state: LoopState {
+                env_steps: 0,
+                episodes: 0,
+                next_eval_step: train.eval_every_steps,
+                next_checkpoint_step: train.checkpoint_every_steps,
+                recent_returns: Vec::new(),
+                last_eval: None,
+                losses: LossWindow::default(),
+            },
+            run_dir,
+            episode: None,
+            logs,
+            last_update: None,
+        })
+    }
+
+    /// Continues the run in `run_dir` from its checkpoint. `train` overrides the saved loop
+    /// settings (e.g. a larger `total_steps`); the agent settings always come from the
+    /// checkpoint.
+    ///
+    /// # Errors
+    /// [`Error::NoCheckpoint`], the checkpoint errors of [`Agent::load`], and
+    /// [`Error::ShapeMismatch`] if `env` has other dimensions than the checkpointed run.
+    pub fn resume(run_dir: impl Into<PathBuf>, env: E, train: Option<&TrainSettings>) -> Result<Self> {
+        let run_dir = run_dir.into();
+        let path = run_dir.join(CHECKPOINT_FILE);
+        if !path.exists() {
+            return Err(Error::NoCheckpoint { dir: run_dir });
+        }
+        let (meta, mut r) = checkpoint::open::<TrainerMeta>(&path, "trainer")?;
+        let agent = Agent::from_parts(meta.agent, &mut r)?;
+        agent.check_dims(env.observation_dim(), env.action_dim())?;
+        let (od, ad) = (agent.obs_dim(), agent.act_dim());
+        let buffer = match &meta.replay {
+            Some(rm) => {
+                let n = rm.len;
+                let obs = r.f32("replay_obs", n * od)?;
+                let next_obs = r.f32("replay_next_obs", n * od)?;
+                let action = r.f32("replay_action", n * ad)?;
+                let reward = r.f32("replay_reward", n)?;
+                let term = r.f32("replay_terminated", n)?;
+                ReplayBuffer::from_parts(
+                    od,
+                    ad,
+                    rm.capacity,
+                    rm.next,
+                    obs,
+                    next_obs,
+                    action,
+                    reward,
+                    term,
+                )?
+            }
+            None => ReplayBuffer::new(od, ad, agent.settings().buffer_size),
+        };
+        r.finish()?;
+        let settings = train.cloned().unwrap_or(meta.train);
+        settings.validate()?;
+        let step = meta.state.env_steps;
+        for name in ["episodes.csv", "losses.csv", "eval.csv"] {
+            truncate_log(&run_dir.join(name), step)?;
+        }
+        let logs = Logs {
+            episodes: open_log(&run_dir.join("episodes.csv"), EPISODES_HEADER, false)?,
+            losses: open_log(&run_dir.join("losses.csv"), LOSSES_HEADER, false)?,
+            eval: open_log(&run_dir.join("eval.csv"), EVAL_HEADER, false)?,
+        };
+        Ok(Self {
+            env,
+            agent,
+            buffer,
+            settings,
+            seed: meta.seed,
+            run_dir,
+            state: meta.state,
+            episode: None,
+            logs,
+            last_update: None,
+        })
+    }
+
+    /// The agent.
+    pub fn agent(&self) -> &Agent {
+        &self.agent
+    }
+
+    /// The replay buffer.
+    pub fn buffer(&self) -> &ReplayBuffer {
+        &self.buffer
+    }
+
+    /// The environment.
+    pub fn env(&self) -> &E {
+        &self.env
+    }
+
+    /// Environment steps so far.
+    pub fn env_steps(&self) -> u64 {
+        self.state.env_steps
+    }
+
+    /// Finished training episodes so far.
+    pub fn episodes(&self) -> u64 {
+        self.state.episodes
+    }
+
+    /// The run folder.
+    pub fn run_dir(&self) -> &Path {
+        &self.run_dir
+    }
+
+    fn env_err(e: E::Error) -> Error {
+        Error::Env { source: Box::new(e) }
+    }
+
+    fn check_step(&self, step: &Step) -> Result<()> {
+        if step.obs.len() != self.agent.obs_dim() {
+            return Err(Error::LengthMismatch {
+                what: "observation from the environment",
+                expected: self.agent.obs_dim(),
+                got: step.obs.len(),
+            });
+        }
+        if !finite(&step.obs) {
+            return Err(Error::NonFinite { what: "observation", step: self.state.env_steps });
+        }
+        if !step.reward.is_finite() {
+            return Err(Error::NonFinite { what: "reward", step: self.state.env_steps });
+        }
+        Ok(())
+    }
+
+    /// Runs `episodes` deterministic episodes on the evaluation seeds (the training episode in
+    /// progress, if any, is abandoned). Needs an environment that ends its episodes.
+    ///
+    /// # Errors
+    /// Environment errors, non-finite observations.
+    pub fn evaluate(&mut self, episodes: usize) -> Result<EvalRecord> {
+        self.episode = None;
+        let policy = self.agent.policy();
+        let mut rets = Vec::with_capacity(episodes);
+        for i in 0..episodes {
+            let mut obs = self.env.reset(eval_seed(self.seed, i as u64)).map_err(Self::env_err)?;
+            let mut ret = 0.0;
+            loop {
+                let a = policy.act(&obs)?;
+                let s = self.env.step(&a).map_err(Self::env_err)?;
+                self.check_step(&s)?;
+                ret += s.reward;
+                obs = s.obs;
+                if s.terminated || s.truncated {
+                    break;
+                }
+            }
+            rets.push(ret);
+        }
+        let n = rets.len().max(1) as f64;
+        let mean = rets.iter().sum::<f64>() / n;
+        let std = (rets.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / n).sqrt();
+        Ok(EvalRecord {
+            env_steps: self.state.env_steps,
+            episodes,
+            mean_return: mean,
+            std_return: std,
+            min_return: rets.iter().copied().fold(f64::INFINITY, f64::min),
+            max_return: rets.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        })
+    }
+
+    fn log_io(&self, name: &str) -> impl Fn(std::io::Error) -> Error + '_ {
+        let p = self.run_dir.join(name);
+        move |e| Error::io(&p, e)
+    }
+
+    fn record_eval(&mut self, observer: &mut dyn Observer) -> Result<EvalRecord> {
+        let ev = self.evaluate(self.settings.eval_episodes)?;
+        writeln!(
+            self.logs.eval,
+            "{},{},{},{},{},{}",
+            ev.env_steps, ev.episodes, ev.mean_return, ev.std_return, ev.min_return, ev.max_return
+        )
+        .map_err(self.log_io("eval.csv"))?;
+        self.logs.eval.flush().map_err(self.log_io("eval.csv"))?;
+        self.state.last_eval = Some(ev.clone());
+        observer.on_eval(&ev);
+        Ok(ev)
+    }
+
+    /// Writes `checkpoint.sac` and `policy.sacp` into the run folder (atomically) after flushing
+    /// the logs. Returns the checkpoint path.
+    ///
+    /// # Errors
+    /// I/O errors.
+    pub fn save_checkpoint(&mut self) -> Result<PathBuf> {
+        self.logs.episodes.flush().map_err(self.log_io("episodes.csv"))?;
+        self.logs.losses.flush().map_err(self.log_io("losses.csv"))?;
+        self.logs.eval.flush().map_err(self.log_io("eval.csv"))?;
+        let with_replay = self.settings.save_replay_buffer;
+        let meta = TrainerMeta {
+            agent: self.agent.meta(),
+            train: self.settings.clone(),
+            seed: self.seed,
+            state: self.state.clone(),
+            replay: with_replay.then(|| ReplayMeta {
+                capacity: self.buffer.capacity(),
+                next: self.buffer.write_position(),
+                len: self.buffer.len(),
+            }),
+        };
+        let mut arrays = self.agent.arrays();
+        if with_replay {
+            let b = &self.buffer;
+            arrays.push(("replay_obs", ArrayRef::F32(&b.obs)));
+            arrays.push(("replay_next_obs", ArrayRef::F32(&b.next_obs)));
+            arrays.push(("replay_action", ArrayRef::F32(&b.action)));
+            arrays.push(("replay_reward", ArrayRef::F32(&b.reward)));
+            arrays.push(("replay_terminated", ArrayRef::F32(&b.terminated)));
+        }
+        let path = self.run_dir.join(CHECKPOINT_FILE);
+        checkpoint::write(&path, "trainer", &meta, &arrays)?;
+        self.agent.policy().save(&self.run_dir.join(POLICY_FILE))?;
+        Ok(path)
+    }
+
+    /// One environment step (resetting first if no episode is running), the gradient updates
+    /// due after it, and the episode-end bookkeeping (logs, evaluation, checkpoint).
+    ///
+    /// # Errors
+    /// Environment errors, non-finite observations or rewards, I/O errors.
+    pub fn step(&mut self, observer: &mut dyn Observer) -> Result<()> {
+        if self.episode.is_none() {
+            let seed = episode_seed(self.seed, self.state.episodes);
+            let obs = self.env.reset(seed).map_err(Self::env_err)?;
+            self.check_step(&Step { obs: obs.clone(), reward: 0.0, terminated: false, truncated: false })?;
+            self.agent.observe(&obs);
+            self.episode = Some(Episode { obs, ret: 0.0, len: 0 });
+        }
+        let sac = self.agent.settings().clone();
+        let Some(ep) = self.episode.as_mut() else { return Ok(()) };
+        let action = if self.state.env_steps < sac.learning_starts {
+            self.agent.random_action()
+        } else {
+            self.agent.act(&ep.obs, false)?
+        };
+        let s = self.env.step(&action).map_err(Self::env_err)?;
+        self.check_step(&s)?;
+        let Some(ep) = self.episode.as_mut() else { return Ok(()) };
+        self.buffer.push(&ep.obs, &action, s.reward, &s.obs, s.terminated)?;
+        self.agent.observe(&s.obs);
+        ep.ret += s.reward;
+        ep.len += 1;
+        ep.obs.clone_from(&s.obs);
+        let (ret, len) = (ep.ret, ep.len);
+        self.state.env_steps += 1;
+        let t = self.state.env_steps;
+        if t > sac.learning_starts && t.is_multiple_of(sac.train_freq) {
+            for _ in 0..sac.gradient_steps {
+                let st = self.agent.update(&self.buffer)?;
+                self.last_update = Some(st);
+                let w = &mut self.state.losses;
+                w.n += 1;
+                w.sum.critic_loss += st.critic_loss;
+                w.sum.actor_loss += st.actor_loss;
+                w.sum.alpha += st.alpha;
+                w.sum.alpha_loss += st.alpha_loss;
+                w.sum.entropy += st.entropy;
+                w.sum.mean_q += st.mean_q;
+                if w.n >= self.settings.log_losses_every_updates {
+                    let n = w.n as f64;
+                    let m = w.sum;
+                    writeln!(
+                        self.logs.losses,
+                        "{t},{},{},{},{},{},{},{}",
+                        self.agent.updates(),
+                        m.critic_loss / n,
+                        m.actor_loss / n,
+                        m.alpha / n,
+                        m.alpha_loss / n,
+                        m.entropy / n,
+                        m.mean_q / n
+                    )
+                    .map_err(self.log_io("losses.csv"))?;
+                    self.state.losses = LossWindow::default();
+                }
+            }
+        }
+        if s.terminated || s.truncated {
+            let rec = EpisodeRecord {
+                env_steps: t,
+                episode: self.state.episodes,
+                ret,
+                length: len,
+                terminated: s.terminated,
+            };
+            writeln!(
+                self.logs.episodes,
+                "{},{},{},{},{}",
+                rec.env_steps,
+                rec.episode,
+                rec.ret,
+                rec.length,
+                u8::from(rec.terminated)
+            )
+            .map_err(self.log_io("episodes.csv"))?;
+            self.state.episodes += 1;
+            self.state.recent_returns.push(ret);
+            let w = self.settings.mean_return_window;
+            if self.state.recent_returns.len() > w {
+                let extra = self.state.recent_returns.len() - w;
+                self.state.recent_returns.drain(..extra);
+            }
+            self.episode = None;
+            observer.on_episode(&rec);
+            let every = self.settings.eval_every_steps;
+            if every > 0 && t >= self.state.next_eval_step {
+                while self.state.next_eval_step <= t {
+                    self.state.next_eval_step += every;
+                }
+                self.record_eval(observer)?;
+            }
+            let every = self.settings.checkpoint_every_steps;
+            if every > 0 && t >= self.state.next_checkpoint_step {
+                while self.state.next_checkpoint_step <= t {
+                    self.state.next_checkpoint_step += every;
+                }
+                let p = self.save_checkpoint()?;
+                observer.on_checkpoint(t, &p);
+            }
+        }
+        Ok(())
+    }
+
+    /// Trains until `total_steps`, then evaluates (if `eval_episodes > 0`) and writes the final
+    /// checkpoint. An episode still running at the end is dropped.
+    ///
+    /// # Errors
+    /// As [`Trainer::step`].
+    pub fn run(&mut self, observer: &mut dyn Observer) -> Result<TrainSummary> {
+        let start = Instant::now();
+        let mut last = (Instant::now(), self.state.env_steps, self.agent.updates());
+        while self.state.env_steps < self.settings.total_steps {
+            self.step(observer)?;
+            if self.state.env_steps.is_multiple_of(self.settings.progress_every_steps) {
+                let dt = last.0.elapsed().as_secs_f64().max(1e-9);
+                let rr = &self.state.recent_returns;
+                let p = Progress {
+                    env_steps: self.state.env_steps,
+                    total_steps: self.settings.total_steps,
+                    episodes: self.state.episodes,
+                    updates: self.agent.updates(),
+                    mean_return: (!rr.is_empty())
+                        .then(|| rr.iter().sum::<f64>() / rr.len() as f64),
+                    updates_per_s: (self.agent.updates() - last.2) as f64 / dt,
+                    steps_per_s: (self.state.env_steps - last.1) as f64 / dt,
+                    last_update: self.last_update,
+                    last_eval: self.state.last_eval.clone(),
+                };
+                observer.on_progress(&p);
+                last = (Instant::now(), self.state.env_steps, self.agent.updates());
+            }
+        }
+        let t = self.state.env_steps;
+        let final_eval = match &self.state.last_eval {
+            Some(ev) if ev.env_steps == t => Some(ev.clone()),
+            _ if self.settings.eval_episodes > 0 => Some(self.record_eval(observer)?),
+            _ => None,
+        };
+        let p = self.save_checkpoint()?;
+        observer.on_checkpoint(self.state.env_steps, &p);
+        Ok(TrainSummary {
+            env_steps: self.state.env_steps,
+            episodes: self.state.episodes,
+            updates: self.agent.updates(),
+            final_eval,
+            wall_s: start.elapsed().as_secs_f64(),
+        })
+    }
+}
