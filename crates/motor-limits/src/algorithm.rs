@@ -18,7 +18,7 @@
 //! the voltage stage and **before** the power stage. Whenever the voltage interval and
 //! `[-tau_max, tau_max]` overlap (always at or below the no-load speed), "voltage then clip" is
 //! the projection onto their intersection, the same as "clip then voltage". Only when they do
-//! not overlap (a joint driven more than `(V_bat + alpha tau_max) / beta`, 51 rad/s on the A1,
+//! not overlap (a joint driven more than `(V_bat + alpha tau_max) / beta`, 30.6 rad/s on the A1,
 //! faster than it can run) the order matters, and the torque limit wins: the output never
 //! exceeds `tau_max`, as on the hardware, and the motor is reported in
 //! [`LimitReport::over_speed`]. The power stage comes last because it only shrinks torques, so
@@ -53,7 +53,7 @@
 //! * Rounding: under the precondition the voltage bound is enforced in f64 (the bounds are
 //!   nudged by an ulp when rounding would put `alpha tau + beta qdot` a hair above `V_bat`, also
 //!   after the power scale), so `|voltage_v(tau, qdot)| <= V_bat` holds exactly as computed.
-//!   The total power after scaling equals `P_bat` to rounding (about 1e-15 relative).
+//!   The total power after scaling equals `P_bat` to rounding (the tests check 1e-12 relative).
 //! * Huge but finite speeds (beyond ~1e150 rad/s, where `B` could overflow): the power scale is
 //!   solved on speeds divided by their largest magnitude, so torques and `eta` stay finite;
 //!   report powers that overflow are saturated to `±f64::MAX`.

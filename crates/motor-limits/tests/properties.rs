@@ -24,10 +24,14 @@ fn torque() -> impl Strategy<Value = f64> {
 
 /// Speeds up to twice the no-load speed (20.2 rad/s), so over-speed motors appear too.
 fn speed() -> impl Strategy<Value = f64> {
+    // The no-load speed and its f64 neighbours: the edge of the proof's precondition.
+    let w0 = a1().no_load_speed_rad_s();
     prop_oneof![
         6 => -40.0..40.0f64,
         1 => Just(0.0),
         1 => -20.24..20.24f64,
+        1 => prop_oneof![Just(w0), Just(-w0), Just(w0.next_up()), Just(w0.next_down()),
+                         Just(-w0.next_up()), Just(-w0.next_down())],
     ]
 }
 
