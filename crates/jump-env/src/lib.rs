@@ -13,6 +13,7 @@
 
 mod env;
 mod error;
+mod eval;
 mod noise;
 mod observation;
 mod reference;
@@ -21,6 +22,7 @@ mod vec_env;
 
 pub use env::{ACTION_DIM, EpisodeReport, JumpEnv, platform_for};
 pub use error::{Error, Result};
+pub use eval::{ActionSource, EvalSummary, FeedForward, MeanStd, evaluate, run_episode};
 pub use noise::{NoisePreset, NoiseSample, NoiseSettings};
 pub use observation::{Field, HISTORY_LEN, OBSERVATION_DIM, STATE_DIM, STATE_FIELDS, field_offset};
 pub use reference::{JumpReference, PlanarPose};

@@ -168,3 +168,25 @@ fn bad_input_gives_clear_errors() {
         "{err}"
     );
 }
+
+#[test]
+fn evaluation_is_the_same_on_one_and_two_threads() {
+    let settings = EnvSettings {
+        noise: NoisePreset::Blocks5cm.settings(),
+        ..EnvSettings::default()
+    };
+    let robot = Robot::a1();
+    let refs = vec![JumpReference::hold(&robot, robot.home_pose(), 0.2)];
+    let one =
+        jump_env::evaluate(&settings, &refs, &jump_env::FeedForward, 4, 10, 1, &|_| {}).unwrap();
+    let two =
+        jump_env::evaluate(&settings, &refs, &jump_env::FeedForward, 4, 10, 2, &|_| {}).unwrap();
+    assert_eq!(one, two);
+    assert_eq!(
+        one.iter().map(|r| r.seed).collect::<Vec<_>>(),
+        vec![10, 11, 12, 13]
+    );
+    let summary = jump_env::EvalSummary::of(&one);
+    assert_eq!(summary.episodes, 4);
+    assert_eq!(summary.unstable, 0);
+}
