@@ -19,7 +19,7 @@ if [[ ! -f "$stamp" || ! -f "$lib" ]]; then
   echo "setup: installing mujoco==$MUJOCO_VERSION into .deps/ ..."
   rm -rf "$deps"
   mkdir -p "$deps"
-  python3 -m pip install --quiet --disable-pip-version-check --no-warn-script-location \
+  python3 -m pip install --quiet --disable-pip-version-check --no-warn-script-location --root-user-action=ignore \
     --target "$deps" "mujoco==$MUJOCO_VERSION"
   [[ -f "$lib" ]] || { echo "setup: the wheel did not ship $lib" >&2; exit 1; }
   touch "$stamp"
