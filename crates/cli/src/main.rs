@@ -19,6 +19,8 @@ struct Cli {
 enum Command {
     /// Print the versions of jumpctl and, when built with the simulator, of libmujoco.
     Version,
+    /// Train a SAC policy from an experiment config (TOML); `--resume` continues a run.
+    Train(commands::train::TrainArgs),
     /// Hold the home pose with a joint PD in MuJoCo and print base height and foot forces.
     #[cfg(feature = "mujoco")]
     Stand(commands::stand::StandArgs),
@@ -38,6 +40,7 @@ fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Version => commands::version(),
+        Command::Train(args) => commands::train::run(&args),
         #[cfg(feature = "mujoco")]
         Command::Stand(args) => commands::stand::run(&args),
         #[cfg(feature = "mujoco")]

@@ -2,8 +2,10 @@
 
 #[cfg(feature = "mujoco")]
 pub(crate) mod bench;
+pub(crate) mod fs;
 #[cfg(feature = "mujoco")]
 pub(crate) mod stand;
+pub(crate) mod train;
 
 pub(crate) fn version() -> anyhow::Result<()> {
     println!("jumpctl {}", env!("CARGO_PKG_VERSION"));

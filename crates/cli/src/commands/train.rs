@@ -1,0 +1,146 @@
+//! `jumpctl train --config configs/<name>.toml`: Soft Actor-Critic on the jump environment (or on
+//! Pendulum, to check an installation), with a progress bar, CSV logs, periodic deterministic
+//! evaluation and checkpoints in the run folder; `--resume` continues a stopped run.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use sac::{Env, Observer, Pendulum, Progress, SacSettings, TrainSettings, Trainer};
+use serde::{Deserialize, Serialize};
+
+use crate::commands::fs::{git_revision, write_atomic};
+
+/// Which environment to train on.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum EnvKind {
+    /// Pendulum-v1 (the sac crate's test environment).
+    #[default]
+    Pendulum,
+    /// The jump environment (needs the simulator build and a trajectory library).
+    Jump,
+}
+
+/// A training experiment: everything a run needs, written back resolved into the run folder.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub(crate) struct TrainConfig {
+    /// Run seed.
+    pub(crate) seed: u64,
+    /// Environment.
+    pub(crate) env: EnvKind,
+    /// SAC settings (paper Table II by default).
+    pub(crate) sac: SacSettings,
+    /// Loop settings.
+    pub(crate) train: TrainSettings,
+}
+
+/// Arguments of `jumpctl train`.
+#[derive(clap::Args, Debug)]
+pub(crate) struct TrainArgs {
+    /// Experiment config (TOML).
+    #[arg(long)]
+    config: PathBuf,
+    /// Run folder (default: runs/<config stem>-seed<seed>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Override the config's seed.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Continue the run in the run folder from its last checkpoint.
+    #[arg(long)]
+    resume: bool,
+}
+
+struct Bar(ProgressBar);
+
+impl Observer for Bar {
+    fn on_progress(&mut self, p: &Progress) {
+        self.0.set_length(p.total_steps);
+        self.0.set_position(p.env_steps);
+        let ret = p.mean_return.map_or("-".to_owned(), |r| format!("{r:.1}"));
+        let eval = p
+            .last_eval
+            .as_ref()
+            .map_or("-".to_owned(), |e| format!("{:.1}", e.mean_return));
+        self.0.set_message(format!(
+            "episodes {} | mean return {ret} | eval {eval} | {:.0} updates/s",
+            p.episodes, p.updates_per_s
+        ));
+    }
+}
+
+pub(crate) fn load_config(path: &Path) -> anyhow::Result<TrainConfig> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let cfg: TrainConfig =
+        toml::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
+    cfg.train
+        .validate()
+        .with_context(|| format!("{}: [train]", path.display()))?;
+    Ok(cfg)
+}
+
+pub(crate) fn run(args: &TrainArgs) -> anyhow::Result<()> {
+    let mut cfg = load_config(&args.config)?;
+    if let Some(s) = args.seed {
+        cfg.seed = s;
+    }
+    let stem = args
+        .config
+        .file_stem()
+        .map_or("run".into(), |s| s.to_string_lossy().into_owned());
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("runs/{stem}-seed{}", cfg.seed)));
+    match cfg.env {
+        EnvKind::Pendulum => train(&cfg, Pendulum::new(), &out, args.resume),
+        EnvKind::Jump => bail!(
+            "{}: env = \"jump\" needs the optimized trajectory library, which this build cannot \
+             load yet (see the jump-env README); use env = \"pendulum\" to check SAC",
+            args.config.display()
+        ),
+    }
+}
+
+fn train<E: Env>(cfg: &TrainConfig, env: E, out: &Path, resume: bool) -> anyhow::Result<()> {
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let mut trainer = if resume {
+        Trainer::resume(out, env, Some(&cfg.train))
+            .with_context(|| format!("resuming from {}", out.display()))?
+    } else {
+        let resolved = toml::to_string_pretty(cfg).context("serializing the resolved config")?;
+        write_atomic(&out.join("config.toml"), resolved.as_bytes())?;
+        let meta = format!(
+            "{{\"git_revision\": {:?}, \"seed\": {}, \"jumpctl\": {:?}}}\n",
+            git_revision().unwrap_or_else(|| "unknown".into()),
+            cfg.seed,
+            env!("CARGO_PKG_VERSION")
+        );
+        write_atomic(&out.join("run.json"), meta.as_bytes())?;
+        Trainer::new(&cfg.sac, &cfg.train, env, cfg.seed, out).context("starting the run")?
+    };
+    let bar = ProgressBar::new(cfg.train.total_steps);
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} steps | {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let summary = trainer.run(&mut Bar(bar.clone())).context("training")?;
+    bar.finish();
+    println!(
+        "done: {} steps, {} episodes, {} updates; logs and checkpoint in {}",
+        summary.env_steps,
+        summary.episodes,
+        summary.updates,
+        out.display()
+    );
+    if let Some(e) = trainer.evaluate(cfg.train.eval_episodes.max(1)).ok() {
+        println!(
+            "final deterministic evaluation: mean return {:.1} over {} episodes",
+            e.mean_return, e.episodes
+        );
+    }
+    Ok(())
+}
