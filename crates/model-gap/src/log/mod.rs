@@ -8,7 +8,7 @@
 
 mod read;
 mod schema;
-mod write;
+pub(crate) mod write;
 
 use std::collections::BTreeMap;
 

@@ -1,0 +1,540 @@
+//! The comparison: the log is cut into short windows; each window is simulated from the measured
+//! (smoothed) state at its start with the logged commanded torques (multiple shooting, so chaotic
+//! contact cannot blow the comparison up), and the simulated state is compared with the measured
+//! one every few ticks, channel by channel, in units of each channel's scale.
+
+use a1_model::{JointId, NUM_JOINTS};
+use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use sim_mujoco::InitialState;
+
+use crate::error::{Error, Result};
+use crate::log::{MeasuredLog, Sample, joint_label};
+use crate::plant::Plant;
+
+/// Number of compared channels: q (12), qd (12), base position (3), orientation (3), linear
+/// velocity (3), angular velocity (3).
+pub const NUM_CHANNELS: usize = 36;
+
+/// Channel groups, for reporting.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ChannelGroup {
+    /// Joint positions.
+    JointPosition,
+    /// Joint velocities.
+    JointVelocity,
+    /// Base position.
+    BasePosition,
+    /// Base orientation.
+    BaseOrientation,
+    /// Base linear velocity.
+    BaseLinearVelocity,
+    /// Base angular velocity.
+    BaseAngularVelocity,
+}
+
+impl ChannelGroup {
+    /// Every group, in channel order.
+    pub const ALL: [ChannelGroup; 6] = [
+        ChannelGroup::JointPosition,
+        ChannelGroup::JointVelocity,
+        ChannelGroup::BasePosition,
+        ChannelGroup::BaseOrientation,
+        ChannelGroup::BaseLinearVelocity,
+        ChannelGroup::BaseAngularVelocity,
+    ];
+
+    /// The group of channel `c`.
+    pub fn of(c: usize) -> Self {
+        match c {
+            0..12 => Self::JointPosition,
+            12..24 => Self::JointVelocity,
+            24..27 => Self::BasePosition,
+            27..30 => Self::BaseOrientation,
+            30..33 => Self::BaseLinearVelocity,
+            _ => Self::BaseAngularVelocity,
+        }
+    }
+
+    /// Human-readable name.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::JointPosition => "joint position",
+            Self::JointVelocity => "joint velocity",
+            Self::BasePosition => "base position",
+            Self::BaseOrientation => "base orientation",
+            Self::BaseLinearVelocity => "base linear velocity",
+            Self::BaseAngularVelocity => "base angular velocity",
+        }
+    }
+
+    /// Smallest scale of a channel of this group (SI units): residuals below it do not count.
+    pub fn floor(self) -> f64 {
+        match self {
+            Self::JointPosition => 1.0e-3,
+            Self::JointVelocity => 0.05,
+            Self::BasePosition => 1.0e-3,
+            Self::BaseOrientation => 2.0e-3,
+            Self::BaseLinearVelocity => 0.01,
+            Self::BaseAngularVelocity => 0.05,
+        }
+    }
+}
+
+/// Name of channel `c`, e.g. `qd FR_calf` or `base z`.
+pub fn channel_name(c: usize) -> String {
+    let xyz = ["x", "y", "z"];
+    match c {
+        0..12 => format!("q {}", joint_label(JointId::ALL[c])),
+        12..24 => format!("qd {}", joint_label(JointId::ALL[c - 12])),
+        24..27 => format!("base {}", xyz[c - 24]),
+        27..30 => format!("orientation {}", xyz[c - 27]),
+        30..33 => format!("velocity {}", xyz[c - 30]),
+        _ => format!("gyro {}", xyz[c - 33]),
+    }
+}
+
+/// Tunables of the comparison.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CompareSettings {
+    /// Length of each shooting window (s).
+    pub window_s: f64,
+    /// Compare every this many ticks inside a window.
+    pub sample_every: usize,
+    /// Half-width (ticks) of the quadratic Savitzky-Golay smoothing of the window start state.
+    pub smoothing_half_width: usize,
+    /// Every `holdout_every`-th window is held out of the fit (2 = alternate windows).
+    pub holdout_every: usize,
+    /// Worker threads (windows are simulated in parallel).
+    pub threads: usize,
+}
+
+impl Default for CompareSettings {
+    fn default() -> Self {
+        Self {
+            window_s: 0.1,
+            sample_every: 5,
+            smoothing_half_width: 6,
+            holdout_every: 2,
+            threads: 2,
+        }
+    }
+}
+
+/// One shooting window.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Window {
+    /// Index of the first sample.
+    pub start: usize,
+    /// Number of steps simulated.
+    pub steps: usize,
+    /// Whether the window is held out of the fit.
+    pub held_out: bool,
+    /// Smoothed measured state at the start.
+    pub init: InitialState,
+    /// Commands before the start, oldest first (for the delay line).
+    pub past_commands: Vec<[f64; NUM_JOINTS]>,
+}
+
+/// The log prepared for comparison: windows, channel scales.
+#[derive(Clone, Debug)]
+pub struct Prepared {
+    /// The log.
+    pub log: MeasuredLog,
+    /// Time step (s): the log's median.
+    pub dt_s: f64,
+    /// The windows.
+    pub windows: Vec<Window>,
+    /// Estimated white-noise standard deviation per channel (SI units).
+    pub noise_sigma: [f64; NUM_CHANNELS],
+    /// Residual scale per channel: max(noise, group floor).
+    pub scale: [f64; NUM_CHANNELS],
+    /// Settings used.
+    pub settings: CompareSettings,
+}
+
+/// Residuals of one window: `samples[i]` is the normalized residual (sim - measured, divided by
+/// the channel scale) at sample index `sample_index[i]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WindowResidual {
+    /// Index into [`Prepared::windows`].
+    pub window: usize,
+    /// Log sample index of each compared tick.
+    pub sample_index: Vec<usize>,
+    /// Normalized residual per compared tick and channel.
+    pub samples: Vec<[f64; NUM_CHANNELS]>,
+    /// Simulated foot contacts at each compared tick.
+    pub sim_contact: Vec<[bool; 4]>,
+    /// Whether the simulation went unstable (the rest of the window is filled with a penalty).
+    pub unstable: bool,
+}
+
+impl WindowResidual {
+    /// Sum of squared normalized residuals.
+    pub fn cost(&self) -> f64 {
+        self.samples
+            .iter()
+            .map(|r| r.iter().map(|x| x * x).sum::<f64>())
+            .sum()
+    }
+}
+
+/// Normalized residual used for the rest of a window after an instability.
+const UNSTABLE_PENALTY: f64 = 1.0e3;
+
+/// Weights of the quadratic Savitzky-Golay smoother (value at the centre) over `2m+1` points.
+fn sg_weights(m: usize) -> Vec<f64> {
+    let mf = m as f64;
+    let den = (2.0 * mf + 1.0) * (4.0 * mf * mf + 4.0 * mf - 3.0);
+    (0..=2 * m)
+        .map(|i| {
+            let k = i as f64 - mf;
+            (3.0 * (3.0 * mf * mf + 3.0 * mf - 1.0) - 15.0 * k * k) / den
+        })
+        .collect()
+}
+
+fn smoothed_state(samples: &[Sample], k: usize, m: usize) -> InitialState {
+    let w = sg_weights(m);
+    let mut acc = Sample::at_rest(0.0, [0.0; 3], [0.0; NUM_JOINTS]);
+    acc.base_quat_wxyz = [0.0; 4];
+    let q0 = samples[k].base_quat_wxyz;
+    for (i, wi) in w.iter().enumerate() {
+        let s = &samples[k + i - m];
+        for j in 0..NUM_JOINTS {
+            acc.q_rad[j] += wi * s.q_rad[j];
+            acc.qd_rad_s[j] += wi * s.qd_rad_s[j];
+        }
+        // Same hemisphere as the centre quaternion.
+        let dot: f64 = (0..4).map(|c| s.base_quat_wxyz[c] * q0[c]).sum();
+        let sign = if dot < 0.0 { -1.0 } else { 1.0 };
+        for c in 0..3 {
+            acc.base_pos_m[c] += wi * s.base_pos_m[c];
+            acc.base_lin_vel_m_s[c] += wi * s.base_lin_vel_m_s[c];
+            acc.base_ang_vel_rad_s[c] += wi * s.base_ang_vel_rad_s[c];
+        }
+        for c in 0..4 {
+            acc.base_quat_wxyz[c] += wi * sign * s.base_quat_wxyz[c];
+        }
+    }
+    let qa = acc.base_quat_wxyz;
+    InitialState {
+        base_pos_world: Vector3::from(acc.base_pos_m),
+        base_quat: UnitQuaternion::from_quaternion(Quaternion::new(qa[0], qa[1], qa[2], qa[3])),
+        base_lin_vel_world: Vector3::from(acc.base_lin_vel_m_s),
+        base_ang_vel_body: Vector3::from(acc.base_ang_vel_rad_s),
+        q: acc.q_rad,
+        qdot: acc.qd_rad_s,
+    }
+}
+
+/// The measured channels of a sample, orientation as zero (it is compared as a rotation).
+fn channels(s: &Sample) -> [f64; NUM_CHANNELS] {
+    let mut c = [0.0; NUM_CHANNELS];
+    c[..12].copy_from_slice(&s.q_rad);
+    c[12..24].copy_from_slice(&s.qd_rad_s);
+    c[24..27].copy_from_slice(&s.base_pos_m);
+    c[30..33].copy_from_slice(&s.base_lin_vel_m_s);
+    c[33..36].copy_from_slice(&s.base_ang_vel_rad_s);
+    c
+}
+
+fn quat(s: &Sample) -> UnitQuaternion<f64> {
+    let q = s.base_quat_wxyz;
+    UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3]))
+}
+
+/// Robust white-noise estimate per channel from second differences (median absolute value).
+fn estimate_noise(samples: &[Sample]) -> [f64; NUM_CHANNELS] {
+    let mut out = [0.0; NUM_CHANNELS];
+    if samples.len() < 3 {
+        return out;
+    }
+    let mut d2: Vec<Vec<f64>> = (0..NUM_CHANNELS)
+        .map(|_| Vec::with_capacity(samples.len()))
+        .collect();
+    for w in samples.windows(3) {
+        let (a, b, c) = (channels(&w[0]), channels(&w[1]), channels(&w[2]));
+        for ch in 0..NUM_CHANNELS {
+            d2[ch].push((a[ch] - 2.0 * b[ch] + c[ch]).abs());
+        }
+        // Orientation: rotation between neighbours, second difference of the rotation vector.
+        let r1 = (quat(&w[0]).inverse() * quat(&w[1])).scaled_axis();
+        let r2 = (quat(&w[1]).inverse() * quat(&w[2])).scaled_axis();
+        for k in 0..3 {
+            d2[27 + k].push((r2[k] - r1[k]).abs());
+        }
+    }
+    for ch in 0..NUM_CHANNELS {
+        let v = &mut d2[ch];
+        v.sort_by(f64::total_cmp);
+        let med = v[v.len() / 2];
+        // For white noise, x[k-1] - 2x[k] + x[k+1] has variance 6 sigma^2; median |N(0,1)| = 0.6745.
+        out[ch] = med / 0.6745 / 6.0_f64.sqrt();
+    }
+    out
+}
+
+impl Prepared {
+    /// Cuts `log` into windows and estimates the channel scales.
+    ///
+    /// # Errors
+    /// [`Error::InvalidSetting`] for bad settings; [`Error::NotEnoughData`] if the log is too
+    /// short for two windows or its time step exceeds 10 ms.
+    pub fn new(log: &MeasuredLog, settings: &CompareSettings) -> Result<Self> {
+        if !(settings.window_s > 0.0 && settings.sample_every > 0 && settings.holdout_every >= 2) {
+            return Err(Error::InvalidSetting {
+                field: "compare",
+                reason: "window_s > 0, sample_every >= 1, holdout_every >= 2 required".into(),
+            });
+        }
+        let dt = log.median_dt_s().ok_or_else(|| Error::NotEnoughData {
+            what: "fewer than 2 samples".into(),
+        })?;
+        if dt > 0.01 {
+            return Err(Error::NotEnoughData {
+                what: format!("the median time step {dt} s exceeds 10 ms"),
+            });
+        }
+        let m = settings.smoothing_half_width;
+        let steps = ((settings.window_s / dt).round() as usize).max(2);
+        let s = &log.samples;
+        // Contiguous segments (no gap above 1.5 dt).
+        let mut windows = Vec::new();
+        let mut seg_start = 0;
+        let history = 40;
+        for i in 1..=s.len() {
+            let gap = i == s.len() || s[i].time_s - s[i - 1].time_s > 1.5 * dt;
+            if !gap {
+                continue;
+            }
+            let seg_end = i; // exclusive
+            let mut k0 = seg_start + m;
+            while k0 + steps.max(m) < seg_end {
+                let past: Vec<[f64; NUM_JOINTS]> = (k0.saturating_sub(history).max(seg_start)..k0)
+                    .map(|k| s[k].tau_cmd_nm)
+                    .collect();
+                let n = windows.len();
+                windows.push(Window {
+                    start: k0,
+                    steps,
+                    held_out: n % settings.holdout_every == 1,
+                    init: smoothed_state(s, k0, m),
+                    past_commands: past,
+                });
+                k0 += steps;
+            }
+            seg_start = i;
+        }
+        if windows.iter().filter(|w| w.held_out).count() < 1 || windows.len() < 2 {
+            return Err(Error::NotEnoughData {
+                what: format!(
+                    "the log ({:.3} s) is too short for two {} s windows",
+                    log.duration_s(),
+                    settings.window_s
+                ),
+            });
+        }
+        let noise_sigma = estimate_noise(s);
+        let scale = std::array::from_fn(|c| noise_sigma[c].max(ChannelGroup::of(c).floor()));
+        Ok(Self {
+            log: log.clone(),
+            dt_s: dt,
+            windows,
+            noise_sigma,
+            scale,
+            settings: settings.clone(),
+        })
+    }
+
+    /// Indices of the fit (`held_out = false`) or held-out windows.
+    pub fn window_indices(&self, held_out: bool) -> Vec<usize> {
+        (0..self.windows.len())
+            .filter(|&i| self.windows[i].held_out == held_out)
+            .collect()
+    }
+
+    /// Simulates window `wi` on `plant` and returns its residuals.
+    ///
+    /// # Errors
+    /// Simulator set-up errors (an instability inside the window is not an error: it is
+    /// penalized and flagged).
+    pub fn simulate_window(&self, plant: &Plant, wi: usize) -> Result<WindowResidual> {
+        let w = &self.windows[wi];
+        let s = &self.log.samples;
+        let mut sim = plant.sim()?;
+        sim.reset(&w.init, &w.past_commands)?;
+        let every = self.settings.sample_every;
+        let mut out = WindowResidual {
+            window: wi,
+            sample_index: Vec::new(),
+            samples: Vec::new(),
+            sim_contact: Vec::new(),
+            unstable: false,
+        };
+        for k in 0..w.steps {
+            let idx = w.start + k;
+            if !out.unstable && sim.step(&s[idx].tau_cmd_nm).is_err() {
+                out.unstable = true;
+            }
+            if (k + 1) % every != 0 {
+                continue;
+            }
+            let meas = &s[idx + 1];
+            out.sample_index.push(idx + 1);
+            if out.unstable {
+                out.samples.push([UNSTABLE_PENALTY; NUM_CHANNELS]);
+                out.sim_contact.push([false; 4]);
+                continue;
+            }
+            let st = sim.state();
+            let r = residual(st, &channels(meas), &quat(meas), &self.scale);
+            out.samples.push(r);
+            out.sim_contact.push(st.foot_contact);
+        }
+        Ok(out)
+    }
+
+    /// Simulates the windows `which` on `plant`, in parallel.
+    ///
+    /// # Errors
+    /// As [`Prepared::simulate_window`].
+    pub fn simulate(&self, plant: &Plant, which: &[usize]) -> Result<Vec<WindowResidual>> {
+        let run = || {
+            which
+                .par_iter()
+                .map(|&wi| self.simulate_window(plant, wi))
+                .collect::<Result<Vec<_>>>()
+        };
+        match rayon::ThreadPoolBuilder::new()
+            .num_threads(self.settings.threads.max(1))
+            .build()
+        {
+            Ok(pool) => pool.install(run),
+            Err(_) => run(),
+        }
+    }
+}
+
+/// Total cost of a set of window residuals.
+pub fn total_cost(rs: &[WindowResidual]) -> f64 {
+    rs.iter().map(WindowResidual::cost).sum()
+}
+
+/// Residuals of a simulated state against measured channels and orientation, normalized.
+fn residual(
+    st: &sim_mujoco::RobotState,
+    mc: &[f64; NUM_CHANNELS],
+    mq: &UnitQuaternion<f64>,
+    scale: &[f64; NUM_CHANNELS],
+) -> [f64; NUM_CHANNELS] {
+    let mut r = [0.0; NUM_CHANNELS];
+    for j in 0..NUM_JOINTS {
+        r[j] = st.q[j] - mc[j];
+        r[12 + j] = st.qdot[j] - mc[12 + j];
+    }
+    for k in 0..3 {
+        r[24 + k] = st.base_pos_world[k] - mc[24 + k];
+        r[30 + k] = st.base_lin_vel_world[k] - mc[30 + k];
+        r[33 + k] = st.base_ang_vel_body[k] - mc[33 + k];
+    }
+    let rot = (mq.inverse() * st.base_quat).scaled_axis();
+    r[27..30].copy_from_slice(rot.as_slice());
+    for (c, v) in r.iter_mut().enumerate() {
+        *v /= scale[c];
+    }
+    r
+}
+
+fn state_channels(st: &sim_mujoco::RobotState) -> [f64; NUM_CHANNELS] {
+    let mut c = [0.0; NUM_CHANNELS];
+    c[..12].copy_from_slice(&st.q);
+    c[12..24].copy_from_slice(&st.qdot);
+    c[24..27].copy_from_slice(st.base_pos_world.as_slice());
+    c[30..33].copy_from_slice(st.base_lin_vel_world.as_slice());
+    c[33..36].copy_from_slice(st.base_ang_vel_body.as_slice());
+    c
+}
+
+impl Prepared {
+    /// The held-out cost a perfect model would have, given the estimated sensor noise: each
+    /// held-out window is simulated twice on `plant`, from its start state and from that state
+    /// perturbed by the noise left after smoothing, and the second run (plus white measurement
+    /// noise) is compared with the first. Deterministic for a given `seed`.
+    ///
+    /// # Errors
+    /// Simulator set-up errors.
+    pub fn noise_floor_cost(&self, plant: &Plant, seed: u64) -> Result<f64> {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, StandardNormal};
+        let m = self.settings.smoothing_half_width as f64;
+        let sg_var =
+            3.0 * (3.0 * m * m + 3.0 * m - 1.0) / ((2.0 * m + 1.0) * (4.0 * m * m + 4.0 * m - 3.0));
+        let sg_sd = sg_var.sqrt();
+        let which = self.window_indices(true);
+        let run = |wi: usize| -> Result<f64> {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ (wi as u64 * 7919));
+            let mut g = |s: f64| -> f64 {
+                let z: f64 = StandardNormal.sample(&mut rng);
+                z * s
+            };
+            let w = &self.windows[wi];
+            let s = &self.log.samples;
+            let n = &self.noise_sigma;
+            let mut a = plant.sim()?;
+            a.reset(&w.init, &w.past_commands)?;
+            let mut init = w.init.clone();
+            for j in 0..NUM_JOINTS {
+                init.q[j] += g(n[j] * sg_sd);
+                init.qdot[j] += g(n[12 + j] * sg_sd);
+            }
+            for k in 0..3 {
+                init.base_pos_world[k] += g(n[24 + k] * sg_sd);
+                init.base_lin_vel_world[k] += g(n[30 + k] * sg_sd);
+                init.base_ang_vel_body[k] += g(n[33 + k] * sg_sd);
+            }
+            let dr = Vector3::new(g(n[27] * sg_sd), g(n[28] * sg_sd), g(n[29] * sg_sd));
+            init.base_quat *= UnitQuaternion::from_scaled_axis(dr);
+            let mut b = plant.sim()?;
+            b.reset(&init, &w.past_commands)?;
+            let mut cost = 0.0;
+            for k in 0..w.steps {
+                let cmd = &s[w.start + k].tau_cmd_nm;
+                if a.step(cmd).is_err() || b.step(cmd).is_err() {
+                    break;
+                }
+                if (k + 1) % self.settings.sample_every != 0 {
+                    continue;
+                }
+                let mut mc = state_channels(a.state());
+                for (c, v) in mc.iter_mut().enumerate() {
+                    if !(27..30).contains(&c) {
+                        *v += g(n[c]);
+                    }
+                }
+                let dq = Vector3::new(g(n[27]), g(n[28]), g(n[29]));
+                let mq = a.state().base_quat * UnitQuaternion::from_scaled_axis(dq);
+                let r = residual(b.state(), &mc, &mq, &self.scale);
+                cost += r.iter().map(|x| x * x).sum::<f64>();
+            }
+            Ok(cost)
+        };
+        let go = || {
+            which
+                .par_iter()
+                .map(|&wi| run(wi))
+                .collect::<Result<Vec<f64>>>()
+        };
+        let costs = match rayon::ThreadPoolBuilder::new()
+            .num_threads(self.settings.threads.max(1))
+            .build()
+        {
+            Ok(pool) => pool.install(go),
+            Err(_) => go(),
+        }?;
+        Ok(costs.iter().sum())
+    }
+}

@@ -1,0 +1,387 @@
+//! The workflow: compare the nominal model with the log, fit every candidate effect, score it on
+//! held-out windows, pick the best if it pays, repeat greedily for further effects, and decide
+//! between "identified", "no significant missing effect" and "unexplained residual".
+
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+use sim_mujoco::SceneSettings;
+
+use crate::breakdown::{Breakdown, breakdown};
+use crate::compare::{CompareSettings, Prepared, WindowResidual, total_cost};
+use crate::effects::{EffectKind, Effects};
+use crate::error::{Error, Result};
+use crate::fit::{Fit, FitSettings, fit};
+use crate::log::MeasuredLog;
+use crate::plant::Plant;
+use crate::replay::{ReplayError, full_replay};
+
+/// Tunables of the whole workflow.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GapSettings {
+    /// Windows, smoothing, threads.
+    pub compare: CompareSettings,
+    /// Fit.
+    pub fit: FitSettings,
+    /// Candidate effects searched.
+    pub library: Vec<EffectKind>,
+    /// At most this many effects are added.
+    pub max_effects: usize,
+    /// The nominal held-out gap must exceed the noise floor by this factor to count as real.
+    pub min_gap_over_noise: f64,
+    /// An effect is named only if it removes at least this fraction of the held-out gap that is
+    /// above the noise floor (the evidence bar).
+    pub min_explained_fraction: f64,
+    /// Complexity penalty: each added parameter must remove at least this fraction of the
+    /// remaining held-out gap (above the noise floor), else the simpler model is kept.
+    pub min_gain_per_parameter: f64,
+    /// Seed of the noise-floor simulation.
+    pub seed: u64,
+    /// Nominal scene (the model being corrected). Its time step is replaced by the log's.
+    pub scene: SceneSettings,
+}
+
+impl Default for GapSettings {
+    fn default() -> Self {
+        Self {
+            compare: CompareSettings::default(),
+            fit: FitSettings::default(),
+            library: EffectKind::LIBRARY.to_vec(),
+            max_effects: 2,
+            min_gap_over_noise: 2.0,
+            min_explained_fraction: 0.5,
+            min_gain_per_parameter: 0.3,
+            seed: 0,
+            scene: SceneSettings::default(),
+        }
+    }
+}
+
+/// One candidate's result in a round.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CandidateScore {
+    /// The candidate effect.
+    pub kind: EffectKind,
+    /// The fit (with the effects of earlier rounds re-fitted jointly).
+    pub fit: Fit,
+    /// Held-out cost with the fitted effects.
+    pub held_out_cost: f64,
+    /// Fraction of the round's starting held-out gap (above the noise floor) it removes.
+    pub explained_fraction: f64,
+}
+
+/// One greedy round.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Round {
+    /// Effects already in the model at the start of the round.
+    pub base: Effects,
+    /// Held-out cost at the start of the round.
+    pub start_held_out_cost: f64,
+    /// Candidates, best (lowest held-out cost) first.
+    pub candidates: Vec<CandidateScore>,
+    /// Whether the best candidate was accepted.
+    pub accepted: bool,
+}
+
+/// The verdict.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Outcome {
+    /// The nominal model matches the data to within the sensor noise.
+    NoSignificantEffect,
+    /// One or more library effects explain the gap.
+    Identified,
+    /// There is a real gap but no library effect explains enough of it.
+    UnexplainedResidual,
+}
+
+/// An effect added to the model.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct IdentifiedEffect {
+    /// The effect.
+    pub kind: EffectKind,
+    /// Fitted value.
+    pub value: f64,
+    /// Standard error.
+    pub std_error: f64,
+    /// 95 % confidence interval.
+    pub ci95: [f64; 2],
+    /// Fraction of the gap above noise it removed when added.
+    pub explained_fraction: f64,
+}
+
+/// Timings of the stages (s).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Timings {
+    /// Preparing windows and the nominal comparison.
+    pub compare_s: f64,
+    /// Fitting and scoring candidates.
+    pub fit_s: f64,
+    /// Full-trajectory replays and breakdowns.
+    pub evaluate_s: f64,
+    /// Model evaluations (each simulates the fit or held-out windows once).
+    pub evaluations: usize,
+}
+
+/// Everything the workflow found.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GapAnalysis {
+    /// Verdict.
+    pub outcome: Outcome,
+    /// Effects added, in order.
+    pub identified: Vec<IdentifiedEffect>,
+    /// The corrected model's effects.
+    pub effects: Effects,
+    /// Log duration (s), time step (s), number of windows (fit, held out).
+    pub log_summary: LogSummary,
+    /// Held-out cost of the nominal model.
+    pub nominal_held_out_cost: f64,
+    /// Expected held-out cost of a perfect model (sensor noise only).
+    pub noise_floor_cost: f64,
+    /// Held-out cost of the corrected model.
+    pub final_held_out_cost: f64,
+    /// The greedy rounds.
+    pub rounds: Vec<Round>,
+    /// Where the held-out residual lives, before and after.
+    pub breakdown: Breakdown,
+    /// Open-loop replay of the whole log from its first state: nominal model.
+    pub replay_nominal: Option<ReplayError>,
+    /// The same with the corrected model.
+    pub replay_corrected: Option<ReplayError>,
+    /// Half-width of the start-state smoothing (ticks).
+    pub smoothing_half_width: usize,
+    /// Per-channel estimated sensor noise (SI units).
+    pub noise_sigma: Vec<f64>,
+    /// Timings.
+    pub timings: Timings,
+    /// Held-out residuals of the nominal model (for plots; not serialized).
+    #[serde(skip)]
+    pub held_out_nominal: Vec<WindowResidual>,
+    /// Held-out residuals of the corrected model (for plots; not serialized).
+    #[serde(skip)]
+    pub held_out_corrected: Vec<WindowResidual>,
+    /// Channel scales used to normalize the residuals (SI units; not serialized).
+    #[serde(skip)]
+    pub channel_scale: Vec<f64>,
+}
+
+/// Facts about the analysed log.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LogSummary {
+    /// Samples.
+    pub samples: usize,
+    /// Duration (s).
+    pub duration_s: f64,
+    /// Median time step (s).
+    pub dt_s: f64,
+    /// Fit windows.
+    pub fit_windows: usize,
+    /// Held-out windows.
+    pub held_out_windows: usize,
+    /// Window length (s).
+    pub window_s: f64,
+}
+
+impl GapAnalysis {
+    /// Held-out gap reduction: 1 - final / nominal (costs above the noise floor).
+    pub fn gap_reduction(&self) -> f64 {
+        let excess0 = (self.nominal_held_out_cost - self.noise_floor_cost).max(1e-12);
+        let excess1 = (self.final_held_out_cost - self.noise_floor_cost).max(0.0);
+        1.0 - excess1 / excess0
+    }
+
+    /// Held-out cost reduction without subtracting the noise floor: 1 - final / nominal.
+    pub fn raw_reduction(&self) -> f64 {
+        1.0 - self.final_held_out_cost / self.nominal_held_out_cost.max(1e-300)
+    }
+}
+
+/// Runs the workflow on `log`.
+///
+/// # Errors
+/// [`Error::NotEnoughData`] for a log too short for windows, [`Error::InvalidSetting`],
+/// simulator errors building scenes.
+pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis> {
+    let t0 = Instant::now();
+    if settings.library.is_empty() {
+        return Err(Error::InvalidSetting {
+            field: "library",
+            reason: "the candidate library is empty".into(),
+        });
+    }
+    let prep = Prepared::new(log, &settings.compare)?;
+    let mut scene = settings.scene.clone();
+    scene.timestep_s = prep.dt_s;
+    let held = prep.window_indices(true);
+    let nominal = Plant::new(&scene, &Effects::nominal())?;
+    let nominal_held = prep.simulate(&nominal, &held)?;
+    let s0 = total_cost(&nominal_held);
+    let noise_floor = prep.noise_floor_cost(&nominal, settings.seed)?;
+    let mut evaluations = 2;
+    let compare_s = t0.elapsed().as_secs_f64();
+    tracing::info!(s0, noise_floor, "nominal held-out cost");
+
+    let t1 = Instant::now();
+    let mut rounds = Vec::new();
+    let mut identified: Vec<IdentifiedEffect> = Vec::new();
+    let mut current = Effects::nominal();
+    let mut current_fit: Option<Fit> = None;
+    let mut current_cost = s0;
+    let mut current_held = nominal_held.clone();
+    let real_gap = s0 > settings.min_gap_over_noise * noise_floor;
+    let mut outcome = if real_gap {
+        Outcome::UnexplainedResidual
+    } else {
+        Outcome::NoSignificantEffect
+    };
+    if real_gap {
+        for round in 0..settings.max_effects {
+            let mut cands = Vec::new();
+            for &kind in &settings.library {
+                if current.get(kind).is_some() {
+                    continue;
+                }
+                let mut kinds: Vec<EffectKind> = current_fit
+                    .as_ref()
+                    .map(|f| f.kinds.clone())
+                    .unwrap_or_default();
+                let start: Vec<f64> = current_fit
+                    .as_ref()
+                    .map(|f| f.values.clone())
+                    .unwrap_or_default();
+                kinds.push(kind);
+                let fs = FitSettings {
+                    max_iterations: if round == 0 {
+                        settings.fit.max_iterations
+                    } else {
+                        settings.fit.max_iterations.min(5)
+                    },
+                    ..settings.fit.clone()
+                };
+                let f = fit(&prep, &scene, &Effects::nominal(), &kinds, &start, &fs)?;
+                evaluations += f.evaluations + 1;
+                let plant = Plant::new(&scene, &f.effects(&Effects::nominal()))?;
+                let hc = total_cost(&prep.simulate(&plant, &held)?);
+                let excess = (current_cost - noise_floor).max(1e-12);
+                cands.push(CandidateScore {
+                    kind,
+                    explained_fraction: (current_cost - hc) / excess,
+                    fit: f,
+                    held_out_cost: hc,
+                });
+                tracing::info!(%kind, hc, "candidate scored");
+            }
+            cands.sort_by(|a, b| a.held_out_cost.total_cmp(&b.held_out_cost));
+            let Some(best) = cands.first().cloned() else {
+                break;
+            };
+            let bar = if round == 0 {
+                settings.min_explained_fraction
+            } else {
+                settings.min_gain_per_parameter
+            };
+            let accepted = best.explained_fraction >= bar;
+            rounds.push(Round {
+                base: current.clone(),
+                start_held_out_cost: current_cost,
+                candidates: cands,
+                accepted,
+            });
+            if !accepted {
+                break;
+            }
+            outcome = Outcome::Identified;
+            // Re-read every parameter from the joint fit (earlier ones were re-fitted).
+            identified.clear();
+            for (i, &k) in best.fit.kinds.iter().enumerate() {
+                let frac = if k == best.kind {
+                    best.explained_fraction
+                } else {
+                    rounds
+                        .iter()
+                        .find_map(|r| {
+                            r.candidates
+                                .first()
+                                .filter(|c| c.kind == k && r.accepted)
+                                .map(|c| c.explained_fraction)
+                        })
+                        .unwrap_or(0.0)
+                };
+                identified.push(IdentifiedEffect {
+                    kind: k,
+                    value: best.fit.values[i],
+                    std_error: best.fit.std_errors[i],
+                    ci95: best.fit.ci95(i),
+                    explained_fraction: frac,
+                });
+            }
+            current = best.fit.effects(&Effects::nominal());
+            current_cost = best.held_out_cost;
+            current_fit = Some(best.fit);
+            if current_cost <= settings.min_gap_over_noise * noise_floor {
+                break;
+            }
+        }
+    }
+    if outcome == Outcome::Identified {
+        let plant = Plant::new(&scene, &current)?;
+        current_held = prep.simulate(&plant, &held)?;
+        evaluations += 1;
+    }
+    let fit_s = t1.elapsed().as_secs_f64();
+
+    let t2 = Instant::now();
+    let bd = breakdown(&prep, &nominal_held, &current_held);
+    let replay_nominal = full_replay(&prep, &nominal).ok();
+    let replay_corrected = if current.is_empty() {
+        replay_nominal.clone()
+    } else {
+        full_replay(&prep, &Plant::new(&scene, &current)?).ok()
+    };
+    let evaluate_s = t2.elapsed().as_secs_f64();
+    Ok(GapAnalysis {
+        outcome,
+        identified,
+        effects: current,
+        log_summary: LogSummary {
+            samples: log.len(),
+            duration_s: log.duration_s(),
+            dt_s: prep.dt_s,
+            fit_windows: prep.window_indices(false).len(),
+            held_out_windows: held.len(),
+            window_s: settings.compare.window_s,
+        },
+        nominal_held_out_cost: s0,
+        noise_floor_cost: noise_floor,
+        final_held_out_cost: total_cost(&current_held),
+        rounds,
+        breakdown: bd,
+        replay_nominal,
+        replay_corrected,
+        smoothing_half_width: settings.compare.smoothing_half_width,
+        noise_sigma: prep.noise_sigma.to_vec(),
+        timings: Timings {
+            compare_s,
+            fit_s,
+            evaluate_s,
+            evaluations,
+        },
+        held_out_nominal: nominal_held,
+        held_out_corrected: current_held,
+        channel_scale: prep.scale.to_vec(),
+    })
+}
+
+/// Held-out residuals of `effects` (for plots).
+///
+/// # Errors
+/// Simulator errors.
+pub fn held_out_residuals(
+    prep: &Prepared,
+    scene: &SceneSettings,
+    effects: &Effects,
+) -> Result<Vec<WindowResidual>> {
+    let plant = Plant::new(scene, effects)?;
+    prep.simulate(&plant, &prep.window_indices(true))
+}

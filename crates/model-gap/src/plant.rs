@@ -1,0 +1,241 @@
+//! The simulated robot with a set of [`Effects`]: the scene-level ones (friction, damping,
+//! armature, payload, foot friction, ground softness) go into MuJoCo's [`SceneSettings`]; the
+//! actuator-level ones (delay, strength, voltage and power limits, torque offsets) are applied to
+//! the commanded torques before every step, the motor limits through motor-limits' own code.
+
+use std::collections::VecDeque;
+
+use a1_model::{JointId, JointKind, Leg, NUM_JOINTS};
+use motor_limits::{LimitMode, MotorModel, MotorParams};
+use sim_mujoco::{InitialState, Payload, RobotState, Scene, SceneSettings, Sim};
+
+use crate::effects::{EffectKind, Effects};
+use crate::error::Result;
+
+/// Battery power used when only the voltage limit is active (W): never binding.
+const UNLIMITED_POWER_W: f64 = 1.0e9;
+/// Battery voltage used when only the power limit is active (V): never binding.
+const UNLIMITED_VOLTAGE_V: f64 = 1.0e5;
+
+/// The scene settings for `effects` on top of `base` (scene-level effects only).
+pub fn scene_settings(base: &SceneSettings, effects: &Effects) -> SceneSettings {
+    let mut s = base.clone();
+    for (&k, &v) in &effects.0 {
+        match k {
+            EffectKind::JointFriction => s.joint_friction_nm = Some(v),
+            EffectKind::JointDamping => s.joint_damping_nm_s_per_rad = Some(v),
+            EffectKind::Armature => s.joint_armature_kg_m2 = v,
+            EffectKind::Payload if v > 0.0 => {
+                s.payload = Some(Payload {
+                    mass_kg: v,
+                    pos_trunk_m: [0.0, 0.0, 0.0],
+                });
+            }
+            EffectKind::FootFriction => s.foot_friction = v,
+            EffectKind::GroundSoftness => s.ground_solref[0] = v,
+            _ => {}
+        }
+    }
+    s
+}
+
+/// The actuator-level part of an effect set.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Actuation {
+    /// Delay (s).
+    pub delay_s: f64,
+    /// Torque scale.
+    pub strength: f64,
+    /// Motor-limit model and mode, if a voltage or power limit is active.
+    pub limits: Option<(MotorModel, LimitMode)>,
+    /// Constant torque offsets (N m).
+    pub offset_nm: [f64; NUM_JOINTS],
+}
+
+impl Actuation {
+    /// The actuator part of `effects`.
+    ///
+    /// # Errors
+    /// [`crate::Error::MotorLimits`] if the motor constants are invalid (e.g. a zero voltage).
+    pub fn new(effects: &Effects) -> Result<Self> {
+        let v = effects.get(EffectKind::VoltageLimit);
+        let p = effects.get(EffectKind::PowerLimit);
+        let limits = if v.is_some() || p.is_some() {
+            let params = MotorParams {
+                battery_voltage_v: v.unwrap_or(UNLIMITED_VOLTAGE_V),
+                battery_power_w: p.unwrap_or(UNLIMITED_POWER_W),
+                ..MotorParams::a1()
+            };
+            let mode = if p.is_some() {
+                LimitMode::VoltageAndPower
+            } else {
+                LimitMode::Voltage
+            };
+            Some((MotorModel::new(params)?, mode))
+        } else {
+            None
+        };
+        let mut offset_nm = [0.0; NUM_JOINTS];
+        if let Some(o) = effects.get(EffectKind::FrCalfTorqueOffset) {
+            offset_nm[JointId {
+                leg: Leg::FrontRight,
+                kind: JointKind::Calf,
+            }
+            .index()] = o;
+        }
+        Ok(Self {
+            delay_s: effects
+                .get(EffectKind::ActuationDelay)
+                .unwrap_or(0.0)
+                .max(0.0),
+            strength: effects.get(EffectKind::MotorStrength).unwrap_or(1.0),
+            limits,
+            offset_nm,
+        })
+    }
+}
+
+/// A scene plus the actuator effects: builds [`PlantSim`]s.
+#[derive(Clone, Debug)]
+pub struct Plant {
+    scene: Scene,
+    actuation: Actuation,
+    effects: Effects,
+}
+
+impl Plant {
+    /// The A1 with `effects` on top of `base` scene settings.
+    ///
+    /// # Errors
+    /// Simulator errors building the scene, motor-limit errors.
+    pub fn new(base: &SceneSettings, effects: &Effects) -> Result<Self> {
+        let scene = Scene::a1(&scene_settings(base, effects))?;
+        Ok(Self {
+            scene,
+            actuation: Actuation::new(effects)?,
+            effects: effects.clone(),
+        })
+    }
+
+    /// The compiled scene.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The effects of this plant.
+    pub fn effects(&self) -> &Effects {
+        &self.effects
+    }
+
+    /// A fresh simulation.
+    ///
+    /// # Errors
+    /// Simulator errors.
+    pub fn sim(&self) -> Result<PlantSim> {
+        Ok(PlantSim {
+            sim: self.scene.sim()?,
+            act: self.actuation,
+            dt_s: self.scene.settings().timestep_s,
+            history: VecDeque::new(),
+            state: RobotState::default(),
+        })
+    }
+}
+
+/// One simulation of a [`Plant`]: commands in, state out.
+pub struct PlantSim {
+    sim: Sim,
+    act: Actuation,
+    dt_s: f64,
+    /// Past commands, newest first (for the delay).
+    history: VecDeque<[f64; NUM_JOINTS]>,
+    state: RobotState,
+}
+
+impl std::fmt::Debug for PlantSim {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PlantSim")
+            .field("time_s", &self.sim.time_s())
+            .finish_non_exhaustive()
+    }
+}
+
+impl PlantSim {
+    /// Places the robot. `past_commands` are the commands before the start, oldest first (the
+    /// delay line is filled with them; missing history repeats the oldest one given, or zero).
+    ///
+    /// # Errors
+    /// Simulator errors (non-finite state).
+    pub fn reset(
+        &mut self,
+        init: &InitialState,
+        past_commands: &[[f64; NUM_JOINTS]],
+    ) -> Result<()> {
+        self.sim.reset(init)?;
+        self.sim.read_state(&mut self.state);
+        self.history.clear();
+        for c in past_commands.iter().rev() {
+            self.history.push_back(*c);
+        }
+        Ok(())
+    }
+
+    /// Number of past commands the delay line needs.
+    pub fn history_needed(&self) -> usize {
+        (self.act.delay_s / self.dt_s).ceil() as usize + 2
+    }
+
+    /// The torque the motors apply for command `cmd` now (delay, limits, strength, offsets).
+    ///
+    /// # Errors
+    /// Motor-limit errors (non-finite input).
+    fn applied_torque(&mut self, cmd: &[f64; NUM_JOINTS]) -> Result<[f64; NUM_JOINTS]> {
+        self.history.push_front(*cmd);
+        let keep = self.history_needed() + 1;
+        self.history.truncate(keep);
+        let mut tau = if self.act.delay_s > 0.0 {
+            let x = self.act.delay_s / self.dt_s;
+            let n = x.floor() as usize;
+            let frac = x - n as f64;
+            let at = |i: usize| {
+                self.history
+                    .get(i)
+                    .or_else(|| self.history.back())
+                    .copied()
+                    .unwrap_or([0.0; NUM_JOINTS])
+            };
+            let (a, b) = (at(n), at(n + 1));
+            std::array::from_fn(|j| (1.0 - frac) * a[j] + frac * b[j])
+        } else {
+            *cmd
+        };
+        if let Some((model, mode)) = &self.act.limits {
+            model.apply(*mode, &mut tau, &self.state.qdot)?;
+        }
+        for (t, o) in tau.iter_mut().zip(&self.act.offset_nm) {
+            *t = *t * self.act.strength + o;
+        }
+        Ok(tau)
+    }
+
+    /// One time step with the commanded torques (N m, a1-model order).
+    ///
+    /// # Errors
+    /// Simulator errors (instability), motor-limit errors.
+    pub fn step(&mut self, cmd: &[f64; NUM_JOINTS]) -> Result<()> {
+        let tau = self.applied_torque(cmd)?;
+        self.sim.step(&tau)?;
+        self.sim.read_state(&mut self.state);
+        Ok(())
+    }
+
+    /// The state after the last step or reset.
+    pub fn state(&self) -> &RobotState {
+        &self.state
+    }
+
+    /// Time step (s).
+    pub fn dt_s(&self) -> f64 {
+        self.dt_s
+    }
+}

@@ -1,0 +1,482 @@
+//! The Markdown report with PNG plots, the overlay and a JSON dump of the analysis, all written
+//! into one output directory.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use sim_mujoco::SceneSettings;
+
+use crate::compare::{ChannelGroup, NUM_CHANNELS, channel_name};
+use crate::effects::EffectKind;
+use crate::error::{Error, Result};
+use crate::identify::{GapAnalysis, Outcome};
+use crate::log::write::write_atomic;
+use crate::log::{MeasuredLog, SkippedRow, joint_label};
+use crate::overlay::Overlay;
+use crate::plot::{CORRECTED, MEASURED, NOMINAL, grouped_bars, lines};
+
+/// Paths of the files written by [`write_report`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReportFiles {
+    /// `report.md`.
+    pub report: PathBuf,
+    /// `model-overlay.toml`.
+    pub overlay: PathBuf,
+    /// `analysis.json`.
+    pub json: PathBuf,
+    /// The PNG plots.
+    pub plots: Vec<PathBuf>,
+}
+
+fn fmt_value(v: f64) -> String {
+    if v == 0.0 {
+        "0".into()
+    } else if v.abs() >= 100.0 {
+        format!("{v:.1}")
+    } else if v.abs() >= 0.1 {
+        format!("{v:.3}")
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
+fn nominal_text(k: EffectKind) -> String {
+    match k.info().nominal {
+        Some(v) => fmt_value(v),
+        None => "none (no limit)".into(),
+    }
+}
+
+fn pct(x: f64) -> String {
+    format!("{:.1} %", 100.0 * x)
+}
+
+/// Writes `report.md`, the plots, `model-overlay.toml` and `analysis.json` into `dir` (created if
+/// needed). `log_name` names the input in the report; `skipped` are rows the reader skipped.
+///
+/// # Errors
+/// [`Error::Io`], [`Error::Plot`], [`Error::Format`].
+pub fn write_report(
+    dir: &Path,
+    log_name: &str,
+    log: &MeasuredLog,
+    skipped: &[SkippedRow],
+    analysis: &GapAnalysis,
+    scene: &SceneSettings,
+) -> Result<ReportFiles> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let a = analysis;
+    let mut plots = Vec::new();
+    let mut md = String::new();
+    let w = &mut md;
+    let _ = writeln!(w, "# Model-gap report: `{log_name}`\n");
+    let ls = &a.log_summary;
+    let _ = writeln!(
+        w,
+        "{} samples, {:.3} s at {:.1} Hz; {} shooting windows of {} s ({} fit, {} held out, alternating).{}\n",
+        ls.samples,
+        ls.duration_s,
+        1.0 / ls.dt_s,
+        ls.fit_windows + ls.held_out_windows,
+        ls.window_s,
+        ls.fit_windows,
+        ls.held_out_windows,
+        if skipped.is_empty() {
+            String::new()
+        } else {
+            format!(
+                " **{} corrupt rows were skipped** (first: line {}: {}).",
+                skipped.len(),
+                skipped[0].line,
+                skipped[0].reason
+            )
+        }
+    );
+
+    // Verdict.
+    let _ = writeln!(w, "## Verdict\n");
+    let ratio = a.nominal_held_out_cost / a.noise_floor_cost.max(1e-300);
+    match a.outcome {
+        Outcome::NoSignificantEffect => {
+            let _ = writeln!(
+                w,
+                "**No significant missing effect.** The nominal model's held-out gap is {:.2}x the gap \
+                 expected from sensor noise alone (the bar is {:.1}x), so nothing beyond noise is missing.\n",
+                ratio, 2.0
+            );
+        }
+        Outcome::Identified => {
+            let names: Vec<String> = a
+                .identified
+                .iter()
+                .map(|e| format!("**{}**", e.kind))
+                .collect();
+            let _ = writeln!(
+                w,
+                "**Missing effect(s) identified: {}.** With {} added, the held-out gap above the noise floor \
+                 shrinks by **{}** (raw held-out cost by {}).\n",
+                names.join(" and "),
+                if names.len() > 1 { "them" } else { "it" },
+                pct(a.gap_reduction()),
+                pct(a.raw_reduction()),
+            );
+        }
+        Outcome::UnexplainedResidual => {
+            let best = a.rounds.first().and_then(|r| r.candidates.first());
+            let _ = writeln!(
+                w,
+                "**Unexplained residual.** The held-out gap is {:.1}x the noise floor, so the model \
+                 really misses something, but no effect of the library explains enough of it{}. \
+                 See \"Where the gap lives\" for where it is.\n",
+                ratio,
+                best.map(|b| format!(
+                    " (the best, {}, removes only {} of the gap above noise; the bar is 50 %)",
+                    b.kind,
+                    pct(b.explained_fraction)
+                ))
+                .unwrap_or_default()
+            );
+        }
+    }
+    if !a.identified.is_empty() {
+        let _ = writeln!(
+            w,
+            "| effect | fitted value | 95 % CI | nominal | unit | gap removed when added | meaning |\n|---|---|---|---|---|---|---|"
+        );
+        for e in &a.identified {
+            let i = e.kind.info();
+            let _ = writeln!(
+                w,
+                "| {} | {} | [{}, {}] | {} | {} | {} | {} |",
+                e.kind,
+                fmt_value(e.value),
+                fmt_value(e.ci95[0]),
+                fmt_value(e.ci95[1]),
+                nominal_text(e.kind),
+                i.unit,
+                pct(e.explained_fraction),
+                i.meaning
+            );
+        }
+        let _ = writeln!(
+            w,
+            "\nConfidence intervals are cluster-robust (sandwich estimate with one cluster per window), so \
+             correlated residuals inside a window do not make them too narrow.\n"
+        );
+    }
+
+    // Gap numbers.
+    let _ = writeln!(w, "## The gap, before and after (held-out windows)\n");
+    let _ = writeln!(
+        w,
+        "| | held-out cost | over noise floor |\n|---|---|---|\n| noise floor (perfect model + sensor noise) | {:.4e} | 1.00x |\n| nominal model | {:.4e} | {:.2}x |\n| corrected model | {:.4e} | {:.2}x |\n",
+        a.noise_floor_cost,
+        a.nominal_held_out_cost,
+        ratio,
+        a.final_held_out_cost,
+        a.final_held_out_cost / a.noise_floor_cost.max(1e-300)
+    );
+    let _ = writeln!(
+        w,
+        "Cost = sum over held-out windows, compared ticks and the 36 channels of (sim - measured)^2 / scale^2, \
+         scale = max(estimated sensor noise, a floor per channel group).\n"
+    );
+    if let (Some(n), Some(c)) = (&a.replay_nominal, &a.replay_corrected) {
+        let _ = writeln!(
+            w,
+            "Full-trajectory open-loop replay of the logged commands from the first state ({:.2} s nominal, {:.2} s corrected):\n\n\
+             | | final base position error | RMS base error | RMS joint error |\n|---|---|---|---|\n\
+             | nominal | {:.4} m | {:.4} m | {:.4} rad |\n| corrected | {:.4} m | {:.4} m | {:.4} rad |\n",
+            n.duration_s,
+            c.duration_s,
+            n.final_base_error_m,
+            n.rms_base_error_m,
+            n.rms_joint_error_rad,
+            c.final_base_error_m,
+            c.rms_base_error_m,
+            c.rms_joint_error_rad
+        );
+    }
+
+    // Plot: per-window held-out cost.
+    let p = dir.join("gap_per_window.png");
+    let before: Vec<f64> = a.held_out_nominal.iter().map(|r| r.cost()).collect();
+    let after: Vec<f64> = a.held_out_corrected.iter().map(|r| r.cost()).collect();
+    if !before.is_empty() {
+        grouped_bars(&p, &[before, after], &[NOMINAL, CORRECTED])?;
+        let _ = writeln!(
+            w,
+            "![held-out cost per window](gap_per_window.png)\n\n*Held-out cost per window, in time order: red = nominal, blue = corrected.*\n"
+        );
+        plots.push(p);
+    }
+
+    // Where it lives.
+    let _ = writeln!(w, "## Where the gap lives\n");
+    let tb = a.breakdown.total_before.max(1e-300);
+    for dim in [
+        "channel group",
+        "phase",
+        "joint",
+        "speed",
+        "torque",
+        "power",
+        "direction",
+    ] {
+        let _ = writeln!(
+            w,
+            "**By {dim}** (share of the nominal model's held-out residual; after = corrected model, same scale)\n\n| {dim} | ticks | nominal | corrected |\n|---|---|---|---|"
+        );
+        let mut rows: Vec<_> = a.breakdown.dimension(dim).collect();
+        if dim != "joint" {
+            rows.sort_by(|x, y| y.before.total_cmp(&x.before));
+        }
+        for s in rows {
+            let _ = writeln!(
+                w,
+                "| {} | {} | {} | {} |",
+                s.bin,
+                s.count,
+                pct(s.before / tb),
+                pct(s.after / tb)
+            );
+        }
+        let _ = writeln!(w);
+    }
+    let mut ch: Vec<usize> = (0..NUM_CHANNELS).collect();
+    ch.sort_by(|&x, &y| a.breakdown.channel_before[y].total_cmp(&a.breakdown.channel_before[x]));
+    let _ = writeln!(
+        w,
+        "**Worst channels**\n\n| channel | nominal | corrected |\n|---|---|---|"
+    );
+    for &c in ch.iter().take(8) {
+        let _ = writeln!(
+            w,
+            "| {} | {} | {} |",
+            channel_name(c),
+            pct(a.breakdown.channel_before[c] / tb),
+            pct(a.breakdown.channel_after[c] / tb)
+        );
+    }
+    let _ = writeln!(w);
+    let p = dir.join("gap_by_joint.png");
+    let labels: Vec<String> = a1_model::JointId::ALL
+        .iter()
+        .map(|&j| joint_label(j))
+        .collect();
+    let jb: Vec<f64> = labels
+        .iter()
+        .map(|l| {
+            a.breakdown
+                .dimension("joint")
+                .find(|s| &s.bin == l)
+                .map_or(0.0, |s| s.before)
+        })
+        .collect();
+    let ja: Vec<f64> = labels
+        .iter()
+        .map(|l| {
+            a.breakdown
+                .dimension("joint")
+                .find(|s| &s.bin == l)
+                .map_or(0.0, |s| s.after)
+        })
+        .collect();
+    grouped_bars(&p, &[jb, ja], &[NOMINAL, CORRECTED])?;
+    let _ = writeln!(
+        w,
+        "![residual by joint](gap_by_joint.png)\n\n*Joint residual (q and qd) by joint, in the order {}: red = nominal, blue = corrected.*\n",
+        labels.join(", ")
+    );
+    plots.push(p);
+    let p = dir.join("gap_by_group.png");
+    let gb: Vec<f64> = ChannelGroup::ALL
+        .iter()
+        .map(|g| {
+            a.breakdown
+                .dimension("channel group")
+                .find(|s| s.bin == g.label())
+                .map_or(0.0, |s| s.before)
+        })
+        .collect();
+    let ga: Vec<f64> = ChannelGroup::ALL
+        .iter()
+        .map(|g| {
+            a.breakdown
+                .dimension("channel group")
+                .find(|s| s.bin == g.label())
+                .map_or(0.0, |s| s.after)
+        })
+        .collect();
+    grouped_bars(&p, &[gb, ga], &[NOMINAL, CORRECTED])?;
+    let _ = writeln!(
+        w,
+        "![residual by channel group](gap_by_group.png)\n\n*Residual by channel group ({}): red = nominal, blue = corrected.*\n",
+        ChannelGroup::ALL.map(|g| g.label()).join(", ")
+    );
+    plots.push(p);
+
+    // Trace of the worst channel over the held-out windows.
+    if let Some(&c) = ch.first()
+        && !a.held_out_nominal.is_empty()
+        && a.channel_scale.len() == NUM_CHANNELS
+    {
+        let scale = a.channel_scale[c];
+        let meas_val = |idx: usize| -> f64 {
+            let s = &log.samples[idx];
+            match c {
+                0..12 => s.q_rad[c],
+                12..24 => s.qd_rad_s[c - 12],
+                24..27 => s.base_pos_m[c - 24],
+                27..30 => 0.0,
+                30..33 => s.base_lin_vel_m_s[c - 30],
+                _ => s.base_ang_vel_rad_s[c - 33],
+            }
+        };
+        let take = a.held_out_nominal.len().min(6);
+        let mk = |rs: &[crate::compare::WindowResidual], with_res: bool| -> Vec<Vec<(f64, f64)>> {
+            rs.iter()
+                .take(take)
+                .map(|r| {
+                    r.sample_index
+                        .iter()
+                        .zip(&r.samples)
+                        .map(|(&i, v)| {
+                            let t = log.samples[i].time_s;
+                            let m = meas_val(i);
+                            (t, if with_res { m + v[c] * scale } else { m })
+                        })
+                        .collect()
+                })
+                .collect()
+        };
+        let p = dir.join("worst_channel_trace.png");
+        lines(
+            &p,
+            &[
+                (mk(&a.held_out_nominal, false), MEASURED),
+                (mk(&a.held_out_nominal, true), NOMINAL),
+                (mk(&a.held_out_corrected, true), CORRECTED),
+            ],
+        )?;
+        let _ = writeln!(
+            w,
+            "![worst channel](worst_channel_trace.png)\n\n*{} over the first {} held-out windows (each simulated from the measured state at its start{}): black = measured, red = nominal model, blue = corrected model.*\n",
+            channel_name(c),
+            take,
+            if (27..30).contains(&c) {
+                "; orientation error shown about 0"
+            } else {
+                ""
+            }
+        );
+        plots.push(p);
+    }
+
+    // Candidates.
+    let _ = writeln!(w, "## Candidates\n");
+    for (ri, r) in a.rounds.iter().enumerate() {
+        let _ = writeln!(
+            w,
+            "**Round {}** (model: {}; held-out cost {:.4e}; {})\n\n| rank | effect | fitted values | held-out cost | gap above noise removed |\n|---|---|---|---|---|",
+            ri + 1,
+            if r.base.is_empty() {
+                "nominal".to_owned()
+            } else {
+                r.base.to_spec()
+            },
+            r.start_held_out_cost,
+            if r.accepted {
+                "best accepted"
+            } else {
+                "best rejected: it does not remove enough"
+            }
+        );
+        for (i, c) in r.candidates.iter().enumerate() {
+            let vals: Vec<String> = c
+                .fit
+                .kinds
+                .iter()
+                .zip(&c.fit.values)
+                .zip(&c.fit.std_errors)
+                .map(|((k, v), s)| format!("{k} = {} ± {}", fmt_value(*v), fmt_value(1.96 * s)))
+                .collect();
+            let _ = writeln!(
+                w,
+                "| {} | {} | {} | {:.4e} | {} |",
+                i + 1,
+                c.kind,
+                vals.join(", "),
+                c.held_out_cost,
+                pct(c.explained_fraction)
+            );
+        }
+        let _ = writeln!(w);
+    }
+    if let Some(r) = a.rounds.first() {
+        let p = dir.join("candidates.png");
+        let mut order: Vec<_> = r.candidates.iter().collect();
+        order.sort_by_key(|c| EffectKind::LIBRARY.iter().position(|k| *k == c.kind));
+        let v: Vec<f64> = order
+            .iter()
+            .map(|c| c.explained_fraction.max(0.0))
+            .collect();
+        grouped_bars(&p, &[v], &[CORRECTED])?;
+        let _ = writeln!(
+            w,
+            "![candidates](candidates.png)\n\n*Round 1: fraction of the gap above noise removed by each candidate alone, in the order {} (full bar height = the best).*\n",
+            order
+                .iter()
+                .map(|c| c.kind.name())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        plots.push(p);
+    }
+
+    // Overlay.
+    let overlay = Overlay::new(scene, &a.effects, log_name);
+    let overlay_path = dir.join("model-overlay.toml");
+    overlay.write(&overlay_path)?;
+    let _ = writeln!(
+        w,
+        "## The corrected model\n\n`model-overlay.toml` holds the nominal model plus the identified effects ({}). Its `[scene]` table \
+         is a complete `SceneSettings`; `[effects]` also lists actuator-level effects. Load it with \
+         `model_gap::Overlay::load(path)?.plant()?`, or pass `--model-overlay model-overlay.toml` to commands that accept it.\n",
+        if a.effects.is_empty() {
+            "none: the nominal model".to_owned()
+        } else {
+            a.effects.to_spec()
+        }
+    );
+    let _ = writeln!(
+        w,
+        "## Method\n\nThe log is cut into {} s windows; each is simulated in MuJoCo from the measured state at its start \
+         (quadratic Savitzky-Golay smoothing over ±{} ticks) with the logged commanded torques (multiple shooting). \
+         Every candidate effect is fitted on the fit windows (grid scan + golden section + bounded Levenberg-Marquardt) \
+         and scored on the held-out windows. An effect is named only if it removes >= 50 % of the held-out gap above the \
+         noise floor; a further effect must remove >= 30 % of what is left (complexity penalty). The noise floor is the \
+         held-out cost of the nominal model against itself with the estimated sensor noise. Timings: compare {:.1} s, \
+         fit {:.1} s, replay {:.1} s, {} model evaluations.\n",
+        a.log_summary.window_s,
+        a.smoothing_half_width,
+        a.timings.compare_s,
+        a.timings.fit_s,
+        a.timings.evaluate_s,
+        a.timings.evaluations
+    );
+    let report = dir.join("report.md");
+    write_atomic(&report, md.as_bytes())?;
+    let json = dir.join("analysis.json");
+    let text = serde_json::to_string_pretty(a).map_err(|e| Error::Format {
+        path: json.clone(),
+        message: e.to_string(),
+    })?;
+    write_atomic(&json, text.as_bytes())?;
+    Ok(ReportFiles {
+        report,
+        overlay: overlay_path,
+        json,
+        plots,
+    })
+}
