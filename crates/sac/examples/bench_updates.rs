@@ -27,21 +27,52 @@ struct Mm {
     tb: bool,
 }
 
-fn net_products(sizes: &[usize], b: usize, out: &mut Vec<Mm>, fwd: bool, wgrad: bool, igrad: Option<usize>) {
+fn net_products(
+    sizes: &[usize],
+    b: usize,
+    out: &mut Vec<Mm>,
+    fwd: bool,
+    wgrad: bool,
+    igrad: Option<usize>,
+) {
     for w in sizes.windows(2).enumerate() {
         let (l, w) = w;
         let (i, o) = (w[0], w[1]);
         if fwd {
-            out.push(Mm { m: b, k: i, n: o, ta: false, tb: false });
+            out.push(Mm {
+                m: b,
+                k: i,
+                n: o,
+                ta: false,
+                tb: false,
+            });
         }
         if wgrad {
-            out.push(Mm { m: i, k: b, n: o, ta: true, tb: false });
+            out.push(Mm {
+                m: i,
+                k: b,
+                n: o,
+                ta: true,
+                tb: false,
+            });
         }
         if let Some(first_cols) = igrad {
             if l > 0 {
-                out.push(Mm { m: b, k: o, n: i, ta: false, tb: true });
+                out.push(Mm {
+                    m: b,
+                    k: o,
+                    n: i,
+                    ta: false,
+                    tb: true,
+                });
             } else if first_cols > 0 {
-                out.push(Mm { m: b, k: o, n: first_cols, ta: false, tb: true });
+                out.push(Mm {
+                    m: b,
+                    k: o,
+                    n: first_cols,
+                    ta: false,
+                    tb: true,
+                });
             }
         }
     }
@@ -81,7 +112,11 @@ fn cpu_s() -> f64 {
     if let Ok(dir) = std::fs::read_dir("/proc/self/task") {
         for e in dir.flatten() {
             if let Ok(s) = std::fs::read_to_string(e.path().join("schedstat")) {
-                ns += s.split_whitespace().next().and_then(|x| x.parse::<u64>().ok()).unwrap_or(0);
+                ns += s
+                    .split_whitespace()
+                    .next()
+                    .and_then(|x| x.parse::<u64>().ok())
+                    .unwrap_or(0);
             }
         }
     }
@@ -96,7 +131,10 @@ struct Clock {
 
 impl Clock {
     fn now() -> Self {
-        Self { wall: Instant::now(), cpu: cpu_s() }
+        Self {
+            wall: Instant::now(),
+            cpu: cpu_s(),
+        }
     }
     /// (wall seconds, cpu seconds) since `self`.
     fn elapsed(&self) -> (f64, f64) {
@@ -114,9 +152,8 @@ fn time_products(prods: &[Mm], par: Par, seconds: f64) -> (f64, f64) {
     let mut rng = Rng::new(1);
     let mut mats = Vec::new();
     for p in prods {
-        let mut f = |r: usize, c: usize| {
-            Mat::<f32>::from_fn(r, c, |_, _| rng.uniform_in(-1.0, 1.0) as f32)
-        };
+        let mut f =
+            |r: usize, c: usize| Mat::<f32>::from_fn(r, c, |_, _| rng.uniform_in(-1.0, 1.0) as f32);
         let a = if p.ta { f(p.k, p.m) } else { f(p.m, p.k) };
         let bm = if p.tb { f(p.n, p.k) } else { f(p.k, p.n) };
         mats.push((a, bm, Mat::<f32>::zeros(p.m, p.n)));
@@ -158,7 +195,10 @@ fn in_pool<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {
 }
 
 fn loadavg() -> String {
-    std::fs::read_to_string("/proc/loadavg").unwrap_or_default().trim().to_owned()
+    std::fs::read_to_string("/proc/loadavg")
+        .unwrap_or_default()
+        .trim()
+        .to_owned()
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -175,7 +215,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let t = time_products(std::slice::from_ref(p), Par::Seq, 0.05).1;
             println!(
                 "{}x{}{} @ {}x{}{}: {:.1} us, {:.1} GFLOP/s",
-                p.m, p.k, if p.ta { "(T)" } else { "" }, p.k, p.n, if p.tb { "(T)" } else { "" },
+                p.m,
+                p.k,
+                if p.ta { "(T)" } else { "" },
+                p.k,
+                p.n,
+                if p.tb { "(T)" } else { "" },
                 t * 1e6,
                 2.0 * (p.m * p.k * p.n) as f64 / t / 1e9
             );
@@ -199,11 +244,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     println!(
         "{:>9} {:>3} {:>5} {:>10} {:>9} {:>10} {:>10} {:>10} {:>10} {:>8}",
-        "obs/act", "thr", "clock", "updates/s", "GFLOP/s", "prods", "64x700x512", "vs prods", "vs 700x512", "vs SB3"
+        "obs/act",
+        "thr",
+        "clock",
+        "updates/s",
+        "GFLOP/s",
+        "prods",
+        "64x700x512",
+        "vs prods",
+        "vs 700x512",
+        "vs SB3"
     );
     for (od, ad) in [(700usize, 12usize), (8, 1)] {
         for threads in [1usize, 2] {
-            let settings = SacSettings { threads, ..SacSettings::default() };
+            let settings = SacSettings {
+                threads,
+                ..SacSettings::default()
+            };
             let b = settings.batch_size;
             let mut agent = Agent::new(&settings, od, ad, 7)?;
             let mut batch = Batch::<f32>::zeros(b, od, ad);
@@ -228,7 +285,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
             // Interleave update windows and matmul windows so that both see the same load.
             let (mut upd_w, mut upd_c, mut mm_w, mut mm_c) = (vec![], vec![], vec![], vec![]);
-            let par = if threads == 1 { Par::Seq } else { Par::rayon(threads) };
+            let par = if threads == 1 {
+                Par::Seq
+            } else {
+                Par::rayon(threads)
+            };
             for _ in 0..5 {
                 let c = Clock::now();
                 let mut n = 0u32;
@@ -244,7 +305,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 mm_c.push(u);
             }
             let (uw, uc, mw, mc) = (median(upd_w), median(upd_c), median(mm_w), median(mm_c));
-            let single = [Mm { m: 64, k: 700, n: 512, ta: false, tb: false }];
+            let single = [Mm {
+                m: 64,
+                k: 700,
+                n: 512,
+                ta: false,
+                tb: false,
+            }];
             let (sw, sc) = in_pool(threads, || time_products(&single, par, 0.5));
             let sflop = 2.0 * (64 * 700 * 512) as f64;
             let g = |f: f64, t: f64| f / t / 1e9;
@@ -253,15 +320,29 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             };
             println!(
                 "{:>9} {:>3} {:>5} {:>10.1} {:>9.1} {:>10.1} {:>10.1} {:>9.1}% {:>9.1}% {:>8}",
-                format!("{od}/{ad}"), threads, "wall",
-                1.0 / uw, g(flops, uw), g(flops, mw), g(sflop, sw),
-                100.0 * mw / uw, 100.0 * g(flops, uw) / g(sflop, sw), vs(uw)
+                format!("{od}/{ad}"),
+                threads,
+                "wall",
+                1.0 / uw,
+                g(flops, uw),
+                g(flops, mw),
+                g(sflop, sw),
+                100.0 * mw / uw,
+                100.0 * g(flops, uw) / g(sflop, sw),
+                vs(uw)
             );
             println!(
                 "{:>9} {:>3} {:>5} {:>10.1} {:>9.1} {:>10.1} {:>10.1} {:>9.1}% {:>9.1}% {:>8}",
-                "", "", "cpu",
-                1.0 / uc, g(flops, uc), g(flops, mc), g(sflop, sc),
-                100.0 * mc / uc, 100.0 * g(flops, uc) / g(sflop, sc), vs(uc)
+                "",
+                "",
+                "cpu",
+                1.0 / uc,
+                g(flops, uc),
+                g(flops, mc),
+                g(sflop, sc),
+                100.0 * mc / uc,
+                100.0 * g(flops, uc) / g(sflop, sc),
+                vs(uc)
             );
         }
     }

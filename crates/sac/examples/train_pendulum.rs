@@ -25,7 +25,11 @@ impl Observer for Print {
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
-    let arg = |name: &str| args.iter().position(|a| a == name).and_then(|i| args.get(i + 1));
+    let arg = |name: &str| {
+        args.iter()
+            .position(|a| a == name)
+            .and_then(|i| args.get(i + 1))
+    };
     let steps: u64 = arg("--steps").map_or(Ok(20_000), |s| s.parse())?;
     let threads: usize = arg("--threads").map_or(Ok(1), |s| s.parse())?;
     let seeds: Vec<u64> = arg("--seeds")
@@ -34,8 +38,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .map(str::parse)
         .collect::<Result<_, _>>()?;
     let preset = arg("--preset").map_or("paper", String::as_str).to_owned();
-    let out = arg("--out").map_or("/tmp/sac-pendulum", String::as_str).to_owned();
-    let mut sac = SacSettings { threads, ..SacSettings::default() };
+    let out = arg("--out")
+        .map_or("/tmp/sac-pendulum", String::as_str)
+        .to_owned();
+    let mut sac = SacSettings {
+        threads,
+        ..SacSettings::default()
+    };
     if preset == "sb3" {
         sac.hidden_sizes = vec![256, 256];
         sac.activation = Activation::Relu;
@@ -66,6 +75,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         finals.push(ev.mean_return);
     }
     let passed = finals.iter().filter(|&&r| r > -200.0).count();
-    println!("RESULT preset {preset}: returns {finals:.1?}; {passed} of {} seeds better than -200", finals.len());
+    println!(
+        "RESULT preset {preset}: returns {finals:.1?}; {passed} of {} seeds better than -200",
+        finals.len()
+    );
     Ok(())
 }

@@ -64,7 +64,10 @@ fn update_config(s: &SacSettings, act_dim: usize) -> UpdateConfig {
         tau: s.tau,
         target_entropy: s.target_entropy.unwrap_or(-(act_dim as f64)),
         learn_alpha: s.learn_alpha,
-        log_std: LogStdBounds { min: s.log_std_min, max: s.log_std_max },
+        log_std: LogStdBounds {
+            min: s.log_std_min,
+            max: s.log_std_max,
+        },
     }
 }
 
@@ -187,7 +190,10 @@ impl Agent {
         }
         let x: Vec<f32> = o.iter().map(|&v| v as f32).collect();
         let ad = self.act_dim();
-        let head = self.learner.actor.forward(&x, 1, &mut self.act_cache, Par::Seq);
+        let head = self
+            .learner
+            .actor
+            .forward(&x, 1, &mut self.act_cache, Par::Seq);
         let mut a = vec![0.0f32; ad];
         if deterministic {
             squashed::deterministic(head, 1, &mut a);
@@ -203,7 +209,9 @@ impl Agent {
     /// A uniformly random action in `[-1, 1]^act_dim` (the initial exploration), drawn from the
     /// agent's random stream.
     pub fn random_action(&mut self) -> Vec<f64> {
-        (0..self.act_dim()).map(|_| self.rng.uniform_in(-1.0, 1.0)).collect()
+        (0..self.act_dim())
+            .map(|_| self.rng.uniform_in(-1.0, 1.0))
+            .collect()
     }
 
     /// One gradient update on a uniformly sampled mini-batch of `buffer`.
@@ -219,7 +227,11 @@ impl Agent {
             });
         }
         if buffer.is_empty() {
-            return Err(Error::LengthMismatch { what: "replay buffer size", expected: 1, got: 0 });
+            return Err(Error::LengthMismatch {
+                what: "replay buffer size",
+                expected: 1,
+                got: 0,
+            });
         }
         let b = self.settings.batch_size;
         self.indices.resize(b, 0);
@@ -228,7 +240,9 @@ impl Agent {
         let clip = self.settings.obs_clip;
         buffer.gather(
             &self.indices,
-            scale.as_ref().map(|(m, s)| (m.as_slice(), s.as_slice(), clip)),
+            scale
+                .as_ref()
+                .map(|(m, s)| (m.as_slice(), s.as_slice(), clip)),
             &mut self.batch,
         );
         Ok(self.update_on_batch_prepared())
@@ -258,7 +272,9 @@ impl Agent {
         self.rng.fill_normal(&mut self.learner.eps);
         self.rng.fill_normal(&mut self.learner.eps_next);
         self.updates += 1;
-        let update_targets = self.updates.is_multiple_of(self.settings.target_update_interval);
+        let update_targets = self
+            .updates
+            .is_multiple_of(self.settings.target_update_interval);
         let (learner, batch) = (&mut self.learner, &mut self.batch);
         match &self.pool {
             None => learner.update(batch, Par::Seq, update_targets),
@@ -276,7 +292,11 @@ impl Agent {
 
     /// The deterministic policy (actor and normalizer) for evaluation and export.
     pub fn policy(&self) -> Policy {
-        Policy::new(self.learner.actor.clone(), self.act_dim(), self.normalizer.clone())
+        Policy::new(
+            self.learner.actor.clone(),
+            self.act_dim(),
+            self.normalizer.clone(),
+        )
     }
 
     pub(crate) fn meta(&self) -> AgentMeta {
@@ -287,8 +307,16 @@ impl Agent {
             act_dim: self.act_dim(),
             updates: self.updates,
             rng: self.rng.clone(),
-            adam_steps: [l.adam_actor.t, l.adam_critics[0].t, l.adam_critics[1].t, l.adam_alpha.t],
-            normalizer: self.normalizer.as_ref().map(|n| NormMeta { count: n.count, clip: n.clip }),
+            adam_steps: [
+                l.adam_actor.t,
+                l.adam_critics[0].t,
+                l.adam_critics[1].t,
+                l.adam_alpha.t,
+            ],
+            normalizer: self.normalizer.as_ref().map(|n| NormMeta {
+                count: n.count,
+                clip: n.clip,
+            }),
         }
     }
 
@@ -340,8 +368,12 @@ impl Agent {
         l.adam_critics[1].v = r.f32("adam_critic1_v", nq)?;
         l.adam_alpha.m = r.f32("adam_alpha_m", 1)?;
         l.adam_alpha.v = r.f32("adam_alpha_v", 1)?;
-        [l.adam_actor.t, l.adam_critics[0].t, l.adam_critics[1].t, l.adam_alpha.t] =
-            meta.adam_steps;
+        [
+            l.adam_actor.t,
+            l.adam_critics[0].t,
+            l.adam_critics[1].t,
+            l.adam_alpha.t,
+        ] = meta.adam_steps;
         agent.normalizer = match meta.normalizer {
             Some(nm) => Some(ObsNormalizer {
                 count: nm.count,

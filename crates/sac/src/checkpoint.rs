@@ -39,10 +39,17 @@ struct Checksum {
 
 impl Checksum {
     fn new() -> Self {
-        Self { h: 0xCBF2_9CE4_8422_2325, pending: [0; 8], n_pending: 0, total: 0 }
+        Self {
+            h: 0xCBF2_9CE4_8422_2325,
+            pending: [0; 8],
+            n_pending: 0,
+            total: 0,
+        }
     }
     fn mix(&mut self, w: u64) {
-        self.h = (self.h ^ w).wrapping_mul(0x0000_0100_0000_01B3).rotate_left(29);
+        self.h = (self.h ^ w)
+            .wrapping_mul(0x0000_0100_0000_01B3)
+            .rotate_left(29);
     }
     fn update(&mut self, mut data: &[u8]) {
         self.total += data.len() as u64;
@@ -150,10 +157,18 @@ pub(crate) fn write<B: Serialize>(
                 ArrayRef::F32(s) => (DType::F32, s.len()),
                 ArrayRef::F64(s) => (DType::F64, s.len()),
             };
-            ArrayInfo { name: (*name).to_owned(), dtype, len: len as u64 }
+            ArrayInfo {
+                name: (*name).to_owned(),
+                dtype,
+                len: len as u64,
+            }
         })
         .collect();
-    let header = Header { kind: kind.to_owned(), arrays: table, body };
+    let header = Header {
+        kind: kind.to_owned(),
+        arrays: table,
+        body,
+    };
     let json = serde_json::to_vec(&header).map_err(|e| Error::CorruptCheckpoint {
         path: path.to_owned(),
         reason: format!("cannot encode header: {e}"),
@@ -163,7 +178,10 @@ pub(crate) fn write<B: Serialize>(
     let tmp = PathBuf::from(tmp);
     let io = |e| Error::io(&tmp, e);
     let file = File::create(&tmp).map_err(io)?;
-    let mut w = HashWriter { inner: BufWriter::with_capacity(1 << 20, file), sum: Checksum::new() };
+    let mut w = HashWriter {
+        inner: BufWriter::with_capacity(1 << 20, file),
+        sum: Checksum::new(),
+    };
     w.put(MAGIC).map_err(io)?;
     w.put(&FORMAT_VERSION.to_le_bytes()).map_err(io)?;
     w.put(&(json.len() as u64).to_le_bytes()).map_err(io)?;
@@ -190,7 +208,9 @@ pub(crate) fn write<B: Serialize>(
     let sum = w.sum.finish();
     let mut inner = w.inner;
     inner.write_all(&sum.to_le_bytes()).map_err(io)?;
-    let file = inner.into_inner().map_err(|e| Error::io(&tmp, e.into_error()))?;
+    let file = inner
+        .into_inner()
+        .map_err(|e| Error::io(&tmp, e.into_error()))?;
     file.sync_all().map_err(io)?;
     drop(file);
     std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))?;
@@ -207,7 +227,10 @@ pub(crate) struct Reader {
 }
 
 fn corrupt(path: &Path, reason: impl Into<String>) -> Error {
-    Error::CorruptCheckpoint { path: path.to_owned(), reason: reason.into() }
+    Error::CorruptCheckpoint {
+        path: path.to_owned(),
+        reason: reason.into(),
+    }
 }
 
 impl Reader {
@@ -225,7 +248,10 @@ impl Reader {
 
     fn entry(&mut self, name: &str, dtype: DType, expected_len: usize) -> Result<()> {
         let info = self.arrays.get(self.next).cloned().ok_or_else(|| {
-            corrupt(&self.path, format!("array `{name}` missing from the array table"))
+            corrupt(
+                &self.path,
+                format!("array `{name}` missing from the array table"),
+            )
         })?;
         if info.name != name || info.dtype != dtype {
             return Err(corrupt(
@@ -252,7 +278,11 @@ impl Reader {
         while left > 0 {
             let n = left.min(1 << 14);
             self.take(&mut buf[..4 * n])?;
-            out.extend(buf[..4 * n].chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])));
+            out.extend(
+                buf[..4 * n]
+                    .chunks_exact(4)
+                    .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])),
+            );
             left -= n;
         }
         Ok(out)
@@ -276,12 +306,19 @@ impl Reader {
         }
         let expected = self.sum.finish();
         let mut b = [0u8; 8];
-        self.inner.read_exact(&mut b).map_err(|_| corrupt(&self.path, "file is truncated"))?;
+        self.inner
+            .read_exact(&mut b)
+            .map_err(|_| corrupt(&self.path, "file is truncated"))?;
         if u64::from_le_bytes(b) != expected {
             return Err(corrupt(&self.path, "checksum mismatch"));
         }
         let mut extra = [0u8; 1];
-        if self.inner.read(&mut extra).map_err(|e| Error::io(&self.path, e))? != 0 {
+        if self
+            .inner
+            .read(&mut extra)
+            .map_err(|e| Error::io(&self.path, e))?
+            != 0
+        {
             return Err(corrupt(&self.path, "trailing bytes after the checksum"));
         }
         Ok(())
@@ -299,9 +336,13 @@ pub(crate) fn open<B: DeserializeOwned>(path: &Path, kind: &'static str) -> Resu
         next: 0,
     };
     let mut magic = [0u8; 8];
-    r.take(&mut magic).map_err(|_| Error::NotACheckpoint { path: path.to_owned() })?;
+    r.take(&mut magic).map_err(|_| Error::NotACheckpoint {
+        path: path.to_owned(),
+    })?;
     if &magic != MAGIC {
-        return Err(Error::NotACheckpoint { path: path.to_owned() });
+        return Err(Error::NotACheckpoint {
+            path: path.to_owned(),
+        });
     }
     let mut v = [0u8; 4];
     r.take(&mut v)?;
@@ -316,7 +357,9 @@ pub(crate) fn open<B: DeserializeOwned>(path: &Path, kind: &'static str) -> Resu
     let mut n = [0u8; 8];
     r.take(&mut n)?;
     let n = u64::from_le_bytes(n);
-    let size = std::fs::metadata(path).map_err(|e| Error::io(path, e))?.len();
+    let size = std::fs::metadata(path)
+        .map_err(|e| Error::io(path, e))?
+        .len();
     if n > size {
         return Err(corrupt(path, "header length exceeds the file size"));
     }
@@ -361,7 +404,13 @@ mod tests {
         let p = dir.path().join("x.sac");
         let a = [1.0f32, -2.5, 3.25];
         let b = [std::f64::consts::PI];
-        write(&p, "test", &42u32, &[("a", ArrayRef::F32(&a)), ("b", ArrayRef::F64(&b))]).unwrap();
+        write(
+            &p,
+            "test",
+            &42u32,
+            &[("a", ArrayRef::F32(&a)), ("b", ArrayRef::F64(&b))],
+        )
+        .unwrap();
         assert!(!dir.path().join("x.sac.tmp").exists());
         let (body, mut r) = open::<u32>(&p, "test").unwrap();
         assert_eq!(body, 42);
@@ -369,7 +418,10 @@ mod tests {
         assert_eq!(r.f64("b", 1).unwrap(), b);
         r.finish().unwrap();
         // wrong kind
-        assert!(matches!(open::<u32>(&p, "other"), Err(Error::WrongCheckpointKind { .. })));
+        assert!(matches!(
+            open::<u32>(&p, "other"),
+            Err(Error::WrongCheckpointKind { .. })
+        ));
         // wrong shape
         let (_, mut r) = open::<u32>(&p, "test").unwrap();
         assert!(matches!(r.f32("a", 4), Err(Error::ShapeMismatch { .. })));
@@ -384,17 +436,33 @@ mod tests {
         let e = r.finish().unwrap_err();
         assert!(e.to_string().contains("checksum"), "{e}");
         // truncated
-        std::fs::write(&p, &bytes[..n - 20]).unwrap();
+        std::fs::write(&p, &bytes[..n - 12]).unwrap();
         let (_, mut r) = open::<u32>(&p, "test").unwrap();
         r.f32("a", 3).unwrap();
-        assert!(matches!(r.f64("b", 1), Err(Error::CorruptCheckpoint { .. })));
+        assert!(matches!(
+            r.f64("b", 1),
+            Err(Error::CorruptCheckpoint { .. })
+        ));
         // other version
         bytes[8] = 9;
         std::fs::write(&p, &bytes).unwrap();
         let e = open::<u32>(&p, "test").err().unwrap();
-        assert!(matches!(e, Error::UnsupportedVersion { found: 9, supported: 1, .. }), "{e}");
+        assert!(
+            matches!(
+                e,
+                Error::UnsupportedVersion {
+                    found: 9,
+                    supported: 1,
+                    ..
+                }
+            ),
+            "{e}"
+        );
         // not a checkpoint
         std::fs::write(&p, b"hello world, not a checkpoint").unwrap();
-        assert!(matches!(open::<u32>(&p, "test"), Err(Error::NotACheckpoint { .. })));
+        assert!(matches!(
+            open::<u32>(&p, "test"),
+            Err(Error::NotACheckpoint { .. })
+        ));
     }
 }

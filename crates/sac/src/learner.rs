@@ -394,6 +394,7 @@ impl<T: Scalar> Learner<T> {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)]
 mod tests {
     use super::*;
 

@@ -42,7 +42,7 @@ impl Activation {
             Self::Tanh => {
                 let one = T::of(1.0);
                 for (d, &a) in d.iter_mut().zip(a) {
-                    *d = *d * (one - a * a);
+                    *d *= one - a * a;
                 }
             }
             Self::Relu => {
@@ -339,6 +339,7 @@ impl<T: Scalar> Mlp<T> {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)]
 mod tests {
     use super::*;
 

@@ -19,7 +19,12 @@ pub struct ObsNormalizer {
 impl ObsNormalizer {
     /// No observation seen yet (the identity until the first update).
     pub fn new(dim: usize, clip: f64) -> Self {
-        Self { count: 0, mean: vec![0.0; dim], m2: vec![0.0; dim], clip }
+        Self {
+            count: 0,
+            mean: vec![0.0; dim],
+            m2: vec![0.0; dim],
+            clip,
+        }
     }
 
     /// Adds one observation to the statistics.
@@ -39,7 +44,11 @@ impl ObsNormalizer {
             return (vec![0.0; self.mean.len()], vec![1.0; self.mean.len()]);
         }
         let n = self.count as f64;
-        let inv = self.m2.iter().map(|s| 1.0 / (s / n + 1e-8).sqrt()).collect();
+        let inv = self
+            .m2
+            .iter()
+            .map(|s| 1.0 / (s / n + 1e-8).sqrt())
+            .collect();
         (self.mean.clone(), inv)
     }
 

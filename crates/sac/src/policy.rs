@@ -40,12 +40,12 @@ struct PolicyMeta {
 }
 
 impl Policy {
-    pub(crate) fn new(
-        actor: Mlp<f32>,
-        act_dim: usize,
-        normalizer: Option<ObsNormalizer>,
-    ) -> Self {
-        Self { actor, act_dim, normalizer }
+    pub(crate) fn new(actor: Mlp<f32>, act_dim: usize, normalizer: Option<ObsNormalizer>) -> Self {
+        Self {
+            actor,
+            act_dim,
+            normalizer,
+        }
     }
 
     /// Observation width.
@@ -97,7 +97,10 @@ impl Policy {
             act_dim: self.act_dim,
             sizes: self.actor.sizes().to_vec(),
             activation: self.actor.activation(),
-            normalizer: self.normalizer.as_ref().map(|n| NormMeta { count: n.count, clip: n.clip }),
+            normalizer: self.normalizer.as_ref().map(|n| NormMeta {
+                count: n.count,
+                clip: n.clip,
+            }),
         };
         let mut arrays = vec![("actor", ArrayRef::F32(self.actor.params()))];
         if let Some(n) = &self.normalizer {
@@ -134,7 +137,11 @@ impl Policy {
             None => None,
         };
         r.finish()?;
-        Ok(Self { actor, act_dim: meta.act_dim, normalizer })
+        Ok(Self {
+            actor,
+            act_dim: meta.act_dim,
+            normalizer,
+        })
     }
 
     /// Loads a policy file and checks it fits an environment.

@@ -56,7 +56,15 @@ impl ReplayBuffer {
     ) -> Result<Self> {
         let len = reward.len();
         let check = |what, expected: usize, got: usize| {
-            if expected == got { Ok(()) } else { Err(Error::LengthMismatch { what, expected, got }) }
+            if expected == got {
+                Ok(())
+            } else {
+                Err(Error::LengthMismatch {
+                    what,
+                    expected,
+                    got,
+                })
+            }
         };
         check("replay observations", len * obs_dim, obs.len())?;
         check("replay next observations", len * obs_dim, next_obs.len())?;
@@ -69,7 +77,18 @@ impl ReplayBuffer {
                 got: next,
             });
         }
-        Ok(Self { obs_dim, act_dim, capacity, len, next, obs, next_obs, action, reward, terminated })
+        Ok(Self {
+            obs_dim,
+            act_dim,
+            capacity,
+            len,
+            next,
+            obs,
+            next_obs,
+            action,
+            reward,
+            terminated,
+        })
     }
 
     /// Stored transitions.
@@ -121,7 +140,11 @@ impl ReplayBuffer {
             ("action", self.act_dim, action.len()),
         ] {
             if expected != got {
-                return Err(Error::LengthMismatch { what, expected, got });
+                return Err(Error::LengthMismatch {
+                    what,
+                    expected,
+                    got,
+                });
             }
         }
         let (od, ad, i) = (self.obs_dim, self.act_dim, self.next);
@@ -195,7 +218,8 @@ mod tests {
         let mut buf = ReplayBuffer::new(2, 1, 10);
         for k in 0..23 {
             let x = k as f64;
-            buf.push(&[x, -x], &[0.5], x, &[x + 1.0, 0.0], k % 7 == 0).unwrap();
+            buf.push(&[x, -x], &[0.5], x, &[x + 1.0, 0.0], k % 7 == 0)
+                .unwrap();
         }
         assert_eq!(buf.len(), 10);
         assert_eq!(buf.write_position(), 3);
@@ -220,11 +244,16 @@ mod tests {
     #[test]
     fn gather_lays_out_columns_and_masks_terminals() {
         let mut buf = ReplayBuffer::new(2, 1, 10);
-        buf.push(&[1.0, 2.0], &[0.1], 5.0, &[3.0, 4.0], false).unwrap();
-        buf.push(&[6.0, 7.0], &[0.2], -1.0, &[8.0, 9.0], true).unwrap();
+        buf.push(&[1.0, 2.0], &[0.1], 5.0, &[3.0, 4.0], false)
+            .unwrap();
+        buf.push(&[6.0, 7.0], &[0.2], -1.0, &[8.0, 9.0], true)
+            .unwrap();
         let mut batch = Batch::default();
         buf.gather(&[1, 0, 1], None, &mut batch);
-        assert_eq!(batch.critic_in, [6.0, 1.0, 6.0, 7.0, 2.0, 7.0, 0.2, 0.1, 0.2]);
+        assert_eq!(
+            batch.critic_in,
+            [6.0, 1.0, 6.0, 7.0, 2.0, 7.0, 0.2, 0.1, 0.2]
+        );
         assert_eq!(&batch.next_in[..6], [8.0, 3.0, 8.0, 9.0, 4.0, 9.0]);
         assert_eq!(batch.reward, [-1.0, 5.0, -1.0]);
         assert_eq!(batch.not_done, [0.0, 1.0, 0.0]);
@@ -237,7 +266,16 @@ mod tests {
     #[test]
     fn rejects_wrong_lengths() {
         let mut buf = ReplayBuffer::new(2, 1, 4);
-        let e = buf.push(&[1.0], &[0.0], 0.0, &[1.0, 2.0], false).unwrap_err();
-        assert!(matches!(e, Error::LengthMismatch { expected: 2, got: 1, .. }));
+        let e = buf
+            .push(&[1.0], &[0.0], 0.0, &[1.0, 2.0], false)
+            .unwrap_err();
+        assert!(matches!(
+            e,
+            Error::LengthMismatch {
+                expected: 2,
+                got: 1,
+                ..
+            }
+        ));
     }
 }

@@ -35,6 +35,7 @@ pub trait Scalar:
 /// Rational minimax approximation of `tanh` on [-7.9, 7.9] (13/6 odd/even polynomials), written
 /// branch-free so that it vectorizes. Absolute error below 5e-7 (about 8 ulp near 1) against `f32::tanh` (tested).
 #[inline(always)]
+#[allow(clippy::excessive_precision)] // coefficients as published by the fit
 fn tanh_rational(x: f32) -> f32 {
     const CLAMP: f32 = 7.905_311;
     const A1: f32 = 4.893_524_6e-3;
@@ -48,7 +49,7 @@ fn tanh_rational(x: f32) -> f32 {
     const B2: f32 = 2.268_434_6e-3;
     const B4: f32 = 1.185_347_1e-4;
     const B6: f32 = 1.198_258_4e-6;
-    let x = x.max(-CLAMP).min(CLAMP);
+    let x = x.clamp(-CLAMP, CLAMP);
     let x2 = x * x;
     let mut p = A13;
     p = p * x2 + A11;

@@ -79,7 +79,10 @@ impl Default for SacSettings {
 }
 
 fn invalid(name: &'static str, reason: impl Into<String>) -> Error {
-    Error::InvalidSetting { name, reason: reason.into() }
+    Error::InvalidSetting {
+        name,
+        reason: reason.into(),
+    }
 }
 
 impl SacSettings {
@@ -99,10 +102,17 @@ impl SacSettings {
     /// [`Error::InvalidSetting`] naming the first bad setting.
     pub fn validate(&self) -> Result<()> {
         if self.hidden_sizes.is_empty() || self.hidden_sizes.contains(&0) {
-            return Err(invalid("hidden_sizes", "needs at least one layer, all widths > 0"));
+            return Err(invalid(
+                "hidden_sizes",
+                "needs at least one layer, all widths > 0",
+            ));
         }
         let pos = |name, x: f64| {
-            if x.is_finite() && x > 0.0 { Ok(()) } else { Err(invalid(name, "must be > 0")) }
+            if x.is_finite() && x > 0.0 {
+                Ok(())
+            } else {
+                Err(invalid(name, "must be > 0"))
+            }
         };
         pos("learning_rate", self.learning_rate)?;
         pos("initial_alpha", self.initial_alpha)?;
@@ -126,7 +136,7 @@ impl SacSettings {
         if self.target_update_interval == 0 || self.train_freq == 0 {
             return Err(invalid("target_update_interval/train_freq", "must be >= 1"));
         }
-        if !(self.log_std_min < self.log_std_max) {
+        if self.log_std_min.partial_cmp(&self.log_std_max) != Some(std::cmp::Ordering::Less) {
             return Err(invalid("log_std_min", "must be below log_std_max"));
         }
         if self.target_entropy.is_some_and(|t| !t.is_finite()) {
@@ -192,10 +202,16 @@ impl TrainSettings {
     /// [`Error::InvalidSetting`] naming the first bad setting.
     pub fn validate(&self) -> Result<()> {
         if self.eval_every_steps > 0 && self.eval_episodes == 0 {
-            return Err(invalid("eval_episodes", "must be >= 1 when evaluation is on"));
+            return Err(invalid(
+                "eval_episodes",
+                "must be >= 1 when evaluation is on",
+            ));
         }
         if self.progress_every_steps == 0 || self.log_losses_every_updates == 0 {
-            return Err(invalid("progress_every_steps/log_losses_every_updates", "must be >= 1"));
+            return Err(invalid(
+                "progress_every_steps/log_losses_every_updates",
+                "must be >= 1",
+            ));
         }
         if self.mean_return_window == 0 {
             return Err(invalid("mean_return_window", "must be >= 1"));
@@ -214,7 +230,10 @@ mod tests {
         assert_eq!(s.hidden_sizes, [512, 512]);
         assert_eq!(s.activation, Activation::Tanh);
         assert_eq!((s.learning_rate, s.gamma, s.tau), (3e-4, 0.99, 0.005));
-        assert_eq!((s.buffer_size, s.learning_starts, s.batch_size), (1_000_000, 1000, 64));
+        assert_eq!(
+            (s.buffer_size, s.learning_starts, s.batch_size),
+            (1_000_000, 1000, 64)
+        );
         assert_eq!((s.target_update_interval, s.gradient_steps), (1, 1));
         s.validate().unwrap();
     }

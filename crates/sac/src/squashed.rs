@@ -68,6 +68,7 @@ pub fn deterministic<T: Scalar>(head: &[T], batch: usize, action: &mut [T]) {
 /// Backward pass of [`sample`]: given `d_action` = dL/da (`batch x act_dim`) and `d_log_prob` =
 /// dL/d log pi (`batch`), writes dL/d head (`batch x 2*act_dim`) into `d_head`. `action` is the
 /// output of [`sample`] for the same `head` and `eps`.
+#[allow(clippy::too_many_arguments)]
 pub fn sample_backward<T: Scalar>(
     head: &[T],
     eps: &[T],

@@ -161,7 +161,8 @@ struct Logs {
 }
 
 const EPISODES_HEADER: &str = "env_steps,episode,return,length,terminated";
-const LOSSES_HEADER: &str = "env_steps,updates,critic_loss,actor_loss,alpha,alpha_loss,entropy,mean_q";
+const LOSSES_HEADER: &str =
+    "env_steps,updates,critic_loss,actor_loss,alpha,alpha_loss,entropy,mean_q";
 const EVAL_HEADER: &str = "env_steps,episodes,mean_return,std_return,min_return,max_return";
 
 fn open_log(path: &Path, header: &str, fresh: bool) -> Result<BufWriter<File>> {
@@ -169,7 +170,11 @@ fn open_log(path: &Path, header: &str, fresh: bool) -> Result<BufWriter<File>> {
     let mut f = if fresh {
         File::create(path).map_err(io)?
     } else {
-        OpenOptions::new().append(true).create(true).open(path).map_err(io)?
+        OpenOptions::new()
+            .append(true)
+            .create(true)
+            .open(path)
+            .map_err(io)?
     };
     if fresh || f.metadata().map_err(io)?.len() == 0 {
         writeln!(f, "{header}").map_err(io)?;
@@ -185,7 +190,11 @@ fn truncate_log(path: &Path, max_step: u64) -> Result<()> {
     let mut out = String::with_capacity(text.len());
     for (i, line) in text.lines().enumerate() {
         let keep = i == 0
-            || line.split(',').next().and_then(|s| s.parse::<u64>().ok()).is_some_and(|s| s <= max_step);
+            || line
+                .split(',')
+                .next()
+                .and_then(|s| s.parse::<u64>().ok())
+                .is_some_and(|s| s <= max_step);
         if keep {
             out.push_str(line);
             out.push('\n');
@@ -286,7 +295,11 @@ impl<E: Env> Trainer<E> {
     /// # Errors
     /// [`Error::NoCheckpoint`], the checkpoint errors of [`Agent::load`], and
     /// [`Error::ShapeMismatch`] if `env` has other dimensions than the checkpointed run.
-    pub fn resume(run_dir: impl Into<PathBuf>, env: E, train: Option<&TrainSettings>) -> Result<Self> {
+    pub fn resume(
+        run_dir: impl Into<PathBuf>,
+        env: E,
+        train: Option<&TrainSettings>,
+    ) -> Result<Self> {
         let run_dir = run_dir.into();
         let path = run_dir.join(CHECKPOINT_FILE);
         if !path.exists() {
@@ -375,7 +388,9 @@ impl<E: Env> Trainer<E> {
     }
 
     fn env_err(e: E::Error) -> Error {
-        Error::Env { source: Box::new(e) }
+        Error::Env {
+            source: Box::new(e),
+        }
     }
 
     fn check_step(&self, step: &Step) -> Result<()> {
@@ -387,10 +402,16 @@ impl<E: Env> Trainer<E> {
             });
         }
         if !finite(&step.obs) {
-            return Err(Error::NonFinite { what: "observation", step: self.state.env_steps });
+            return Err(Error::NonFinite {
+                what: "observation",
+                step: self.state.env_steps,
+            });
         }
         if !step.reward.is_finite() {
-            return Err(Error::NonFinite { what: "reward", step: self.state.env_steps });
+            return Err(Error::NonFinite {
+                what: "reward",
+                step: self.state.env_steps,
+            });
         }
         Ok(())
     }
@@ -405,7 +426,10 @@ impl<E: Env> Trainer<E> {
         let policy = self.agent.policy();
         let mut rets = Vec::with_capacity(episodes);
         for i in 0..episodes {
-            let mut obs = self.env.reset(eval_seed(self.seed, i as u64)).map_err(Self::env_err)?;
+            let mut obs = self
+                .env
+                .reset(eval_seed(self.seed, i as u64))
+                .map_err(Self::env_err)?;
             let mut ret = 0.0;
             loop {
                 let a = policy.act(&obs)?;
@@ -457,8 +481,14 @@ impl<E: Env> Trainer<E> {
     /// # Errors
     /// I/O errors.
     pub fn save_checkpoint(&mut self) -> Result<PathBuf> {
-        self.logs.episodes.flush().map_err(self.log_io("episodes.csv"))?;
-        self.logs.losses.flush().map_err(self.log_io("losses.csv"))?;
+        self.logs
+            .episodes
+            .flush()
+            .map_err(self.log_io("episodes.csv"))?;
+        self.logs
+            .losses
+            .flush()
+            .map_err(self.log_io("losses.csv"))?;
         self.logs.eval.flush().map_err(self.log_io("eval.csv"))?;
         let with_replay = self.settings.save_replay_buffer;
         let meta = TrainerMeta {
@@ -496,12 +526,23 @@ impl<E: Env> Trainer<E> {
         if self.episode.is_none() {
             let seed = episode_seed(self.seed, self.state.episodes);
             let obs = self.env.reset(seed).map_err(Self::env_err)?;
-            self.check_step(&Step { obs: obs.clone(), reward: 0.0, terminated: false, truncated: false })?;
+            self.check_step(&Step {
+                obs: obs.clone(),
+                reward: 0.0,
+                terminated: false,
+                truncated: false,
+            })?;
             self.agent.observe(&obs);
-            self.episode = Some(Episode { obs, ret: 0.0, len: 0 });
+            self.episode = Some(Episode {
+                obs,
+                ret: 0.0,
+                len: 0,
+            });
         }
         let sac = self.agent.settings().clone();
-        let Some(ep) = self.episode.as_mut() else { return Ok(()) };
+        let Some(ep) = self.episode.as_mut() else {
+            return Ok(());
+        };
         let action = if self.state.env_steps < sac.learning_starts {
             self.agent.random_action()
         } else {
@@ -509,8 +550,11 @@ impl<E: Env> Trainer<E> {
         };
         let s = self.env.step(&action).map_err(Self::env_err)?;
         self.check_step(&s)?;
-        let Some(ep) = self.episode.as_mut() else { return Ok(()) };
-        self.buffer.push(&ep.obs, &action, s.reward, &s.obs, s.terminated)?;
+        let Some(ep) = self.episode.as_mut() else {
+            return Ok(());
+        };
+        self.buffer
+            .push(&ep.obs, &action, s.reward, &s.obs, s.terminated)?;
         self.agent.observe(&s.obs);
         ep.ret += s.reward;
         ep.len += 1;
@@ -605,7 +649,11 @@ impl<E: Env> Trainer<E> {
         let mut last = (Instant::now(), self.state.env_steps, self.agent.updates());
         while self.state.env_steps < self.settings.total_steps {
             self.step(observer)?;
-            if self.state.env_steps.is_multiple_of(self.settings.progress_every_steps) {
+            if self
+                .state
+                .env_steps
+                .is_multiple_of(self.settings.progress_every_steps)
+            {
                 let dt = last.0.elapsed().as_secs_f64().max(1e-9);
                 let rr = &self.state.recent_returns;
                 let p = Progress {
@@ -613,8 +661,7 @@ impl<E: Env> Trainer<E> {
                     total_steps: self.settings.total_steps,
                     episodes: self.state.episodes,
                     updates: self.agent.updates(),
-                    mean_return: (!rr.is_empty())
-                        .then(|| rr.iter().sum::<f64>() / rr.len() as f64),
+                    mean_return: (!rr.is_empty()).then(|| rr.iter().sum::<f64>() / rr.len() as f64),
                     updates_per_s: (self.agent.updates() - last.2) as f64 / dt,
                     steps_per_s: (self.state.env_steps - last.1) as f64 / dt,
                     last_update: self.last_update,
