@@ -21,12 +21,25 @@ enum Command {
     Version,
     /// Train a SAC policy from an experiment config (TOML); `--resume` continues a run.
     Train(commands::train::TrainArgs),
+    /// Optimize one jump (`--x --z`) or the 13-jump library (`--all`) into trajectory files.
+    Trajopt(commands::trajopt::TrajoptArgs),
+    /// Evaluate the feed-forward baseline or a trained policy on the jump library.
+    #[cfg(feature = "mujoco")]
+    Eval(commands::eval::EvalArgs),
     /// Hold the home pose with a joint PD in MuJoCo and print base height and foot forces.
     #[cfg(feature = "mujoco")]
     Stand(commands::stand::StandArgs),
     /// Benchmark the simulator adapter against a bare mj_step loop (1 and 2 threads).
     #[cfg(feature = "mujoco")]
     Bench(commands::bench::BenchArgs),
+    /// Record a measured log (docs/measured-log-format.md) from a simulated run, optionally on a
+    /// plant with hidden effects (`--plant-effect name=value,...`) and sensor noise.
+    #[cfg(feature = "mujoco")]
+    Record(commands::record::RecordArgs),
+    /// Find where the model and measured logs disagree, name and fit the missing effect, write the
+    /// corrected model (overlay) and a Markdown report with plots.
+    #[cfg(feature = "mujoco")]
+    Gap(commands::gap::GapArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -41,9 +54,16 @@ fn main() -> anyhow::Result<()> {
     match cli.command {
         Command::Version => commands::version(),
         Command::Train(args) => commands::train::run(&args),
+        Command::Trajopt(args) => commands::trajopt::run(&args),
+        #[cfg(feature = "mujoco")]
+        Command::Eval(args) => commands::eval::run(&args),
         #[cfg(feature = "mujoco")]
         Command::Stand(args) => commands::stand::run(&args),
         #[cfg(feature = "mujoco")]
         Command::Bench(args) => commands::bench::run(&args),
+        #[cfg(feature = "mujoco")]
+        Command::Record(args) => commands::record::run(&args),
+        #[cfg(feature = "mujoco")]
+        Command::Gap(args) => commands::gap::run(&args),
     }
 }

@@ -152,8 +152,8 @@ fn targets(
         Protocol::Sweep => duration_s,
         Protocol::Mixed => 0.5 * duration_s,
     };
-    if t_s < sweep_end {
-        sweep_targets(robot, t_s, sweep_end, 3.0, 1.0)
+    if t_s < sweep_end || protocol == Protocol::Sweep {
+        sweep_targets(robot, t_s.min(sweep_end), sweep_end, 3.0, 1.0)
     } else {
         sweep_targets(robot, t_s - sweep_end, duration_s - sweep_end, 5.0, 1.6)
     }

@@ -2,10 +2,17 @@
 
 #[cfg(feature = "mujoco")]
 pub(crate) mod bench;
+#[cfg(feature = "mujoco")]
+pub(crate) mod eval;
 pub(crate) mod fs;
+#[cfg(feature = "mujoco")]
+pub(crate) mod gap;
+#[cfg(feature = "mujoco")]
+pub(crate) mod record;
 #[cfg(feature = "mujoco")]
 pub(crate) mod stand;
 pub(crate) mod train;
+pub(crate) mod trajopt;
 
 pub(crate) fn version() -> anyhow::Result<()> {
     println!("jumpctl {}", env!("CARGO_PKG_VERSION"));

@@ -1,0 +1,139 @@
+//! `jumpctl gap`: compare measured logs with the model, name and fit the missing effect, write
+//! the corrected model and a Markdown report.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use model_gap::log::{MeasuredLog, ReadOptions, SkippedRow, read_log};
+use model_gap::{EffectKind, GapSettings, Outcome, analyze, write_report};
+
+/// Arguments of `jumpctl gap`.
+#[derive(clap::Args, Debug)]
+pub(crate) struct GapArgs {
+    /// Measured log(s) in the measured-log format (docs/measured-log-format.md). Several logs
+    /// are analysed together (windows never cross from one log to the next).
+    #[arg(long, required = true, num_args = 1..)]
+    measured: Vec<PathBuf>,
+    /// Output directory for report.md, the plots, model-overlay.toml and analysis.json.
+    #[arg(long)]
+    out: PathBuf,
+    /// Skip corrupt rows (they are listed and counted in the report) instead of failing.
+    #[arg(long)]
+    skip_corrupt_rows: bool,
+    /// With --skip-corrupt-rows, fail anyway above this many corrupt rows per log.
+    #[arg(long, default_value_t = 100)]
+    max_skipped_rows: usize,
+    /// Shooting window length (s).
+    #[arg(long, default_value_t = 0.1)]
+    window_s: f64,
+    /// Worker threads.
+    #[arg(long, default_value_t = 2)]
+    threads: usize,
+    /// At most this many effects are added.
+    #[arg(long, default_value_t = 2)]
+    max_effects: usize,
+    /// Candidate effects (comma-separated names); default: the whole library.
+    #[arg(long)]
+    library: Option<String>,
+    /// Seed of the noise-floor simulation.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+}
+
+/// Concatenates logs, shifting each one's time so that a gap of 1 s separates them.
+fn merge(logs: Vec<MeasuredLog>) -> MeasuredLog {
+    let mut out = MeasuredLog::default();
+    let mut offset = 0.0;
+    for (i, l) in logs.into_iter().enumerate() {
+        let first = l.samples.first().map_or(0.0, |s| s.time_s);
+        let shift = if i == 0 { 0.0 } else { offset + 1.0 - first };
+        for (k, v) in l.meta {
+            out.meta.entry(format!("log{i}.{k}")).or_insert(v);
+        }
+        for mut s in l.samples {
+            s.time_s += shift;
+            offset = s.time_s;
+            out.samples.push(s);
+        }
+    }
+    out
+}
+
+pub(crate) fn run(args: &GapArgs) -> anyhow::Result<()> {
+    let options = ReadOptions {
+        skip_corrupt_rows: args.skip_corrupt_rows,
+        max_skipped_rows: args.max_skipped_rows,
+    };
+    let mut logs = Vec::new();
+    let mut skipped: Vec<SkippedRow> = Vec::new();
+    for p in &args.measured {
+        let l = read_log(p, &options).with_context(|| format!("reading {}", p.display()))?;
+        if !l.skipped.is_empty() {
+            println!(
+                "{}: skipped {} corrupt row(s), first at line {}: {}",
+                p.display(),
+                l.skipped.len(),
+                l.skipped[0].line,
+                l.skipped[0].reason
+            );
+        }
+        skipped.extend(l.skipped);
+        logs.push(l.log);
+    }
+    let log = merge(logs);
+    let mut settings = GapSettings::default();
+    settings.compare.window_s = args.window_s;
+    settings.compare.threads = args.threads;
+    settings.max_effects = args.max_effects;
+    settings.seed = args.seed;
+    if let Some(lib) = &args.library {
+        settings.library = lib
+            .split(',')
+            .map(|s| s.trim().parse::<EffectKind>())
+            .collect::<Result<_, _>>()
+            .context("parsing --library")?;
+    }
+    let t = std::time::Instant::now();
+    let analysis = analyze(&log, &settings).context("analysing the model gap")?;
+    let name = args
+        .measured
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect::<Vec<_>>()
+        .join(", ");
+    let files = write_report(&args.out, &name, &log, &skipped, &analysis, &settings.scene)
+        .with_context(|| format!("writing the report into {}", args.out.display()))?;
+    match analysis.outcome {
+        Outcome::NoSignificantEffect => println!(
+            "no significant missing effect (held-out gap {:.2}x the noise floor)",
+            analysis.nominal_held_out_cost / analysis.noise_floor_cost.max(1e-300)
+        ),
+        Outcome::UnexplainedResidual => println!(
+            "unexplained residual: the gap is {:.1}x the noise floor but no library effect explains it; see the report",
+            analysis.nominal_held_out_cost / analysis.noise_floor_cost.max(1e-300)
+        ),
+        Outcome::Identified => {
+            for e in &analysis.identified {
+                println!(
+                    "identified {} = {:.4} {} (95 % CI [{:.4}, {:.4}])",
+                    e.kind,
+                    e.value,
+                    e.kind.info().unit,
+                    e.ci95[0],
+                    e.ci95[1]
+                );
+            }
+            println!(
+                "held-out gap above noise reduced by {:.1} %",
+                100.0 * analysis.gap_reduction()
+            );
+        }
+    }
+    println!(
+        "report {} , overlay {} ({:.1} s)",
+        files.report.display(),
+        files.overlay.display(),
+        t.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
