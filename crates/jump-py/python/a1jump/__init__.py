@@ -1,0 +1,52 @@
+"""a1jump: the jumpctl A1 jump environment (MuJoCo, driven from Rust) for Python.
+
+* :class:`JumpEnv` -- a ``gymnasium.Env``: 780-value observation, 12 foot-offset actions in
+  ``[-1, 1]``, the sparse terminal reward of the paper, noise presets and motor-limit modes as
+  constructor arguments.
+* :class:`JumpVecEnv` -- a ``gymnasium.vector.VectorEnv`` stepping N environments in Rust
+  threads with the GIL released (next-step autoreset).
+* :func:`apply_limits` -- the motor-voltage and battery-power limits (paper, Algorithm 1) over
+  numpy arrays.
+
+Not built yet: ``trajectories=`` (loading the optimizer's jump library; raises
+``NotImplementedError``), ``render()`` images (returns ``None``), ``solve_jump`` and the
+model-gap workflow.
+"""
+
+from __future__ import annotations
+
+import gymnasium as _gym
+
+from . import _a1jump
+from ._a1jump import (
+    ACTION_DIM,
+    HISTORY_LEN,
+    LIMIT_MODES,
+    NOISE_PRESETS,
+    OBSERVATION_DIM,
+    STATE_DIM,
+    SimulationError,
+    state_fields,
+)
+from .env import JumpEnv
+from .limits import apply_limits
+from .vector import JumpVecEnv
+
+__version__ = _a1jump.__version__
+
+__all__ = [
+    "ACTION_DIM",
+    "HISTORY_LEN",
+    "LIMIT_MODES",
+    "NOISE_PRESETS",
+    "OBSERVATION_DIM",
+    "STATE_DIM",
+    "JumpEnv",
+    "JumpVecEnv",
+    "SimulationError",
+    "apply_limits",
+    "state_fields",
+]
+
+if "a1jump/Jump-v0" not in _gym.registry:
+    _gym.register(id="a1jump/Jump-v0", entry_point="a1jump.env:JumpEnv")

@@ -1,0 +1,77 @@
+"""Type stubs of the Rust extension module (use the wrappers in ``a1jump`` instead)."""
+
+import numpy as np
+import numpy.typing as npt
+from typing import Any
+
+OBSERVATION_DIM: int
+ACTION_DIM: int
+STATE_DIM: int
+HISTORY_LEN: int
+NOISE_PRESETS: list[str]
+LIMIT_MODES: list[str]
+__version__: str
+
+class SimulationError(RuntimeError):
+    """The MuJoCo simulation failed for a reason other than an instability."""
+
+def state_fields() -> list[tuple[str, int, float]]:
+    """The observation layout of one state: ``(name, length, scale)`` per field, in order."""
+
+def apply_limits(
+    tau: npt.NDArray[np.float64],
+    qdot: npt.NDArray[np.float64],
+    mode: str = "voltage-and-power",
+    params: str | None = None,
+    params_json: str | None = None,
+) -> npt.NDArray[np.float64]: ...
+
+class RustJumpEnv:
+    def __init__(
+        self,
+        *,
+        settings_json: str | None = None,
+        noise: str | None = None,
+        limit_mode: str | None = None,
+        plant_limits: str | None = None,
+        hold_seconds: float = 1.0,
+        trajectories: Any = None,
+        reference_index: int | None = None,
+    ) -> None: ...
+    def reset(self, seed: int) -> npt.NDArray[np.float64]: ...
+    def step(
+        self, action: npt.NDArray[np.float64]
+    ) -> tuple[npt.NDArray[np.float64], float, bool, bool]: ...
+    def last_report_json(self) -> str | None: ...
+    def settings_json(self) -> str: ...
+    def reference_names(self) -> list[str]: ...
+    def rust_benchmark(self, steps: int, seed: int) -> tuple[int, int, float]: ...
+
+class RustJumpVecEnv:
+    def __init__(
+        self,
+        num_envs: int,
+        *,
+        threads: int | None = None,
+        settings_json: str | None = None,
+        noise: str | None = None,
+        limit_mode: str | None = None,
+        plant_limits: str | None = None,
+        hold_seconds: float = 1.0,
+        trajectories: Any = None,
+        reference_index: int | None = None,
+    ) -> None: ...
+    @property
+    def num_envs(self) -> int: ...
+    @property
+    def threads(self) -> int: ...
+    def reset(self, seeds: list[int]) -> npt.NDArray[np.float64]: ...
+    def step(
+        self, actions: npt.NDArray[np.float64]
+    ) -> tuple[
+        npt.NDArray[np.float64],
+        npt.NDArray[np.float64],
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.bool_],
+        list[str | None],
+    ]: ...

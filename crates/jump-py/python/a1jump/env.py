@@ -1,0 +1,127 @@
+"""The single jump environment as a ``gymnasium.Env``."""
+
+from __future__ import annotations
+
+import json
+from typing import Any, SupportsFloat
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from . import _a1jump
+
+
+def _settings_json(settings: dict[str, Any] | None) -> str | None:
+    if settings is None:
+        return None
+    if not isinstance(settings, dict):
+        raise TypeError(f"settings must be a dict (EnvSettings fields), got {type(settings).__name__}")
+    return json.dumps(settings)
+
+
+class JumpEnv(gym.Env[np.ndarray, np.ndarray]):
+    """The A1 jump MDP (paper Sections III-B and IV) on MuJoCo, run by the Rust engine.
+
+    Each ``reset`` places the robot on its per-episode blocks and lets it settle (0.3 s);
+    each ``step`` runs 20 control steps (1 kHz physics, the policy at 50 Hz) of the tracking
+    controller with the action's foot offsets, ``action * 0.05`` m per component. The step that
+    reaches the end of the contact phases also simulates flight and landing and returns the
+    sparse terminal reward ``w (1 - |p - p_goal| - |theta - theta_goal|)`` with
+    ``terminated=True`` and the episode report in ``info["report"]``. All other rewards are 0.
+
+    Args:
+        noise: noise preset, one of ``NOISE_PRESETS`` ("ideal", "blocks-5cm", "blocks-10cm");
+            None keeps ``settings["noise"]`` (default: ideal).
+        limit_mode: the controller's motor limits, one of ``LIMIT_MODES`` ("saturate",
+            "voltage", "voltage-and-power"); None keeps the settings' (voltage-and-power).
+        plant_limits: limits the simulated motors obey as physics whatever the controller
+            assumes (a mode name, or "none"); None keeps the settings' (none).
+        hold_seconds: the reference is a hold of the standing pose for this long (the only
+            reference available until the jump library can be loaded): 1.0 s is 50 steps.
+        trajectories: reference trajectory files of the jump library. Not supported yet:
+            raises ``NotImplementedError``.
+        reference_index: always track this reference (None: pick one at random per episode).
+        settings: a dict overlaid on the Rust ``EnvSettings`` defaults (nested dicts merge),
+            e.g. ``{"landing": {"settle_s": 0.2}, "reward_weight": 50.0}``; unknown fields raise
+            ``ValueError``.
+        render_mode: must be None: there is no renderer yet, ``render()`` returns None.
+
+    Raises:
+        ValueError: unknown preset or mode, bad settings.
+        NotImplementedError: ``trajectories`` given, or a ``render_mode``.
+    """
+
+    metadata: dict[str, Any] = {"render_modes": [], "render_fps": 50}
+
+    def __init__(
+        self,
+        noise: str | None = None,
+        limit_mode: str | None = None,
+        plant_limits: str | None = None,
+        *,
+        hold_seconds: float = 1.0,
+        trajectories: Any = None,
+        reference_index: int | None = None,
+        settings: dict[str, Any] | None = None,
+        render_mode: str | None = None,
+    ) -> None:
+        if render_mode is not None:
+            raise NotImplementedError(
+                f"render_mode={render_mode!r}: a1jump has no renderer yet (render() returns None)"
+            )
+        self.render_mode = None
+        self._env = _a1jump.RustJumpEnv(
+            settings_json=_settings_json(settings),
+            noise=noise,
+            limit_mode=limit_mode,
+            plant_limits=plant_limits,
+            hold_seconds=float(hold_seconds),
+            trajectories=trajectories,
+            reference_index=reference_index,
+        )
+        self.observation_space = spaces.Box(
+            -np.inf, np.inf, shape=(_a1jump.OBSERVATION_DIM,), dtype=np.float64
+        )
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(_a1jump.ACTION_DIM,), dtype=np.float64)
+        self.settings: dict[str, Any] = json.loads(self._env.settings_json())
+        self.last_report: dict[str, Any] | None = None
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Starts an episode. ``seed`` (an int >= 0) is the Rust env's episode seed: the same
+        seed gives the same noise and the same episode as ``JumpEnv::reset(seed)`` in Rust.
+        Without a seed one is drawn from ``self.np_random``. ``info["episode_seed"]`` tells it."""
+        super().reset(seed=seed)
+        if seed is None:
+            seed = int(self.np_random.integers(0, 2**63))
+        obs = self._env.reset(seed)
+        return obs, {"episode_seed": seed}
+
+    def step(
+        self, action: np.ndarray
+    ) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
+        """One policy step; ``action`` has 12 values (clipped to [-1, 1]).
+
+        Raises:
+            ValueError: wrong shape, NaN or infinite values.
+            RuntimeError: no episode running (call ``reset``).
+        """
+        obs, reward, terminated, truncated = self._env.step(np.asarray(action, dtype=np.float64))
+        info: dict[str, Any] = {}
+        if terminated or truncated:
+            report = self._env.last_report_json()
+            self.last_report = json.loads(report) if report is not None else None
+            info["report"] = self.last_report
+        return obs, reward, terminated, truncated, info
+
+    def render(self) -> None:
+        """No renderer yet: returns None."""
+        return None
+
+    def rust_benchmark(self, steps: int, seed: int = 0) -> tuple[int, int, float]:
+        """Runs ``steps`` all-zero policy steps in Rust alone (no Python per step), resetting
+        with seeds ``seed, seed + 1, ...``: the baseline of the benchmark. Returns
+        ``(steps, episodes, seconds)``. Ends the current episode."""
+        return self._env.rust_benchmark(steps, seed)

@@ -1,0 +1,11 @@
+#![doc = include_str!("../README.md")]
+
+mod arrays;
+mod env;
+mod errors;
+mod limits;
+mod module;
+mod settings;
+mod vec_env;
+
+pub use errors::{Error, Result};

@@ -1,0 +1,40 @@
+//! The extension module `a1jump._a1jump`: classes, functions and constants.
+
+use jump_env::{ACTION_DIM, HISTORY_LEN, NoisePreset, OBSERVATION_DIM, STATE_DIM, STATE_FIELDS};
+use pyo3::prelude::*;
+
+use crate::env::PyJumpEnv;
+use crate::errors::SimulationError;
+use crate::limits::apply_limits;
+use crate::settings::{LIMIT_MODES, limit_mode_name};
+use crate::vec_env::PyJumpVecEnv;
+
+/// The observation layout of one state: `(name, length, scale)` per field, in order.
+#[pyfunction]
+fn state_fields() -> Vec<(&'static str, usize, f64)> {
+    STATE_FIELDS
+        .iter()
+        .map(|f| (f.name, f.len, f.scale))
+        .collect()
+}
+
+/// The Rust engine of the `a1jump` package.
+#[pymodule]
+fn _a1jump(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyJumpEnv>()?;
+    m.add_class::<PyJumpVecEnv>()?;
+    m.add_function(wrap_pyfunction!(apply_limits, m)?)?;
+    m.add_function(wrap_pyfunction!(state_fields, m)?)?;
+    m.add("SimulationError", m.py().get_type::<SimulationError>())?;
+    m.add("OBSERVATION_DIM", OBSERVATION_DIM)?;
+    m.add("ACTION_DIM", ACTION_DIM)?;
+    m.add("STATE_DIM", STATE_DIM)?;
+    m.add("HISTORY_LEN", HISTORY_LEN)?;
+    m.add(
+        "NOISE_PRESETS",
+        NoisePreset::ALL.map(NoisePreset::name).to_vec(),
+    )?;
+    m.add("LIMIT_MODES", LIMIT_MODES.map(limit_mode_name).to_vec())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

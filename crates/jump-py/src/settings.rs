@@ -1,0 +1,162 @@
+//! Building the environment's settings and references from the constructor's arguments.
+
+use a1_model::Robot;
+use jump_env::{EnvSettings, JumpReference, NoisePreset};
+use motor_limits::{LimitMode, MotorParams};
+use serde::Deserialize;
+use serde::de::IntoDeserializer;
+use serde::de::value::Error as ValueError;
+
+use crate::errors::{Error, Result};
+
+/// The limit modes, kebab-case, in the order of [`LIMIT_MODES`].
+pub(crate) const LIMIT_MODES: [LimitMode; 3] = [
+    LimitMode::Saturate,
+    LimitMode::Voltage,
+    LimitMode::VoltageAndPower,
+];
+
+/// The kebab-case name of `mode` (its serde name).
+pub(crate) fn limit_mode_name(mode: LimitMode) -> String {
+    serde_json::to_value(mode)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_owned))
+        .unwrap_or_default()
+}
+
+/// Parses a kebab-case limit mode name ("saturate", "voltage", "voltage-and-power").
+pub(crate) fn limit_mode(name: &str) -> Result<LimitMode> {
+    LimitMode::deserialize(IntoDeserializer::<ValueError>::into_deserializer(name)).map_err(|_| {
+        Error::UnknownName {
+            kind: "limit mode",
+            name: name.to_owned(),
+            known: LIMIT_MODES.map(limit_mode_name).join(", "),
+        }
+    })
+}
+
+/// Motor parameters: a preset name ("a1", "a1-lab-gear") or a JSON object of
+/// [`MotorParams`] fields (missing fields keep the A1's values).
+pub(crate) fn motor_params(preset: Option<&str>, json: Option<&str>) -> Result<MotorParams> {
+    let mut params = match preset {
+        None | Some("a1") => MotorParams::a1(),
+        Some("a1-lab-gear") => MotorParams::a1_lab_gear(),
+        Some(other) => {
+            return Err(Error::UnknownName {
+                kind: "motor parameters",
+                name: other.to_owned(),
+                known: "a1, a1-lab-gear".into(),
+            });
+        }
+    };
+    if let Some(json) = json {
+        let mut value = serde_json::to_value(params).map_err(|source| Error::Settings {
+            what: "motor parameters",
+            source,
+        })?;
+        let patch: serde_json::Value =
+            serde_json::from_str(json).map_err(|source| Error::Settings {
+                what: "motor parameters",
+                source,
+            })?;
+        merge(&mut value, patch);
+        params = serde_json::from_value(value).map_err(|source| Error::Settings {
+            what: "motor parameters",
+            source,
+        })?;
+    }
+    Ok(params)
+}
+
+/// Overlays `patch` on `base` (objects merge key by key, anything else replaces).
+fn merge(base: &mut serde_json::Value, patch: serde_json::Value) {
+    match (base, patch) {
+        (serde_json::Value::Object(b), serde_json::Value::Object(p)) => {
+            for (k, v) in p {
+                match b.get_mut(&k) {
+                    Some(slot) => merge(slot, v),
+                    None => {
+                        b.insert(k, v);
+                    }
+                }
+            }
+        }
+        (b, p) => *b = p,
+    }
+}
+
+/// What the environment constructors accept.
+#[derive(Debug, Default)]
+pub(crate) struct EnvArgs<'a> {
+    /// A JSON object overlaid on [`EnvSettings::default`] (unknown fields are refused).
+    pub(crate) settings_json: Option<&'a str>,
+    /// A noise preset name; replaces `settings.noise`.
+    pub(crate) noise: Option<&'a str>,
+    /// The controller's limit mode; replaces `settings.controller.limit_mode`.
+    pub(crate) limit_mode: Option<&'a str>,
+    /// The plant's limit mode ("none" for no plant limits); replaces `settings.plant_limits`.
+    pub(crate) plant_limits: Option<&'a str>,
+}
+
+impl EnvArgs<'_> {
+    /// The resolved settings (validated by `JumpEnv::new`).
+    pub(crate) fn settings(&self) -> Result<EnvSettings> {
+        let mut settings = EnvSettings::default();
+        if let Some(json) = self.settings_json {
+            let mut value = serde_json::to_value(&settings).map_err(|source| Error::Settings {
+                what: "env settings",
+                source,
+            })?;
+            let patch: serde_json::Value =
+                serde_json::from_str(json).map_err(|source| Error::Settings {
+                    what: "env settings",
+                    source,
+                })?;
+            merge(&mut value, patch);
+            settings = serde_json::from_value(value).map_err(|source| Error::Settings {
+                what: "env settings",
+                source,
+            })?;
+        }
+        if let Some(name) = self.noise {
+            settings.noise = name.parse::<NoisePreset>()?.settings();
+        }
+        if let Some(name) = self.limit_mode {
+            settings.controller.limit_mode = limit_mode(name)?;
+        }
+        if let Some(name) = self.plant_limits {
+            settings.plant_limits = match name {
+                "none" => None,
+                other => Some(limit_mode(other)?),
+            };
+        }
+        settings.validate()?;
+        Ok(settings)
+    }
+}
+
+/// The references of an environment: a hold of the A1's home pose for `hold_seconds` (the only
+/// kind available until jump-trajopt can load its library files).
+pub(crate) fn hold_references(hold_seconds: f64) -> Result<Vec<JumpReference>> {
+    if !(hold_seconds.is_finite() && hold_seconds > 0.0 && hold_seconds <= 60.0) {
+        return Err(Error::Argument {
+            name: "hold_seconds",
+            reason: format!("{hold_seconds} is not in (0, 60]"),
+        });
+    }
+    let robot = Robot::a1();
+    Ok(vec![JumpReference::hold(
+        &robot,
+        robot.home_pose(),
+        hold_seconds,
+    )])
+}
+
+/// Refuses reference files: jump-trajopt has no loader yet.
+pub(crate) fn trajectory_references() -> Result<Vec<JumpReference>> {
+    Err(Error::NotImplemented {
+        what: "trajectories=",
+        why: "jump-trajopt has no loader for its library of optimized jumps yet, so JumpEnv can \
+              only track a hold of the standing pose (use hold_seconds=...)",
+    })
+}

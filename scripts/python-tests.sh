@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# The Python package a1jump (crates/jump-py): builds it with maturin into a project-local virtual
+# environment (<repo>/.venv) and runs its pytest suite. Idempotent: the venv, the Python
+# dependencies and the builds are reused when nothing changed.
+#
+#   scripts/python-tests.sh            # set up, build, test (SB3 smoke test included)
+#   A1JUMP_NO_TORCH=1 scripts/...      # do not install torch/SB3: the SB3 smoke test is skipped
+#   scripts/python-tests.sh -k limits  # extra arguments go to pytest
+#
+# torch comes from PyPI, whose Linux wheel pulls the CUDA libraries (about 5 GB installed, 2-3 min
+# on a fresh machine); the CPU-only index is not reachable from these machines. If torch cannot be
+# installed the script goes on and the SB3 test reports itself skipped with the reason.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+scripts/setup.sh # MuJoCo's library in .deps/ (the extension links it)
+unset RUSTFLAGS  # it would replace the rpath flags of .cargo/config.toml
+
+venv="$root/.venv"
+py="$venv/bin/python"
+pip=("$py" -m pip --disable-pip-version-check --no-input --quiet)
+
+# 1. The virtual environment.
+if [[ ! -x "$py" ]] || ! "$py" -c 'import sys' 2>/dev/null; then
+  echo "python-tests: creating $venv"
+  rm -rf "$venv"
+  python3 -m venv "$venv"
+fi
+
+# 2. Python dependencies, pinned; a stamp names exactly what was installed.
+base_reqs=("maturin==1.16.0" "numpy==2.4.6" "gymnasium==1.4.0" "pytest==9.2.0")
+sb3_reqs=("stable-baselines3==2.9.2")
+stamp_base="$venv/.a1jump-base-$(echo "${base_reqs[*]}" | sha1sum | cut -c1-12)"
+stamp_sb3="$venv/.a1jump-sb3-$(echo "${sb3_reqs[*]}" | sha1sum | cut -c1-12)"
+if [[ ! -f "$stamp_base" ]]; then
+  echo "python-tests: installing ${base_reqs[*]}"
+  "${pip[@]}" install "${base_reqs[@]}"
+  touch "$stamp_base"
+fi
+if [[ -n "${A1JUMP_NO_TORCH:-}" ]]; then
+  echo "python-tests: A1JUMP_NO_TORCH set: torch and stable-baselines3 not installed"
+elif [[ ! -f "$stamp_sb3" ]]; then
+  echo "python-tests: installing ${sb3_reqs[*]} (with torch from PyPI: large, once)"
+  if "${pip[@]}" install "${sb3_reqs[@]}"; then
+    touch "$stamp_sb3"
+  else
+    echo "python-tests: WARNING: stable-baselines3/torch could not be installed; the SB3 smoke test will be skipped" >&2
+  fi
+fi
+
+# 3. Build the extension with maturin in its own target dir (maturin configures pyo3 for an
+#    extension module; sharing target/ would make cargo rebuild pyo3 after every switch), and
+#    install the wheel. --auditwheel skip keeps the rpath to .deps/mujoco instead of bundling.
+wheels="$root/target/maturin/wheels"
+rm -rf "$wheels"
+echo "python-tests: maturin build --release"
+"$venv/bin/maturin" build --release --quiet --auditwheel skip \
+  --manifest-path crates/jump-py/Cargo.toml --interpreter "$py" \
+  --target-dir "$root/target/maturin" --out "$wheels"
+"${pip[@]}" install --force-reinstall --no-deps "$wheels"/a1jump-*.whl
+
+# 4. The Rust side of the comparisons: a small example binary that runs jump-env and
+#    motor-limits directly (cargo's own target dir and profile).
+echo "python-tests: cargo build -p jump-py --example reference"
+cargo build --quiet -p jump-py --example reference
+export A1JUMP_REFERENCE_BIN="$root/target/debug/examples/reference"
+
+# 5. The tests.
+echo "python-tests: pytest"
+# From the repo root, so that the package sources (without the compiled module) do not shadow
+# the installed package.
+cd "$root"
+exec "$py" -m pytest crates/jump-py/python/tests -q -rs "$@"
