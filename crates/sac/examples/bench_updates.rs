@@ -184,13 +184,18 @@ fn time_products(prods: &[Mm], par: Par, seconds: f64) -> (f64, f64) {
     (median(wall), median(cpu))
 }
 
+/// Runs `f` in a persistent pool of `threads` threads (persistent so that the CPU time of its
+/// threads stays in /proc/self/task).
 fn in_pool<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {
+    use std::sync::OnceLock;
+    static POOL2: OnceLock<Option<rayon::ThreadPool>> = OnceLock::new();
     if threads <= 1 {
         return f();
     }
-    match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
-        Ok(p) => p.install(f),
-        Err(_) => f(),
+    let pool = POOL2.get_or_init(|| rayon::ThreadPoolBuilder::new().num_threads(2).build().ok());
+    match pool {
+        Some(p) => p.install(f),
+        None => f(),
     }
 }
 

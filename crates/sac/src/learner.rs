@@ -209,16 +209,15 @@ impl<T: Scalar> Learner<T> {
     /// and log-probabilities used by the temperature and actor losses.
     pub fn actor_forward(&mut self, obs: &[T], batch: usize, par: Par) {
         let ws = &mut self.ws;
-        let head = self.actor.forward(obs, batch, &mut ws.actor, par);
-        ws.a_pi.resize(batch * self.act_dim, T::of(0.0));
-        ws.logp_pi.resize(batch, T::of(0.0));
-        squashed::sample(
-            head,
-            &self.eps,
+        policy_sample(
+            &self.actor,
+            obs,
             batch,
+            &mut ws.actor,
+            &self.eps,
             self.config.log_std,
-            &mut ws.a_pi,
-            &mut ws.logp_pi,
+            (&mut ws.a_pi, &mut ws.logp_pi),
+            par,
         );
     }
 
@@ -231,95 +230,115 @@ impl<T: Scalar> Learner<T> {
         (-self.log_alpha[0].to_f64() * mean, -mean)
     }
 
+    /// Samples `a' ~ pi(.|s')` with [`Learner::eps_next`] and writes it into the action columns
+    /// of `batch.next_in`.
+    fn next_action(&mut self, batch: &mut Batch<T>, par: Par) {
+        let (b, od) = (batch.size, self.obs_dim);
+        let ws = &mut self.ws;
+        policy_sample(
+            &self.actor,
+            &batch.next_in[..b * od],
+            b,
+            &mut ws.actor_next,
+            &self.eps_next,
+            self.config.log_std,
+            (&mut ws.a_next, &mut ws.logp_next),
+            par,
+        );
+        batch.next_in[b * od..].copy_from_slice(&ws.a_next);
+    }
+
     /// Critic loss on `batch` with temperature `alpha`; leaves the gradients in
     /// [`Learner::grad_critics`]. Uses [`Learner::eps_next`] for the next-state action.
     pub fn critic_loss_grad(&mut self, batch: &mut Batch<T>, alpha: T, par: Par) -> f64 {
-        let (b, od, ad) = (batch.size, self.obs_dim, self.act_dim);
+        self.next_action(batch, par);
+        self.critic_loss_grad_after_next(batch, alpha, par)
+    }
+
+    /// [`Learner::critic_loss_grad`] once [`Learner::next_action`] has run. With a parallel
+    /// `par` the two critics (and the two targets) run as parallel tasks, each sequential.
+    fn critic_loss_grad_after_next(&mut self, batch: &mut Batch<T>, alpha: T, par: Par) -> f64 {
+        let b = batch.size;
+        let (parallel, inner) = split_par(par);
         let ws = &mut self.ws;
         // Soft target y = r + gamma (1 - terminated) (min Q_targ(s', a') - alpha log pi(a'|s')).
-        let head = self
-            .actor
-            .forward(&batch.next_in[..b * od], b, &mut ws.actor_next, par);
-        ws.a_next.resize(b * ad, T::of(0.0));
-        ws.logp_next.resize(b, T::of(0.0));
-        squashed::sample(
-            head,
-            &self.eps_next,
-            b,
-            self.config.log_std,
-            &mut ws.a_next,
-            &mut ws.logp_next,
-        );
-        batch.next_in[b * od..].copy_from_slice(&ws.a_next);
         let [t0, t1] = &mut ws.target;
-        let q0 = self.targets[0].forward(&batch.next_in, b, t0, par);
-        let q1 = self.targets[1].forward(&batch.next_in, b, t1, par);
+        let [n0, n1] = &self.targets;
+        let x = &batch.next_in;
+        join(
+            parallel,
+            || {
+                n0.forward(x, b, t0, inner);
+            },
+            || {
+                n1.forward(x, b, t1, inner);
+            },
+        );
+        let (q0, q1) = (t0.output(), t1.output());
         let gamma = T::of(self.config.gamma);
         ws.y.resize(b, T::of(0.0));
         for i in 0..b {
             let next_v = q0[i].min(q1[i]) - alpha * ws.logp_next[i];
             ws.y[i] = batch.reward[i] + gamma * batch.not_done[i] * next_v;
         }
-        let scale = T::of(1.0 / b as f64);
-        let mut loss = 0.0;
-        for k in 0..2 {
-            let q = self.critics[k].forward(&batch.critic_in, b, &mut ws.critic[k], par);
-            let d = &mut ws.d_q[k];
-            d.resize(b, T::of(0.0));
-            for i in 0..b {
-                let r = q[i] - ws.y[i];
-                loss += 0.5 * r.to_f64() * r.to_f64() / b as f64;
-                d[i] = r * scale;
-            }
-            self.critics[k].backward(
-                &batch.critic_in,
-                &mut ws.critic[k],
-                &ws.d_q[k],
-                Some(&mut self.grad_critics[k]),
-                None,
-                par,
-            );
-        }
-        loss
+        let [c0, c1] = &mut ws.critic;
+        let [d0, d1] = &mut ws.d_q;
+        let [g0, g1] = &mut self.grad_critics;
+        let [m0, m1] = &self.critics;
+        let (x, y) = (&batch.critic_in, &ws.y);
+        let (l0, l1) = join(
+            parallel,
+            || critic_fit(m0, x, y, c0, d0, g0, inner),
+            || critic_fit(m1, x, y, c1, d1, g1, inner),
+        );
+        l0 + l1
     }
 
     /// Actor loss at `obs` with temperature `alpha`, from the last [`Learner::actor_forward`]
     /// on the same `obs`; leaves the gradient in [`Learner::grad_actor`]. Returns the loss.
     pub fn actor_loss_grad(&mut self, obs: &[T], batch: usize, alpha: T, par: Par) -> f64 {
         let (b, od, ad) = (batch, self.obs_dim, self.act_dim);
+        let (parallel, inner) = split_par(par);
         let ws = &mut self.ws;
         ws.pi_in.resize(b * (od + ad), T::of(0.0));
         ws.pi_in[..b * od].copy_from_slice(obs);
         ws.pi_in[b * od..].copy_from_slice(&ws.a_pi);
         let [c0, c1] = &mut ws.critic;
-        let q0 = self.critics[0].forward(&ws.pi_in, b, c0, par);
-        let q1 = self.critics[1].forward(&ws.pi_in, b, c1, par);
+        let [m0, m1] = &self.critics;
+        let x = &ws.pi_in;
+        join(
+            parallel,
+            || {
+                m0.forward(x, b, c0, inner);
+            },
+            || {
+                m1.forward(x, b, c1, inner);
+            },
+        );
+        let (q0, q1) = (c0.output(), c1.output());
         let (zero, neg) = (T::of(0.0), T::of(-1.0 / b as f64));
-        ws.d_q[0].resize(b, zero);
-        ws.d_q[1].resize(b, zero);
+        let [d0, d1] = &mut ws.d_q;
+        d0.resize(b, zero);
+        d1.resize(b, zero);
         ws.d_logp.resize(b, zero);
         let mut loss = 0.0;
         for i in 0..b {
             let first = q0[i] <= q1[i];
             let q_min = if first { q0[i] } else { q1[i] };
             loss += (alpha * ws.logp_pi[i] - q_min).to_f64() / b as f64;
-            ws.d_q[0][i] = if first { neg } else { zero };
-            ws.d_q[1][i] = if first { zero } else { neg };
+            d0[i] = if first { neg } else { zero };
+            d1[i] = if first { zero } else { neg };
             ws.d_logp[i] = alpha * T::of(1.0 / b as f64);
         }
-        for k in 0..2 {
-            ws.d_a[k].resize(b * ad, zero);
-            self.critics[k].backward(
-                &ws.pi_in,
-                &mut ws.critic[k],
-                &ws.d_q[k],
-                None,
-                Some((&mut ws.d_a[k], od)),
-                par,
-            );
-        }
-        let [da0, da1] = &mut ws.d_a;
-        for (x, &y) in da0.iter_mut().zip(da1.iter()) {
+        let [a0, a1] = &mut ws.d_a;
+        a0.resize(b * ad, zero);
+        a1.resize(b * ad, zero);
+        join(
+            parallel,
+            || m0.backward(x, c0, d0, None, Some((a0, od)), inner),
+            || m1.backward(x, c1, d1, None, Some((a1, od)), inner),
+        );
+        for (x, &y) in a0.iter_mut().zip(a1.iter()) {
             *x += y;
         }
         ws.d_head.resize(b * 2 * ad, zero);
@@ -347,35 +366,57 @@ impl<T: Scalar> Learner<T> {
     /// One SAC update in Stable-Baselines3's order: temperature step, critic step (with the
     /// Polyak update of the targets fused into it), actor step. The noise buffers
     /// ([`Learner::eps`], [`Learner::eps_next`]) must be filled for `batch.size` samples.
+    ///
+    /// With a parallel `par` (inside a rayon pool) the independent pieces run as parallel tasks:
+    /// the two actor passes (at `obs` and `next_obs`), the two targets, the two critics and their
+    /// optimizer steps; only the actor's backward pass splits its matrix products. The result
+    /// does not depend on the scheduling.
     /// With `update_targets` false the targets are left unchanged (target update interval > 1).
     pub fn update(&mut self, batch: &mut Batch<T>, par: Par, update_targets: bool) -> UpdateStats {
         let (b, od) = (batch.size, self.obs_dim);
         let obs_len = b * od;
-        self.actor_forward(&batch.critic_in[..obs_len], b, par);
+        let (parallel, inner) = split_par(par);
+        {
+            let ws = &mut self.ws;
+            let bounds = self.config.log_std;
+            let (obs, next_obs) = (&batch.critic_in[..obs_len], &batch.next_in[..obs_len]);
+            let (actor, eps, eps_next) = (&self.actor, &self.eps, &self.eps_next);
+            let (ca, cn) = (&mut ws.actor, &mut ws.actor_next);
+            let (pi, next) = (
+                (&mut ws.a_pi, &mut ws.logp_pi),
+                (&mut ws.a_next, &mut ws.logp_next),
+            );
+            join(
+                parallel,
+                || policy_sample(actor, obs, b, ca, eps, bounds, pi, inner),
+                || policy_sample(actor, next_obs, b, cn, eps_next, bounds, next, inner),
+            );
+            batch.next_in[obs_len..].copy_from_slice(&ws.a_next);
+        }
         let alpha_used = self.alpha();
         let (alpha_loss, g_alpha) = self.alpha_loss_grad();
         if self.config.learn_alpha {
             self.adam_alpha.step(&mut self.log_alpha, &[T::of(g_alpha)]);
         }
         let alpha = T::of(alpha_used);
-        let critic_loss = self.critic_loss_grad(batch, alpha, par);
+        let critic_loss = self.critic_loss_grad_after_next(batch, alpha, par);
         let mean_q = self.ws.critic[0]
             .output()
             .iter()
             .map(|q| q.to_f64())
             .sum::<f64>()
             / b as f64;
-        for k in 0..2 {
-            if update_targets {
-                self.adam_critics[k].step_with_polyak(
-                    self.critics[k].params_mut(),
-                    &self.grad_critics[k],
-                    self.targets[k].params_mut(),
-                    self.config.tau,
-                );
-            } else {
-                self.adam_critics[k].step(self.critics[k].params_mut(), &self.grad_critics[k]);
-            }
+        {
+            let tau = update_targets.then_some(self.config.tau);
+            let [o0, o1] = &mut self.adam_critics;
+            let [c0, c1] = &mut self.critics;
+            let [t0, t1] = &mut self.targets;
+            let [g0, g1] = &self.grad_critics;
+            join(
+                parallel,
+                || critic_step(o0, c0, g0, t0, tau),
+                || critic_step(o1, c1, g1, t1, tau),
+            );
         }
         let obs = &batch.critic_in[..obs_len];
         let actor_loss = self.actor_loss_grad(obs, b, alpha, par);
@@ -390,6 +431,84 @@ impl<T: Scalar> Learner<T> {
             entropy,
             mean_q,
         }
+    }
+}
+
+/// Whether to run independent tasks in parallel, and the parallelism inside each task.
+fn split_par(par: Par) -> (bool, Par) {
+    match par {
+        Par::Seq => (false, Par::Seq),
+        _ => (true, Par::Seq),
+    }
+}
+
+fn join<RA: Send, RB: Send>(
+    parallel: bool,
+    a: impl FnOnce() -> RA + Send,
+    b: impl FnOnce() -> RB + Send,
+) -> (RA, RB) {
+    if parallel {
+        rayon::join(a, b)
+    } else {
+        (a(), b())
+    }
+}
+
+/// Actor forward pass and squashed-Gaussian sample into `out = (actions, log_probs)`.
+#[allow(clippy::too_many_arguments)]
+fn policy_sample<T: Scalar>(
+    actor: &Mlp<T>,
+    obs: &[T],
+    batch: usize,
+    cache: &mut MlpCache<T>,
+    eps: &[T],
+    bounds: LogStdBounds,
+    out: (&mut Vec<T>, &mut Vec<T>),
+    par: Par,
+) {
+    let act_dim = actor.n_out() / 2;
+    let head = actor.forward(obs, batch, cache, par);
+    out.0.resize(batch * act_dim, T::of(0.0));
+    out.1.resize(batch, T::of(0.0));
+    squashed::sample(head, eps, batch, bounds, out.0, out.1);
+}
+
+/// Forward and backward pass of one critic on the squared error against `y`; returns its half
+/// mean squared error.
+fn critic_fit<T: Scalar>(
+    net: &Mlp<T>,
+    x: &[T],
+    y: &[T],
+    cache: &mut MlpCache<T>,
+    d: &mut Vec<T>,
+    grad: &mut [T],
+    par: Par,
+) -> f64 {
+    let b = y.len();
+    let q = net.forward(x, b, cache, par);
+    d.resize(b, T::of(0.0));
+    let scale = T::of(1.0 / b as f64);
+    let mut loss = 0.0;
+    for i in 0..b {
+        let r = q[i] - y[i];
+        loss += 0.5 * r.to_f64() * r.to_f64() / b as f64;
+        d[i] = r * scale;
+    }
+    net.backward(x, cache, d, Some(grad), None, par);
+    loss
+}
+
+/// Adam step of one critic, fused with its Polyak target update when `tau` is given.
+fn critic_step<T: Scalar>(
+    adam: &mut Adam<T>,
+    net: &mut Mlp<T>,
+    grad: &[T],
+    target: &mut Mlp<T>,
+    tau: Option<f64>,
+) {
+    match tau {
+        Some(tau) => adam.step_with_polyak(net.params_mut(), grad, target.params_mut(), tau),
+        None => adam.step(net.params_mut(), grad),
     }
 }
 

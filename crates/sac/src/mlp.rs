@@ -7,6 +7,7 @@
 //! last layer is linear.
 
 use faer::linalg::matmul::matmul;
+use faer::traits::pulp::Arch;
 use faer::{Accum, MatMut, MatRef, Par};
 use serde::{Deserialize, Serialize};
 
@@ -41,9 +42,14 @@ impl Activation {
         match self {
             Self::Tanh => {
                 let one = T::of(1.0);
-                for (d, &a) in d.iter_mut().zip(a) {
-                    *d *= one - a * a;
-                }
+                Arch::new().dispatch(
+                    #[inline(always)]
+                    || {
+                        for (d, &a) in d.iter_mut().zip(a) {
+                            *d *= one - a * a;
+                        }
+                    },
+                );
             }
             Self::Relu => {
                 let zero = T::of(0.0);
@@ -94,6 +100,23 @@ impl<T: Scalar> MlpCache<T> {
     pub fn batch(&self) -> usize {
         self.batch
     }
+}
+
+/// Sum with eight interleaved partial sums (vectorizes; fixed order, so deterministic).
+fn column_sum<T: Scalar>(col: &[T]) -> T {
+    let zero = T::of(0.0);
+    let mut acc = [zero; 8];
+    let mut chunks = col.chunks_exact(8);
+    for c in &mut chunks {
+        for (a, &v) in acc.iter_mut().zip(c) {
+            *a += v;
+        }
+    }
+    let mut s = zero;
+    for v in chunks.remainder() {
+        s += *v;
+    }
+    ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + s
 }
 
 fn mat<T>(s: &[T], rows: usize, cols: usize) -> MatRef<'_, T> {
@@ -300,11 +323,7 @@ impl<T: Scalar> Mlp<T> {
                     par,
                 );
                 for (gbj, col) in gb.iter_mut().zip(cur.chunks_exact(batch)) {
-                    let mut s = T::of(0.0);
-                    for &v in col {
-                        s += v;
-                    }
-                    *gbj = s;
+                    *gbj = column_sum(col);
                 }
             }
             if l > 0 {
