@@ -215,7 +215,7 @@ impl JumpEnv {
                     scene.blocks.push(Block::new([p.x, p.y], h));
                 }
             }
-            if r.goal.z_m > 0.02 {
+            if r.platform_height_m > 0.0 {
                 scene.platform = Some(platform_for(&self.robot, r));
             }
             (first, r.start, r.goal, r.landing_q_rad, scene)
@@ -477,18 +477,15 @@ fn joint_state(s: &RobotState) -> JointState {
     }
 }
 
-/// The landing platform for a raised goal: its top at the goal's foot height, its near edge
-/// 5 cm behind the rear feet of the landing pose.
+/// The landing platform for a raised goal: its top at the reference's platform height, its
+/// near edge 5 cm behind the rear feet of the landing pose.
 pub fn platform_for(robot: &Robot, r: &JumpReference) -> Platform {
-    let feet_x = Leg::ALL.map(|leg| robot.foot_position(leg, &leg.of(&r.landing_q_rad)).x);
-    let rear = feet_x.iter().fold(f64::INFINITY, |m, &x| m.min(x));
-    let stand_height = r.goal.z_m
-        - Leg::ALL
-            .iter()
-            .map(|leg| -robot.foot_position(*leg, &leg.of(&r.landing_q_rad)).z)
-            .fold(0.0_f64, f64::max)
-        - robot.foot_radius_m();
-    Platform::new(r.goal.x_m + rear - 0.05, stand_height.max(0.01))
+    let rot = UnitQuaternion::from_euler_angles(0.0, r.goal.pitch_rad, 0.0);
+    let rear = Leg::ALL
+        .iter()
+        .map(|leg| (rot * robot.foot_position(*leg, &leg.of(&r.landing_q_rad))).x)
+        .fold(f64::INFINITY, f64::min);
+    Platform::new(r.goal.x_m + rear - 0.05, r.platform_height_m)
 }
 
 impl Env for JumpEnv {

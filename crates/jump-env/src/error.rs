@@ -30,6 +30,14 @@ pub enum Error {
         /// Why.
         reason: String,
     },
+    /// A trajectory file or folder could not be loaded.
+    #[error("trajectory library {path}: {reason}")]
+    Library {
+        /// The file or folder.
+        path: String,
+        /// What went wrong.
+        reason: String,
+    },
     /// An action of the wrong length or with NaN.
     #[error("invalid action: {reason}")]
     InvalidAction {

@@ -25,6 +25,8 @@ pub use error::{Error, Result};
 pub use eval::{ActionSource, EvalSummary, FeedForward, MeanStd, evaluate, run_episode};
 pub use noise::{NoisePreset, NoiseSample, NoiseSettings};
 pub use observation::{Field, HISTORY_LEN, OBSERVATION_DIM, STATE_DIM, STATE_FIELDS, field_offset};
-pub use reference::{JumpReference, PlanarPose};
+pub use reference::{
+    JumpReference, MAX_ACCEPTED_VIOLATION, PlanarPose, from_trajectory, load_library,
+};
 pub use settings::{EnvSettings, LandingSettings, SuccessCriteria};
 pub use vec_env::VecJumpEnv;

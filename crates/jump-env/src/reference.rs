@@ -34,6 +34,8 @@ pub struct JumpReference {
     pub goal: PlanarPose,
     /// Joint angles the landing controller holds after the trajectory ends (rad).
     pub landing_q_rad: [f64; NUM_JOINTS],
+    /// Height of the landing platform (m); 0 for a jump on flat ground.
+    pub platform_height_m: f64,
 }
 
 impl JumpReference {
@@ -54,6 +56,7 @@ impl JumpReference {
             start,
             goal: start,
             landing_q_rad: q_rad,
+            platform_height_m: 0.0,
         }
     }
 
@@ -82,7 +85,10 @@ impl JumpReference {
         let finite_pose = poses
             .iter()
             .all(|p| [p.x_m, p.z_m, p.pitch_rad].iter().all(|v| v.is_finite()));
-        if !finite_pose || !self.landing_q_rad.iter().all(|v| v.is_finite()) {
+        if !finite_pose
+            || !self.landing_q_rad.iter().all(|v| v.is_finite())
+            || !(self.platform_height_m.is_finite() && self.platform_height_m >= 0.0)
+        {
             return bad("non-finite start, goal or landing pose".into());
         }
         for (k, s) in self.samples.iter().enumerate() {
@@ -102,4 +108,107 @@ impl JumpReference {
         }
         Ok(())
     }
+}
+
+/// Largest constraint violation (max norm) of a non-converged trajectory that is still tracked.
+pub const MAX_ACCEPTED_VIOLATION: f64 = 1e-5;
+
+/// Converts an optimized trajectory of `jump-trajopt` (its 1 ms `fine` samples) into a reference.
+/// Foot references are recomputed from the joint references with `robot`'s kinematics
+/// (`p_d = FK(q_d)`, `v_d = J(q_d) qdot_d`), the same kinematics the controller measures with.
+///
+/// A trajectory is accepted when the optimizer converged, or stopped for another reason at a
+/// point whose constraint violation (max norm) is at most [`MAX_ACCEPTED_VIOLATION`]: such a
+/// trajectory is physically consistent even if not proven optimal.
+///
+/// # Errors
+/// [`Error::InvalidReference`] if the trajectory is infeasible, is not sampled at 1 ms, or has
+/// no flight phase.
+pub fn from_trajectory(
+    robot: &Robot,
+    name: &str,
+    t: &jump_trajopt::JumpTrajectory,
+) -> Result<JumpReference> {
+    let bad = |reason: String| Error::InvalidReference {
+        name: name.to_owned(),
+        reason,
+    };
+    if t.status != jump_trajopt::SolveStatus::Converged
+        && t.stats.violation_inf > MAX_ACCEPTED_VIOLATION
+    {
+        return Err(bad(format!(
+            "the optimizer stopped with status {:?} at constraint violation {:.1e} (> {:.0e})",
+            t.status, t.stats.violation_inf, MAX_ACCEPTED_VIOLATION
+        )));
+    }
+    let f = &t.fine;
+    if (f.dt_s - 0.001).abs() > 1e-12 {
+        return Err(bad(format!(
+            "fine samples every {} s, expected 0.001",
+            f.dt_s
+        )));
+    }
+    let samples: Vec<ReferenceSample> = (0..f.len())
+        .map(|k| ReferenceSample::from_joints(robot, f.q_rad[k], f.qd_rad_s[k], f.tau_nm[k]))
+        .collect();
+    let flight_start_index = f
+        .phase
+        .iter()
+        .position(|p| *p == jump_trajopt::Phase::Flight)
+        .ok_or_else(|| bad("no flight phase".into()))?;
+    let pose = |p: [f64; 3]| PlanarPose {
+        x_m: p[0],
+        z_m: p[1],
+        pitch_rad: p[2],
+    };
+    let landing_q_rad = *f.q_rad.last().ok_or_else(|| bad("no samples".into()))?;
+    let r = JumpReference {
+        name: name.to_owned(),
+        samples,
+        flight_start_index,
+        start: pose(t.initial_trunk),
+        goal: pose(t.landing_trunk),
+        landing_q_rad,
+        platform_height_m: t.goal.z_m,
+    };
+    r.validate()?;
+    Ok(r)
+}
+
+/// Loads every `*.json` trajectory file in `dir` (sorted by file name) as references.
+///
+/// # Errors
+/// [`Error::Library`] naming the file for an unreadable or invalid file (unknown schema
+/// version, wrong shapes), [`Error::InvalidReference`] for a file that cannot be tracked, and
+/// an error if the folder holds no trajectory.
+pub fn load_library(robot: &Robot, dir: &std::path::Path) -> Result<Vec<JumpReference>> {
+    let io = |e: std::io::Error| Error::Library {
+        path: dir.display().to_string(),
+        reason: e.to_string(),
+    };
+    let mut files: Vec<_> = std::fs::read_dir(dir)
+        .map_err(io)?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        return Err(Error::Library {
+            path: dir.display().to_string(),
+            reason: "no *.json trajectory files".into(),
+        });
+    }
+    files
+        .iter()
+        .map(|p| {
+            let t = jump_trajopt::JumpTrajectory::load(p).map_err(|e| Error::Library {
+                path: p.display().to_string(),
+                reason: e.to_string(),
+            })?;
+            let name = p
+                .file_stem()
+                .map_or("trajectory".into(), |s| s.to_string_lossy().into_owned());
+            from_trajectory(robot, &name, &t)
+        })
+        .collect()
 }

@@ -34,6 +34,33 @@ pub(crate) struct TrainConfig {
     pub(crate) sac: SacSettings,
     /// Loop settings.
     pub(crate) train: TrainSettings,
+    /// The jump environment (used when `env = "jump"`).
+    pub(crate) jump: JumpConfig,
+}
+
+/// The jump environment of a training run.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub(crate) struct JumpConfig {
+    /// Folder of trajectory files (`jumpctl trajopt --all` writes `assets/trajectories`).
+    pub(crate) trajectories: PathBuf,
+    /// Noise preset name (`ideal`, `blocks-5cm`, `blocks-10cm`); overrides `env.noise`.
+    pub(crate) noise: Option<String>,
+    /// `high` or `low` joint gains; overrides `env.controller.joint`.
+    pub(crate) gains: Option<String>,
+    /// Everything else of the environment.
+    pub(crate) env: serde_json::Value,
+}
+
+impl Default for JumpConfig {
+    fn default() -> Self {
+        Self {
+            trajectories: PathBuf::from("assets/trajectories"),
+            noise: None,
+            gains: None,
+            env: serde_json::Value::Object(Default::default()),
+        }
+    }
 }
 
 /// Arguments of `jumpctl train`.
@@ -97,12 +124,41 @@ pub(crate) fn run(args: &TrainArgs) -> anyhow::Result<()> {
         .unwrap_or_else(|| PathBuf::from(format!("runs/{stem}-seed{}", cfg.seed)));
     match cfg.env {
         EnvKind::Pendulum => train(&cfg, Pendulum::new(), &out, args.resume),
-        EnvKind::Jump => bail!(
-            "{}: env = \"jump\" needs the optimized trajectory library, which this build cannot \
-             load yet (see the jump-env README); use env = \"pendulum\" to check SAC",
-            args.config.display()
-        ),
+        EnvKind::Jump => train_jump(&cfg, &out, args.resume),
     }
+}
+
+#[cfg(feature = "mujoco")]
+fn train_jump(cfg: &TrainConfig, out: &Path, resume: bool) -> anyhow::Result<()> {
+    let mut settings: jump_env::EnvSettings = serde_json::from_value(cfg.jump.env.clone())
+        .context("[jump.env]: not valid environment settings")?;
+    if let Some(n) = &cfg.jump.noise {
+        settings.noise = n.parse::<jump_env::NoisePreset>()?.settings();
+    }
+    match cfg.jump.gains.as_deref() {
+        None => {}
+        Some("high") => {
+            settings.controller.joint = jump_control::ControllerSettings::high_gains().joint
+        }
+        Some("low") => {
+            settings.controller.joint = jump_control::ControllerSettings::low_gains().joint
+        }
+        Some(other) => bail!("[jump] gains = {other:?}: use \"high\" or \"low\""),
+    }
+    let robot = a1_model::Robot::a1();
+    let refs = jump_env::load_library(&robot, &cfg.jump.trajectories).with_context(|| {
+        format!(
+            "loading {} (run `jumpctl trajopt --all`)",
+            cfg.jump.trajectories.display()
+        )
+    })?;
+    let env = jump_env::JumpEnv::new(settings, refs)?;
+    train(cfg, env, out, resume)
+}
+
+#[cfg(not(feature = "mujoco"))]
+fn train_jump(_cfg: &TrainConfig, _out: &Path, _resume: bool) -> anyhow::Result<()> {
+    bail!("env = \"jump\" needs the simulator: build jumpctl with `--features mujoco`")
 }
 
 fn train<E: Env>(cfg: &TrainConfig, env: E, out: &Path, resume: bool) -> anyhow::Result<()> {

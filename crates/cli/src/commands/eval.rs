@@ -1,0 +1,187 @@
+//! `jumpctl eval`: the feed-forward baseline (or a trained policy) over seeded episodes of the
+//! jump library, with a summary table, a CSV of every episode and a JSON summary.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::Context;
+use indicatif::{ProgressBar, ProgressStyle};
+use jump_control::ControllerSettings;
+use jump_env::{
+    ActionSource, EnvSettings, EvalSummary, FeedForward, NoisePreset, evaluate, load_library,
+};
+use motor_limits::LimitMode;
+
+use crate::commands::fs::write_atomic;
+
+/// The paper's joint gain sets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum Gains {
+    /// Kp 300, Kd 3.
+    High,
+    /// Kp 100, Kd 2.
+    Low,
+}
+
+/// Arguments of `jumpctl eval`.
+#[derive(clap::Args, Debug)]
+pub(crate) struct EvalArgs {
+    /// `feedforward` for the baseline, or the path of an exported policy (`policy.sacp`).
+    #[arg(long, default_value = "feedforward")]
+    policy: String,
+    /// Noise preset: ideal, blocks-5cm, blocks-10cm.
+    #[arg(long, default_value = "ideal")]
+    noise: String,
+    /// Joint gains.
+    #[arg(long, value_enum, default_value_t = Gains::High)]
+    gains: Gains,
+    /// Motor limits of the controller: saturate, voltage, voltage-and-power.
+    #[arg(long, default_value = "voltage-and-power")]
+    limits: String,
+    /// Make the simulated motors obey these limits as physics (e.g. voltage-and-power).
+    #[arg(long)]
+    plant_limits: Option<String>,
+    /// Episodes.
+    #[arg(long, default_value_t = 100)]
+    episodes: usize,
+    /// First episode seed (episode i uses seed + i).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Worker threads.
+    #[arg(long, default_value_t = 2)]
+    threads: usize,
+    /// Folder of trajectory files.
+    #[arg(long, default_value = "assets/trajectories")]
+    trajectories: PathBuf,
+    /// Output folder for episodes.csv and summary.json.
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+fn parse_mode(s: &str) -> anyhow::Result<LimitMode> {
+    toml::Value::String(s.to_owned())
+        .try_into()
+        .with_context(|| format!("unknown limit mode '{s}' (saturate, voltage, voltage-and-power)"))
+}
+
+pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
+    let noise: NoisePreset = args.noise.parse()?;
+    let mut controller = match args.gains {
+        Gains::High => ControllerSettings::high_gains(),
+        Gains::Low => ControllerSettings::low_gains(),
+    };
+    controller.limit_mode = parse_mode(&args.limits)?;
+    let plant_limits = args.plant_limits.as_deref().map(parse_mode).transpose()?;
+    let settings = EnvSettings {
+        controller,
+        noise: noise.settings(),
+        plant_limits,
+        ..EnvSettings::default()
+    };
+    let robot = a1_model::Robot::a1();
+    let refs = load_library(&robot, &args.trajectories).with_context(|| {
+        format!(
+            "loading the jump library from {} (run `jumpctl trajopt --all`)",
+            args.trajectories.display()
+        )
+    })?;
+    let policy;
+    let source: &dyn ActionSource = if args.policy == "feedforward" {
+        &FeedForward
+    } else {
+        policy = sac::Policy::load(std::path::Path::new(&args.policy))
+            .with_context(|| format!("loading the policy {}", args.policy))?;
+        &policy
+    };
+    let bar = ProgressBar::new(args.episodes as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} episodes")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let reports = evaluate(
+        &settings,
+        &refs,
+        source,
+        args.episodes,
+        args.seed,
+        args.threads,
+        &|n| bar.set_position(n as u64),
+    )?;
+    bar.finish_and_clear();
+    let s = EvalSummary::of(&reports);
+    println!(
+        "policy {} | noise {} | gains {:?} | limits {} | plant {} | {} episodes over {} jumps, seeds {}..{}",
+        args.policy,
+        noise.name(),
+        args.gains,
+        args.limits,
+        args.plant_limits.as_deref().unwrap_or("ideal motors"),
+        s.episodes,
+        refs.len(),
+        args.seed,
+        args.seed + args.episodes as u64
+    );
+    println!(
+        "reward          {:>8.2} ± {:.2}",
+        s.reward.mean, s.reward.std
+    );
+    println!("success rate    {:>8.1} %", 100.0 * s.success_rate);
+    println!(
+        "landing error   {:>8.3} ± {:.3} m",
+        s.landing_error_m.mean, s.landing_error_m.std
+    );
+    println!(
+        "peak voltage    {:>8.2} V (max {:.2})",
+        s.peak_voltage_v.mean, s.max_peak_voltage_v
+    );
+    println!(
+        "peak power      {:>8.0} W (max {:.0})",
+        s.peak_power_w.mean, s.max_peak_power_w
+    );
+    println!("unstable        {:>8}", s.unstable);
+    let out = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from(
+            format!(
+                "runs/eval-{}-{}-{:?}-seed{}",
+                args.policy.replace('/', "_"),
+                noise.name(),
+                args.gains,
+                args.seed
+            )
+            .to_lowercase(),
+        )
+    });
+    let mut csv = String::from(
+        "seed,reference,reward,landing_error_m,final_roll_deg,final_pitch_deg,success,peak_voltage_v,peak_power_w,unstable,block_fr_m,block_fl_m,block_rr_m,block_rl_m,mass_scale,inertia_scale\n",
+    );
+    for r in &reports {
+        let b = r.noise.block_heights_m;
+        let _ = writeln!(
+            csv,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            r.seed,
+            r.reference,
+            r.reward,
+            r.landing_error_m,
+            r.final_roll_deg,
+            r.final_pitch_deg,
+            r.success,
+            r.peak_voltage_v,
+            r.peak_power_w,
+            r.unstable,
+            b[0],
+            b[1],
+            b[2],
+            b[3],
+            r.noise.mass_scale,
+            r.noise.inertia_scale
+        );
+    }
+    write_atomic(&out.join("episodes.csv"), csv.as_bytes())?;
+    write_atomic(
+        &out.join("summary.json"),
+        serde_json::to_string_pretty(&s)?.as_bytes(),
+    )?;
+    println!("wrote {}/episodes.csv and summary.json", out.display());
+    Ok(())
+}
