@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Every test of the workspace: formatting, lints, unit/integration/doc tests of the default members
-# (no simulator), then the MuJoCo-backed crates, then the docs.
+# (no simulator), then the MuJoCo-backed crates, the Python package, then the docs.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -15,6 +15,8 @@ echo "== tests: default members (no simulator)"
 cargo test --locked
 echo "== tests: simulator-backed crates"
 cargo test --locked -p sim-mujoco -p jump-env -p model-gap -p cli --features cli/mujoco
+echo "== Python package (a1jump): maturin build into .venv, pytest"
+scripts/python-tests.sh
 echo "== docs"
 RUSTDOCFLAGS="-D warnings" cargo doc --locked --workspace --no-deps --features cli/mujoco
 echo "== all tests passed"
