@@ -538,3 +538,43 @@ impl Prepared {
         Ok(costs.iter().sum())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn savitzky_golay_weights_keep_quadratics() {
+        for m in [2, 6, 10] {
+            let w = sg_weights(m);
+            assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+            // A quadratic's centre value is reproduced exactly.
+            let f = |k: f64| 0.3 - 1.7 * k + 0.25 * k * k;
+            let v: f64 = w
+                .iter()
+                .enumerate()
+                .map(|(i, wi)| wi * f(i as f64 - m as f64))
+                .sum();
+            assert!((v - f(0.0)).abs() < 1e-10, "m {m}: {v}");
+        }
+    }
+
+    #[test]
+    fn noise_estimate_recovers_white_noise_on_a_smooth_signal() {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, Normal};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+        let n = Normal::new(0.0, 0.01).unwrap();
+        let samples: Vec<Sample> = (0..4000)
+            .map(|k| {
+                let t = k as f64 * 0.001;
+                let mut s = Sample::at_rest(t, [0.0, 0.0, 0.27], [0.0; NUM_JOINTS]);
+                s.q_rad[3] = (2.0 * t).sin() + n.sample(&mut rng);
+                s
+            })
+            .collect();
+        let sigma = estimate_noise(&samples);
+        assert!((sigma[3] - 0.01).abs() < 0.001, "{}", sigma[3]);
+        assert!(sigma[4] < 1e-9);
+    }
+}

@@ -36,6 +36,13 @@ pub struct GapSettings {
     /// Complexity penalty: each added parameter must remove at least this fraction of the
     /// remaining held-out gap (above the noise floor), else the simpler model is kept.
     pub min_gain_per_parameter: f64,
+    /// A further effect must also lower the held-out cost by this multiple of the noise floor.
+    pub min_gain_over_noise: f64,
+    /// No further effect is tried once the held-out cost is below this multiple of the floor.
+    pub stop_below_noise_ratio: f64,
+    /// The named effects must bring the held-out cost below this multiple of the (corrected
+    /// model's) noise floor; otherwise the outcome is "unexplained residual".
+    pub max_final_over_noise: f64,
     /// Seed of the noise-floor simulation.
     pub seed: u64,
     /// Nominal scene (the model being corrected). Its time step is replaced by the log's.
@@ -52,6 +59,9 @@ impl Default for GapSettings {
             min_gap_over_noise: 2.0,
             min_explained_fraction: 0.5,
             min_gain_per_parameter: 0.3,
+            min_gain_over_noise: 0.5,
+            stop_below_noise_ratio: 1.5,
+            max_final_over_noise: 6.0,
             seed: 0,
             scene: SceneSettings::default(),
         }
@@ -141,6 +151,8 @@ pub struct GapAnalysis {
     pub noise_floor_cost: f64,
     /// Held-out cost of the corrected model.
     pub final_held_out_cost: f64,
+    /// Noise floor re-estimated with the corrected model.
+    pub final_noise_floor_cost: f64,
     /// The greedy rounds.
     pub rounds: Vec<Round>,
     /// Where the held-out residual lives, before and after.
@@ -184,10 +196,11 @@ pub struct LogSummary {
 }
 
 impl GapAnalysis {
-    /// Held-out gap reduction: 1 - final / nominal (costs above the noise floor).
+    /// Held-out gap reduction: 1 - (final - final floor) / (nominal - nominal floor), the costs
+    /// above the noise floor of each model.
     pub fn gap_reduction(&self) -> f64 {
         let excess0 = (self.nominal_held_out_cost - self.noise_floor_cost).max(1e-12);
-        let excess1 = (self.final_held_out_cost - self.noise_floor_cost).max(0.0);
+        let excess1 = (self.final_held_out_cost - self.final_noise_floor_cost).max(0.0);
         1.0 - excess1 / excess0
     }
 
@@ -217,10 +230,11 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
     let nominal = Plant::new(&scene, &Effects::nominal())?;
     let nominal_held = prep.simulate(&nominal, &held)?;
     let s0 = total_cost(&nominal_held);
-    let noise_floor = prep.noise_floor_cost(&nominal, settings.seed)?;
+    let nominal_noise_floor = prep.noise_floor_cost(&nominal, settings.seed)?;
+    let mut noise_floor = nominal_noise_floor;
     let mut evaluations = 2;
     let compare_s = t0.elapsed().as_secs_f64();
-    tracing::info!(s0, noise_floor, "nominal held-out cost");
+    tracing::info!(s0, nominal_noise_floor, "nominal held-out cost");
 
     let t1 = Instant::now();
     let mut rounds = Vec::new();
@@ -276,12 +290,13 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
             let Some(best) = cands.first().cloned() else {
                 break;
             };
-            let bar = if round == 0 {
-                settings.min_explained_fraction
+            let accepted = if round == 0 {
+                best.explained_fraction >= settings.min_explained_fraction
             } else {
-                settings.min_gain_per_parameter
+                best.explained_fraction >= settings.min_gain_per_parameter
+                    && current_cost - best.held_out_cost
+                        >= settings.min_gain_over_noise * noise_floor
             };
-            let accepted = best.explained_fraction >= bar;
             rounds.push(Round {
                 base: current.clone(),
                 start_held_out_cost: current_cost,
@@ -319,15 +334,33 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
             current = best.fit.effects(&Effects::nominal());
             current_cost = best.held_out_cost;
             current_fit = Some(best.fit);
-            if current_cost <= settings.min_gap_over_noise * noise_floor {
+            // The noise floor depends on the dynamics (more vigorous motion amplifies the start
+            // state's noise more): re-estimate it with the corrected model.
+            noise_floor = prep.noise_floor_cost(&Plant::new(&scene, &current)?, settings.seed)?;
+            evaluations += 1;
+            if current_cost <= settings.stop_below_noise_ratio * noise_floor {
                 break;
             }
         }
     }
     if outcome == Outcome::Identified {
-        let plant = Plant::new(&scene, &current)?;
-        current_held = prep.simulate(&plant, &held)?;
-        evaluations += 1;
+        if current_cost > settings.max_final_over_noise * noise_floor {
+            // The named effects leave a residual far above the noise: they do not explain the
+            // gap, they only absorb part of it. Do not name them.
+            tracing::info!(
+                current_cost,
+                noise_floor,
+                "named effects leave a real residual"
+            );
+            outcome = Outcome::UnexplainedResidual;
+            identified.clear();
+            current = Effects::nominal();
+            noise_floor = nominal_noise_floor;
+        } else {
+            let plant = Plant::new(&scene, &current)?;
+            current_held = prep.simulate(&plant, &held)?;
+            evaluations += 1;
+        }
     }
     let fit_s = t1.elapsed().as_secs_f64();
 
@@ -353,7 +386,8 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
             window_s: settings.compare.window_s,
         },
         nominal_held_out_cost: s0,
-        noise_floor_cost: noise_floor,
+        noise_floor_cost: nominal_noise_floor,
+        final_noise_floor_cost: noise_floor,
         final_held_out_cost: total_cost(&current_held),
         rounds,
         breakdown: bd,

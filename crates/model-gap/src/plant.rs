@@ -239,3 +239,37 @@ impl PlantSim {
         self.dt_s
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn delay_interpolates_between_ticks_and_strength_scales() {
+        let e = Effects::parse("actuation-delay=0.0025,motor-strength=0.5").unwrap_or_default();
+        let plant = Plant::new(&SceneSettings::default(), &e).unwrap();
+        let mut sim = plant.sim().unwrap();
+        let robot = plant.scene().robot().clone();
+        let past: Vec<[f64; NUM_JOINTS]> = (0..5).map(|k| [k as f64; NUM_JOINTS]).collect();
+        sim.reset(
+            &InitialState::at_rest(robot.nominal_standing_height_m(), robot.home_pose()),
+            &past,
+        )
+        .unwrap();
+        // Newest first: now = 10, then 4, 3, 2, 1, 0. A 2.5-tick delay is halfway between
+        // 2 ticks ago (3) and 3 ticks ago (2): 2.5, times the strength 0.5.
+        let tau = sim.applied_torque(&[10.0; NUM_JOINTS]).unwrap();
+        assert!((tau[0] - 1.25).abs() < 1e-12, "{}", tau[0]);
+    }
+
+    #[test]
+    fn voltage_limit_uses_motor_limits() {
+        let e = Effects::parse("voltage-limit=10").unwrap_or_default();
+        let a = Actuation::new(&e).unwrap();
+        let (model, mode) = a.limits.unwrap();
+        assert_eq!(mode, LimitMode::Voltage);
+        assert_eq!(model.battery_voltage_v(), 10.0);
+        let p = Actuation::new(&Effects::parse("power-limit=300").unwrap_or_default()).unwrap();
+        assert_eq!(p.limits.unwrap().1, LimitMode::VoltageAndPower);
+    }
+}

@@ -126,13 +126,15 @@ pub fn write_report(
             let _ = writeln!(
                 w,
                 "**Unexplained residual.** The held-out gap is {:.1}x the noise floor, so the model \
-                 really misses something, but no effect of the library explains enough of it{}. \
-                 See \"Where the gap lives\" for where it is.\n",
+                 really misses something, but no effect of the library explains it{}. No effect is \
+                 named and the overlay is the nominal model. See \"Where the gap lives\" for where it is.\n",
                 ratio,
                 best.map(|b| format!(
-                    " (the best, {}, removes only {} of the gap above noise; the bar is 50 %)",
+                    " (the best single candidate, {}, removes {} of the gap above noise but leaves \
+                     {:.1}x the noise floor; a named effect must remove at least 50 % and end below 6x)",
                     b.kind,
-                    pct(b.explained_fraction)
+                    pct(b.explained_fraction),
+                    b.held_out_cost / a.noise_floor_cost.max(1e-300)
                 ))
                 .unwrap_or_default()
             );
@@ -169,12 +171,13 @@ pub fn write_report(
     let _ = writeln!(w, "## The gap, before and after (held-out windows)\n");
     let _ = writeln!(
         w,
-        "| | held-out cost | over noise floor |\n|---|---|---|\n| noise floor (perfect model + sensor noise) | {:.4e} | 1.00x |\n| nominal model | {:.4e} | {:.2}x |\n| corrected model | {:.4e} | {:.2}x |\n",
+        "| | held-out cost | over noise floor |\n|---|---|---|\n| noise floor (perfect model + sensor noise) | {:.4e} | 1.00x |\n| nominal model | {:.4e} | {:.2}x |\n| corrected model | {:.4e} | {:.2}x (its own noise floor: {:.4e}) |\n",
         a.noise_floor_cost,
         a.nominal_held_out_cost,
         ratio,
         a.final_held_out_cost,
-        a.final_held_out_cost / a.noise_floor_cost.max(1e-300)
+        a.final_held_out_cost / a.final_noise_floor_cost.max(1e-300),
+        a.final_noise_floor_cost
     );
     let _ = writeln!(
         w,

@@ -1,0 +1,63 @@
+//! Shared helpers of the workflow tests.
+#![allow(dead_code, clippy::unwrap_used, clippy::print_stdout)]
+
+use model_gap::{EffectKind, Effects, GapAnalysis, GapSettings, RecordSettings, analyze, record};
+
+/// Records `secs` of the default sweep with the hidden `spec` and seed, and analyses it.
+pub(crate) fn run(spec: &str, secs: f64, seed: u64) -> GapAnalysis {
+    let effects = Effects::parse(spec).unwrap();
+    let log = record(
+        &RecordSettings {
+            duration_s: secs,
+            seed,
+            ..RecordSettings::default()
+        },
+        &effects,
+    )
+    .unwrap();
+    let t = std::time::Instant::now();
+    let a = analyze(&log, &GapSettings::default()).unwrap();
+    println!(
+        "hidden [{spec}]: {:?} in {:.1} s; nominal {:.3e}, noise floor {:.3e}, final {:.3e}, reduction {:.1} %",
+        a.outcome,
+        t.elapsed().as_secs_f64(),
+        a.nominal_held_out_cost,
+        a.noise_floor_cost,
+        a.final_held_out_cost,
+        100.0 * a.gap_reduction()
+    );
+    for r in &a.rounds {
+        for c in r.candidates.iter().take(3) {
+            println!(
+                "   {} -> {:?} explained {:.3}",
+                c.kind, c.fit.values, c.explained_fraction
+            );
+        }
+    }
+    a
+}
+
+/// Asserts that `kind` hidden at `value` is named first, within 20 %, with >= 70 % reduction.
+pub(crate) fn assert_identified_alone(kind: EffectKind, value: f64, secs: f64) {
+    let a = run(&format!("{kind}={value}"), secs, 7);
+    assert_eq!(a.outcome, model_gap::Outcome::Identified, "{kind}");
+    let first = &a.identified[0];
+    assert_eq!(first.kind, kind, "named {} instead of {kind}", first.kind);
+    let rel = (first.value - value).abs() / value.abs();
+    assert!(
+        rel <= 0.2,
+        "{kind}: fitted {} vs hidden {value} ({:.1} % off)",
+        first.value,
+        100.0 * rel
+    );
+    assert!(
+        a.gap_reduction() >= 0.7,
+        "{kind}: held-out gap shrank by only {:.1} %",
+        100.0 * a.gap_reduction()
+    );
+    assert!(
+        first.ci95[0] <= first.value && first.value <= first.ci95[1],
+        "{kind}: CI {:?}",
+        first.ci95
+    );
+}

@@ -1,0 +1,102 @@
+//! The workflow end to end on short simulated recordings (MuJoCo): noise only, one hidden effect,
+//! the report and the overlay. The exhaustive per-effect suite is `tests/effects_suite.rs`
+//! (ignored by default; see there for the command).
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+
+use model_gap::{EffectKind, Effects, Outcome, Overlay};
+
+#[test]
+fn noise_only_reports_no_significant_effect() {
+    let a = common::run("", 2.5, 3);
+    assert_eq!(a.outcome, Outcome::NoSignificantEffect);
+    assert!(a.identified.is_empty());
+    assert!(a.effects.is_empty());
+    let ratio = a.nominal_held_out_cost / a.noise_floor_cost;
+    assert!(ratio < 2.0, "gap over noise {ratio}");
+}
+
+#[test]
+fn hidden_damping_is_named_fitted_and_written_to_a_loadable_overlay_and_report() {
+    let a = common::run("joint-damping=0.5", 2.5, 11);
+    assert_eq!(a.outcome, Outcome::Identified);
+    let e = &a.identified[0];
+    assert_eq!(e.kind, EffectKind::JointDamping);
+    assert!((e.value - 0.5).abs() <= 0.1, "fitted {}", e.value);
+    assert!(a.gap_reduction() >= 0.7, "reduction {}", a.gap_reduction());
+    // The corrected model replays the whole log better than the nominal one.
+    let (n, c) = (
+        a.replay_nominal.clone().unwrap(),
+        a.replay_corrected.clone().unwrap(),
+    );
+    assert!(
+        c.rms_joint_error_rad < n.rms_joint_error_rad,
+        "{c:?} vs {n:?}"
+    );
+
+    let dir = tempfile::tempdir().unwrap();
+    let log = model_gap::log::MeasuredLog::default();
+    let files = model_gap::write_report(
+        dir.path(),
+        "test",
+        &log,
+        &[],
+        &a,
+        &sim_mujoco::SceneSettings::default(),
+    );
+    // The report needs the log's samples for the trace plot; an empty log must not panic but
+    // the real call below is what users get.
+    drop(files);
+    let log = model_gap::record(
+        &model_gap::RecordSettings {
+            duration_s: 2.5,
+            seed: 11,
+            ..Default::default()
+        },
+        &Effects::parse("joint-damping=0.5").unwrap(),
+    )
+    .unwrap();
+    let files = model_gap::write_report(
+        dir.path(),
+        "damping.csv",
+        &log,
+        &[],
+        &a,
+        &sim_mujoco::SceneSettings::default(),
+    )
+    .unwrap();
+    let md = std::fs::read_to_string(&files.report).unwrap();
+    assert!(md.contains("joint-damping"), "{md}");
+    assert!(md.contains("Where the gap lives"));
+    for p in &files.plots {
+        let bytes = std::fs::read(p).unwrap();
+        assert!(
+            bytes.len() > 1000 && bytes.starts_with(b"\x89PNG"),
+            "{}",
+            p.display()
+        );
+    }
+    let overlay = Overlay::load(&files.overlay).unwrap();
+    assert_eq!(overlay.effects().unwrap(), a.effects);
+    assert_eq!(overlay.scene.joint_damping_nm_s_per_rad, Some(e.value));
+    let plant = overlay.plant().unwrap();
+    assert_eq!(plant.effects(), &a.effects);
+}
+
+#[test]
+fn effect_specs_parse_and_reject_bad_input() {
+    let e = Effects::parse("joint-friction=1.0, payload=1.5").unwrap();
+    assert_eq!(e.get(EffectKind::JointFriction), Some(1.0));
+    assert_eq!(e.get(EffectKind::Payload), Some(1.5));
+    assert_eq!(Effects::parse(&e.to_spec()).unwrap(), e);
+    for bad in [
+        "friction=1",
+        "payload",
+        "payload=abc",
+        "payload=-1",
+        "payload=1,payload=2",
+    ] {
+        assert!(Effects::parse(bad).is_err(), "{bad}");
+    }
+}
