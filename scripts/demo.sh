@@ -1,9 +1,53 @@
 #!/usr/bin/env bash
-# The main job: set up, build jumpctl with the simulator, and run the end-to-end demo.
-# For now the demo is `jumpctl stand` (the A1 holding its home pose under joint PD in MuJoCo).
+# The main job, end to end and quick (a few minutes on 2 cores): set up, build jumpctl with the
+# simulator, optimize a 0.6 m jump, evaluate the feed-forward baseline on it in MuJoCo (ideal
+# ground and 5 cm blocks), train SAC foot offsets briefly, evaluate the trained policy, and write
+# a small report to runs/demo/REPORT.md. Numbers are real and honest: the short training is far
+# from the paper's (see README).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 scripts/setup.sh
+unset RUSTFLAGS
 cargo build --release --locked -p cli --features mujoco
-target/release/jumpctl stand --seconds 3
+j=target/release/jumpctl
+demo=runs/demo
+mkdir -p "$demo"
+
+echo "== the robot stands (1 s)"
+$j stand --seconds 1 --every 0.25
+
+echo "== optimize a jump: 0.6 m forward onto flat ground"
+$j trajopt --x 0.6 --z 0.0 --out "$demo/trajectories"
+
+echo "== the feed-forward baseline in MuJoCo"
+$j eval --trajectories "$demo/trajectories" --noise ideal --episodes 10 --out "$demo/eval-baseline-ideal"
+$j eval --trajectories "$demo/trajectories" --noise blocks-5cm --episodes 20 --out "$demo/eval-baseline-blocks5"
+
+echo "== a short SAC training of the foot offsets (blocks up to 5 cm)"
+cat > "$demo/train.toml" <<TOML
+seed = 0
+env = "jump"
+[jump]
+trajectories = "$demo/trajectories"
+noise = "blocks-5cm"
+gains = "high"
+[sac]
+hidden_sizes = [256, 256]
+learning_starts = 500
+[train]
+total_steps = 2000
+eval_every_steps = 1000
+eval_episodes = 5
+checkpoint_every_steps = 1000
+progress_every_steps = 100
+TOML
+$j train --config "$demo/train.toml" --out "$demo/train"
+$j eval --trajectories "$demo/trajectories" --noise blocks-5cm --episodes 20 \
+  --policy "$demo/train/policy.sacp" --out "$demo/eval-policy-blocks5"
+
+$j report --out "$demo/REPORT.md" --command "scripts/demo.sh" \
+  --eval "baseline, ideal=$demo/eval-baseline-ideal" "baseline, blocks 5 cm=$demo/eval-baseline-blocks5" \
+         "SAC 2000 steps, blocks 5 cm=$demo/eval-policy-blocks5" \
+  --train "$demo/train"
+cat "$demo/REPORT.md"

@@ -21,6 +21,8 @@ enum Command {
     Version,
     /// Train a SAC policy from an experiment config (TOML); `--resume` continues a run.
     Train(commands::train::TrainArgs),
+    /// Gather evaluation summaries and training runs into a Markdown report.
+    Report(commands::report::ReportArgs),
     /// Optimize one jump (`--x --z`) or the 13-jump library (`--all`) into trajectory files.
     Trajopt(commands::trajopt::TrajoptArgs),
     /// Evaluate the feed-forward baseline or a trained policy on the jump library.
@@ -55,6 +57,7 @@ fn main() -> anyhow::Result<()> {
         Command::Version => commands::version(),
         Command::Train(args) => commands::train::run(&args),
         Command::Trajopt(args) => commands::trajopt::run(&args),
+        Command::Report(args) => commands::report::run(&args),
         #[cfg(feature = "mujoco")]
         Command::Eval(args) => commands::eval::run(&args),
         #[cfg(feature = "mujoco")]

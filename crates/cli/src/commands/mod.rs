@@ -9,6 +9,7 @@ pub(crate) mod fs;
 pub(crate) mod gap;
 #[cfg(feature = "mujoco")]
 pub(crate) mod record;
+pub(crate) mod report;
 #[cfg(feature = "mujoco")]
 pub(crate) mod stand;
 pub(crate) mod train;
