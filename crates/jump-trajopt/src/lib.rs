@@ -1,12 +1,28 @@
-//! Three-phase direct-collocation jump trajectory optimizer (faer + clarabel SQP).
+#![doc = include_str!("../README.md")]
+// Index loops mirror the matrix formulas (rows i, columns j) throughout the numeric code.
+#![allow(clippy::needless_range_loop)]
 
 mod error;
+mod library;
 mod model;
 mod motor;
+mod qp;
+mod replay;
 mod settings;
+mod solution;
+mod sqp;
+mod trajectory;
 mod transcription;
 
 pub use error::{Error, Result};
+pub use library::{
+    LIBRARY_GOALS, LibraryProgress, library_goals, save_library, solve_library,
+    trajectory_file_name,
+};
 pub use model::{FOOT_FRONT, FOOT_REAR, NQ, NU, PlanarModel, PointSet, RigidBodyTerms};
+pub use replay::{ReplayReport, replay};
 pub use settings::{CostWeights, MinNormalForces, PhaseDurations, SqpSettings, TrajoptSettings};
+pub use solution::{PlanarKnot, Solution, SqpProgress, solve, solve_with_progress};
+pub use sqp::{SolveStats, SolveStatus};
+pub use trajectory::{JOINT_NAMES, JumpTrajectory, NUM_JOINTS, SCHEMA_VERSION, Samples};
 pub use transcription::{JumpGoal, Phase};

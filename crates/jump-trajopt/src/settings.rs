@@ -81,12 +81,21 @@ pub struct SqpSettings {
     pub violation_tol: f64,
     /// ... and the max-norm of the step, relative to `1 + |x|`, is below this.
     pub step_tol: f64,
-    /// Diagonal added to the (convexified) Lagrangian Hessian.
+    /// Initial diagonal added to the (convexified) Lagrangian Hessian; adapted every iteration
+    /// (x10 after a shortened step, /4 after a full one).
     pub hessian_regularization: f64,
+    /// Smallest adaptive regularization (default = the initial one, i.e. adaptation off: with
+    /// smaller values the SQP took long steps the line search then cut, see the README).
+    pub min_regularization: f64,
     /// Armijo sufficient-decrease constant of the merit line search.
     pub armijo: f64,
     /// Smallest line-search step before the iteration is declared stalled.
     pub min_step: f64,
+    /// Initial l1 penalty of the merit function and the elastic QP.
+    pub initial_penalty: f64,
+    /// Largest penalty; a linearization still infeasible there for 5 iterations means
+    /// [`crate::SolveStatus::Infeasible`].
+    pub max_penalty: f64,
 }
 
 impl Default for SqpSettings {
@@ -95,9 +104,12 @@ impl Default for SqpSettings {
             max_iterations: 150,
             violation_tol: 1e-6,
             step_tol: 1e-6,
-            hessian_regularization: 1e-6,
+            hessian_regularization: 1e-4,
+            min_regularization: 1e-4,
             armijo: 1e-4,
             min_step: 1e-6,
+            initial_penalty: 100.0,
+            max_penalty: 1e6,
         }
     }
 }
@@ -120,6 +132,11 @@ pub struct TrajoptSettings {
     pub knee_clearance_m: f64,
     /// Swing-foot clearance above the ground/platform (beyond the foot radius), m.
     pub foot_clearance_m: f64,
+    /// How far below the ground a swing foot may be (absorbs the O(dt^2) drift of the stance
+    /// foot under the velocity-level contact constraint), m.
+    pub swing_foot_tolerance_m: f64,
+    /// Pin each stance foot to its initial position at its lift-off knot (off: over-constrains).
+    pub pin_liftoff: bool,
     /// The landing platform starts this far behind the rear foot's landing point, m.
     pub platform_margin_m: f64,
     /// Width of the smoothed platform edge (tanh profile), m.
@@ -152,6 +169,8 @@ impl Default for TrajoptSettings {
             hip_clearance_m: 0.07,
             knee_clearance_m: 0.05,
             foot_clearance_m: 0.0,
+            swing_foot_tolerance_m: 0.002,
+            pin_liftoff: false,
             platform_margin_m: 0.1,
             platform_edge_width_m: 0.01,
             pitch_bound_deg: Some(45.0),
@@ -232,6 +251,7 @@ impl TrajoptSettings {
             ("knee_clearance_m", self.knee_clearance_m),
             ("foot_clearance_m", self.foot_clearance_m),
             ("platform_margin_m", self.platform_margin_m),
+            ("swing_foot_tolerance_m", self.swing_foot_tolerance_m),
         ] {
             check(name, v, (0.0..1.0).contains(&v), "must lie in [0, 1) m")?;
         }

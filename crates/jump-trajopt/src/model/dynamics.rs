@@ -179,7 +179,9 @@ impl PlanarModel {
         let zero = T::from(0.0);
         let mut mass = [[zero; NQ]; NQ];
         let mut bias = [zero; NQ];
-        let mut bodies: Vec<(Body, f64, f64, [f64; 2], [usize; 3], usize)> = Vec::with_capacity(5);
+        // (body, mass, inertia, COM, columns of its angular-velocity Jacobian, how many)
+        type BodyRow = (Body, f64, f64, [f64; 2], [usize; 3], usize);
+        let mut bodies: Vec<BodyRow> = Vec::with_capacity(5);
         bodies.push((
             Body::Trunk,
             self.trunk_mass_kg,

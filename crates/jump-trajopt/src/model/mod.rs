@@ -75,7 +75,7 @@ impl PlanarModel {
 
     /// Joint limits of planar joint `j` (0 thigh_F, 1 calf_F, 2 thigh_R, 3 calf_R), rad.
     pub fn joint_limits_rad(&self, j: usize) -> [f64; 2] {
-        if j % 2 == 0 {
+        if j.is_multiple_of(2) {
             self.thigh_limits_rad
         } else {
             self.calf_limits_rad
@@ -135,7 +135,7 @@ fn a1_facts() -> PlanarModel {
         foot_radius_m: 0.02,
         joint_torque_limit_nm: 67.0,
         joint_speed_limit_rad_s: 21.0,
-        thigh_limits_rad: [-1.0472, 4.18879],
+        thigh_limits_rad: [-std::f64::consts::FRAC_PI_3, 4.18879],
         calf_limits_rad: [-2.69653, -0.916298],
     }
 }

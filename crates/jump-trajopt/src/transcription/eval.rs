@@ -52,6 +52,7 @@ impl Sink<'_> {
 struct KnotValues<T> {
     dynamics: [T; NQ],
     contact: [Option<[T; 2]>; 2],
+    pin: [Option<[T; 2]>; 2],
     clearance: Vec<T>,
 }
 
@@ -66,6 +67,28 @@ impl Transcription {
         for (knot, r) in self.knots.iter_mut().zip(rows) {
             knot.rows = r;
         }
+    }
+
+    /// Which rows are nonlinear (dynamics, contact, clearance, power): they get elastic slacks.
+    pub(crate) fn nonlinear_rows(&self) -> Vec<bool> {
+        let mut e = vec![false; self.m()];
+        for kn in &self.knots {
+            let r = &kn.rows;
+            for i in 0..NQ {
+                e[r.dynamics + i] = true;
+            }
+            for c in r.contact.iter().chain(&r.pin).flatten() {
+                e[*c] = true;
+                e[c + 1] = true;
+            }
+            for i in 0..kn.clearance.len() {
+                e[r.clearance + i] = true;
+            }
+            if let Some(p) = r.power {
+                e[p] = true;
+            }
+        }
+        e
     }
 
     /// Constraint values `c(x)`; with `jac`, also the Jacobian entries (fixed order).
@@ -101,6 +124,14 @@ impl Transcription {
             }
         }
         let pts = self.model.points(q);
+        let mut pin = [None, None];
+        for leg in 0..2 {
+            if knot.pin[leg] && self.settings.pin_liftoff {
+                let p0 = self.initial_feet_m[leg];
+                let p = pts.foot[leg];
+                pin[leg] = Some([p[0] - p0[0], p[1] - p0[1]]);
+            }
+        }
         let s = &self.settings;
         let clearance = knot
             .clearance
@@ -119,6 +150,7 @@ impl Transcription {
         KnotValues {
             dynamics,
             contact,
+            pin,
             clearance,
         }
     }
@@ -191,6 +223,18 @@ impl Transcription {
                         }
                     }
                 }
+                for leg in 0..2 {
+                    if let Some(pv) = kv.pin[leg] {
+                        rows.pin[leg] = Some(sink.c.len());
+                        for d in pv {
+                            let r = sink.row(d.re, 0.0, 0.0);
+                            let g = grad(&d);
+                            for j in 0..NQ {
+                                sink.entry(r, knot.q() + j, g[j]);
+                            }
+                        }
+                    }
+                }
                 rows.clearance = sink.c.len();
                 for d in &kv.clearance {
                     let r = sink.row(d.re, 0.0, f64::INFINITY);
@@ -209,6 +253,14 @@ impl Transcription {
                     if let Some(cv) = kv.contact[leg] {
                         rows.contact[leg] = Some(sink.c.len());
                         for d in cv {
+                            sink.row(d, 0.0, 0.0);
+                        }
+                    }
+                }
+                for leg in 0..2 {
+                    if let Some(pv) = kv.pin[leg] {
+                        rows.pin[leg] = Some(sink.c.len());
+                        for d in pv {
                             sink.row(d, 0.0, 0.0);
                         }
                     }
@@ -378,6 +430,11 @@ impl Transcription {
             for leg in 0..2 {
                 if let (Some(cv), Some(r)) = (kv.contact[leg], rows.contact[leg]) {
                     l += cv[0] * y[r] + cv[1] * y[r + 1];
+                }
+            }
+            for leg in 0..2 {
+                if let (Some(pv), Some(r)) = (kv.pin[leg], rows.pin[leg]) {
+                    l += pv[0] * y[r] + pv[1] * y[r + 1];
                 }
             }
             for (i, d) in kv.clearance.iter().enumerate() {

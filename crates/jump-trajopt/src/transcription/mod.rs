@@ -17,7 +17,11 @@
 //!   of its contact phases; its position is fixed only through the initial configuration. Fixing
 //!   both the position and the velocity at every knot would over-constrain the trapezoidal rule
 //!   (it forces the O(dt^2) curvature terms to vanish and freezes the robot); with the velocity form
-//!   the stance foot drifts only by O(dt^2) (reported as `max_foot_drift_m`, below 1 mm).
+//!   the stance foot drifts only by O(dt^2) (reported as `max_foot_drift_m`, about 0.3 mm).
+//!   Pinning the foot back to its initial position at lift-off (setting `pin_liftoff`) turned out
+//!   to over-constrain the problem just the same (the drift's sensitivity to the motion is
+//!   O(dt^2), so the linearizations become inconsistent), so it is off by default; instead the
+//!   swing-foot clearance allows `swing_foot_tolerance_m` (2 mm) below the ground.
 //! * Friction cone `|f_x| <= mu f_z`, minimum normal forces (bounds), joint position / speed /
 //!   torque bounds, the motor voltage `|alpha tau_m + beta qd| <= V_bat` per motor (linear), the
 //!   optional battery power `sum P_i <= P_bat` (nonlinear), an optional pitch bound, and clearance
@@ -28,7 +32,7 @@
 //!   platform).
 //! * Cost: `w_tau sum_k w_k |tau_k|^2 + w_term |qd_N[2..]|^2` with trapezoidal quadrature weights.
 
-mod eval;
+pub(crate) mod eval;
 
 use crate::error::{Error, Result};
 use crate::model::{FOOT_FRONT, FOOT_REAR, NQ, NU, PlanarModel};
@@ -108,6 +112,8 @@ pub(crate) struct Knot {
     pub(crate) weight_s: f64,
     /// Clearance points of this knot.
     pub(crate) clearance: Vec<ClearancePoint>,
+    /// Feet whose position is pinned to the initial one here (the last knot of their contact).
+    pub(crate) pin: [bool; 2],
     /// Row indices (filled by the row pass).
     pub(crate) rows: KnotRows,
 }
@@ -117,6 +123,7 @@ pub(crate) struct Knot {
 pub(crate) struct KnotRows {
     pub(crate) dynamics: usize,
     pub(crate) contact: [Option<usize>; 2],
+    pub(crate) pin: [Option<usize>; 2],
     pub(crate) clearance: usize,
     pub(crate) power: Option<usize>,
 }
@@ -243,11 +250,12 @@ impl Transcription {
                 // swing feet (not at the touchdown knot, where the landing pose puts them on the platform)
                 let last = p == 2 && i == steps[p];
                 for leg in 0..2 {
-                    if !contacts[leg] && !last && !(p == 1 && i == 0) {
+                    if !contacts[leg] && !last && (p != 1 || i != 0) {
                         clearance.push(ClearancePoint {
                             kind: PointKind::Foot,
                             leg,
-                            min_height_m: model.foot_radius_m + settings.foot_clearance_m,
+                            min_height_m: model.foot_radius_m + settings.foot_clearance_m
+                                - settings.swing_foot_tolerance_m,
                         });
                     }
                 }
@@ -258,12 +266,20 @@ impl Transcription {
                     force,
                     weight_s,
                     clearance,
+                    pin: [false; 2],
                     rows: KnotRows::default(),
                 };
                 off += knot.len();
                 knots.push(knot);
             }
             t_start += steps[p] as f64 * dt;
+        }
+        for k in 0..knots.len() - 1 {
+            for leg in 0..2 {
+                if knots[k].force[leg].is_some() && knots[k + 1].force[leg].is_none() {
+                    knots[k].pin[leg] = true;
+                }
+            }
         }
         let n = off;
         let mut x_lo = vec![f64::NEG_INFINITY; n];
@@ -290,10 +306,17 @@ impl Transcription {
             let fmin = &settings.min_normal_force;
             for leg in 0..2 {
                 if let Some(f) = knot.force[leg] {
-                    x_lo[f + 1] = match (knot.phase, leg) {
-                        (Phase::DoubleContact, FOOT_FRONT) => fmin.double_front_n,
-                        (Phase::DoubleContact, _) => fmin.double_rear_n,
-                        _ => fmin.rear_only_n,
+                    // at lift-off the force may unload to zero (the torque is continuous across
+                    // the switch, so a foot still pressing with the minimum force would be
+                    // driven into the ground right after it)
+                    x_lo[f + 1] = if knot.pin[leg] {
+                        0.0
+                    } else {
+                        match (knot.phase, leg) {
+                            (Phase::DoubleContact, FOOT_FRONT) => fmin.double_front_n,
+                            (Phase::DoubleContact, _) => fmin.double_rear_n,
+                            _ => fmin.rear_only_n,
+                        }
                     };
                 }
             }
@@ -335,24 +358,53 @@ impl Transcription {
         self.c_lo.len()
     }
 
-    /// Ranges of knots of each phase.
-    pub(crate) fn phase_knots(&self, phase: Phase) -> impl Iterator<Item = &Knot> {
-        self.knots.iter().filter(move |k| k.phase == phase)
-    }
-
-    /// The cold initial guess: every coordinate interpolated linearly in time from the initial
-    /// crouch to the touchdown pose, constant velocities, zero accelerations and torques, the
-    /// weight shared by the feet in contact.
+    /// The cold initial guess (the same for every solve of a goal): the robot stands still in the
+    /// crouch during double contact, the trunk then moves linearly to a take-off state (rising
+    /// 3 cm, joints halfway to the landing pose) during rear contact, and follows the ballistic
+    /// parabola from there to the touchdown pose in flight (joints and pitch interpolated
+    /// linearly). Velocities and accelerations are the exact derivatives of that path; torques are
+    /// zero and the weight is shared by the feet in contact.
     pub(crate) fn cold_guess(&self) -> Vec<f64> {
         let mut x = vec![0.0; self.n];
-        let t_end = self.knots[self.knots.len() - 1].t_s;
-        let mg = self.model.total_mass_kg() * crate::model::GRAVITY_M_S2;
-        for (k, knot) in self.knots.iter().enumerate() {
-            let s = knot.t_s / t_end;
-            for i in 0..NQ {
-                x[knot.q() + i] = self.q_init[i] + s * (self.q_final[i] - self.q_init[i]);
-                if k > 0 {
-                    x[knot.v() + i] = (self.q_final[i] - self.q_init[i]) / t_end;
+        let g = crate::model::GRAVITY_M_S2;
+        let mg = self.model.total_mass_kg() * g;
+        let t_dc = self.settings.phases.double_contact_s;
+        let t_rc = self.settings.phases.rear_contact_s;
+        let t_fl = self.settings.phases.flight_s;
+        let mut q_to = self.q_init;
+        q_to[1] += 0.03;
+        for i in 3..NQ {
+            q_to[i] = 0.5 * (self.q_init[i] + self.q_final[i]);
+        }
+        // ballistic trunk: x, z from q_to at t_dc + t_rc to q_final at the end
+        let vx = (self.q_final[0] - q_to[0]) / t_fl;
+        let vz = (self.q_final[1] - q_to[1] + 0.5 * g * t_fl * t_fl) / t_fl;
+        for knot in &self.knots {
+            let (q, v, a) = (knot.q(), knot.v(), knot.a());
+            match knot.phase {
+                Phase::DoubleContact => {
+                    x[q..q + NQ].copy_from_slice(&self.q_init);
+                }
+                Phase::RearContact => {
+                    let s = (knot.t_s - t_dc) / t_rc;
+                    for i in 0..NQ {
+                        x[q + i] = self.q_init[i] + s * (q_to[i] - self.q_init[i]);
+                        x[v + i] = (q_to[i] - self.q_init[i]) / t_rc;
+                    }
+                    x[v] = x[v].max(0.0);
+                }
+                Phase::Flight => {
+                    let t = knot.t_s - t_dc - t_rc;
+                    let s = t / t_fl;
+                    for i in 2..NQ {
+                        x[q + i] = q_to[i] + s * (self.q_final[i] - q_to[i]);
+                        x[v + i] = (self.q_final[i] - q_to[i]) / t_fl;
+                    }
+                    x[q] = q_to[0] + vx * t;
+                    x[q + 1] = q_to[1] + vz * t - 0.5 * g * t * t;
+                    x[v] = vx;
+                    x[v + 1] = vz - g * t;
+                    x[a + 1] = -g;
                 }
             }
             let nc = knot.force.iter().flatten().count();

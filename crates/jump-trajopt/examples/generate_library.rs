@@ -1,0 +1,57 @@
+//! Solve the 13-jump library and write it to a directory (default `assets/trajectories`):
+//! `cargo run --release -p jump-trajopt --example generate_library -- [dir] [--cold]`
+#![allow(clippy::needless_range_loop, clippy::print_stdout)]
+
+use jump_trajopt::{
+    LibraryProgress, PlanarModel, TrajoptSettings, library_goals, replay, save_library,
+    solve_library,
+};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let dir = args
+        .iter()
+        .find(|a| !a.starts_with("--"))
+        .cloned()
+        .unwrap_or("assets/trajectories".into());
+    let warm = !args.iter().any(|a| a == "--cold");
+    let model = PlanarModel::a1();
+    let settings = TrajoptSettings::default();
+    let t0 = std::time::Instant::now();
+    let sols = solve_library(&model, &settings, &library_goals(), warm, &mut |p| {
+        if let LibraryProgress::Started { index, total, goal } = p {
+            println!(
+                "[{}/{}] x = {} m, z = {} m",
+                index + 1,
+                total,
+                goal.x_m,
+                goal.z_m
+            );
+        }
+    })?;
+    let total_s = t0.elapsed().as_secs_f64();
+    println!(
+        "goal_x goal_z status iterations violation_inf cost solve_s peak_V peak_W replay_landing_err_m replay_pitch_err_rad"
+    );
+    for s in &sols {
+        let r = replay(&model, s, 0.001);
+        println!(
+            "{:.2} {:.2} {:?} {} {:.2e} {:.4} {:.2} {:.2} {:.0} {:.4} {:.4}",
+            s.goal.x_m,
+            s.goal.z_m,
+            s.status,
+            s.stats.iterations,
+            s.stats.violation_inf,
+            s.stats.cost,
+            s.stats.solve_time_s,
+            s.peak_voltage_v,
+            s.peak_power_w,
+            r.landing_error_m,
+            r.pitch_error_rad
+        );
+    }
+    println!("total {total_s:.1} s (warm start: {warm})");
+    let paths = save_library(&model, std::path::Path::new(&dir), &sols)?;
+    println!("wrote {} files to {dir}", paths.len());
+    Ok(())
+}

@@ -1,0 +1,50 @@
+//! Solve one jump and print the statistics: `cargo run --release -p jump-trajopt --example solve_jump -- 0.6 0.2`
+#![allow(clippy::needless_range_loop, clippy::print_stdout)]
+
+use jump_trajopt::{JumpGoal, PlanarModel, TrajoptSettings, solve_with_progress};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    tracing_subscriber::fmt()
+        .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
+        .with_writer(std::io::stderr)
+        .init();
+    let args: Vec<f64> = std::env::args()
+        .skip(1)
+        .filter_map(|a| a.parse().ok())
+        .collect();
+    let goal = JumpGoal {
+        x_m: args.first().copied().unwrap_or(0.6),
+        z_m: args.get(1).copied().unwrap_or(0.2),
+    };
+    let mut settings: TrajoptSettings = match std::env::var("SETTINGS") {
+        Ok(js) => serde_json::from_str(&js)?,
+        Err(_) => TrajoptSettings::default(),
+    };
+    if std::env::var("POWER").is_ok() {
+        settings.power_limit = true;
+    }
+    if std::env::var("NOPITCH").is_ok() {
+        settings.pitch_bound_deg = None;
+    }
+    let sol = solve_with_progress(&PlanarModel::a1(), &settings, goal, None, &mut |p| {
+        if std::env::var("QUIET").is_err() {
+            println!(
+                "it {:3} cost {:12.5} viol {:.3e}",
+                p.iteration, p.cost, p.violation_inf
+            );
+        }
+    })?;
+    println!(
+        "{:?}: {} it, {} QP it, viol {:.2e}, cost {:.4}, {:.3} s, peak {:.2} V, {:.0} W, drift {:.2e} m",
+        sol.status,
+        sol.stats.iterations,
+        sol.stats.qp_iterations,
+        sol.stats.violation_inf,
+        sol.stats.cost,
+        sol.stats.solve_time_s,
+        sol.peak_voltage_v,
+        sol.peak_power_w,
+        sol.max_foot_drift_m
+    );
+    Ok(())
+}

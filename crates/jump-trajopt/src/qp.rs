@@ -1,0 +1,445 @@
+//! The one adapter between the SQP's sparse matrices (faer) and the QP solver (clarabel).
+//!
+//! The QP of an SQP iteration, in the step `d`:
+//! `min 1/2 d^T P d + g^T d` s.t. `lo <= c + J d <= up` and `x_lo <= x + d <= x_up`.
+//! Equality rows (and fixed variables) go to clarabel's zero cone, every finite one-sided bound to
+//! its nonnegative cone. The pattern of `J` and `P` never changes, so the stacked constraint
+//! matrix and its faer argsort are built once, clarabel is set up once, and later iterations only
+//! overwrite values (`update_P/A/q/b`), reusing clarabel's symbolic factorization.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use faer::sparse::{Argsort, Pair, SparseColMat, SymbolicSparseColMat};
+
+use crate::error::{Error, Result};
+
+/// Where a row of clarabel's `A` comes from.
+#[derive(Clone, Copy, Debug)]
+enum RowSource {
+    /// Nonnegativity of elastic slack column `col`.
+    Slack { col: usize },
+    /// Constraint row `r` with sign `s`, right-hand side `s * (bound - c_r)`.
+    Constraint { r: usize, sign: f64, bound: f64 },
+    /// Variable `i` with sign `s`, right-hand side `s * (bound - x_i)`.
+    Variable { i: usize, sign: f64, bound: f64 },
+}
+
+/// Result of one QP solve.
+#[derive(Clone, Debug)]
+pub(crate) struct QpStep {
+    /// The step `d`.
+    pub(crate) d: Vec<f64>,
+    /// Multipliers of the constraint rows (`P d + g + J^T y + bound terms = 0`).
+    pub(crate) y: Vec<f64>,
+    /// Interior-point iterations.
+    pub(crate) iterations: u32,
+    /// Sum of the elastic slacks: the l1 violation the linearized constraints keep.
+    pub(crate) slack_l1: f64,
+    /// Largest elastic slack.
+    pub(crate) slack_inf: f64,
+}
+
+/// Outcome of a QP solve.
+#[derive(Clone, Debug)]
+pub(crate) enum QpOutcome {
+    /// Solved (possibly to reduced accuracy).
+    Solved(QpStep),
+    /// Clarabel certified the linearization infeasible.
+    Infeasible,
+    /// Clarabel failed (numerical trouble, iteration limit).
+    Failed(SolverStatus),
+}
+
+/// The QP structure of one transcription: built once, solved every SQP iteration.
+pub(crate) struct QpSolver {
+    n: usize,
+    n_slack: usize,
+    m_rows: usize,
+    sources: Vec<RowSource>,
+    /// For each Jacobian triplet: the A-rows it feeds (index into `a_vals`, sign).
+    a_from_jac: Vec<(usize, f64)>,
+    a_jac_start: Vec<usize>,
+    a_const: Vec<(usize, f64)>,
+    a_symbolic: SymbolicSparseColMat<usize>,
+    a_argsort: Argsort<usize>,
+    a_trip_len: usize,
+    p_symbolic: SymbolicSparseColMat<usize>,
+    p_argsort: Argsort<usize>,
+    n_zero: usize,
+    row_of_source: Vec<[Option<usize>; 2]>,
+    solver: Option<DefaultSolver<f64>>,
+}
+
+impl QpSolver {
+    /// Analyse the pattern once. Rows with `elastic[r]` get l1 slack columns (two for an
+    /// equality, one for a one-sided inequality), priced at the penalty given to [`Self::solve`],
+    /// so the QP is always feasible (the S-l1-QP of Fletcher).
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn new(
+        n: usize,
+        elastic: &[bool],
+        c_lo: &[f64],
+        c_up: &[f64],
+        x_lo: &[f64],
+        x_up: &[f64],
+        jac_rows: &[usize],
+        jac_cols: &[usize],
+        hess_rows: &[usize],
+        hess_cols: &[usize],
+    ) -> Result<Self> {
+        let m_rows = c_lo.len();
+        let mut zero = Vec::new();
+        let mut nonneg = Vec::new();
+        for r in 0..m_rows {
+            if c_lo[r] == c_up[r] {
+                zero.push(RowSource::Constraint {
+                    r,
+                    sign: 1.0,
+                    bound: c_lo[r],
+                });
+            } else {
+                if c_up[r].is_finite() {
+                    nonneg.push(RowSource::Constraint {
+                        r,
+                        sign: 1.0,
+                        bound: c_up[r],
+                    });
+                }
+                if c_lo[r].is_finite() {
+                    nonneg.push(RowSource::Constraint {
+                        r,
+                        sign: -1.0,
+                        bound: c_lo[r],
+                    });
+                }
+            }
+        }
+        for i in 0..n {
+            if x_lo[i] == x_up[i] {
+                zero.push(RowSource::Variable {
+                    i,
+                    sign: 1.0,
+                    bound: x_lo[i],
+                });
+            } else {
+                if x_up[i].is_finite() {
+                    nonneg.push(RowSource::Variable {
+                        i,
+                        sign: 1.0,
+                        bound: x_up[i],
+                    });
+                }
+                if x_lo[i].is_finite() {
+                    nonneg.push(RowSource::Variable {
+                        i,
+                        sign: -1.0,
+                        bound: x_lo[i],
+                    });
+                }
+            }
+        }
+        let n_zero = zero.len();
+        let mut sources: Vec<RowSource> = zero.into_iter().chain(nonneg).collect();
+        // elastic slack columns: (A-row, column, sign) entries
+        let mut slack_entries = Vec::new();
+        let mut n_slack = 0;
+        for (a, src) in sources.iter().enumerate() {
+            if let RowSource::Constraint { r, .. } = *src
+                && elastic[r]
+            {
+                if a < n_zero {
+                    slack_entries.push((a, n + n_slack, -1.0));
+                    slack_entries.push((a, n + n_slack + 1, 1.0));
+                    n_slack += 2;
+                } else {
+                    slack_entries.push((a, n + n_slack, -1.0));
+                    n_slack += 1;
+                }
+            }
+        }
+        for k in 0..n_slack {
+            sources.push(RowSource::Slack { col: n + k });
+        }
+        let mut row_of_source = vec![[None, None]; m_rows];
+        let mut arows_of_row: Vec<Vec<(usize, f64)>> = vec![Vec::new(); m_rows];
+        let mut indices = Vec::new();
+        let mut a_const = Vec::new();
+        for (a, src) in sources.iter().enumerate() {
+            match *src {
+                RowSource::Constraint { r, sign, .. } => {
+                    arows_of_row[r].push((a, sign));
+                    let slot = usize::from(sign < 0.0);
+                    row_of_source[r][slot] = Some(a);
+                }
+                RowSource::Variable { i, sign, .. } => {
+                    a_const.push((indices.len(), sign));
+                    indices.push(Pair { row: a, col: i });
+                }
+                RowSource::Slack { col } => {
+                    a_const.push((indices.len(), -1.0));
+                    indices.push(Pair { row: a, col });
+                }
+            }
+        }
+        for &(a, col, sign) in &slack_entries {
+            a_const.push((indices.len(), sign));
+            indices.push(Pair { row: a, col });
+        }
+        let mut a_from_jac = Vec::new();
+        let mut a_jac_start = Vec::with_capacity(jac_rows.len() + 1);
+        for (&r, &c) in jac_rows.iter().zip(jac_cols) {
+            a_jac_start.push(a_from_jac.len());
+            for &(a, sign) in &arows_of_row[r] {
+                a_from_jac.push((indices.len(), sign));
+                indices.push(Pair { row: a, col: c });
+            }
+        }
+        a_jac_start.push(a_from_jac.len());
+        let (a_symbolic, a_argsort) =
+            SymbolicSparseColMat::try_new_from_indices(sources.len(), n + n_slack, &indices)
+                .map_err(|e| Error::SparseAssembly {
+                    reason: format!("{e:?}"),
+                })?;
+        let p_idx: Vec<Pair<usize, usize>> = hess_rows
+            .iter()
+            .zip(hess_cols)
+            .map(|(&row, &col)| Pair { row, col })
+            .collect();
+        let (p_symbolic, p_argsort) =
+            SymbolicSparseColMat::try_new_from_indices(n + n_slack, n + n_slack, &p_idx).map_err(
+                |e| Error::SparseAssembly {
+                    reason: format!("{e:?}"),
+                },
+            )?;
+        Ok(Self {
+            n,
+            n_slack,
+            m_rows,
+            sources,
+            a_from_jac,
+            a_jac_start,
+            a_const,
+            a_symbolic,
+            a_argsort,
+            a_trip_len: indices.len(),
+            p_symbolic,
+            p_argsort,
+            n_zero,
+            row_of_source,
+            solver: None,
+        })
+    }
+
+    fn to_clarabel(m: &SparseColMat<usize, f64>) -> CscMatrix<f64> {
+        let s = m.symbolic();
+        CscMatrix::new(
+            s.nrows(),
+            s.ncols(),
+            s.col_ptr().to_vec(),
+            s.row_idx().to_vec(),
+            m.val().to_vec(),
+        )
+    }
+
+    /// Solve the QP at `x` with constraint values `c`, Jacobian values (pattern order), Hessian
+    /// values (pattern order) and cost gradient `g`.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn solve(
+        &mut self,
+        x: &[f64],
+        c: &[f64],
+        jac_vals: &[f64],
+        hess_vals: &[f64],
+        g: &[f64],
+        penalty: f64,
+    ) -> Result<QpOutcome> {
+        let mut g = g.to_vec();
+        g.resize(self.n + self.n_slack, penalty);
+        let mut a_trip = vec![0.0; self.a_trip_len];
+        for &(t, s) in &self.a_const {
+            a_trip[t] = s;
+        }
+        for (k, v) in jac_vals.iter().enumerate() {
+            for &(t, s) in &self.a_from_jac[self.a_jac_start[k]..self.a_jac_start[k + 1]] {
+                a_trip[t] = s * v;
+            }
+        }
+        let a = SparseColMat::new_from_argsort(self.a_symbolic.clone(), &self.a_argsort, &a_trip)
+            .map_err(|e| Error::SparseAssembly {
+            reason: format!("{e:?}"),
+        })?;
+        let p = SparseColMat::new_from_argsort(self.p_symbolic.clone(), &self.p_argsort, hess_vals)
+            .map_err(|e| Error::SparseAssembly {
+                reason: format!("{e:?}"),
+            })?;
+        let b: Vec<f64> = self
+            .sources
+            .iter()
+            .map(|s| match *s {
+                RowSource::Constraint { r, sign, bound } => sign * (bound - c[r]),
+                RowSource::Variable { i, sign, bound } => sign * (bound - x[i]),
+                RowSource::Slack { .. } => 0.0,
+            })
+            .collect();
+        match self.solver.as_mut() {
+            Some(solver) => {
+                let upd = |e: clarabel::solver::DataUpdateError| Error::QpSetup {
+                    reason: e.to_string(),
+                };
+                solver.update_P(&p.val().to_vec()).map_err(upd)?;
+                solver.update_A(&a.val().to_vec()).map_err(upd)?;
+                solver.update_q(&g).map_err(upd)?;
+                solver.update_b(&b).map_err(upd)?;
+            }
+            None => {
+                let cones = [
+                    SupportedConeT::ZeroConeT(self.n_zero),
+                    SupportedConeT::NonnegativeConeT(self.sources.len() - self.n_zero),
+                ];
+                let settings = DefaultSettings {
+                    verbose: false,
+                    presolve_enable: false,
+                    input_sparse_dropzeros: false,
+                    max_iter: 200,
+                    ..DefaultSettings::default()
+                };
+                let solver = DefaultSolver::new(
+                    &Self::to_clarabel(&p),
+                    &g,
+                    &Self::to_clarabel(&a),
+                    &b,
+                    &cones,
+                    settings,
+                )
+                .map_err(|e| Error::QpSetup {
+                    reason: e.to_string(),
+                })?;
+                self.solver = Some(solver);
+            }
+        }
+        let Some(solver) = self.solver.as_mut() else {
+            return Err(Error::QpSetup {
+                reason: "solver missing".into(),
+            });
+        };
+        solver.solve();
+        let sol = &solver.solution;
+        match sol.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => {}
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                return Ok(QpOutcome::Infeasible);
+            }
+            other => return Ok(QpOutcome::Failed(other)),
+        }
+        let mut y = vec![0.0; self.m_rows];
+        for (r, slots) in self.row_of_source.iter().enumerate() {
+            let zu = slots[0].map_or(0.0, |a| sol.z[a]);
+            let zl = slots[1].map_or(0.0, |a| sol.z[a]);
+            y[r] = zu - zl;
+        }
+        let slack_l1 = sol.x[self.n..].iter().map(|v| v.max(0.0)).sum();
+        let slack_inf = sol.x[self.n..].iter().fold(0.0f64, |m, v| m.max(*v));
+        Ok(QpOutcome::Solved(QpStep {
+            d: sol.x[..self.n].to_vec(),
+            y,
+            iterations: sol.iterations,
+            slack_l1,
+            slack_inf,
+        }))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// min 1/2 (d0^2 + d1^2) - d0 - d1  s.t. d0 + d1 = 1 (row), d0 <= 0.3 (bound), at x = 0.
+    /// Optimum d = (0.3, 0.7); the equality multiplier y satisfies d1 - 1 + y = 0 -> y = 0.3.
+    #[test]
+    fn small_qp_with_known_optimum() {
+        let mut qp = QpSolver::new(
+            2,
+            &[false],
+            &[1.0],
+            &[1.0],
+            &[f64::NEG_INFINITY, f64::NEG_INFINITY],
+            &[0.3, f64::INFINITY],
+            &[0, 0],
+            &[0, 1],
+            &[0, 1],
+            &[0, 1],
+        )
+        .unwrap();
+        for _ in 0..2 {
+            // twice: the second call goes through the data-update path
+            let QpOutcome::Solved(s) = qp
+                .solve(
+                    &[0.0, 0.0],
+                    &[0.0],
+                    &[1.0, 1.0],
+                    &[1.0, 1.0],
+                    &[-1.0, -1.0],
+                    1.0,
+                )
+                .unwrap()
+            else {
+                panic!("not solved")
+            };
+            assert!(
+                (s.d[0] - 0.3).abs() < 1e-6 && (s.d[1] - 0.7).abs() < 1e-6,
+                "{:?}",
+                s.d
+            );
+            assert!((s.y[0] - 0.3).abs() < 1e-6, "{:?}", s.y);
+        }
+    }
+
+    #[test]
+    fn infeasible_qp_is_reported() {
+        // d0 = 1 as a row but d0 <= 0.5 as a bound
+        let mut qp = QpSolver::new(
+            1,
+            &[false],
+            &[1.0],
+            &[1.0],
+            &[f64::NEG_INFINITY],
+            &[0.5],
+            &[0],
+            &[0],
+            &[0],
+            &[0],
+        )
+        .unwrap();
+        let out = qp
+            .solve(&[0.0], &[0.0], &[1.0], &[1.0], &[0.0], 1.0)
+            .unwrap();
+        assert!(matches!(out, QpOutcome::Infeasible), "{out:?}");
+    }
+
+    #[test]
+    fn elastic_row_makes_the_qp_feasible_and_prices_the_violation() {
+        // same conflict, the row elastic with penalty 10: d0 = 0.5, slack 0.5
+        let mut qp = QpSolver::new(
+            1,
+            &[true],
+            &[1.0],
+            &[1.0],
+            &[f64::NEG_INFINITY],
+            &[0.5],
+            &[0],
+            &[0],
+            &[0],
+            &[0],
+        )
+        .unwrap();
+        let QpOutcome::Solved(s) = qp
+            .solve(&[0.0], &[0.0], &[1.0], &[1.0], &[0.0], 10.0)
+            .unwrap()
+        else {
+            panic!("not solved")
+        };
+        assert!((s.d[0] - 0.5).abs() < 1e-6, "{:?}", s.d);
+        assert!((s.slack_l1 - 0.5).abs() < 1e-6);
+        assert!((s.y[0].abs() - 10.0).abs() < 1e-4, "{:?}", s.y);
+    }
+}

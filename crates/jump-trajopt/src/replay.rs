@@ -1,0 +1,133 @@
+//! Replay of the optimized torques through the planar dynamics with RK4.
+//!
+//! The feed-forward torques are interpolated linearly between knots (as the trapezoidal
+//! transcription assumes) and integrated open loop with classical RK4 at `dt_s` (1 ms or finer).
+//! During contact phases the contact forces come from the constrained dynamics
+//! `[M -J^T; J 0] [qdd; f] = [S tau - h; -Jdot qd - 2 w J qd - w^2 (p - p0)]` (Baumgarte
+//! stabilization, `w = 50 rad/s`, `p0` the initial foot position), so the stance feet stay put.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::model::{NQ, NU, PlanarModel};
+use crate::solution::Solution;
+
+/// Outcome of a replay.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReplayReport {
+    /// Trunk (x, z, pitch) at the end of the replay (touchdown time), m, m, rad.
+    pub final_trunk: [f64; 3],
+    /// Trunk (x, z, pitch) of the optimized touchdown knot.
+    pub planned_trunk: [f64; 3],
+    /// Distance between the replayed and the planned trunk position at touchdown, m.
+    pub landing_error_m: f64,
+    /// Pitch difference at touchdown, rad.
+    pub pitch_error_rad: f64,
+    /// Largest trunk position deviation from the plan at any knot, m.
+    pub max_path_error_m: f64,
+    /// Trunk position deviation at take-off (end of rear contact), m.
+    pub takeoff_error_m: f64,
+}
+
+fn accel(
+    model: &PlanarModel,
+    q: &[f64; NQ],
+    v: &[f64; NQ],
+    tau: &[f64; NU],
+    contacts: [bool; 2],
+    feet0: &[[f64; 2]; 2],
+) -> [f64; NQ] {
+    let rb = model.rigid_body_terms(q, v);
+    let legs: Vec<usize> = (0..2).filter(|&l| contacts[l]).collect();
+    let nc = 2 * legs.len();
+    let n = NQ + nc;
+    let mut a = DMatrix::<f64>::zeros(n, n);
+    let mut b = DVector::<f64>::zeros(n);
+    for i in 0..NQ {
+        for j in 0..NQ {
+            a[(i, j)] = rb.mass[i][j];
+        }
+        b[i] = -rb.bias[i];
+    }
+    for j in 0..NU {
+        b[3 + j] += tau[j];
+    }
+    let w = 50.0;
+    for (c, &leg) in legs.iter().enumerate() {
+        let kin = model.foot_kin(q, v, leg);
+        for r in 0..2 {
+            let row = NQ + 2 * c + r;
+            let mut jv = 0.0;
+            for i in 0..NQ {
+                a[(row, i)] = kin.jac[r][i];
+                a[(i, row)] = -kin.jac[r][i];
+                jv += kin.jac[r][i] * v[i];
+            }
+            b[row] = -kin.bias_acc[r] - 2.0 * w * jv - w * w * (kin.pos[r] - feet0[leg][r]);
+        }
+    }
+    let sol = a.lu().solve(&b).unwrap_or_else(|| DVector::zeros(n));
+    std::array::from_fn(|i| sol[i])
+}
+
+/// Replay `sol`'s torques with RK4 at `dt_s`.
+pub fn replay(model: &PlanarModel, sol: &Solution, dt_s: f64) -> ReplayReport {
+    let knots = &sol.knots;
+    let first = &knots[0];
+    let feet0 = [
+        model.foot_position(&first.q, 0),
+        model.foot_position(&first.q, 1),
+    ];
+    let mut q = first.q;
+    let mut v = first.qd;
+    let mut max_path_error_m = 0.0f64;
+    let mut takeoff_error_m = 0.0;
+    for w in knots.windows(2) {
+        let (k0, k1) = (&w[0], &w[1]);
+        let span = k1.t_s - k0.t_s;
+        if span <= 0.0 {
+            continue; // phase-switch copy
+        }
+        let contacts = k0.phase.contacts();
+        let steps = (span / dt_s).round().max(1.0) as usize;
+        let h = span / steps as f64;
+        let tau_at = |s: f64| -> [f64; NU] {
+            std::array::from_fn(|j| k0.tau_nm[j] + s * (k1.tau_nm[j] - k0.tau_nm[j]))
+        };
+        for i in 0..steps {
+            let s0 = i as f64 / steps as f64;
+            let sm = (i as f64 + 0.5) / steps as f64;
+            let s1 = (i as f64 + 1.0) / steps as f64;
+            let f = |q: &[f64; NQ], v: &[f64; NQ], s: f64| {
+                accel(model, q, v, &tau_at(s), contacts, &feet0)
+            };
+            let add = |x: &[f64; NQ], d: &[f64; NQ], c: f64| -> [f64; NQ] {
+                std::array::from_fn(|j| x[j] + c * d[j])
+            };
+            let a1 = f(&q, &v, s0);
+            let (q2, v2) = (add(&q, &v, 0.5 * h), add(&v, &a1, 0.5 * h));
+            let a2 = f(&q2, &v2, sm);
+            let (q3, v3) = (add(&q, &v2, 0.5 * h), add(&v, &a2, 0.5 * h));
+            let a3 = f(&q3, &v3, sm);
+            let (q4, v4) = (add(&q, &v3, h), add(&v, &a3, h));
+            let a4 = f(&q4, &v4, s1);
+            for j in 0..NQ {
+                q[j] += h / 6.0 * (v[j] + 2.0 * v2[j] + 2.0 * v3[j] + v4[j]);
+                v[j] += h / 6.0 * (a1[j] + 2.0 * a2[j] + 2.0 * a3[j] + a4[j]);
+            }
+        }
+        let err = (q[0] - k1.q[0]).hypot(q[1] - k1.q[1]);
+        max_path_error_m = max_path_error_m.max(err);
+        if k0.phase == crate::Phase::RearContact && k1.phase == crate::Phase::RearContact {
+            takeoff_error_m = err;
+        }
+    }
+    let last = &knots[knots.len() - 1];
+    ReplayReport {
+        final_trunk: [q[0], q[1], q[2]],
+        planned_trunk: [last.q[0], last.q[1], last.q[2]],
+        landing_error_m: (q[0] - last.q[0]).hypot(q[1] - last.q[1]),
+        pitch_error_rad: (q[2] - last.q[2]).abs(),
+        max_path_error_m,
+        takeoff_error_m,
+    }
+}

@@ -1,0 +1,449 @@
+//! The trajectory file the env reads: 12 A1 joints, feet, body path, at 10 ms and 1 ms.
+//!
+//! # File format (JSON, `schema_version` 1)
+//! ```text
+//! {
+//!   "schema_version": 1,
+//!   "goal": {"x_m": 0.6, "z_m": 0.2},          trunk displacement to touchdown, platform height
+//!   "status": "converged", "stats": {...},     solver outcome (iterations, violation_inf, ...)
+//!   "peak_voltage_v": 21.5, "peak_power_w": 1700.0,
+//!   "joint_names": [12 names],                 Unitree order FR, FL, RR, RL x (hip, thigh, calf)
+//!   "phase_end_s": [0.5, 0.8, 1.2],            end of double contact, rear contact, flight
+//!   "initial_trunk": [x, z, pitch], "landing_trunk": [x, z, pitch],   m, m, rad (world)
+//!   "coarse": Samples,                          the 10 ms grid (121 samples)
+//!   "fine": Samples                             linearly interpolated to 1 ms (1201 samples)
+//! }
+//! Samples = {
+//!   "dt_s": 0.01,
+//!   "t_s": [N],
+//!   "phase": [N] of "double-contact" | "rear-contact" | "flight",
+//!   "contact": [N][4] bools per leg (FR, FL, RR, RL),
+//!   "q_rad": [N][12], "qd_rad_s": [N][12],
+//!   "tau_nm": [N][12]                           feed-forward torque per motor (planar / 2)
+//!   "foot_pos_trunk_m": [N][4][3]               foot-sphere centre in the trunk frame (x fwd, y left, z up)
+//!   "foot_vel_trunk_m_s": [N][4][3]             its velocity relative to the trunk (J_leg(q) qd)
+//!   "trunk": [N][6]                             world x, z, pitch, xd, zd, pitch rate (m, rad, m/s, rad/s)
+//! }
+//! ```
+//! Conventions: hips are 0, left = right, planar torques split equally between the left and
+//! right motors; pitch positive = nose down (rotation about +y). At a phase switch the sample
+//! carries the later phase. The trunk pose is the trunk-frame origin.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::model::{NQ, PlanarModel};
+use crate::solution::{PlanarKnot, Solution};
+use crate::sqp::{SolveStats, SolveStatus};
+use crate::transcription::{JumpGoal, Phase};
+
+/// Schema version written and read by this build.
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// Number of A1 joints in the file.
+pub const NUM_JOINTS: usize = 12;
+
+/// A1 joint names in Unitree order (the order of every 12-vector in the file).
+pub const JOINT_NAMES: [&str; NUM_JOINTS] = [
+    "FR_hip_joint",
+    "FR_thigh_joint",
+    "FR_calf_joint",
+    "FL_hip_joint",
+    "FL_thigh_joint",
+    "FL_calf_joint",
+    "RR_hip_joint",
+    "RR_thigh_joint",
+    "RR_calf_joint",
+    "RL_hip_joint",
+    "RL_thigh_joint",
+    "RL_calf_joint",
+];
+
+/// Lateral position of the foot in the trunk frame, |y|, m: hip joint y (0.047) + hip-to-thigh
+/// offset (0.0838), A1-FACTS.md. TODO(integration): take it from `a1_model::Robot::foot_position`.
+const FOOT_Y_M: f64 = 0.047 + 0.0838;
+
+/// Time series of a trajectory at one sampling step.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Samples {
+    /// Sampling step, s.
+    pub dt_s: f64,
+    /// Sample times, s.
+    pub t_s: Vec<f64>,
+    /// Contact phase per sample.
+    pub phase: Vec<Phase>,
+    /// Feet in contact per sample (FR, FL, RR, RL).
+    pub contact: Vec<[bool; 4]>,
+    /// Joint angles, rad, Unitree order.
+    pub q_rad: Vec<[f64; NUM_JOINTS]>,
+    /// Joint speeds, rad/s.
+    pub qd_rad_s: Vec<[f64; NUM_JOINTS]>,
+    /// Feed-forward motor torques, N m.
+    pub tau_nm: Vec<[f64; NUM_JOINTS]>,
+    /// Foot positions in the trunk frame, m (FR, FL, RR, RL).
+    pub foot_pos_trunk_m: Vec<[[f64; 3]; 4]>,
+    /// Foot velocities relative to the trunk, in the trunk frame, m/s.
+    pub foot_vel_trunk_m_s: Vec<[[f64; 3]; 4]>,
+    /// Trunk world x, z, pitch, xd, zd, pitch rate.
+    pub trunk: Vec<[f64; 6]>,
+}
+
+impl Samples {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t_s.len()
+    }
+
+    /// True if there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.t_s.is_empty()
+    }
+
+    fn check(&self, context: &str, name: &str) -> Result<()> {
+        let n = self.t_s.len();
+        let lens = [
+            ("phase", self.phase.len()),
+            ("contact", self.contact.len()),
+            ("q_rad", self.q_rad.len()),
+            ("qd_rad_s", self.qd_rad_s.len()),
+            ("tau_nm", self.tau_nm.len()),
+            ("foot_pos_trunk_m", self.foot_pos_trunk_m.len()),
+            ("foot_vel_trunk_m_s", self.foot_vel_trunk_m_s.len()),
+            ("trunk", self.trunk.len()),
+        ];
+        if n < 2 {
+            return Err(Error::ShapeMismatch {
+                context: context.into(),
+                field: format!("{name}.t_s"),
+                expected: 2,
+                got: n,
+            });
+        }
+        for (field, got) in lens {
+            if got != n {
+                return Err(Error::ShapeMismatch {
+                    context: context.into(),
+                    field: format!("{name}.{field}"),
+                    expected: n,
+                    got,
+                });
+            }
+        }
+        let finite = self.t_s.iter().all(|v| v.is_finite())
+            && self.q_rad.iter().flatten().all(|v| v.is_finite())
+            && self.qd_rad_s.iter().flatten().all(|v| v.is_finite())
+            && self.tau_nm.iter().flatten().all(|v| v.is_finite())
+            && self.trunk.iter().flatten().all(|v| v.is_finite())
+            && self
+                .foot_pos_trunk_m
+                .iter()
+                .flatten()
+                .flatten()
+                .all(|v| v.is_finite())
+            && self
+                .foot_vel_trunk_m_s
+                .iter()
+                .flatten()
+                .flatten()
+                .all(|v| v.is_finite());
+        if !finite {
+            return Err(Error::NonFinite {
+                context: context.into(),
+                field: name.into(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// A jump trajectory as stored under `assets/trajectories/`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JumpTrajectory {
+    /// Always [`SCHEMA_VERSION`] when written by this build.
+    pub schema_version: u32,
+    /// The target.
+    pub goal: JumpGoal,
+    /// Solver outcome.
+    pub status: SolveStatus,
+    /// Solver statistics.
+    pub stats: SolveStats,
+    /// Peak motor voltage demand, V.
+    pub peak_voltage_v: f64,
+    /// Peak total electrical power, W.
+    pub peak_power_w: f64,
+    /// Joint names, [`JOINT_NAMES`].
+    pub joint_names: Vec<String>,
+    /// End times of the three phases, s.
+    pub phase_end_s: [f64; 3],
+    /// Trunk world (x, z, pitch) at the start, m, m, rad.
+    pub initial_trunk: [f64; 3],
+    /// Trunk world (x, z, pitch) at touchdown.
+    pub landing_trunk: [f64; 3],
+    /// The optimization grid.
+    pub coarse: Samples,
+    /// Linear interpolation of `coarse` to `fine.dt_s`.
+    pub fine: Samples,
+}
+
+fn sample_of(model: &PlanarModel, k: &PlanarKnot) -> Sample {
+    let mut q = [0.0; NUM_JOINTS];
+    let mut qd = [0.0; NUM_JOINTS];
+    let mut tau = [0.0; NUM_JOINTS];
+    let mut feet = [[0.0; 3]; 4];
+    let mut feet_v = [[0.0; 3]; 4];
+    for leg in 0..4 {
+        // Unitree leg order FR, FL, RR, RL -> planar front (0) / rear (1)
+        let planar = leg / 2;
+        let (jt, jc) = (3 + 2 * planar, 4 + 2 * planar);
+        q[3 * leg + 1] = k.q[jt];
+        q[3 * leg + 2] = k.q[jc];
+        qd[3 * leg + 1] = k.qd[jt];
+        qd[3 * leg + 2] = k.qd[jc];
+        tau[3 * leg + 1] = 0.5 * k.tau_nm[jt - 3];
+        tau[3 * leg + 2] = 0.5 * k.tau_nm[jc - 3];
+        let hip = if planar == 0 {
+            model.hip_front_m
+        } else {
+            model.hip_rear_m
+        };
+        let rel = model.foot_in_hip_m(k.q[jt], k.q[jc]);
+        let y = if leg % 2 == 1 { FOOT_Y_M } else { -FOOT_Y_M };
+        feet[leg] = [hip[0] + rel[0], y, hip[1] + rel[1]];
+        // d rel / d(t, c)
+        let (l1, l2) = (model.thigh_length_m, model.calf_length_m);
+        let (t, c) = (k.q[jt], k.q[jc]);
+        let (td, cd) = (k.qd[jt], k.qd[jc]);
+        let dx_dt = -l1 * t.cos() - l2 * (t + c).cos();
+        let dx_dc = -l2 * (t + c).cos();
+        let dz_dt = l1 * t.sin() + l2 * (t + c).sin();
+        let dz_dc = l2 * (t + c).sin();
+        feet_v[leg] = [dx_dt * td + dx_dc * cd, 0.0, dz_dt * td + dz_dc * cd];
+    }
+    let contacts = k.phase.contacts();
+    Sample {
+        t: k.t_s,
+        phase: k.phase,
+        contact: [contacts[0], contacts[0], contacts[1], contacts[1]],
+        q,
+        qd,
+        tau,
+        feet,
+        feet_v,
+        trunk: [k.q[0], k.q[1], k.q[2], k.qd[0], k.qd[1], k.qd[2]],
+    }
+}
+
+struct Sample {
+    t: f64,
+    phase: Phase,
+    contact: [bool; 4],
+    q: [f64; NUM_JOINTS],
+    qd: [f64; NUM_JOINTS],
+    tau: [f64; NUM_JOINTS],
+    feet: [[f64; 3]; 4],
+    feet_v: [[f64; 3]; 4],
+    trunk: [f64; 6],
+}
+
+fn collect(dt_s: f64, samples: &[Sample]) -> Samples {
+    Samples {
+        dt_s,
+        t_s: samples.iter().map(|s| s.t).collect(),
+        phase: samples.iter().map(|s| s.phase).collect(),
+        contact: samples.iter().map(|s| s.contact).collect(),
+        q_rad: samples.iter().map(|s| s.q).collect(),
+        qd_rad_s: samples.iter().map(|s| s.qd).collect(),
+        tau_nm: samples.iter().map(|s| s.tau).collect(),
+        foot_pos_trunk_m: samples.iter().map(|s| s.feet).collect(),
+        foot_vel_trunk_m_s: samples.iter().map(|s| s.feet_v).collect(),
+        trunk: samples.iter().map(|s| s.trunk).collect(),
+    }
+}
+
+fn lerp<const N: usize>(a: &[f64; N], b: &[f64; N], s: f64) -> [f64; N] {
+    std::array::from_fn(|i| a[i] + s * (b[i] - a[i]))
+}
+
+impl JumpTrajectory {
+    /// Build the file contents from a solution, interpolating to `fine_dt_s` (1 ms in the paper).
+    ///
+    /// # Errors
+    /// [`Error::InvalidSetting`] if `fine_dt_s` does not divide the grid step.
+    pub fn from_solution(model: &PlanarModel, sol: &Solution, fine_dt_s: f64) -> Result<Self> {
+        // unique grid times: at a switch keep the later phase's copy
+        let mut knots: Vec<&PlanarKnot> = Vec::with_capacity(sol.knots.len());
+        for k in &sol.knots {
+            if let Some(last) = knots.last()
+                && (last.t_s - k.t_s).abs() < 1e-9
+            {
+                knots.pop();
+            }
+            knots.push(k);
+        }
+        let coarse: Vec<Sample> = knots.iter().map(|k| sample_of(model, k)).collect();
+        let dt = if knots.len() > 1 {
+            knots[1].t_s - knots[0].t_s
+        } else {
+            0.0
+        };
+        let ratio = (dt / fine_dt_s).round();
+        if fine_dt_s.is_nan()
+            || fine_dt_s <= 0.0
+            || ratio < 1.0
+            || (ratio * fine_dt_s - dt).abs() > 1e-9
+        {
+            return Err(Error::InvalidSetting {
+                name: "fine_dt_s",
+                value: fine_dt_s,
+                reason: "must divide the optimization grid step",
+            });
+        }
+        let sub = ratio as usize;
+        let mut fine = Vec::with_capacity((coarse.len() - 1) * sub + 1);
+        for w in coarse.windows(2) {
+            let (a, b) = (&w[0], &w[1]);
+            for i in 0..sub {
+                let s = i as f64 / sub as f64;
+                let phase = a.phase;
+                let c = phase.contacts();
+                fine.push(Sample {
+                    t: a.t + s * (b.t - a.t),
+                    phase,
+                    contact: [c[0], c[0], c[1], c[1]],
+                    q: lerp(&a.q, &b.q, s),
+                    qd: lerp(&a.qd, &b.qd, s),
+                    tau: lerp(&a.tau, &b.tau, s),
+                    feet: std::array::from_fn(|l| lerp(&a.feet[l], &b.feet[l], s)),
+                    feet_v: std::array::from_fn(|l| lerp(&a.feet_v[l], &b.feet_v[l], s)),
+                    trunk: lerp(&a.trunk, &b.trunk, s),
+                });
+            }
+        }
+        if let Some(last) = coarse.last() {
+            fine.push(Sample {
+                ..clone_sample(last)
+            });
+        }
+        let t_end = knots.last().map_or(0.0, |k| k.t_s);
+        let end_dc = sol
+            .knots
+            .iter()
+            .filter(|k| k.phase == Phase::DoubleContact)
+            .map(|k| k.t_s)
+            .fold(0.0, f64::max);
+        let end_rc = sol
+            .knots
+            .iter()
+            .filter(|k| k.phase == Phase::RearContact)
+            .map(|k| k.t_s)
+            .fold(0.0, f64::max);
+        let first = &sol.knots[0];
+        let last = &sol.knots[sol.knots.len() - 1];
+        Ok(Self {
+            schema_version: SCHEMA_VERSION,
+            goal: sol.goal,
+            status: sol.status,
+            stats: sol.stats.clone(),
+            peak_voltage_v: sol.peak_voltage_v,
+            peak_power_w: sol.peak_power_w,
+            joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+            phase_end_s: [end_dc, end_rc, t_end],
+            initial_trunk: [first.q[0], first.q[1], first.q[2]],
+            landing_trunk: [last.q[0], last.q[1], last.q[2]],
+            coarse: collect(dt, &coarse),
+            fine: collect(fine_dt_s, &fine),
+        })
+    }
+
+    /// Write as pretty JSON.
+    ///
+    /// # Errors
+    /// [`Error::Io`] / [`Error::Json`].
+    pub fn save(&self, path: impl AsRef<Path>) -> Result<()> {
+        let path = path.as_ref();
+        let text = serde_json::to_string(self).map_err(|source| Error::Json {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        std::fs::write(path, text).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    }
+
+    /// Read and check a trajectory file.
+    ///
+    /// # Errors
+    /// [`Error::Io`], [`Error::Json`], [`Error::UnknownSchemaVersion`] (checked before the rest is
+    /// parsed), [`Error::ShapeMismatch`] (series of unequal length, wrong joint count) or
+    /// [`Error::NonFinite`].
+    pub fn load(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_json_str(&text, path)
+    }
+
+    /// Parse and check the JSON text of a trajectory file (`path` is only used in errors).
+    ///
+    /// # Errors
+    /// As [`Self::load`], without the I/O error.
+    pub fn from_json_str(text: &str, path: &Path) -> Result<Self> {
+        #[derive(Deserialize)]
+        struct Version {
+            schema_version: u32,
+        }
+        let json = |source| Error::Json {
+            path: path.to_path_buf(),
+            source,
+        };
+        let v: Version = serde_json::from_str(text).map_err(json)?;
+        if v.schema_version != SCHEMA_VERSION {
+            return Err(Error::UnknownSchemaVersion {
+                path: path.to_path_buf(),
+                found: v.schema_version,
+                supported: SCHEMA_VERSION,
+            });
+        }
+        let t: Self = serde_json::from_str(text).map_err(json)?;
+        let ctx = path.display().to_string();
+        if t.joint_names.len() != NUM_JOINTS {
+            return Err(Error::ShapeMismatch {
+                context: ctx,
+                field: "joint_names".into(),
+                expected: NUM_JOINTS,
+                got: t.joint_names.len(),
+            });
+        }
+        t.coarse.check(&ctx, "coarse")?;
+        t.fine.check(&ctx, "fine")?;
+        Ok(t)
+    }
+
+    /// The planar state at the first sample: `[x, z, pitch, thigh_F, calf_F, thigh_R, calf_R]`.
+    pub fn initial_planar_q(&self) -> [f64; NQ] {
+        let q = &self.coarse.q_rad[0];
+        let tr = &self.coarse.trunk[0];
+        [tr[0], tr[1], tr[2], q[1], q[2], q[7], q[8]]
+    }
+}
+
+fn clone_sample(s: &Sample) -> Sample {
+    Sample {
+        t: s.t,
+        phase: s.phase,
+        contact: s.contact,
+        q: s.q,
+        qd: s.qd,
+        tau: s.tau,
+        feet: s.feet,
+        feet_v: s.feet_v,
+        trunk: s.trunk,
+    }
+}

@@ -1,0 +1,108 @@
+//! The trajectory file: 12-joint mapping, 10 ms and 1 ms grids, round trip, loader errors.
+#![allow(clippy::needless_range_loop, clippy::unwrap_used, clippy::expect_used)]
+
+use jump_trajopt::{
+    Error, JOINT_NAMES, JumpGoal, JumpTrajectory, PlanarModel, SCHEMA_VERSION, Solution,
+    TrajoptSettings, solve,
+};
+
+fn quick_solution() -> Solution {
+    let mut s = TrajoptSettings::default();
+    s.sqp.max_iterations = 3; // the file format does not need a converged jump
+    solve(
+        &PlanarModel::a1(),
+        &s,
+        JumpGoal { x_m: 0.6, z_m: 0.2 },
+        None,
+    )
+    .unwrap()
+}
+
+#[test]
+fn twelve_joint_mapping_and_grids() {
+    let m = PlanarModel::a1();
+    let sol = quick_solution();
+    let t = JumpTrajectory::from_solution(&m, &sol, 0.001).unwrap();
+    assert_eq!(t.schema_version, SCHEMA_VERSION);
+    assert_eq!(t.joint_names, JOINT_NAMES);
+    assert_eq!(t.coarse.len(), 121);
+    assert_eq!(t.fine.len(), 1201);
+    assert!((t.fine.t_s[1200] - 1.2).abs() < 1e-9 && (t.fine.t_s[7] - 0.007).abs() < 1e-9);
+    for (a, b) in t.phase_end_s.iter().zip([0.5, 0.8, 1.2]) {
+        assert!((a - b).abs() < 1e-9, "{:?}", t.phase_end_s);
+    }
+    // knot 10 of the plan (no phase switch before it, so coarse index = knot index)
+    let k = &sol.knots[10];
+    let q = &t.coarse.q_rad[10];
+    for leg in 0..4 {
+        assert_eq!(q[3 * leg], 0.0, "hips are zero");
+    }
+    assert_eq!((q[1], q[2]), (k.q[3], k.q[4]), "FR = planar front");
+    assert_eq!((q[4], q[5]), (k.q[3], k.q[4]), "FL = FR");
+    assert_eq!((q[7], q[8]), (k.q[5], k.q[6]), "RR = planar rear");
+    assert_eq!((q[10], q[11]), (k.q[5], k.q[6]), "RL = RR");
+    let tau = &t.coarse.tau_nm[10];
+    assert!(
+        (tau[1] - 0.5 * k.tau_nm[0]).abs() < 1e-12 && (tau[11] - 0.5 * k.tau_nm[3]).abs() < 1e-12
+    );
+    // foot in the trunk frame agrees with the planar foot (world) at zero pitch offset
+    let pw = m.foot_position(&k.q, 0);
+    let (s, c) = k.q[2].sin_cos();
+    let ft = t.coarse.foot_pos_trunk_m[10][0];
+    assert!((pw[0] - (k.q[0] + c * ft[0] + s * ft[2])).abs() < 1e-12);
+    assert!((pw[1] - (k.q[1] - s * ft[0] + c * ft[2])).abs() < 1e-12);
+    assert!(
+        ft[1] < 0.0 && t.coarse.foot_pos_trunk_m[10][1][1] > 0.0,
+        "right foot y < 0"
+    );
+    // the fine grid interpolates linearly: midpoint of samples 10 and 11 at fine index 105
+    let mid = 0.5 * (t.coarse.q_rad[10][2] + t.coarse.q_rad[11][2]);
+    assert!((t.fine.q_rad[105][2] - mid).abs() < 1e-12);
+    // foot velocity = d/dt foot position (finite difference over the coarse grid, loose)
+    let dp = (t.coarse.foot_pos_trunk_m[61][2][0] - t.coarse.foot_pos_trunk_m[59][2][0]) / 0.02;
+    let v = t.coarse.foot_vel_trunk_m_s[60][2][0];
+    assert!((dp - v).abs() < 0.05 * (1.0 + v.abs()), "{dp} vs {v}");
+}
+
+#[test]
+fn save_load_round_trip_and_loader_errors() {
+    let m = PlanarModel::a1();
+    let t = JumpTrajectory::from_solution(&m, &quick_solution(), 0.001).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("jump.json");
+    t.save(&path).unwrap();
+    let back = JumpTrajectory::load(&path).unwrap();
+    assert_eq!(back, t);
+
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["schema_version"] = serde_json::json!(99);
+    let err = JumpTrajectory::from_json_str(&v.to_string(), &path).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            Error::UnknownSchemaVersion {
+                found: 99,
+                supported: 1,
+                ..
+            }
+        ),
+        "{err}"
+    );
+
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["fine"]["tau_nm"].as_array_mut().unwrap().pop();
+    let err = JumpTrajectory::from_json_str(&v.to_string(), &path).unwrap_err();
+    assert!(
+        matches!(&err, Error::ShapeMismatch { field, expected: 1201, got: 1200, .. } if field == "fine.tau_nm"),
+        "{err}"
+    );
+
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["coarse"]["q_rad"][3].as_array_mut().unwrap().pop();
+    let err = JumpTrajectory::from_json_str(&v.to_string(), &path).unwrap_err();
+    assert!(matches!(err, Error::Json { .. }), "11 joints: {err}");
+
+    let err = JumpTrajectory::load(dir.path().join("missing.json")).unwrap_err();
+    assert!(matches!(err, Error::Io { .. }));
+}
