@@ -85,11 +85,11 @@ impl JumpReference {
         let finite_pose = poses
             .iter()
             .all(|p| [p.x_m, p.z_m, p.pitch_rad].iter().all(|v| v.is_finite()));
-        if !finite_pose
-            || !self.landing_q_rad.iter().all(|v| v.is_finite())
-            || !(self.platform_height_m.is_finite() && self.platform_height_m >= 0.0)
-        {
-            return bad("non-finite start, goal or landing pose".into());
+        let platform_ok = self.platform_height_m.is_finite() && self.platform_height_m >= 0.0;
+        if !finite_pose || !self.landing_q_rad.iter().all(|v| v.is_finite()) || !platform_ok {
+            return bad(
+                "non-finite start, goal or landing pose, or a negative platform height".into(),
+            );
         }
         for (k, s) in self.samples.iter().enumerate() {
             let ok = s

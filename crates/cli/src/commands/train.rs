@@ -192,11 +192,12 @@ fn train<E: Env>(cfg: &TrainConfig, env: E, out: &Path, resume: bool) -> anyhow:
         summary.updates,
         out.display()
     );
-    if let Some(e) = trainer.evaluate(cfg.train.eval_episodes.max(1)).ok() {
-        println!(
-            "final deterministic evaluation: mean return {:.1} over {} episodes",
-            e.mean_return, e.episodes
-        );
-    }
+    let e = trainer
+        .evaluate(cfg.train.eval_episodes.max(1))
+        .context("final evaluation")?;
+    println!(
+        "final deterministic evaluation: mean return {:.1} over {} episodes",
+        e.mean_return, e.episodes
+    );
     Ok(())
 }
