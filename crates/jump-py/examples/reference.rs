@@ -41,7 +41,8 @@ enum Command {
 #[derive(Deserialize)]
 struct RolloutInput {
     seed: u64,
-    noise: NoisePreset,
+    /// A preset name as `NoisePreset::from_str` takes it (its serde names differ: "blocks5cm").
+    noise: String,
     limit_mode: LimitMode,
     plant_limits: Option<LimitMode>,
     hold_seconds: f64,
@@ -78,7 +79,7 @@ struct LimitsOutput {
 
 fn rollout(input: RolloutInput) -> Result<RolloutOutput> {
     let mut settings = EnvSettings {
-        noise: input.noise.settings(),
+        noise: input.noise.parse::<NoisePreset>()?.settings(),
         plant_limits: input.plant_limits,
         ..EnvSettings::default()
     };

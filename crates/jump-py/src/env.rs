@@ -106,6 +106,7 @@ impl PyJumpEnv {
         serde_json::to_string(env.settings()).map_err(|source| {
             Error::Settings {
                 what: "env settings",
+                path: String::new(),
                 source,
             }
             .into()

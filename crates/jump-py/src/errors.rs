@@ -59,10 +59,12 @@ pub enum Error {
         known: String,
     },
     /// A settings document that does not parse into the settings struct.
-    #[error("invalid {what}: {source}")]
+    #[error("invalid {what}{}: {source}", if path.is_empty() { String::new() } else { format!(" at `{path}`") })]
     Settings {
         /// Which settings.
         what: &'static str,
+        /// The dotted path of the field that does not fit (empty when unknown).
+        path: String,
         /// The parser's message (names the unknown or mistyped field).
         #[source]
         source: serde_json::Error,

@@ -3,9 +3,10 @@
 use a1_model::Robot;
 use jump_env::{EnvSettings, JumpReference, NoisePreset};
 use motor_limits::{LimitMode, MotorParams};
-use serde::Deserialize;
+use serde::de::DeserializeOwned;
 use serde::de::IntoDeserializer;
 use serde::de::value::Error as ValueError;
+use serde::{Deserialize, Serialize};
 
 use crate::errors::{Error, Result};
 
@@ -50,22 +51,53 @@ pub(crate) fn motor_params(preset: Option<&str>, json: Option<&str>) -> Result<M
         }
     };
     if let Some(json) = json {
-        let mut value = serde_json::to_value(params).map_err(|source| Error::Settings {
-            what: "motor parameters",
-            source,
-        })?;
-        let patch: serde_json::Value =
-            serde_json::from_str(json).map_err(|source| Error::Settings {
-                what: "motor parameters",
-                source,
-            })?;
-        merge(&mut value, patch);
-        params = serde_json::from_value(value).map_err(|source| Error::Settings {
-            what: "motor parameters",
-            source,
-        })?;
+        params = overlay(&params, json, "motor parameters")?;
     }
     Ok(params)
+}
+
+/// `base` with the JSON object `json` overlaid (see [`merge`]). An error names the field
+/// that does not fit (e.g. `landing.settle_s`).
+fn overlay<T: Serialize + DeserializeOwned>(base: &T, json: &str, what: &'static str) -> Result<T> {
+    let settings_error = |path: String, source| Error::Settings { what, path, source };
+    let value = serde_json::to_value(base).map_err(|e| settings_error(String::new(), e))?;
+    let patch: serde_json::Value =
+        serde_json::from_str(json).map_err(|e| settings_error(String::new(), e))?;
+    let mut merged = value.clone();
+    merge(&mut merged, patch.clone());
+    serde_json::from_value(merged).map_err(|e| settings_error(culprit::<T>(&value, &patch), e))
+}
+
+/// The dotted path of the first field of `patch` that alone makes `base` fail to parse as `T`.
+fn culprit<T: DeserializeOwned>(base: &serde_json::Value, patch: &serde_json::Value) -> String {
+    let fails = |p: &serde_json::Value| {
+        let mut v = base.clone();
+        merge(&mut v, p.clone());
+        serde_json::from_value::<T>(v).is_err()
+    };
+    let mut path = Vec::new();
+    let mut current = patch.clone();
+    // Narrow down one object level at a time: keep the single key whose sub-patch still fails.
+    while let serde_json::Value::Object(map) = &current {
+        let found = map.iter().find_map(|(k, v)| {
+            let mut single = serde_json::Value::Object(serde_json::Map::new());
+            let mut leaf = &mut single;
+            for p in &path {
+                leaf[p] = serde_json::Value::Object(serde_json::Map::new());
+                leaf = &mut leaf[p];
+            }
+            leaf[k] = v.clone();
+            fails(&single).then(|| (k.clone(), v.clone()))
+        });
+        match found {
+            Some((k, v)) => {
+                path.push(k);
+                current = v;
+            }
+            None => break,
+        }
+    }
+    path.join(".")
 }
 
 /// Overlays `patch` on `base` (objects merge key by key, anything else replaces).
@@ -103,20 +135,7 @@ impl EnvArgs<'_> {
     pub(crate) fn settings(&self) -> Result<EnvSettings> {
         let mut settings = EnvSettings::default();
         if let Some(json) = self.settings_json {
-            let mut value = serde_json::to_value(&settings).map_err(|source| Error::Settings {
-                what: "env settings",
-                source,
-            })?;
-            let patch: serde_json::Value =
-                serde_json::from_str(json).map_err(|source| Error::Settings {
-                    what: "env settings",
-                    source,
-                })?;
-            merge(&mut value, patch);
-            settings = serde_json::from_value(value).map_err(|source| Error::Settings {
-                what: "env settings",
-                source,
-            })?;
+            settings = overlay(&settings, json, "env settings")?;
         }
         if let Some(name) = self.noise {
             settings.noise = name.parse::<NoisePreset>()?.settings();

@@ -29,7 +29,8 @@ def test_sac_trains_a_few_thousand_steps():
     model = SAC(
         "MlpPolicy",
         env,
-        learning_starts=200,
+        learning_starts=1000,
+        train_freq=4,  # 250 updates: keeps the test short on 2 shared cores
         batch_size=64,
         buffer_size=steps,
         policy_kwargs={"net_arch": [64, 64]},
@@ -45,7 +46,9 @@ def test_sac_trains_a_few_thousand_steps():
     episodes = list(model.ep_info_buffer)
     assert len(episodes) >= 50
     assert all(e["l"] == 20 for e in episodes)
-    assert all(-100.0 <= e["r"] <= 100.0 for e in episodes)
+    # The sparse reward w (1 - position error - orientation error) never exceeds w = 100.
+    assert all(e["r"] <= 100.0 for e in episodes)
+    assert len({e["r"] for e in episodes}) > 1, "the offsets change the outcome"
     changed = [not torch.equal(b, p) for b, p in zip(before, model.actor.parameters())]
     assert all(changed)
     # The trained policy's actions are valid env actions.
