@@ -11,7 +11,7 @@ use crate::log::joint_label;
 /// One bin of one dimension.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Share {
-    /// The dimension ("channel group", "joint", "phase", "speed", "torque", "power", "direction").
+    /// The dimension ("channel group", "joint", "leg", "phase", "speed", "torque", "power", "direction").
     pub dimension: String,
     /// The bin's label.
     pub bin: String,
@@ -124,6 +124,7 @@ pub fn breakdown(
                 let a = ra[j] * ra[j] + ra[12 + j] * ra[12 + j];
                 let id = a1_model::JointId::ALL[j];
                 acc.add("joint", &joint_label(id), b, a);
+                acc.add("leg", id.leg.prefix(), b, a);
                 let (w, t) = (m.qd_rad_s[j], m.tau_cmd_nm[j]);
                 acc.add("speed", speed_bin(w), b, a);
                 acc.add("torque", torque_bin(t), b, a);

@@ -31,7 +31,7 @@ impl Default for FitSettings {
     fn default() -> Self {
         Self {
             grid_points: 7,
-            golden_iterations: 6,
+            golden_iterations: 9,
             max_iterations: 4,
             rel_tolerance: 1.0e-3,
         }
@@ -221,7 +221,7 @@ pub fn fit(
         // Forward-difference Jacobian, stepping inward at a bound.
         for i in 0..p {
             let [a, b] = u_bounds(kinds[i]);
-            let h0 = 0.01 * (b - a);
+            let h0 = 0.003 * (b - a);
             let h = if u[i] + h0 <= b { h0 } else { -h0 };
             let mut t = u.clone();
             t[i] += h;

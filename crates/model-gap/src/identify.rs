@@ -43,6 +43,8 @@ pub struct GapSettings {
     /// The named effects must bring the held-out cost below this multiple of the (corrected
     /// model's) noise floor; otherwise the outcome is "unexplained residual".
     pub max_final_over_noise: f64,
+    /// Noise realizations averaged for the noise floor.
+    pub noise_floor_realizations: usize,
     /// Seed of the noise-floor simulation.
     pub seed: u64,
     /// Nominal scene (the model being corrected). Its time step is replaced by the log's.
@@ -56,12 +58,13 @@ impl Default for GapSettings {
             fit: FitSettings::default(),
             library: EffectKind::LIBRARY.to_vec(),
             max_effects: 2,
-            min_gap_over_noise: 2.0,
+            min_gap_over_noise: 3.0,
             min_explained_fraction: 0.5,
-            min_gain_per_parameter: 0.3,
+            min_gain_per_parameter: 0.5,
             min_gain_over_noise: 0.5,
             stop_below_noise_ratio: 1.5,
             max_final_over_noise: 6.0,
+            noise_floor_realizations: 4,
             seed: 0,
             scene: SceneSettings::default(),
         }
@@ -230,7 +233,7 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
     let nominal = Plant::new(&scene, &Effects::nominal())?;
     let nominal_held = prep.simulate(&nominal, &held)?;
     let s0 = total_cost(&nominal_held);
-    let nominal_noise_floor = prep.noise_floor_cost(&nominal, settings.seed)?;
+    let nominal_noise_floor = noise_floor(&prep, &nominal, settings)?;
     let mut noise_floor = nominal_noise_floor;
     let mut evaluations = 2;
     let compare_s = t0.elapsed().as_secs_f64();
@@ -336,7 +339,7 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
             current_fit = Some(best.fit);
             // The noise floor depends on the dynamics (more vigorous motion amplifies the start
             // state's noise more): re-estimate it with the corrected model.
-            noise_floor = prep.noise_floor_cost(&Plant::new(&scene, &current)?, settings.seed)?;
+            noise_floor = self::noise_floor(&prep, &Plant::new(&scene, &current)?, settings)?;
             evaluations += 1;
             if current_cost <= settings.stop_below_noise_ratio * noise_floor {
                 break;
@@ -344,7 +347,9 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
         }
     }
     if outcome == Outcome::Identified {
-        if current_cost > settings.max_final_over_noise * noise_floor {
+        // The floor estimate is itself noisy (a few windows, one seed): judge against the larger
+        // of the nominal and the corrected model's floors.
+        if current_cost > settings.max_final_over_noise * noise_floor.max(nominal_noise_floor) {
             // The named effects leave a residual far above the noise: they do not explain the
             // gap, they only absorb part of it. Do not name them.
             tracing::info!(
@@ -405,6 +410,17 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
         held_out_corrected: current_held,
         channel_scale: prep.scale.to_vec(),
     })
+}
+
+/// The noise floor averaged over `settings.noise_floor_realizations` seeds (one realization is
+/// noisy: a few windows with contact changes dominate it).
+fn noise_floor(prep: &Prepared, plant: &Plant, settings: &GapSettings) -> Result<f64> {
+    let n = settings.noise_floor_realizations.max(1);
+    let mut sum = 0.0;
+    for r in 0..n {
+        sum += prep.noise_floor_cost(plant, settings.seed.wrapping_add(1_000_003 * r as u64))?;
+    }
+    Ok(sum / n as f64)
 }
 
 /// Held-out residuals of `effects` (for plots).

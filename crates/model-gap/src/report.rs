@@ -102,7 +102,7 @@ pub fn write_report(
                 w,
                 "**No significant missing effect.** The nominal model's held-out gap is {:.2}x the gap \
                  expected from sensor noise alone (the bar is {:.1}x), so nothing beyond noise is missing.\n",
-                ratio, 2.0
+                ratio, 3.0
             );
         }
         Outcome::Identified => {
@@ -323,6 +323,11 @@ pub fn write_report(
     if let Some(&c) = ch.first()
         && !a.held_out_nominal.is_empty()
         && a.channel_scale.len() == NUM_CHANNELS
+        && a.held_out_nominal
+            .iter()
+            .chain(&a.held_out_corrected)
+            .flat_map(|r| &r.sample_index)
+            .all(|&i| i < log.len())
     {
         let scale = a.channel_scale[c];
         let meas_val = |idx: usize| -> f64 {
@@ -445,7 +450,8 @@ pub fn write_report(
         w,
         "## The corrected model\n\n`model-overlay.toml` holds the nominal model plus the identified effects ({}). Its `[scene]` table \
          is a complete `SceneSettings`; `[effects]` also lists actuator-level effects. Load it with \
-         `model_gap::Overlay::load(path)?.plant()?`, or pass `--model-overlay model-overlay.toml` to commands that accept it.\n",
+         `model_gap::Overlay::load(path)?.plant()?` (every effect), or deserialize only its `[scene]` table into a \
+         `SceneSettings` (scene-level effects only).\n",
         if a.effects.is_empty() {
             "none: the nominal model".to_owned()
         } else {
@@ -458,7 +464,7 @@ pub fn write_report(
          (quadratic Savitzky-Golay smoothing over ±{} ticks) with the logged commanded torques (multiple shooting). \
          Every candidate effect is fitted on the fit windows (grid scan + golden section + bounded Levenberg-Marquardt) \
          and scored on the held-out windows. An effect is named only if it removes >= 50 % of the held-out gap above the \
-         noise floor; a further effect must remove >= 30 % of what is left (complexity penalty). The noise floor is the \
+         noise floor; a further effect must remove >= 50 % of what is left (complexity penalty); the named effects must bring the held-out cost below 6x the noise floor, else the outcome is an unexplained residual. The noise floor is the \
          held-out cost of the nominal model against itself with the estimated sensor noise. Timings: compare {:.1} s, \
          fit {:.1} s, replay {:.1} s, {} model evaluations.\n",
         a.log_summary.window_s,

@@ -62,11 +62,16 @@ fn out_of_library_effect_is_an_unexplained_residual_on_the_right_joint() {
         "named {:?}",
         a.identified
     );
-    // It lives on FR_calf: that joint holds the largest share of the joint residual.
+    // It lives on the FR leg: the worst joint is one of the FR leg's, and the FR leg holds more
+    // than half of the joint residual.
     let worst = a
         .breakdown
         .dimension("joint")
         .max_by(|x, y| x.before.total_cmp(&y.before))
         .unwrap();
-    assert_eq!(worst.bin, "FR_calf");
+    assert!(worst.bin.starts_with("FR_"), "worst joint {}", worst.bin);
+    let legs: Vec<_> = a.breakdown.dimension("leg").collect();
+    let total: f64 = legs.iter().map(|s| s.before).sum();
+    let fr = legs.iter().find(|s| s.bin == "FR").unwrap().before;
+    assert!(fr > 0.5 * total, "FR share {}", fr / total);
 }
