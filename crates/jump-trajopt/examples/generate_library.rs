@@ -51,7 +51,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
     }
     println!("total {total_s:.1} s (warm start: {warm})");
-    let paths = save_library(&model, std::path::Path::new(&dir), &sols)?;
+    let paths = save_library(&a1_model::Robot::a1(), std::path::Path::new(&dir), &sols)?;
     println!("wrote {} files to {dir}", paths.len());
     Ok(())
 }

@@ -58,6 +58,13 @@ pub enum Error {
         /// Number of knots supplied.
         got: usize,
     },
+    /// The motor parameters are invalid.
+    #[error("motor parameters: {source}")]
+    Motor {
+        /// The motor-limits error.
+        #[source]
+        source: motor_limits::Error,
+    },
     /// The QP solver could not be set up (bad data given to clarabel).
     #[error("QP solver set-up failed: {reason}")]
     QpSetup {

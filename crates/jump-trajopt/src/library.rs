@@ -111,7 +111,7 @@ pub fn trajectory_file_name(goal: &JumpGoal) -> String {
 /// # Errors
 /// I/O errors.
 pub fn save_library(
-    model: &PlanarModel,
+    robot: &a1_model::Robot,
     dir: &Path,
     solutions: &[Solution],
 ) -> Result<Vec<PathBuf>> {
@@ -122,7 +122,7 @@ pub fn save_library(
     let mut paths = Vec::new();
     for sol in solutions {
         let path = dir.join(trajectory_file_name(&sol.goal));
-        JumpTrajectory::from_solution(model, sol, 0.001)?.save(&path)?;
+        JumpTrajectory::from_solution(robot, sol, 0.001)?.save(&path)?;
         paths.push(path);
     }
     Ok(paths)

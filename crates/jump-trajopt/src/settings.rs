@@ -153,6 +153,8 @@ pub struct TrajoptSettings {
     pub initial_joints_rad: [f64; 2],
     /// Thigh and calf angles of both legs at touchdown, rad (the A1 home pose).
     pub landing_joints_rad: [f64; 2],
+    /// Motor and battery constants of the voltage and power constraints (`motor-limits`).
+    pub motor: motor_limits::MotorParams,
     /// Cost weights.
     pub weights: CostWeights,
     /// Solver settings.
@@ -179,6 +181,7 @@ impl Default for TrajoptSettings {
             power_limit: false,
             initial_joints_rad: [1.2566, -2.355],
             landing_joints_rad: [0.9, -1.8],
+            motor: motor_limits::MotorParams::a1(),
             weights: CostWeights::default(),
             sqp: SqpSettings::default(),
         }

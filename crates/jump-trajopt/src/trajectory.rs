@@ -34,7 +34,9 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::model::{NQ, PlanarModel};
+use a1_model::{JointId, Leg, Robot};
+
+use crate::model::NQ;
 use crate::solution::{PlanarKnot, Solution};
 use crate::sqp::{SolveStats, SolveStatus};
 use crate::transcription::{JumpGoal, Phase};
@@ -45,7 +47,8 @@ pub const SCHEMA_VERSION: u32 = 1;
 /// Number of A1 joints in the file.
 pub const NUM_JOINTS: usize = 12;
 
-/// A1 joint names in Unitree order (the order of every 12-vector in the file).
+/// A1 joint names in Unitree order (`a1_model::JointId::ALL`, the order of every 12-vector in the
+/// file; the names written to a file come from the robot's URDF, these are the A1 defaults).
 pub const JOINT_NAMES: [&str; NUM_JOINTS] = [
     "FR_hip_joint",
     "FR_thigh_joint",
@@ -60,10 +63,6 @@ pub const JOINT_NAMES: [&str; NUM_JOINTS] = [
     "RL_thigh_joint",
     "RL_calf_joint",
 ];
-
-/// Lateral position of the foot in the trunk frame, |y|, m: hip joint y (0.047) + hip-to-thigh
-/// offset (0.0838), A1-FACTS.md. TODO(integration): take it from `a1_model::Robot::foot_position`.
-const FOOT_Y_M: f64 = 0.047 + 0.0838;
 
 /// Time series of a trajectory at one sampling step.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -189,7 +188,7 @@ pub struct JumpTrajectory {
     pub fine: Samples,
 }
 
-fn sample_of(model: &PlanarModel, k: &PlanarKnot) -> Sample {
+fn sample_of(robot: &Robot, k: &PlanarKnot) -> Sample {
     let mut q = [0.0; NUM_JOINTS];
     let mut qd = [0.0; NUM_JOINTS];
     let mut tau = [0.0; NUM_JOINTS];
@@ -205,23 +204,13 @@ fn sample_of(model: &PlanarModel, k: &PlanarKnot) -> Sample {
         qd[3 * leg + 2] = k.qd[jc];
         tau[3 * leg + 1] = 0.5 * k.tau_nm[jt - 3];
         tau[3 * leg + 2] = 0.5 * k.tau_nm[jc - 3];
-        let hip = if planar == 0 {
-            model.hip_front_m
-        } else {
-            model.hip_rear_m
-        };
-        let rel = model.foot_in_hip_m(k.q[jt], k.q[jc]);
-        let y = if leg % 2 == 1 { FOOT_Y_M } else { -FOOT_Y_M };
-        feet[leg] = [hip[0] + rel[0], y, hip[1] + rel[1]];
-        // d rel / d(t, c)
-        let (l1, l2) = (model.thigh_length_m, model.calf_length_m);
-        let (t, c) = (k.q[jt], k.q[jc]);
-        let (td, cd) = (k.qd[jt], k.qd[jc]);
-        let dx_dt = -l1 * t.cos() - l2 * (t + c).cos();
-        let dx_dc = -l2 * (t + c).cos();
-        let dz_dt = l1 * t.sin() + l2 * (t + c).sin();
-        let dz_dc = l2 * (t + c).sin();
-        feet_v[leg] = [dx_dt * td + dx_dc * cd, 0.0, dz_dt * td + dz_dc * cd];
+        let q_leg = [0.0, k.q[jt], k.q[jc]];
+        let qd_leg = nalgebra::Vector3::new(0.0, k.qd[jt], k.qd[jc]);
+        let a1_leg = Leg::ALL[leg];
+        let p = robot.foot_position(a1_leg, &q_leg);
+        let v = robot.foot_jacobian(a1_leg, &q_leg) * qd_leg;
+        feet[leg] = [p[0], p[1], p[2]];
+        feet_v[leg] = [v[0], v[1], v[2]];
     }
     let contacts = k.phase.contacts();
     Sample {
@@ -273,7 +262,9 @@ impl JumpTrajectory {
     ///
     /// # Errors
     /// [`Error::InvalidSetting`] if `fine_dt_s` does not divide the grid step.
-    pub fn from_solution(model: &PlanarModel, sol: &Solution, fine_dt_s: f64) -> Result<Self> {
+    /// Joint order and foot kinematics come from `robot` (`a1_model::Robot::a1()` for the A1): hip
+    /// angles 0, left legs equal to the right ones, torques split equally.
+    pub fn from_solution(robot: &Robot, sol: &Solution, fine_dt_s: f64) -> Result<Self> {
         // unique grid times: at a switch keep the later phase's copy
         let mut knots: Vec<&PlanarKnot> = Vec::with_capacity(sol.knots.len());
         for k in &sol.knots {
@@ -284,7 +275,7 @@ impl JumpTrajectory {
             }
             knots.push(k);
         }
-        let coarse: Vec<Sample> = knots.iter().map(|k| sample_of(model, k)).collect();
+        let coarse: Vec<Sample> = knots.iter().map(|k| sample_of(robot, k)).collect();
         let dt = if knots.len() > 1 {
             knots[1].t_s - knots[0].t_s
         } else {
@@ -350,7 +341,10 @@ impl JumpTrajectory {
             stats: sol.stats.clone(),
             peak_voltage_v: sol.peak_voltage_v,
             peak_power_w: sol.peak_power_w,
-            joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+            joint_names: JointId::ALL
+                .iter()
+                .map(|&id| robot.joint(id).name.clone())
+                .collect(),
             phase_end_s: [end_dc, end_rc, t_end],
             initial_trunk: [first.q[0], first.q[1], first.q[2]],
             landing_trunk: [last.q[0], last.q[1], last.q[2]],

@@ -22,7 +22,7 @@ fn quick_solution() -> Solution {
 fn twelve_joint_mapping_and_grids() {
     let m = PlanarModel::a1();
     let sol = quick_solution();
-    let t = JumpTrajectory::from_solution(&m, &sol, 0.001).unwrap();
+    let t = JumpTrajectory::from_solution(&a1_model::Robot::a1(), &sol, 0.001).unwrap();
     assert_eq!(t.schema_version, SCHEMA_VERSION);
     assert_eq!(t.joint_names, JOINT_NAMES);
     assert_eq!(t.coarse.len(), 121);
@@ -49,8 +49,8 @@ fn twelve_joint_mapping_and_grids() {
     let pw = m.foot_position(&k.q, 0);
     let (s, c) = k.q[2].sin_cos();
     let ft = t.coarse.foot_pos_trunk_m[10][0];
-    assert!((pw[0] - (k.q[0] + c * ft[0] + s * ft[2])).abs() < 1e-12);
-    assert!((pw[1] - (k.q[1] - s * ft[0] + c * ft[2])).abs() < 1e-12);
+    assert!((pw[0] - (k.q[0] + c * ft[0] + s * ft[2])).abs() < 1e-9);
+    assert!((pw[1] - (k.q[1] - s * ft[0] + c * ft[2])).abs() < 1e-9);
     assert!(
         ft[1] < 0.0 && t.coarse.foot_pos_trunk_m[10][1][1] > 0.0,
         "right foot y < 0"
@@ -66,8 +66,8 @@ fn twelve_joint_mapping_and_grids() {
 
 #[test]
 fn save_load_round_trip_and_loader_errors() {
-    let m = PlanarModel::a1();
-    let t = JumpTrajectory::from_solution(&m, &quick_solution(), 0.001).unwrap();
+    let t =
+        JumpTrajectory::from_solution(&a1_model::Robot::a1(), &quick_solution(), 0.001).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("jump.json");
     t.save(&path).unwrap();

@@ -62,9 +62,39 @@ pub struct PlanarModel {
 }
 
 impl PlanarModel {
-    /// The planar A1. Until a1-model provides `planar_params()`, this is lumped by hand from the
-    /// numbers in A1-FACTS.md (4.713 kg trunk, Menagerie/DRCL value).
+    /// The planar A1 from the bundled URDF (`a1_model::Robot::a1().planar_params()`).
     pub fn a1() -> Self {
+        Self::from_params(&a1_model::Robot::a1().planar_params())
+    }
+
+    /// Copy the fields of the a1-model planar parameters.
+    pub fn from_params(p: &a1_model::PlanarParams) -> Self {
+        Self {
+            trunk_mass_kg: p.trunk_mass_kg,
+            trunk_inertia_kg_m2: p.trunk_inertia_kg_m2,
+            trunk_com_m: p.trunk_com_m,
+            hip_front_m: p.hip_front_m,
+            hip_rear_m: p.hip_rear_m,
+            thigh_length_m: p.thigh_length_m,
+            calf_length_m: p.calf_length_m,
+            thigh_mass_kg: p.thigh_mass_kg,
+            thigh_com_m: p.thigh_com_m,
+            thigh_inertia_kg_m2: p.thigh_inertia_kg_m2,
+            calf_mass_kg: p.calf_mass_kg,
+            calf_com_m: p.calf_com_m,
+            calf_inertia_kg_m2: p.calf_inertia_kg_m2,
+            foot_radius_m: p.foot_radius_m,
+            joint_torque_limit_nm: p.joint_torque_limit_nm,
+            joint_speed_limit_rad_s: p.joint_speed_limit_rad_s,
+            thigh_limits_rad: p.thigh_limits_rad,
+            calf_limits_rad: p.calf_limits_rad,
+        }
+    }
+
+    /// The planar A1 lumped by hand from the numbers in A1-FACTS.md (4.713 kg trunk); kept to
+    /// cross-check [`Self::a1`] in the tests.
+    #[cfg(test)]
+    pub(crate) fn a1_facts() -> Self {
         a1_facts()
     }
 
@@ -100,6 +130,7 @@ impl PlanarModel {
 }
 
 /// The planar A1 lumped by hand from the numbers in A1-FACTS.md (4.713 kg trunk).
+#[cfg(test)]
 fn a1_facts() -> PlanarModel {
     let hip_x: f64 = 0.1805;
     let hip_com_dx: f64 = 0.003311;
@@ -137,5 +168,27 @@ fn a1_facts() -> PlanarModel {
         joint_speed_limit_rad_s: 21.0,
         thigh_limits_rad: [-std::f64::consts::FRAC_PI_3, 4.18879],
         calf_limits_rad: [-2.69653, -0.916298],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::PlanarModel;
+
+    /// The URDF-derived planar model agrees with the hand-lumped A1-FACTS numbers.
+    #[test]
+    fn urdf_planar_model_matches_the_facts() {
+        let (u, f) = (PlanarModel::a1(), PlanarModel::a1_facts());
+        let close = |a: f64, b: f64, tol: f64| (a - b).abs() <= tol * (1.0 + b.abs());
+        assert!(
+            close(u.total_mass_kg(), f.total_mass_kg(), 0.02),
+            "{} vs {}",
+            u.total_mass_kg(),
+            f.total_mass_kg()
+        );
+        assert!(close(u.thigh_length_m, 0.2, 1e-6) && close(u.calf_length_m, 0.2, 1e-6));
+        assert!(close(u.hip_front_m[0], f.hip_front_m[0], 0.02));
+        assert!(close(u.joint_torque_limit_nm, 67.0, 1e-9));
+        assert!(close(u.trunk_inertia_kg_m2, f.trunk_inertia_kg_m2, 0.1));
     }
 }

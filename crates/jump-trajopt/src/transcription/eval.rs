@@ -173,7 +173,7 @@ impl Transcription {
         let mu = self.settings.friction_coefficient;
         let alpha = self.motor.alpha_v_per_nm();
         let beta = self.motor.beta_v_s_per_rad();
-        let vbat = self.motor.battery_voltage_v;
+        let vbat = self.motor.battery_voltage_v();
         let mut all_rows = Vec::with_capacity(self.knots.len());
         for (k, knot) in self.knots.iter().enumerate() {
             let mut rows = KnotRows::default();
@@ -299,7 +299,7 @@ impl Transcription {
                     let pg = self.motor.power_gradient(0.5 * t, w);
                     *g = [pg[0], 2.0 * pg[1]];
                 }
-                sink.row(p, f64::NEG_INFINITY, self.motor.battery_power_w);
+                sink.row(p, f64::NEG_INFINITY, self.motor.battery_power_w());
                 rows.power = Some(r);
                 for (j, g) in grads.iter().enumerate() {
                     sink.entry(r, knot.tau() + j, g[0]);

@@ -189,7 +189,7 @@ impl Transcription {
     ) -> Result<Self> {
         let steps = settings.validate()?;
         goal.validate()?;
-        let motor = MotorConstants::a1();
+        let motor = MotorConstants::new(&settings.motor)?;
         let dt = settings.dt_s;
         let [t0, c0] = settings.initial_joints_rad;
         let [t1, c1] = settings.landing_joints_rad;
