@@ -23,13 +23,25 @@ import numpy as np
 from a1jump import JumpEnv, JumpVecEnv
 
 
-def rust_rate(steps: int) -> float:
+def _cpu_s() -> float:
+    t = os.times()
+    return t.user + t.system
+
+
+def measured(run):
+    """(steps/s, process CPU seconds per wall second) of ``run() -> (steps, wall_s)``."""
+    cpu = _cpu_s()
+    steps, wall = run()
+    return steps / wall, (_cpu_s() - cpu) / wall
+
+
+def rust_rate(steps: int) -> tuple[int, float]:
     env = JumpEnv(hold_seconds=1.0)
     n, _, seconds = env.rust_benchmark(steps, 0)
-    return n / seconds
+    return n, seconds
 
 
-def python_rate(steps: int) -> float:
+def python_rate(steps: int) -> tuple[int, float]:
     env = JumpEnv(hold_seconds=1.0)
     action = np.zeros(12)
     start = time.perf_counter()
@@ -40,10 +52,10 @@ def python_rate(steps: int) -> float:
         if terminated or truncated:
             episode += 1
             env.reset(seed=episode)
-    return steps / (time.perf_counter() - start)
+    return steps, time.perf_counter() - start
 
 
-def vector_rate(steps: int, num_envs: int, threads: int) -> float:
+def vector_rate(steps: int, num_envs: int, threads: int) -> tuple[int, float]:
     vec = JumpVecEnv(num_envs, threads=threads, hold_seconds=1.0)
     actions = np.zeros((num_envs, 12))
     calls = max(1, steps // num_envs)
@@ -55,7 +67,7 @@ def vector_rate(steps: int, num_envs: int, threads: int) -> float:
         _, _, terminated, truncated, _ = vec.step(actions)
         counted += int(num_envs - resetting.sum())
         resetting = terminated | truncated
-    return counted / (time.perf_counter() - start)
+    return counted, time.perf_counter() - start
 
 
 def main() -> None:
@@ -71,16 +83,22 @@ def main() -> None:
         "python vec N=4 T=2": lambda: vector_rate(args.steps, 4, 2),
     }
     rates: dict[str, list[float]] = {k: [] for k in configs}
+    cpu: dict[str, list[float]] = {k: [] for k in configs}
     for _ in range(args.repeats):
         for name, run in configs.items():
-            rates[name].append(run())
+            rate, busy = measured(run)
+            rates[name].append(rate)
+            cpu[name].append(busy)
     medians = {k: statistics.median(v) for k, v in rates.items()}
     base = medians["rust single"]
-    print(f"cores: {os.cpu_count()}, steps per measurement: {args.steps}, repeats: {args.repeats}")
-    print(f"{'configuration':<22}{'median steps/s':>16}{'min':>10}{'max':>10}{'vs rust single':>16}")
+    print(f"cores: {os.cpu_count()}, load average: {os.getloadavg()[0]:.1f}, "
+          f"steps per measurement: {args.steps}, repeats: {args.repeats}")
+    print(f"{'configuration':<22}{'median steps/s':>16}{'min':>8}{'max':>8}"
+          f"{'vs rust single':>16}{'cpu/wall':>10}")
     for k, m in medians.items():
-        print(f"{k:<22}{m:>16.0f}{min(rates[k]):>10.0f}{max(rates[k]):>10.0f}{m / base:>16.2f}")
-    print(json.dumps({"medians_steps_per_s": medians, "all": rates}))
+        print(f"{k:<22}{m:>16.0f}{min(rates[k]):>8.0f}{max(rates[k]):>8.0f}{m / base:>16.2f}"
+              f"{statistics.median(cpu[k]):>10.2f}")
+    print(json.dumps({"medians_steps_per_s": medians, "all": rates, "cpu_per_wall": cpu}))
 
 
 if __name__ == "__main__":
