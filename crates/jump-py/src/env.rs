@@ -1,6 +1,7 @@
 //! `RustJumpEnv`: one [`jump_env::JumpEnv`] behind a mutex, stepped with the GIL released. The
 //! gymnasium class `a1jump.JumpEnv` (Python) wraps it.
 
+use std::path::PathBuf;
 use std::sync::{Mutex, MutexGuard};
 use std::time::Instant;
 
@@ -28,14 +29,13 @@ impl PyJumpEnv {
 pub(crate) fn build_env(
     args: &EnvArgs<'_>,
     hold_seconds: f64,
-    trajectories: bool,
+    trajectories: Option<&[PathBuf]>,
     reference_index: Option<usize>,
 ) -> Result<JumpEnv> {
     let settings = args.settings()?;
-    let references = if trajectories {
-        trajectory_references()?
-    } else {
-        hold_references(hold_seconds)?
+    let references = match trajectories {
+        Some(paths) => trajectory_references(paths)?,
+        None => hold_references(hold_seconds)?,
     };
     let mut env = JumpEnv::new(settings, references)?;
     env.set_fixed_reference(reference_index)?;
@@ -55,7 +55,7 @@ impl PyJumpEnv {
         limit_mode: Option<&str>,
         plant_limits: Option<&str>,
         hold_seconds: f64,
-        trajectories: Option<Bound<'_, PyAny>>,
+        trajectories: Option<Vec<PathBuf>>,
         reference_index: Option<usize>,
     ) -> PyResult<Self> {
         let args = EnvArgs {
@@ -64,7 +64,12 @@ impl PyJumpEnv {
             limit_mode,
             plant_limits,
         };
-        let env = build_env(&args, hold_seconds, trajectories.is_some(), reference_index)?;
+        let env = build_env(
+            &args,
+            hold_seconds,
+            trajectories.as_deref(),
+            reference_index,
+        )?;
         Ok(Self {
             env: Mutex::new(env),
         })

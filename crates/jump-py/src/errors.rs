@@ -5,9 +5,11 @@
 //! | bad input: wrong shape, NaN/inf, unknown preset or limit mode, bad settings, bad action | `ValueError` |
 //! | `step` before `reset` (or after the episode ended) | `RuntimeError` |
 //! | the simulator failed (other than an instability, which ends the episode) | `a1jump.SimulationError` (a `RuntimeError`) |
-//! | a feature that is not built yet (`trajectories=`) | `NotImplementedError` |
+//! | a trajectory file that cannot be read | `OSError` |
+//! | the optimizer's QP set-up failed | `RuntimeError` |
+//! | a feature that is not built yet | `NotImplementedError` |
 
-use pyo3::exceptions::{PyNotImplementedError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyNotImplementedError, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::{PyErr, create_exception};
 
 create_exception!(
@@ -25,6 +27,9 @@ pub enum Error {
     /// The environment refused its settings or inputs, or the simulator failed.
     #[error(transparent)]
     Env(#[from] jump_env::Error),
+    /// The trajectory optimizer or its file format refused its inputs.
+    #[error(transparent)]
+    Trajopt(#[from] jump_trajopt::Error),
     /// The motor limits refused their inputs.
     #[error(transparent)]
     Limits(#[from] motor_limits::Error),
@@ -115,6 +120,12 @@ impl From<Error> for PyErr {
             Error::Env(env) => match env {
                 jump_env::Error::NoEpisode => PyRuntimeError::new_err(text),
                 jump_env::Error::Sim(_) => SimulationError::new_err(text),
+                _ => PyValueError::new_err(text),
+            },
+            Error::Trajopt(t) => match t {
+                jump_trajopt::Error::Io { .. } => PyOSError::new_err(text),
+                jump_trajopt::Error::QpSetup { .. }
+                | jump_trajopt::Error::SparseAssembly { .. } => PyRuntimeError::new_err(text),
                 _ => PyValueError::new_err(text),
             },
             Error::NotImplemented { .. } => PyNotImplementedError::new_err(text),

@@ -6,6 +6,7 @@ mod errors;
 mod limits;
 mod module;
 mod settings;
+mod trajopt;
 mod vec_env;
 
 pub use errors::{Error, Result};

@@ -7,6 +7,7 @@ use crate::env::PyJumpEnv;
 use crate::errors::SimulationError;
 use crate::limits::apply_limits;
 use crate::settings::{LIMIT_MODES, limit_mode_name};
+use crate::trajopt::solve_jump_json;
 use crate::vec_env::PyJumpVecEnv;
 
 /// The observation layout of one state: `(name, length, scale)` per field, in order.
@@ -25,6 +26,7 @@ fn _a1jump(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyJumpVecEnv>()?;
     m.add_function(wrap_pyfunction!(apply_limits, m)?)?;
     m.add_function(wrap_pyfunction!(state_fields, m)?)?;
+    m.add_function(wrap_pyfunction!(solve_jump_json, m)?)?;
     m.add("SimulationError", m.py().get_type::<SimulationError>())?;
     m.add("OBSERVATION_DIM", OBSERVATION_DIM)?;
     m.add("ACTION_DIM", ACTION_DIM)?;

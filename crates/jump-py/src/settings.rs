@@ -1,7 +1,10 @@
 //! Building the environment's settings and references from the constructor's arguments.
 
+use std::path::PathBuf;
+
 use a1_model::Robot;
 use jump_env::{EnvSettings, JumpReference, NoisePreset};
+use jump_trajopt::JumpTrajectory;
 use motor_limits::{LimitMode, MotorParams};
 use serde::de::DeserializeOwned;
 use serde::de::IntoDeserializer;
@@ -58,7 +61,11 @@ pub(crate) fn motor_params(preset: Option<&str>, json: Option<&str>) -> Result<M
 
 /// `base` with the JSON object `json` overlaid (see [`merge`]). An error names the field
 /// that does not fit (e.g. `landing.settle_s`).
-fn overlay<T: Serialize + DeserializeOwned>(base: &T, json: &str, what: &'static str) -> Result<T> {
+pub(crate) fn overlay<T: Serialize + DeserializeOwned>(
+    base: &T,
+    json: &str,
+    what: &'static str,
+) -> Result<T> {
     let settings_error = |path: String, source| Error::Settings { what, path, source };
     let value = serde_json::to_value(base).map_err(|e| settings_error(String::new(), e))?;
     let patch: serde_json::Value =
@@ -154,8 +161,7 @@ impl EnvArgs<'_> {
     }
 }
 
-/// The references of an environment: a hold of the A1's home pose for `hold_seconds` (the only
-/// kind available until jump-trajopt can load its library files).
+/// A hold of the A1's home pose for `hold_seconds`: the reference when no trajectory is given.
 pub(crate) fn hold_references(hold_seconds: f64) -> Result<Vec<JumpReference>> {
     if !(hold_seconds.is_finite() && hold_seconds > 0.0 && hold_seconds <= 60.0) {
         return Err(Error::Argument {
@@ -171,11 +177,28 @@ pub(crate) fn hold_references(hold_seconds: f64) -> Result<Vec<JumpReference>> {
     )])
 }
 
-/// Refuses reference files: jump-trajopt has no loader yet.
-pub(crate) fn trajectory_references() -> Result<Vec<JumpReference>> {
-    Err(Error::NotImplemented {
-        what: "trajectories=",
-        why: "jump-trajopt has no loader for its library of optimized jumps yet, so JumpEnv can \
-              only track a hold of the standing pose (use hold_seconds=...)",
-    })
+/// References from jump-trajopt trajectory files: each path is a file (one reference, named
+/// after the file) or a folder (its library, `*.json` files in name order).
+pub(crate) fn trajectory_references(paths: &[PathBuf]) -> Result<Vec<JumpReference>> {
+    let robot = Robot::a1();
+    let mut references = Vec::new();
+    for path in paths {
+        if path.is_dir() {
+            references.extend(jump_env::load_library(&robot, path)?);
+        } else {
+            let trajectory = JumpTrajectory::load(path)?;
+            let name = path.file_stem().map_or_else(
+                || path.display().to_string(),
+                |s| s.to_string_lossy().into_owned(),
+            );
+            references.push(jump_env::from_trajectory(&robot, &name, &trajectory)?);
+        }
+    }
+    if references.is_empty() {
+        return Err(Error::Argument {
+            name: "trajectories",
+            reason: "no trajectory files given".into(),
+        });
+    }
+    Ok(references)
 }

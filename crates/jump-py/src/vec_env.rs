@@ -6,6 +6,7 @@
 //! while autoreset needs one environment reset and the others stepped in the same parallel
 //! call. Each environment is independent, so the results equal stepping them one by one.
 
+use std::path::PathBuf;
 use std::sync::{Mutex, MutexGuard};
 
 use jump_env::{ACTION_DIM, JumpEnv, OBSERVATION_DIM};
@@ -92,7 +93,7 @@ impl PyJumpVecEnv {
         limit_mode: Option<&str>,
         plant_limits: Option<&str>,
         hold_seconds: f64,
-        trajectories: Option<Bound<'_, PyAny>>,
+        trajectories: Option<Vec<PathBuf>>,
         reference_index: Option<usize>,
     ) -> PyResult<Self> {
         if !(1..=1024).contains(&num_envs) {
@@ -120,7 +121,12 @@ impl PyJumpVecEnv {
         let slots = (0..num_envs)
             .map(|_| {
                 Ok(Slot {
-                    env: build_env(&args, hold_seconds, trajectories.is_some(), reference_index)?,
+                    env: build_env(
+                        &args,
+                        hold_seconds,
+                        trajectories.as_deref(),
+                        reference_index,
+                    )?,
                     seeds: autoreset_rng(0),
                     needs_reset: false,
                     started: false,

@@ -7,10 +7,10 @@
   threads with the GIL released (next-step autoreset).
 * :func:`apply_limits` -- the motor-voltage and battery-power limits (paper, Algorithm 1) over
   numpy arrays.
+* :func:`solve_jump` -- the three-phase jump trajectory optimization (jump-trajopt) for one goal,
+  as numpy arrays; ``save=`` writes the trajectory file ``JumpEnv(trajectories=...)`` tracks.
 
-Not built yet: ``trajectories=`` (loading the optimizer's jump library; raises
-``NotImplementedError``), ``render()`` images (returns ``None``), ``solve_jump`` and the
-model-gap workflow.
+Not built yet: ``render()`` images (returns ``None``) and the model-gap workflow.
 """
 
 from __future__ import annotations
@@ -30,6 +30,7 @@ from ._a1jump import (
 )
 from .env import JumpEnv
 from .limits import apply_limits
+from .trajopt import solve_jump
 from .vector import JumpVecEnv
 
 __version__ = _a1jump.__version__
@@ -45,6 +46,7 @@ __all__ = [
     "JumpVecEnv",
     "SimulationError",
     "apply_limits",
+    "solve_jump",
     "state_fields",
 ]
 

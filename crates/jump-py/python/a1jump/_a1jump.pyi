@@ -2,7 +2,6 @@
 
 import numpy as np
 import numpy.typing as npt
-from typing import Any
 
 OBSERVATION_DIM: int
 ACTION_DIM: int
@@ -26,6 +25,10 @@ def apply_limits(
     params_json: str | None = None,
 ) -> npt.NDArray[np.float64]: ...
 
+def solve_jump_json(
+    x_m: float, z_m: float, settings_json: str | None = None, save_path: str | None = None
+) -> str: ...
+
 class RustJumpEnv:
     def __init__(
         self,
@@ -35,7 +38,7 @@ class RustJumpEnv:
         limit_mode: str | None = None,
         plant_limits: str | None = None,
         hold_seconds: float = 1.0,
-        trajectories: Any = None,
+        trajectories: list[str] | None = None,
         reference_index: int | None = None,
     ) -> None: ...
     def reset(self, seed: int) -> npt.NDArray[np.float64]: ...
@@ -58,7 +61,7 @@ class RustJumpVecEnv:
         limit_mode: str | None = None,
         plant_limits: str | None = None,
         hold_seconds: float = 1.0,
-        trajectories: Any = None,
+        trajectories: list[str] | None = None,
         reference_index: int | None = None,
     ) -> None: ...
     @property

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from typing import Any, SupportsFloat
 
 import gymnasium as gym
@@ -10,6 +11,14 @@ import numpy as np
 from gymnasium import spaces
 
 from . import _a1jump
+
+
+def _trajectory_paths(trajectories: Any) -> list[str] | None:
+    if trajectories is None:
+        return None
+    if isinstance(trajectories, (str, os.PathLike)):
+        return [os.fspath(trajectories)]
+    return [os.fspath(p) for p in trajectories]
 
 
 def _settings_json(settings: dict[str, Any] | None) -> str | None:
@@ -37,10 +46,12 @@ class JumpEnv(gym.Env[np.ndarray, np.ndarray]):
             "voltage", "voltage-and-power"); None keeps the settings' (voltage-and-power).
         plant_limits: limits the simulated motors obey as physics whatever the controller
             assumes (a mode name, or "none"); None keeps the settings' (none).
-        hold_seconds: the reference is a hold of the standing pose for this long (the only
-            reference available until the jump library can be loaded): 1.0 s is 50 steps.
-        trajectories: reference trajectory files of the jump library. Not supported yet:
-            raises ``NotImplementedError``.
+        hold_seconds: without ``trajectories``, the reference is a hold of the standing pose
+            for this long: 1.0 s is 50 steps.
+        trajectories: jump-trajopt trajectory files to track (``jumpctl trajopt`` or
+            :func:`a1jump.solve_jump` with ``save=`` writes them): a path to a file, to a
+            library folder (all its ``*.json``), or a list of such paths. Trajectories the
+            optimizer left infeasible are refused (``ValueError``).
         reference_index: always track this reference (None: pick one at random per episode).
         settings: a dict overlaid on the Rust ``EnvSettings`` defaults (nested dicts merge),
             e.g. ``{"landing": {"settle_s": 0.2}, "reward_weight": 50.0}``; unknown fields raise
@@ -49,7 +60,8 @@ class JumpEnv(gym.Env[np.ndarray, np.ndarray]):
 
     Raises:
         ValueError: unknown preset or mode, bad settings.
-        NotImplementedError: ``trajectories`` given, or a ``render_mode``.
+        OSError: a trajectory file cannot be read.
+        NotImplementedError: a ``render_mode``.
     """
 
     metadata: dict[str, Any] = {"render_modes": [], "render_fps": 50}
@@ -77,7 +89,7 @@ class JumpEnv(gym.Env[np.ndarray, np.ndarray]):
             limit_mode=limit_mode,
             plant_limits=plant_limits,
             hold_seconds=float(hold_seconds),
-            trajectories=trajectories,
+            trajectories=_trajectory_paths(trajectories),
             reference_index=reference_index,
         )
         self.observation_space = spaces.Box(

@@ -11,7 +11,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import _a1jump
-from .env import _settings_json
+from .env import _settings_json, _trajectory_paths
 
 
 class JumpVecEnv(VectorEnv):
@@ -57,7 +57,7 @@ class JumpVecEnv(VectorEnv):
             limit_mode=limit_mode,
             plant_limits=plant_limits,
             hold_seconds=float(hold_seconds),
-            trajectories=trajectories,
+            trajectories=_trajectory_paths(trajectories),
             reference_index=reference_index,
         )
         self.num_envs = num_envs

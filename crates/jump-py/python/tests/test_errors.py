@@ -60,11 +60,19 @@ def test_unknown_presets_modes_and_settings():
         JumpEnv(reference_index=1)
 
 
-def test_trajectories_are_not_supported_yet():
-    with pytest.raises(NotImplementedError, match="trajectories=.*no loader"):
-        JumpEnv(trajectories=["library/x0.60_z0.20.json"])
-    with pytest.raises(NotImplementedError, match="trajectories="):
-        JumpVecEnv(2, trajectories=["a.json"])
+def test_bad_trajectory_files(tmp_path):
+    with pytest.raises(OSError, match="no_such.json"):
+        JumpEnv(trajectories=tmp_path / "no_such.json")
+    broken = tmp_path / "broken.json"
+    broken.write_text("{not json")
+    with pytest.raises(ValueError, match="invalid JSON"):
+        JumpVecEnv(2, trajectories=[broken])
+    with pytest.raises(ValueError, match="no trajectory files"):
+        JumpEnv(trajectories=[])
+    empty = tmp_path / "empty_library"
+    empty.mkdir()
+    with pytest.raises(ValueError, match="empty_library"):
+        JumpEnv(trajectories=empty)
 
 
 def test_step_before_reset_and_bad_seeds():

@@ -1,0 +1,39 @@
+//! `solve_jump`: jump-trajopt's three-phase jump optimization for one goal.
+
+use std::path::PathBuf;
+
+use a1_model::Robot;
+use jump_trajopt::{JumpGoal, JumpTrajectory, PlanarModel, TrajoptSettings, solve};
+use pyo3::prelude::*;
+
+use crate::errors::{Error, Result};
+use crate::settings::overlay;
+
+/// Solves the jump to `(x_m, z_m)` (GIL released) and returns the `Solution` as JSON; with
+/// `save_path`, also writes the 1 ms trajectory file the env loads (`trajectories=`).
+#[pyfunction]
+#[pyo3(signature = (x_m, z_m, settings_json=None, save_path=None))]
+pub(crate) fn solve_jump_json(
+    py: Python<'_>,
+    x_m: f64,
+    z_m: f64,
+    settings_json: Option<&str>,
+    save_path: Option<PathBuf>,
+) -> PyResult<String> {
+    let settings = match settings_json {
+        Some(json) => overlay(&TrajoptSettings::default(), json, "trajopt settings")?,
+        None => TrajoptSettings::default(),
+    };
+    let json = py.detach(|| -> Result<String> {
+        let solution = solve(&PlanarModel::a1(), &settings, JumpGoal { x_m, z_m }, None)?;
+        if let Some(path) = &save_path {
+            JumpTrajectory::from_solution(&Robot::a1(), &solution, 0.001)?.save(path)?;
+        }
+        serde_json::to_string(&solution).map_err(|source| Error::Settings {
+            what: "solution",
+            path: String::new(),
+            source,
+        })
+    })?;
+    Ok(json)
+}
