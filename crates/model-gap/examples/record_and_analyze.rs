@@ -1,4 +1,4 @@
-//! Records a log with hidden effects and runs the workflow (development aid).
+//! Records a log with hidden effects and runs the workflow: `cargo run --release -p model-gap --example record_and_analyze -- "payload=1.5" 3` (env WIN, SG, EVERY override the window length, smoothing and sampling).
 #![allow(clippy::print_stdout, clippy::unwrap_used)]
 use model_gap::{Effects, GapSettings, RecordSettings, analyze, record};
 fn main() {
