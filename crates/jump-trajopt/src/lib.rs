@@ -20,7 +20,7 @@ pub use library::{
     trajectory_file_name,
 };
 pub use model::{FOOT_FRONT, FOOT_REAR, NQ, NU, PlanarModel, PointSet, RigidBodyTerms};
-pub use replay::{ReplayReport, replay};
+pub use replay::{ReplayFeedback, ReplayReport, local_defects_rad, replay, replay_with_feedback};
 pub use settings::{CostWeights, MinNormalForces, PhaseDurations, SqpSettings, TrajoptSettings};
 pub use solution::{PlanarKnot, Solution, SqpProgress, solve, solve_with_progress};
 pub use sqp::{SolveStats, SolveStatus};

@@ -69,8 +69,52 @@ fn accel(
     std::array::from_fn(|i| sol[i])
 }
 
-/// Replay `sol`'s torques with RK4 at `dt_s`.
+/// Joint PD feedback added to the feed-forward torques during a replay (planar joints, so the
+/// gains of one A1 joint doubled; the paper's "high" gains are 300 N m/rad, 3 N m s/rad per
+/// joint).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReplayFeedback {
+    /// Proportional gain per planar joint, N m/rad.
+    pub kp_nm_per_rad: f64,
+    /// Derivative gain per planar joint, N m s/rad.
+    pub kd_nm_s_per_rad: f64,
+}
+
+/// Replay `sol`'s torques open loop with RK4 at `dt_s`.
 pub fn replay(model: &PlanarModel, sol: &Solution, dt_s: f64) -> ReplayReport {
+    replay_with_feedback(model, sol, dt_s, None, 0.0)
+}
+
+/// Replay with optional joint PD feedback on the planned joint angles/speeds (linearly
+/// interpolated) and an initial pitch perturbation `pitch_perturbation_rad` (to measure how much
+/// the open-loop dynamics amplify errors).
+pub fn replay_with_feedback(
+    model: &PlanarModel,
+    sol: &Solution,
+    dt_s: f64,
+    feedback: Option<ReplayFeedback>,
+    pitch_perturbation_rad: f64,
+) -> ReplayReport {
+    run(model, sol, dt_s, feedback, pitch_perturbation_rad, false).0
+}
+
+/// Local defect of the transcription per phase (double contact, rear contact, flight): each
+/// interval is integrated with RK4 from its planned start knot, and the largest difference of
+/// pitch or joint angle at its end from the planned end knot is reported, rad. This is the
+/// discretization error of the collocation, without open-loop accumulation.
+pub fn local_defects_rad(model: &PlanarModel, sol: &Solution, dt_s: f64) -> [f64; 3] {
+    run(model, sol, dt_s, None, 0.0, true).1
+}
+
+fn run(
+    model: &PlanarModel,
+    sol: &Solution,
+    dt_s: f64,
+    feedback: Option<ReplayFeedback>,
+    pitch_perturbation_rad: f64,
+    restart: bool,
+) -> (ReplayReport, [f64; 3]) {
+    let mut defects = [0.0f64; 3];
     let knots = &sol.knots;
     let first = &knots[0];
     let feet0 = [
@@ -78,6 +122,7 @@ pub fn replay(model: &PlanarModel, sol: &Solution, dt_s: f64) -> ReplayReport {
         model.foot_position(&first.q, 1),
     ];
     let mut q = first.q;
+    q[2] += pitch_perturbation_rad;
     let mut v = first.qd;
     let mut max_path_error_m = 0.0f64;
     let mut takeoff_error_m = 0.0;
@@ -88,17 +133,28 @@ pub fn replay(model: &PlanarModel, sol: &Solution, dt_s: f64) -> ReplayReport {
             continue; // phase-switch copy
         }
         let contacts = k0.phase.contacts();
+        if restart {
+            q = k0.q;
+            v = k0.qd;
+        }
         let steps = (span / dt_s).round().max(1.0) as usize;
         let h = span / steps as f64;
-        let tau_at = |s: f64| -> [f64; NU] {
-            std::array::from_fn(|j| k0.tau_nm[j] + s * (k1.tau_nm[j] - k0.tau_nm[j]))
+        let tau_at = |s: f64, q: &[f64; NQ], v: &[f64; NQ]| -> [f64; NU] {
+            std::array::from_fn(|j| {
+                let ff = k0.tau_nm[j] + s * (k1.tau_nm[j] - k0.tau_nm[j]);
+                feedback.map_or(ff, |fb| {
+                    let qd = k0.q[3 + j] + s * (k1.q[3 + j] - k0.q[3 + j]);
+                    let vd = k0.qd[3 + j] + s * (k1.qd[3 + j] - k0.qd[3 + j]);
+                    ff + fb.kp_nm_per_rad * (qd - q[3 + j]) + fb.kd_nm_s_per_rad * (vd - v[3 + j])
+                })
+            })
         };
         for i in 0..steps {
             let s0 = i as f64 / steps as f64;
             let sm = (i as f64 + 0.5) / steps as f64;
             let s1 = (i as f64 + 1.0) / steps as f64;
             let f = |q: &[f64; NQ], v: &[f64; NQ], s: f64| {
-                accel(model, q, v, &tau_at(s), contacts, &feet0)
+                accel(model, q, v, &tau_at(s, q, v), contacts, &feet0)
             };
             let add = |x: &[f64; NQ], d: &[f64; NQ], c: f64| -> [f64; NQ] {
                 std::array::from_fn(|j| x[j] + c * d[j])
@@ -115,6 +171,13 @@ pub fn replay(model: &PlanarModel, sol: &Solution, dt_s: f64) -> ReplayReport {
                 v[j] += h / 6.0 * (a1[j] + 2.0 * a2[j] + 2.0 * a3[j] + a4[j]);
             }
         }
+        let pi = crate::Phase::ALL
+            .iter()
+            .position(|p| *p == k0.phase)
+            .unwrap_or(0);
+        for j in 2..NQ {
+            defects[pi] = defects[pi].max((q[j] - k1.q[j]).abs());
+        }
         let err = (q[0] - k1.q[0]).hypot(q[1] - k1.q[1]);
         max_path_error_m = max_path_error_m.max(err);
         if k0.phase == crate::Phase::RearContact && k1.phase == crate::Phase::RearContact {
@@ -122,12 +185,13 @@ pub fn replay(model: &PlanarModel, sol: &Solution, dt_s: f64) -> ReplayReport {
         }
     }
     let last = &knots[knots.len() - 1];
-    ReplayReport {
+    let report = ReplayReport {
         final_trunk: [q[0], q[1], q[2]],
         planned_trunk: [last.q[0], last.q[1], last.q[2]],
         landing_error_m: (q[0] - last.q[0]).hypot(q[1] - last.q[1]),
         pitch_error_rad: (q[2] - last.q[2]).abs(),
         max_path_error_m,
         takeoff_error_m,
-    }
+    };
+    (report, defects)
 }
