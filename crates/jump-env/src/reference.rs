@@ -118,8 +118,9 @@ pub const MAX_ACCEPTED_VIOLATION: f64 = 1e-5;
 /// (`p_d = FK(q_d)`, `v_d = J(q_d) qdot_d`), the same kinematics the controller measures with.
 ///
 /// A trajectory is accepted when the optimizer converged, or stopped for another reason at a
-/// point whose constraint violation (max norm) is at most [`MAX_ACCEPTED_VIOLATION`]: such a
-/// trajectory is physically consistent even if not proven optimal.
+/// point whose constraint violation (max norm) is at most `max_violation` (e.g.
+/// [`MAX_ACCEPTED_VIOLATION`]): such a trajectory is physically consistent to that tolerance
+/// even if not proven optimal.
 ///
 /// # Errors
 /// [`Error::InvalidReference`] if the trajectory is infeasible, is not sampled at 1 ms, or has
@@ -128,17 +129,18 @@ pub fn from_trajectory(
     robot: &Robot,
     name: &str,
     t: &jump_trajopt::JumpTrajectory,
+    max_violation: f64,
 ) -> Result<JumpReference> {
     let bad = |reason: String| Error::InvalidReference {
         name: name.to_owned(),
         reason,
     };
     if t.status != jump_trajopt::SolveStatus::Converged
-        && t.stats.violation_inf > MAX_ACCEPTED_VIOLATION
+        && (t.stats.violation_inf.is_nan() || t.stats.violation_inf > max_violation)
     {
         return Err(bad(format!(
             "the optimizer stopped with status {:?} at constraint violation {:.1e} (> {:.0e})",
-            t.status, t.stats.violation_inf, MAX_ACCEPTED_VIOLATION
+            t.status, t.stats.violation_inf, max_violation
         )));
     }
     let f = &t.fine;
@@ -175,13 +177,18 @@ pub fn from_trajectory(
     Ok(r)
 }
 
-/// Loads every `*.json` trajectory file in `dir` (sorted by file name) as references.
+/// Loads every `*.json` trajectory file in `dir` (sorted by file name) as references, each
+/// accepted as in [`from_trajectory`] with `max_violation`.
 ///
 /// # Errors
 /// [`Error::Library`] naming the file for an unreadable or invalid file (unknown schema
 /// version, wrong shapes), [`Error::InvalidReference`] for a file that cannot be tracked, and
 /// an error if the folder holds no trajectory.
-pub fn load_library(robot: &Robot, dir: &std::path::Path) -> Result<Vec<JumpReference>> {
+pub fn load_library(
+    robot: &Robot,
+    dir: &std::path::Path,
+    max_violation: f64,
+) -> Result<Vec<JumpReference>> {
     let io = |e: std::io::Error| Error::Library {
         path: dir.display().to_string(),
         reason: e.to_string(),
@@ -208,7 +215,7 @@ pub fn load_library(robot: &Robot, dir: &std::path::Path) -> Result<Vec<JumpRefe
             let name = p
                 .file_stem()
                 .map_or("trajectory".into(), |s| s.to_string_lossy().into_owned());
-            from_trajectory(robot, &name, &t)
+            from_trajectory(robot, &name, &t, max_violation)
         })
         .collect()
 }

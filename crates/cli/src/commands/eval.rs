@@ -53,6 +53,9 @@ pub(crate) struct EvalArgs {
     /// Folder of trajectory files.
     #[arg(long, default_value = "assets/trajectories")]
     trajectories: PathBuf,
+    /// Track non-converged trajectories whose constraint violation (max norm) is at most this.
+    #[arg(long, default_value_t = jump_env::MAX_ACCEPTED_VIOLATION)]
+    max_violation: f64,
     /// Output folder for episodes.csv and summary.json.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -79,7 +82,7 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         ..EnvSettings::default()
     };
     let robot = a1_model::Robot::a1();
-    let refs = load_library(&robot, &args.trajectories).with_context(|| {
+    let refs = load_library(&robot, &args.trajectories, args.max_violation).with_context(|| {
         format!(
             "loading the jump library from {} (run `jumpctl trajopt --all`)",
             args.trajectories.display()

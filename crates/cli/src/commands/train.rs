@@ -48,6 +48,8 @@ pub(crate) struct JumpConfig {
     pub(crate) noise: Option<String>,
     /// `high` or `low` joint gains; overrides `env.controller.joint`.
     pub(crate) gains: Option<String>,
+    /// Track non-converged trajectories whose constraint violation (max norm) is at most this.
+    pub(crate) max_violation: f64,
     /// Everything else of the environment.
     pub(crate) env: serde_json::Value,
 }
@@ -58,6 +60,7 @@ impl Default for JumpConfig {
             trajectories: PathBuf::from("assets/trajectories"),
             noise: None,
             gains: None,
+            max_violation: 1e-5,
             env: serde_json::Value::Object(Default::default()),
         }
     }
@@ -146,12 +149,13 @@ fn train_jump(cfg: &TrainConfig, out: &Path, resume: bool) -> anyhow::Result<()>
         Some(other) => bail!("[jump] gains = {other:?}: use \"high\" or \"low\""),
     }
     let robot = a1_model::Robot::a1();
-    let refs = jump_env::load_library(&robot, &cfg.jump.trajectories).with_context(|| {
-        format!(
-            "loading {} (run `jumpctl trajopt --all`)",
-            cfg.jump.trajectories.display()
-        )
-    })?;
+    let refs = jump_env::load_library(&robot, &cfg.jump.trajectories, cfg.jump.max_violation)
+        .with_context(|| {
+            format!(
+                "loading {} (run `jumpctl trajopt --all`)",
+                cfg.jump.trajectories.display()
+            )
+        })?;
     let env = jump_env::JumpEnv::new(settings, refs)?;
     train(cfg, env, out, resume)
 }

@@ -57,7 +57,8 @@ pub(crate) fn run(args: &TrajoptArgs) -> anyhow::Result<()> {
         }],
         (false, None) => bail!("give --all or --x <m> [--z <m>]"),
     };
-    let model = PlanarModel::a1();
+    let robot = a1_model::Robot::a1();
+    let model = PlanarModel::from_params(&robot.planar_params());
     let bar = ProgressBar::new(goals.len() as u64);
     bar.set_style(
         ProgressStyle::with_template("{elapsed_precise} [{bar:20}] {pos}/{len} jumps | {msg}")
@@ -86,7 +87,7 @@ pub(crate) fn run(args: &TrajoptArgs) -> anyhow::Result<()> {
     )
     .context("optimizing")?;
     bar.finish_and_clear();
-    let paths = save_library(&model, &args.out, &solutions)
+    let paths = save_library(&robot, &args.out, &solutions)
         .with_context(|| format!("saving into {}", args.out.display()))?;
     println!(
         "{:>6} {:>6}  {:<14} {:>5} {:>10} {:>8} {:>8} {:>8}",
