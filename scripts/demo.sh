@@ -3,7 +3,9 @@
 # simulator, optimize a 0.6 m jump, evaluate the feed-forward baseline on it in MuJoCo (ideal
 # ground and 5 cm blocks), train SAC foot offsets briefly, evaluate the trained policy, and write
 # a small report to runs/demo/REPORT.md. Numbers are real and honest: the short training is far
-# from the paper's (see README).
+# from the paper's (see README). The optimizer often stops at its iteration limit slightly short
+# of its 1e-6 tolerance; the demo tracks such a trajectory if its constraint violation is below
+# 1e-3 (--max-violation).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -21,8 +23,8 @@ echo "== optimize a jump: 0.6 m forward onto flat ground"
 $j trajopt --x 0.6 --z 0.0 --out "$demo/trajectories"
 
 echo "== the feed-forward baseline in MuJoCo"
-$j eval --trajectories "$demo/trajectories" --noise ideal --episodes 10 --out "$demo/eval-baseline-ideal"
-$j eval --trajectories "$demo/trajectories" --noise blocks-5cm --episodes 20 --out "$demo/eval-baseline-blocks5"
+$j eval --max-violation 1e-3 --trajectories "$demo/trajectories" --noise ideal --episodes 10 --out "$demo/eval-baseline-ideal"
+$j eval --max-violation 1e-3 --trajectories "$demo/trajectories" --noise blocks-5cm --episodes 20 --out "$demo/eval-baseline-blocks5"
 
 echo "== a short SAC training of the foot offsets (blocks up to 5 cm)"
 cat > "$demo/train.toml" <<TOML
@@ -30,6 +32,7 @@ seed = 0
 env = "jump"
 [jump]
 trajectories = "$demo/trajectories"
+max_violation = 1e-3
 noise = "blocks-5cm"
 gains = "high"
 [sac]
@@ -43,7 +46,7 @@ checkpoint_every_steps = 1000
 progress_every_steps = 100
 TOML
 $j train --config "$demo/train.toml" --out "$demo/train"
-$j eval --trajectories "$demo/trajectories" --noise blocks-5cm --episodes 20 \
+$j eval --max-violation 1e-3 --trajectories "$demo/trajectories" --noise blocks-5cm --episodes 20 \
   --policy "$demo/train/policy.sacp" --out "$demo/eval-policy-blocks5"
 
 $j report --out "$demo/REPORT.md" --command "scripts/demo.sh" \
