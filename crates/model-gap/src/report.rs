@@ -220,6 +220,7 @@ pub fn write_report(
     for dim in [
         "channel group",
         "phase",
+        "leg",
         "joint",
         "speed",
         "torque",
