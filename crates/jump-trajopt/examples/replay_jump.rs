@@ -19,7 +19,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         z_m: args.get(1).copied().unwrap_or(0.0),
     };
     let m = PlanarModel::a1();
-    let sol = solve(&m, &TrajoptSettings::default(), goal, None)?;
+    let settings: TrajoptSettings = match std::env::var("SETTINGS") {
+        Ok(js) => serde_json::from_str(&js)?,
+        Err(_) => TrajoptSettings::default(),
+    };
+    let sol = solve(&m, &settings, goal, None)?;
     println!(
         "{:?} {} it, violation {:.2e}, {:.1} s",
         sol.status, sol.stats.iterations, sol.stats.violation_inf, sol.stats.solve_time_s

@@ -60,6 +60,9 @@ pub struct CostWeights {
     pub torque_sq: f64,
     /// Weight of the squared pitch rate and joint speeds at touchdown, s^2/rad^2.
     pub terminal_rate_sq: f64,
+    /// Weight of the integrated squared joint accelerations (damps the trapezoidal rule's
+    /// alternating "ringing" mode), s^3/rad^2; 0 = off.
+    pub joint_accel_sq: f64,
 }
 
 impl Default for CostWeights {
@@ -67,6 +70,7 @@ impl Default for CostWeights {
         Self {
             torque_sq: 0.01,
             terminal_rate_sq: 0.1,
+            joint_accel_sq: 0.0,
         }
     }
 }

@@ -348,6 +348,7 @@ impl Transcription {
         for knot in &self.knots {
             for j in 0..NU {
                 f += w.torque_sq * knot.weight_s * x[knot.tau() + j].powi(2);
+                f += w.joint_accel_sq * knot.weight_s * x[knot.a() + 3 + j].powi(2);
             }
         }
         let last = &self.knots[self.knots.len() - 1];
@@ -365,6 +366,8 @@ impl Transcription {
             for j in 0..NU {
                 let i = knot.tau() + j;
                 g[i] = 2.0 * w.torque_sq * knot.weight_s * x[i];
+                let ia = knot.a() + 3 + j;
+                g[ia] = 2.0 * w.joint_accel_sq * knot.weight_s * x[ia];
             }
         }
         let last = &self.knots[self.knots.len() - 1];
@@ -504,6 +507,7 @@ impl Transcription {
             // cost
             for j in 0..NU {
                 hb[(3 * NQ + j, 3 * NQ + j)] += 2.0 * w.torque_sq * knot.weight_s;
+                hb[(2 * NQ + 3 + j, 2 * NQ + 3 + j)] += 2.0 * w.joint_accel_sq * knot.weight_s;
             }
             if k == last_index {
                 for i in 2..NQ {
