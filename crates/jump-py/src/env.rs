@@ -25,16 +25,17 @@ impl PyJumpEnv {
     }
 }
 
-/// Builds an environment from the constructor arguments.
+/// Builds an environment from the constructor arguments (`trajectories`: the files and the
+/// largest accepted violation of an unconverged one).
 pub(crate) fn build_env(
     args: &EnvArgs<'_>,
     hold_seconds: f64,
-    trajectories: Option<&[PathBuf]>,
+    trajectories: Option<(&[PathBuf], f64)>,
     reference_index: Option<usize>,
 ) -> Result<JumpEnv> {
     let settings = args.settings()?;
     let references = match trajectories {
-        Some(paths) => trajectory_references(paths)?,
+        Some((paths, max_violation)) => trajectory_references(paths, max_violation)?,
         None => hold_references(hold_seconds)?,
     };
     let mut env = JumpEnv::new(settings, references)?;
@@ -47,7 +48,8 @@ impl PyJumpEnv {
     /// See `a1jump.JumpEnv` for the arguments.
     #[new]
     #[pyo3(signature = (*, settings_json=None, noise=None, limit_mode=None, plant_limits=None,
-        hold_seconds=1.0, trajectories=None, reference_index=None))]
+        hold_seconds=1.0, trajectories=None, max_violation=jump_env::MAX_ACCEPTED_VIOLATION,
+        reference_index=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         settings_json: Option<&str>,
@@ -56,6 +58,7 @@ impl PyJumpEnv {
         plant_limits: Option<&str>,
         hold_seconds: f64,
         trajectories: Option<Vec<PathBuf>>,
+        max_violation: f64,
         reference_index: Option<usize>,
     ) -> PyResult<Self> {
         let args = EnvArgs {
@@ -67,7 +70,7 @@ impl PyJumpEnv {
         let env = build_env(
             &args,
             hold_seconds,
-            trajectories.as_deref(),
+            trajectories.as_deref().map(|p| (p, max_violation)),
             reference_index,
         )?;
         Ok(Self {

@@ -5,7 +5,7 @@
 //! | bad input: wrong shape, NaN/inf, unknown preset or limit mode, bad settings, bad action | `ValueError` |
 //! | `step` before `reset` (or after the episode ended) | `RuntimeError` |
 //! | the simulator failed (other than an instability, which ends the episode) | `a1jump.SimulationError` (a `RuntimeError`) |
-//! | a trajectory file that cannot be read | `OSError` |
+//! | a trajectory file or measured log that cannot be read | `OSError` |
 //! | the optimizer's QP set-up failed | `RuntimeError` |
 //! | a feature that is not built yet | `NotImplementedError` |
 
@@ -30,6 +30,10 @@ pub enum Error {
     /// The trajectory optimizer or its file format refused its inputs.
     #[error(transparent)]
     Trajopt(#[from] jump_trajopt::Error),
+    /// The model-gap workflow failed: an unreadable or malformed log, a bad effect spec or
+    /// setting, or the simulator.
+    #[error(transparent)]
+    Gap(model_gap::Error),
     /// The motor limits refused their inputs.
     #[error(transparent)]
     Limits(#[from] motor_limits::Error),
@@ -126,6 +130,11 @@ impl From<Error> for PyErr {
                 jump_trajopt::Error::Io { .. } => PyOSError::new_err(text),
                 jump_trajopt::Error::QpSetup { .. }
                 | jump_trajopt::Error::SparseAssembly { .. } => PyRuntimeError::new_err(text),
+                _ => PyValueError::new_err(text),
+            },
+            Error::Gap(g) => match g {
+                model_gap::Error::Io { .. } => PyOSError::new_err(text),
+                model_gap::Error::Sim(_) => SimulationError::new_err(text),
                 _ => PyValueError::new_err(text),
             },
             Error::NotImplemented { .. } => PyNotImplementedError::new_err(text),

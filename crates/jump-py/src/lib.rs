@@ -3,6 +3,7 @@
 mod arrays;
 mod env;
 mod errors;
+mod gap;
 mod limits;
 mod module;
 mod settings;

@@ -5,6 +5,7 @@ use pyo3::prelude::*;
 
 use crate::env::PyJumpEnv;
 use crate::errors::SimulationError;
+use crate::gap::{analyze_gap_json, record_gap_log};
 use crate::limits::apply_limits;
 use crate::settings::{LIMIT_MODES, limit_mode_name};
 use crate::trajopt::solve_jump_json;
@@ -27,6 +28,8 @@ fn _a1jump(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(apply_limits, m)?)?;
     m.add_function(wrap_pyfunction!(state_fields, m)?)?;
     m.add_function(wrap_pyfunction!(solve_jump_json, m)?)?;
+    m.add_function(wrap_pyfunction!(record_gap_log, m)?)?;
+    m.add_function(wrap_pyfunction!(analyze_gap_json, m)?)?;
     m.add("SimulationError", m.py().get_type::<SimulationError>())?;
     m.add("OBSERVATION_DIM", OBSERVATION_DIM)?;
     m.add("ACTION_DIM", ACTION_DIM)?;

@@ -179,19 +179,35 @@ pub(crate) fn hold_references(hold_seconds: f64) -> Result<Vec<JumpReference>> {
 
 /// References from jump-trajopt trajectory files: each path is a file (one reference, named
 /// after the file) or a folder (its library, `*.json` files in name order).
-pub(crate) fn trajectory_references(paths: &[PathBuf]) -> Result<Vec<JumpReference>> {
+/// A trajectory the optimizer did not prove converged is accepted when its constraint
+/// violation (max norm) is at most `max_violation`.
+pub(crate) fn trajectory_references(
+    paths: &[PathBuf],
+    max_violation: f64,
+) -> Result<Vec<JumpReference>> {
+    if !(max_violation.is_finite() && max_violation >= 0.0) {
+        return Err(Error::Argument {
+            name: "max_violation",
+            reason: format!("{max_violation} must be finite and >= 0"),
+        });
+    }
     let robot = Robot::a1();
     let mut references = Vec::new();
     for path in paths {
         if path.is_dir() {
-            references.extend(jump_env::load_library(&robot, path)?);
+            references.extend(jump_env::load_library(&robot, path, max_violation)?);
         } else {
             let trajectory = JumpTrajectory::load(path)?;
             let name = path.file_stem().map_or_else(
                 || path.display().to_string(),
                 |s| s.to_string_lossy().into_owned(),
             );
-            references.push(jump_env::from_trajectory(&robot, &name, &trajectory)?);
+            references.push(jump_env::from_trajectory(
+                &robot,
+                &name,
+                &trajectory,
+                max_violation,
+            )?);
         }
     }
     if references.is_empty() {

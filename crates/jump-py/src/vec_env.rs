@@ -83,6 +83,7 @@ impl PyJumpVecEnv {
     #[new]
     #[pyo3(signature = (num_envs, *, threads=None, settings_json=None, noise=None,
         limit_mode=None, plant_limits=None, hold_seconds=1.0, trajectories=None,
+        max_violation=jump_env::MAX_ACCEPTED_VIOLATION,
         reference_index=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -94,6 +95,7 @@ impl PyJumpVecEnv {
         plant_limits: Option<&str>,
         hold_seconds: f64,
         trajectories: Option<Vec<PathBuf>>,
+        max_violation: f64,
         reference_index: Option<usize>,
     ) -> PyResult<Self> {
         if !(1..=1024).contains(&num_envs) {
@@ -124,7 +126,7 @@ impl PyJumpVecEnv {
                     env: build_env(
                         &args,
                         hold_seconds,
-                        trajectories.as_deref(),
+                        trajectories.as_deref().map(|p| (p, max_violation)),
                         reference_index,
                     )?,
                     seeds: autoreset_rng(0),

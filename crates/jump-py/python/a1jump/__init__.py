@@ -10,7 +10,10 @@
 * :func:`solve_jump` -- the three-phase jump trajectory optimization (jump-trajopt) for one goal,
   as numpy arrays; ``save=`` writes the trajectory file ``JumpEnv(trajectories=...)`` tracks.
 
-Not built yet: ``render()`` images (returns ``None``) and the model-gap workflow.
+* :func:`record_gap_log`, :func:`analyze_gap` -- the model-gap workflow: record a simulated
+  "measured" log with hidden effects, find and fit the effect a log shows.
+
+Not built yet: ``render()`` images (returns ``None``).
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ from ._a1jump import (
     state_fields,
 )
 from .env import JumpEnv
+from .gap import analyze_gap, record_gap_log
 from .limits import apply_limits
 from .trajopt import solve_jump
 from .vector import JumpVecEnv
@@ -45,7 +49,9 @@ __all__ = [
     "JumpEnv",
     "JumpVecEnv",
     "SimulationError",
+    "analyze_gap",
     "apply_limits",
+    "record_gap_log",
     "solve_jump",
     "state_fields",
 ]

@@ -29,6 +29,14 @@ def solve_jump_json(
     x_m: float, z_m: float, settings_json: str | None = None, save_path: str | None = None
 ) -> str: ...
 
+def record_gap_log(path: str, effects: str = "", settings_json: str | None = None) -> int: ...
+def analyze_gap_json(
+    path: str,
+    settings_json: str | None = None,
+    report_dir: str | None = None,
+    skip_corrupt_rows: bool = False,
+) -> str: ...
+
 class RustJumpEnv:
     def __init__(
         self,
@@ -39,6 +47,7 @@ class RustJumpEnv:
         plant_limits: str | None = None,
         hold_seconds: float = 1.0,
         trajectories: list[str] | None = None,
+        max_violation: float = 1e-5,
         reference_index: int | None = None,
     ) -> None: ...
     def reset(self, seed: int) -> npt.NDArray[np.float64]: ...
@@ -62,6 +71,7 @@ class RustJumpVecEnv:
         plant_limits: str | None = None,
         hold_seconds: float = 1.0,
         trajectories: list[str] | None = None,
+        max_violation: float = 1e-5,
         reference_index: int | None = None,
     ) -> None: ...
     @property

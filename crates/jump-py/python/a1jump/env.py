@@ -50,8 +50,9 @@ class JumpEnv(gym.Env[np.ndarray, np.ndarray]):
             for this long: 1.0 s is 50 steps.
         trajectories: jump-trajopt trajectory files to track (``jumpctl trajopt`` or
             :func:`a1jump.solve_jump` with ``save=`` writes them): a path to a file, to a
-            library folder (all its ``*.json``), or a list of such paths. Trajectories the
-            optimizer left infeasible are refused (``ValueError``).
+            library folder (all its ``*.json``), or a list of such paths.
+        max_violation: a trajectory the optimizer did not report converged is tracked only if
+            its constraint violation (max norm) is at most this; otherwise ``ValueError``.
         reference_index: always track this reference (None: pick one at random per episode).
         settings: a dict overlaid on the Rust ``EnvSettings`` defaults (nested dicts merge),
             e.g. ``{"landing": {"settle_s": 0.2}, "reward_weight": 50.0}``; unknown fields raise
@@ -74,6 +75,7 @@ class JumpEnv(gym.Env[np.ndarray, np.ndarray]):
         *,
         hold_seconds: float = 1.0,
         trajectories: Any = None,
+        max_violation: float = 1e-5,
         reference_index: int | None = None,
         settings: dict[str, Any] | None = None,
         render_mode: str | None = None,
@@ -90,6 +92,7 @@ class JumpEnv(gym.Env[np.ndarray, np.ndarray]):
             plant_limits=plant_limits,
             hold_seconds=float(hold_seconds),
             trajectories=_trajectory_paths(trajectories),
+            max_violation=float(max_violation),
             reference_index=reference_index,
         )
         self.observation_space = spaces.Box(

@@ -40,6 +40,7 @@ class JumpVecEnv(VectorEnv):
         plant_limits: str | None = None,
         hold_seconds: float = 1.0,
         trajectories: Any = None,
+        max_violation: float = 1e-5,
         reference_index: int | None = None,
         settings: dict[str, Any] | None = None,
         render_mode: str | None = None,
@@ -58,6 +59,7 @@ class JumpVecEnv(VectorEnv):
             plant_limits=plant_limits,
             hold_seconds=float(hold_seconds),
             trajectories=_trajectory_paths(trajectories),
+            max_violation=float(max_violation),
             reference_index=reference_index,
         )
         self.num_envs = num_envs

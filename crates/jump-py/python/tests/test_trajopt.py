@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from a1jump import JumpEnv, solve_jump
+from a1jump import JumpEnv, JumpVecEnv, solve_jump
 
 
 @pytest.fixture(scope="module")
@@ -41,6 +41,25 @@ def test_an_unconverged_trajectory_is_refused_by_the_env(short_solve):
     assert sol["stats"]["violation_inf"] > 1e-5
     with pytest.raises(ValueError, match="x0.60_z0.20"):
         JumpEnv(trajectories=path)
+
+
+def test_a_loose_max_violation_lets_the_env_track_the_file(short_solve):
+    _, path = short_solve
+    for env in (JumpEnv(trajectories=[path], max_violation=1e9),):
+        assert env._env.reference_names() == ["x0.60_z0.20"]
+        env.reset(seed=0)
+        steps, done = 0, False
+        while not done:
+            _, reward, done, truncated, info = env.step(np.zeros(12))
+            steps += 1
+            assert steps < 1000
+        assert info["report"]["reference"] == "x0.60_z0.20"
+        assert info["report"]["policy_steps"] == steps
+    vec = JumpVecEnv(2, trajectories=path.parent, max_violation=1e9)
+    obs, _ = vec.reset(seed=0)
+    assert obs.shape == (2, 780)
+    with pytest.raises(ValueError, match="max_violation"):
+        JumpEnv(trajectories=path, max_violation=float("nan"))
 
 
 def test_solve_jump_bad_input():
