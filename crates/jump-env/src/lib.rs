@@ -27,6 +27,7 @@ pub use noise::{NoisePreset, NoiseSample, NoiseSettings};
 pub use observation::{Field, HISTORY_LEN, OBSERVATION_DIM, STATE_DIM, STATE_FIELDS, field_offset};
 pub use reference::{
     JumpReference, MAX_ACCEPTED_VIOLATION, PlanarPose, from_trajectory, load_library,
+    load_library_skipping,
 };
 pub use settings::{EnvSettings, LandingSettings, SuccessCriteria};
 pub use vec_env::VecJumpEnv;

@@ -15,8 +15,10 @@ pub enum NoisePreset {
     /// `ideal`: flat ground, nominal masses.
     Ideal,
     /// `blocks-5cm`: a block of 0–5 cm under each foot, trunk mass and inertia ±5 %.
+    #[serde(rename = "blocks-5cm")]
     Blocks5cm,
     /// `blocks-10cm`: a block of 0–10 cm under each foot, trunk mass and inertia ±5 %.
+    #[serde(rename = "blocks-10cm")]
     Blocks10cm,
 }
 
@@ -153,6 +155,15 @@ mod tests {
             assert!((0.95..=1.05).contains(&n.inertia_scale));
         }
         assert_eq!(NoisePreset::Ideal.settings().draw(9), NoiseSample::NONE);
+    }
+
+    #[test]
+    fn serde_names_equal_the_command_line_names() {
+        for p in NoisePreset::ALL {
+            let json = serde_json::to_string(&p).unwrap();
+            assert_eq!(json, format!("\"{}\"", p.name()));
+            assert_eq!(serde_json::from_str::<NoisePreset>(&json).unwrap(), p);
+        }
     }
 
     #[test]

@@ -219,3 +219,49 @@ pub fn load_library(
         })
         .collect()
 }
+
+/// Like [`load_library`], but a file the optimizer did not solve (an [`Error::InvalidReference`]:
+/// infeasible beyond `max_violation`, no flight, wrong sampling) is left out instead of failing
+/// the whole library; the names and reasons of the files left out come back beside the
+/// references. Unreadable or malformed files are still errors.
+///
+/// # Errors
+/// As [`load_library`], and an error if no file is usable.
+pub fn load_library_skipping(
+    robot: &Robot,
+    dir: &std::path::Path,
+    max_violation: f64,
+) -> Result<(Vec<JumpReference>, Vec<String>)> {
+    let io = |e: std::io::Error| Error::Library {
+        path: dir.display().to_string(),
+        reason: e.to_string(),
+    };
+    let mut files: Vec<_> = std::fs::read_dir(dir)
+        .map_err(io)?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    files.sort();
+    let (mut refs, mut skipped) = (Vec::new(), Vec::new());
+    for p in &files {
+        let t = jump_trajopt::JumpTrajectory::load(p).map_err(|e| Error::Library {
+            path: p.display().to_string(),
+            reason: e.to_string(),
+        })?;
+        let name = p
+            .file_stem()
+            .map_or("trajectory".into(), |s| s.to_string_lossy().into_owned());
+        match from_trajectory(robot, &name, &t, max_violation) {
+            Ok(r) => refs.push(r),
+            Err(e @ Error::InvalidReference { .. }) => skipped.push(e.to_string()),
+            Err(e) => return Err(e),
+        }
+    }
+    if refs.is_empty() {
+        return Err(Error::Library {
+            path: dir.display().to_string(),
+            reason: format!("no usable trajectory ({} left out)", skipped.len()),
+        });
+    }
+    Ok((refs, skipped))
+}

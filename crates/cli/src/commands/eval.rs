@@ -8,7 +8,8 @@ use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use jump_control::ControllerSettings;
 use jump_env::{
-    ActionSource, EnvSettings, EvalSummary, FeedForward, NoisePreset, evaluate, load_library,
+    ActionSource, EnvSettings, EvalSummary, FeedForward, NoisePreset, evaluate,
+    load_library_skipping,
 };
 use motor_limits::LimitMode;
 
@@ -82,12 +83,16 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         ..EnvSettings::default()
     };
     let robot = a1_model::Robot::a1();
-    let refs = load_library(&robot, &args.trajectories, args.max_violation).with_context(|| {
-        format!(
-            "loading the jump library from {} (run `jumpctl trajopt --all`)",
-            args.trajectories.display()
-        )
-    })?;
+    let (refs, skipped) = load_library_skipping(&robot, &args.trajectories, args.max_violation)
+        .with_context(|| {
+            format!(
+                "loading the jump library from {} (run `jumpctl trajopt --all`)",
+                args.trajectories.display()
+            )
+        })?;
+    for s in &skipped {
+        eprintln!("warning: left out: {s}");
+    }
     let policy;
     let source: &dyn ActionSource = if args.policy == "feedforward" {
         &FeedForward

@@ -149,13 +149,17 @@ fn train_jump(cfg: &TrainConfig, out: &Path, resume: bool) -> anyhow::Result<()>
         Some(other) => bail!("[jump] gains = {other:?}: use \"high\" or \"low\""),
     }
     let robot = a1_model::Robot::a1();
-    let refs = jump_env::load_library(&robot, &cfg.jump.trajectories, cfg.jump.max_violation)
-        .with_context(|| {
-            format!(
-                "loading {} (run `jumpctl trajopt --all`)",
-                cfg.jump.trajectories.display()
-            )
-        })?;
+    let (refs, skipped) =
+        jump_env::load_library_skipping(&robot, &cfg.jump.trajectories, cfg.jump.max_violation)
+            .with_context(|| {
+                format!(
+                    "loading {} (run `jumpctl trajopt --all`)",
+                    cfg.jump.trajectories.display()
+                )
+            })?;
+    for s in &skipped {
+        eprintln!("warning: left out: {s}");
+    }
     let env = jump_env::JumpEnv::new(settings, refs)?;
     train(cfg, env, out, resume)
 }
