@@ -35,7 +35,7 @@ def _largest_pause_while(call) -> tuple[float, float]:
 
 def test_a_long_rust_call_does_not_block_python_threads():
     env = JumpEnv(hold_seconds=1.0)
-    duration, pause = _largest_pause_while(lambda: env.rust_benchmark(400, 0))
+    duration, pause = _largest_pause_while(lambda: env.rust_benchmark(1200, 0))
     assert duration > 0.2
     # Holding the GIL would stall this thread for the whole call.
     assert pause < 0.5 * duration, (duration, pause)
@@ -43,6 +43,8 @@ def test_a_long_rust_call_does_not_block_python_threads():
 
 def test_vector_reset_and_step_release_the_gil():
     vec = JumpVecEnv(12, threads=1, hold_seconds=1.0)
-    duration, pause = _largest_pause_while(lambda: vec.reset(seed=0))
+    # Several resets, so the call lasts well beyond the loop's timer resolution on a fast machine
+    # (one reset of 12 envs takes about 0.07 s here when the machine is idle).
+    duration, pause = _largest_pause_while(lambda: [vec.reset(seed=s) for s in range(8)])
     assert duration > 0.1
     assert pause < 0.5 * duration, (duration, pause)
