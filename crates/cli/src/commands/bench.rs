@@ -23,6 +23,16 @@ const KP: f64 = 300.0;
 const KD: f64 = 3.0;
 
 fn adapter_run(scene: &Scene, steps: usize) -> anyhow::Result<f64> {
+    adapter_run_synced(scene, steps, None)
+}
+
+/// The adapter loop; with a barrier, the set-up (allocating the data, reset) happens before it
+/// and only the stepping after it is timed by the caller.
+fn adapter_run_synced(
+    scene: &Scene,
+    steps: usize,
+    barrier: Option<&std::sync::Barrier>,
+) -> anyhow::Result<f64> {
     let robot = scene.robot();
     let home = robot.home_pose();
     let mut sim = scene.sim()?;
@@ -32,6 +42,9 @@ fn adapter_run(scene: &Scene, steps: usize) -> anyhow::Result<f64> {
     ))?;
     let mut state = sim.state();
     let mut tau = [0.0; NUM_JOINTS];
+    if let Some(b) = barrier {
+        b.wait();
+    }
     let t0 = Instant::now();
     for _ in 0..steps {
         for id in JointId::ALL {
