@@ -72,7 +72,7 @@ pub(crate) struct TrainArgs {
     /// Experiment config (TOML).
     #[arg(long)]
     config: PathBuf,
-    /// Run folder (default: runs/<config stem>-seed<seed>).
+    /// Run folder (default: `runs/<config stem>-seed<seed>`).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Override the config's seed.
