@@ -189,35 +189,7 @@ pub fn load_library(
     dir: &std::path::Path,
     max_violation: f64,
 ) -> Result<Vec<JumpReference>> {
-    let io = |e: std::io::Error| Error::Library {
-        path: dir.display().to_string(),
-        reason: e.to_string(),
-    };
-    let mut files: Vec<_> = std::fs::read_dir(dir)
-        .map_err(io)?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "json"))
-        .collect();
-    files.sort();
-    if files.is_empty() {
-        return Err(Error::Library {
-            path: dir.display().to_string(),
-            reason: "no *.json trajectory files".into(),
-        });
-    }
-    files
-        .iter()
-        .map(|p| {
-            let t = jump_trajopt::JumpTrajectory::load(p).map_err(|e| Error::Library {
-                path: p.display().to_string(),
-                reason: e.to_string(),
-            })?;
-            let name = p
-                .file_stem()
-                .map_or("trajectory".into(), |s| s.to_string_lossy().into_owned());
-            from_trajectory(robot, &name, &t, max_violation)
-        })
-        .collect()
+    load_each(robot, dir, max_violation, false).map(|(refs, _)| refs)
 }
 
 /// Like [`load_library`], but a file the optimizer did not solve (an [`Error::InvalidReference`]:
@@ -232,36 +204,44 @@ pub fn load_library_skipping(
     dir: &std::path::Path,
     max_violation: f64,
 ) -> Result<(Vec<JumpReference>, Vec<String>)> {
-    let io = |e: std::io::Error| Error::Library {
-        path: dir.display().to_string(),
-        reason: e.to_string(),
+    load_each(robot, dir, max_violation, true)
+}
+
+fn load_each(
+    robot: &Robot,
+    dir: &std::path::Path,
+    max_violation: f64,
+    skip_unsolved: bool,
+) -> Result<(Vec<JumpReference>, Vec<String>)> {
+    let library_error = |path: &std::path::Path, reason: String| Error::Library {
+        path: path.display().to_string(),
+        reason,
     };
     let mut files: Vec<_> = std::fs::read_dir(dir)
-        .map_err(io)?
+        .map_err(|e| library_error(dir, e.to_string()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x == "json"))
         .collect();
     files.sort();
     let (mut refs, mut skipped) = (Vec::new(), Vec::new());
     for p in &files {
-        let t = jump_trajopt::JumpTrajectory::load(p).map_err(|e| Error::Library {
-            path: p.display().to_string(),
-            reason: e.to_string(),
-        })?;
+        let t =
+            jump_trajopt::JumpTrajectory::load(p).map_err(|e| library_error(p, e.to_string()))?;
         let name = p
             .file_stem()
             .map_or("trajectory".into(), |s| s.to_string_lossy().into_owned());
         match from_trajectory(robot, &name, &t, max_violation) {
             Ok(r) => refs.push(r),
-            Err(e @ Error::InvalidReference { .. }) => skipped.push(e.to_string()),
+            Err(e @ Error::InvalidReference { .. }) if skip_unsolved => skipped.push(e.to_string()),
             Err(e) => return Err(e),
         }
     }
     if refs.is_empty() {
-        return Err(Error::Library {
-            path: dir.display().to_string(),
-            reason: format!("no usable trajectory ({} left out)", skipped.len()),
-        });
+        let reason = format!(
+            "no usable *.json trajectory file ({} left out)",
+            skipped.len()
+        );
+        return Err(library_error(dir, reason));
     }
     Ok((refs, skipped))
 }

@@ -192,3 +192,37 @@ fn evaluation_is_the_same_on_one_and_two_threads() {
     assert_eq!(summary.episodes, 4);
     assert_eq!(summary.unstable, 0);
 }
+
+#[test]
+fn the_committed_library_loads_and_unsolved_files_are_named() {
+    let robot = Robot::a1();
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/trajectories");
+    let (refs, skipped) = jump_env::load_library_skipping(&robot, &dir, 1e-5).unwrap();
+    assert_eq!(refs.len() + skipped.len(), 13, "{skipped:?}");
+    for r in &refs {
+        assert_eq!(r.samples.len(), 1201, "{}", r.name);
+        assert!(
+            r.flight_start_index > 700 && r.flight_start_index < 900,
+            "{}",
+            r.name
+        );
+    }
+    // The strict loader fails on the first unsolved file, naming it.
+    if let Some(first) = skipped.first() {
+        let err = jump_env::load_library(&robot, &dir, 1e-5)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            first.contains(err.split('\'').nth(1).unwrap_or("?")),
+            "{err} vs {first}"
+        );
+    }
+    let empty = tempfile_dir();
+    assert!(jump_env::load_library(&robot, &empty, 1e-5).is_err());
+}
+
+fn tempfile_dir() -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("jump-env-empty-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
