@@ -23,6 +23,11 @@ enum Command {
     Train(commands::train::TrainArgs),
     /// Gather evaluation summaries and training runs into a Markdown report.
     Report(commands::report::ReportArgs),
+    /// Plot training curves (reward vs steps, over seeds) and episode traces (voltage, torque,
+    /// power vs time) as PNG or SVG.
+    Plot(commands::plot::PlotArgs),
+    /// Draw a jump (trajectory file or eval trace) as a side-view snapshot strip and a GIF.
+    Render(commands::render::RenderArgs),
     /// Optimize one jump (`--x --z`) or the 13-jump library (`--all`) into trajectory files.
     Trajopt(commands::trajopt::TrajoptArgs),
     /// Evaluate the feed-forward baseline or a trained policy on the jump library.
@@ -58,6 +63,8 @@ fn main() -> anyhow::Result<()> {
         Command::Train(args) => commands::train::run(&args),
         Command::Trajopt(args) => commands::trajopt::run(&args),
         Command::Report(args) => commands::report::run(&args),
+        Command::Plot(args) => commands::plot::run(&args),
+        Command::Render(args) => commands::render::run(&args),
         #[cfg(feature = "mujoco")]
         Command::Eval(args) => commands::eval::run(&args),
         #[cfg(feature = "mujoco")]

@@ -30,6 +30,9 @@ use crate::noise::NoiseSample;
 use crate::observation::{HISTORY_LEN, OBSERVATION_DIM, STATE_DIM, StateValues};
 use crate::reference::JumpReference;
 use crate::settings::EnvSettings;
+use crate::trace::{
+    EpisodeTrace, TRACE_SCHEMA_VERSION, TraceLimits, TraceMeta, TracePhase, TraceRow,
+};
 
 /// Number of action components: a 3-D offset per foot.
 pub const ACTION_DIM: usize = 12;
@@ -53,9 +56,10 @@ pub struct EpisodeReport {
     pub final_pitch_deg: f64,
     /// Within the success criteria.
     pub success: bool,
-    /// Largest |V_i| of the torques sent to the motors over the episode (V).
+    /// Largest |V_i| demanded by the commanded torques (after the controller's limit mode,
+    /// before any plant limit) at the measured speeds over the episode (V).
     pub peak_voltage_v: f64,
-    /// Largest total electrical power of the torques sent to the motors (W).
+    /// Largest total electrical power demanded by the commanded torques (W).
     pub peak_power_w: f64,
     /// The simulator became unstable and the episode was cut.
     pub unstable: bool,
@@ -77,6 +81,8 @@ struct Episode {
     peak_voltage_v: f64,
     peak_power_w: f64,
     policy_steps: usize,
+    tick: usize,
+    trace: Option<EpisodeTrace>,
 }
 
 /// The jump MDP. Implements [`sac::Env`].
@@ -90,6 +96,10 @@ pub struct JumpEnv {
     motors: MotorModel,
     episode: Option<Episode>,
     last_report: Option<EpisodeReport>,
+    last_trace: Option<EpisodeTrace>,
+    last_state: Option<RobotState>,
+    record_trace: bool,
+    current_scene: Option<SceneSettings>,
     cached_scene: Option<(SceneSettings, Scene)>,
 }
 
@@ -137,6 +147,10 @@ impl JumpEnv {
             motors,
             episode: None,
             last_report: None,
+            last_trace: None,
+            last_state: None,
+            record_trace: false,
+            current_scene: None,
             cached_scene: None,
         })
     }
@@ -173,9 +187,29 @@ impl JumpEnv {
         self.last_report.as_ref()
     }
 
-    /// The robot's current state, if an episode is running.
+    /// The robot's current state: of the running episode, or the final state of the last one
+    /// (None before the first reset).
     pub fn robot_state(&self) -> Option<&RobotState> {
-        self.episode.as_ref().map(|e| &e.state)
+        self.episode
+            .as_ref()
+            .map(|e| &e.state)
+            .or(self.last_state.as_ref())
+    }
+
+    /// The scene of the current (or last) episode: blocks, platform, mass scales.
+    pub fn scene_settings(&self) -> Option<&SceneSettings> {
+        self.current_scene.as_ref()
+    }
+
+    /// Record a per-tick [`EpisodeTrace`] of each episode from the next reset on (off by
+    /// default; about 1 MB per episode).
+    pub fn set_record_trace(&mut self, on: bool) {
+        self.record_trace = on;
+    }
+
+    /// The trace of the last finished episode, if recording was on.
+    pub fn last_trace(&self) -> Option<&EpisodeTrace> {
+        self.last_trace.as_ref()
     }
 
     fn scene_for(&mut self, settings: SceneSettings) -> Result<Scene> {
@@ -222,6 +256,9 @@ impl JumpEnv {
         };
         let rot = UnitQuaternion::from_euler_angles(0.0, start.pitch_rad, 0.0);
         let base = Vector3::new(start.x_m, 0.0, start.z_m);
+        self.current_scene = Some(scene.clone());
+        let blocks = scene.blocks.clone();
+        let platform = scene.platform.clone();
         let scene = self.scene_for(scene)?;
         let mut sim = scene.sim().map_err(Error::Sim)?;
         let lift = noise.block_heights_m.iter().fold(0.0_f64, |m, &h| m.max(h));
@@ -249,6 +286,35 @@ impl JumpEnv {
         StateValues::from_sim(&state, x0).write(&mut start_features);
         let mut goal_features = [0.0; STATE_DIM];
         StateValues::goal(&self.robot, &goal, x0, &landing_q).write(&mut goal_features);
+        let trace = self.record_trace.then(|| {
+            let r = &self.references[reference];
+            let flight_start_s = r.flight_start_index as f64 * 1e-3;
+            let motor = &self.settings.controller.motor;
+            EpisodeTrace {
+                meta: TraceMeta {
+                    schema_version: TRACE_SCHEMA_VERSION,
+                    reference: r.name.clone(),
+                    seed,
+                    policy: String::new(),
+                    noise,
+                    blocks,
+                    platform,
+                    goal,
+                    flight_start_s,
+                    landing_start_s: r.samples.len() as f64 * 1e-3,
+                    limits: TraceLimits {
+                        mode: self.settings.controller.limit_mode,
+                        plant_mode: self.settings.plant_limits,
+                        torque_limit_nm: motor.torque_limit_nm,
+                        battery_voltage_v: motor.battery_voltage_v,
+                        battery_power_w: motor.battery_power_w,
+                    },
+                    report: None,
+                },
+                rows: Vec::with_capacity(r.samples.len() + 600),
+            }
+        });
+        self.last_state = None;
         self.episode = Some(Episode {
             seed,
             reference,
@@ -263,6 +329,8 @@ impl JumpEnv {
             peak_voltage_v: 0.0,
             peak_power_w: 0.0,
             policy_steps: 0,
+            tick: 0,
+            trace,
         });
         Ok(self.observation())
     }
@@ -369,6 +437,10 @@ impl JumpEnv {
             }
         }
         let report = self.report(&e, unstable);
+        if let Some(mut t) = e.trace.take() {
+            t.meta.report = Some(report.clone());
+            self.last_trace = Some(t);
+        }
         let mut h = [0.0; STATE_DIM];
         StateValues::from_sim(&e.state, e.x0).write(&mut h);
         e.history.rotate_left(1);
@@ -377,7 +449,7 @@ impl JumpEnv {
         }
         self.episode = Some(e);
         let obs = self.observation();
-        self.episode = None;
+        self.last_state = self.episode.take().map(|e| e.state);
         let reward = report.reward;
         self.last_report = Some(report);
         Ok(Step {
@@ -413,26 +485,65 @@ impl JumpEnv {
                 .apply(mode, &mut torque, &js.qdot_rad_s)
                 .map_err(Error::Limits)?;
         }
-        let v = torque
-            .iter()
-            .zip(&js.qdot_rad_s)
-            .fold(0.0_f64, |m, (&t, &w)| {
-                m.max(self.motors.voltage_v(t, w).abs())
-            });
+        let volts: [f64; NUM_JOINTS] =
+            std::array::from_fn(|i| self.motors.voltage_v(out.torque_nm[i], js.qdot_rad_s[i]));
+        let v = volts.iter().fold(0.0_f64, |m, &x| m.max(x.abs()));
         let p = self
             .motors
-            .total_power_w(&torque, &js.qdot_rad_s)
+            .total_power_w(&out.torque_nm, &js.qdot_rad_s)
             .map_err(Error::Limits)?;
         e.peak_voltage_v = e.peak_voltage_v.max(v);
         e.peak_power_w = e.peak_power_w.max(p);
-        match e.sim.step(&torque) {
+        e.tick += 1;
+        let stepped = match e.sim.step(&torque) {
             Ok(()) => {
                 e.sim.read_state(&mut e.state);
                 Ok(Ok(()))
             }
             Err(sim_mujoco::Error::Unstable { .. }) => Ok(Err(())),
             Err(other) => Err(Error::Sim(other)),
+        };
+        if let Some(trace) = e.trace.as_mut() {
+            let s = &e.state;
+            let q = s.base_quat.quaternion();
+            let (roll, pitch, yaw) = s.base_quat.euler_angles();
+            let power_applied_w = self
+                .motors
+                .total_power_w(&torque, &js.qdot_rad_s)
+                .map_err(Error::Limits)?;
+            let mut offsets_m = [0.0; 3 * a1_model::NUM_LEGS];
+            if out.offsets_active {
+                for leg in Leg::ALL {
+                    let d = out.offsets.offset_m[leg.index()];
+                    offsets_m[3 * leg.index()..3 * leg.index() + 3]
+                        .copy_from_slice(&[d.x, d.y, d.z]);
+                }
+            }
+            trace.rows.push(TraceRow {
+                t_s: e.tick as f64 * 1e-3,
+                phase: if landing {
+                    TracePhase::Landing
+                } else if phase == Phase::Contact {
+                    TracePhase::Contact
+                } else {
+                    TracePhase::Flight
+                },
+                base_pos_m: [s.base_pos_world.x, s.base_pos_world.y, s.base_pos_world.z],
+                base_quat_wxyz: [q.w, q.i, q.j, q.k],
+                base_rpy_rad: [roll, pitch, yaw],
+                q_rad: s.q,
+                qdot_rad_s: s.qdot,
+                tau_requested_nm: out.requested_torque_nm,
+                tau_commanded_nm: out.torque_nm,
+                tau_applied_nm: torque,
+                voltage_v: volts,
+                power_commanded_w: p,
+                power_applied_w,
+                contact: s.foot_contact,
+                offsets_m,
+            });
         }
+        stepped
     }
 
     fn report(&self, e: &Episode, unstable: bool) -> EpisodeReport {

@@ -6,10 +6,11 @@
 //! Layer: composes a1-model, motor-limits, jump-control, sim-mujoco and sac (it implements
 //! [`sac::Env`]).
 //!
-//! Status: the episode machinery, noise, observation, reward, per-episode report and the vector
-//! env are built and tested with hold references; loading the optimizer's jump library (the
-//! `jump-trajopt` file format) and the feed-forward baseline evaluation (`jumpctl eval`) are not
-//! built yet.
+//! Status: episodes, noise, observation, reward, per-episode reports, per-tick traces
+//! ([`EpisodeTrace`], format in `docs/trace-format.md`), the vector env, loading the optimizer's
+//! jump library and the evaluation loop are built and tested. Known problem: the feed-forward
+//! baseline lands the flat jumps of the committed library but not the platform jumps (see the
+//! README's baseline table).
 
 mod env;
 mod error;
@@ -18,6 +19,7 @@ mod noise;
 mod observation;
 mod reference;
 mod settings;
+mod trace;
 mod vec_env;
 
 pub use env::{ACTION_DIM, EpisodeReport, JumpEnv, platform_for};
@@ -30,4 +32,8 @@ pub use reference::{
     load_library_skipping,
 };
 pub use settings::{EnvSettings, LandingSettings, SuccessCriteria};
+pub use trace::{
+    EpisodeTrace, TRACE_SCHEMA_VERSION, TraceLimits, TraceMeta, TracePhase, TraceRow,
+    trace_csv_header,
+};
 pub use vec_env::VecJumpEnv;

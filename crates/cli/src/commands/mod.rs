@@ -7,8 +7,10 @@ pub(crate) mod eval;
 pub(crate) mod fs;
 #[cfg(feature = "mujoco")]
 pub(crate) mod gap;
+pub(crate) mod plot;
 #[cfg(feature = "mujoco")]
 pub(crate) mod record;
+pub(crate) mod render;
 pub(crate) mod report;
 #[cfg(feature = "mujoco")]
 pub(crate) mod stand;

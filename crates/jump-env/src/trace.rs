@@ -1,0 +1,260 @@
+//! Per-tick episode traces: what the controller asked for, what the limits let through, what
+//! the robot did, at 1 kHz. Turned on with [`crate::JumpEnv::set_record_trace`]; the format of
+//! the files [`EpisodeTrace::write`] produces is documented in `docs/trace-format.md` at the
+//! repository root (CSV rows + a JSON sidecar).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use a1_model::{JointId, Leg, NUM_JOINTS, NUM_LEGS};
+use motor_limits::LimitMode;
+use serde::{Deserialize, Serialize};
+use sim_mujoco::{Block, Platform};
+
+use crate::env::EpisodeReport;
+use crate::error::{Error, Result};
+use crate::noise::NoiseSample;
+use crate::reference::PlanarPose;
+
+/// Trace file schema version (`docs/trace-format.md`).
+pub const TRACE_SCHEMA_VERSION: u32 = 1;
+
+/// Which part of the episode a tick belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TracePhase {
+    /// Contact phases of the trajectory: the learned offsets may act.
+    Contact,
+    /// Flight: `tau_opt`, no offsets.
+    Flight,
+    /// After the trajectory: the landing controller holds the landing pose.
+    Landing,
+}
+
+impl TracePhase {
+    /// The name written in the CSV.
+    pub fn name(self) -> &'static str {
+        match self {
+            TracePhase::Contact => "contact",
+            TracePhase::Flight => "flight",
+            TracePhase::Landing => "landing",
+        }
+    }
+}
+
+/// One 1 kHz tick.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TraceRow {
+    /// Time since the start of the trajectory (s); the first tick is 0.001.
+    pub t_s: f64,
+    /// Episode part.
+    pub phase: TracePhase,
+    /// Trunk origin in the world after the tick (m).
+    pub base_pos_m: [f64; 3],
+    /// Trunk orientation (w, x, y, z), world <- body.
+    pub base_quat_wxyz: [f64; 4],
+    /// The same as roll, pitch, yaw (rad).
+    pub base_rpy_rad: [f64; 3],
+    /// Joint angles after the tick (rad).
+    pub q_rad: [f64; NUM_JOINTS],
+    /// Joint speeds after the tick (rad/s).
+    pub qdot_rad_s: [f64; NUM_JOINTS],
+    /// Controller torque before any limit (N m).
+    pub tau_requested_nm: [f64; NUM_JOINTS],
+    /// Commanded torque: after the controller's limit mode (N m).
+    pub tau_commanded_nm: [f64; NUM_JOINTS],
+    /// Applied torque: after the plant limits, if any (N m).
+    pub tau_applied_nm: [f64; NUM_JOINTS],
+    /// Voltage demand of the commanded torque at the measured speed (V).
+    pub voltage_v: [f64; NUM_JOINTS],
+    /// Total electrical power of the commanded torques (W).
+    pub power_commanded_w: f64,
+    /// Total electrical power of the applied torques (W).
+    pub power_applied_w: f64,
+    /// Foot contacts after the tick.
+    pub contact: [bool; NUM_LEGS],
+    /// Learned foot offsets in use (trunk frame, m), zero outside contact.
+    pub offsets_m: [f64; 3 * NUM_LEGS],
+}
+
+/// The limits a trace was recorded under (for plots: the dotted lines).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TraceLimits {
+    /// The controller's limit mode.
+    pub mode: LimitMode,
+    /// The plant's limit mode (`None`: the plant applies whatever is commanded).
+    pub plant_mode: Option<LimitMode>,
+    /// Per-joint torque limit (N m).
+    pub torque_limit_nm: f64,
+    /// Battery voltage, the bound of each motor's voltage demand (V).
+    pub battery_voltage_v: f64,
+    /// Battery power limit (W).
+    pub battery_power_w: f64,
+}
+
+/// What the rows need to be read: the JSON sidecar.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TraceMeta {
+    /// [`TRACE_SCHEMA_VERSION`].
+    pub schema_version: u32,
+    /// Reference name.
+    pub reference: String,
+    /// Reset seed.
+    pub seed: u64,
+    /// What chose the actions (e.g. "feedforward" or a policy path); set by the caller.
+    pub policy: String,
+    /// Noise drawn.
+    pub noise: NoiseSample,
+    /// Blocks under the feet.
+    pub blocks: Vec<Block>,
+    /// Landing platform, if any.
+    pub platform: Option<Platform>,
+    /// Goal pose.
+    pub goal: PlanarPose,
+    /// Time the flight phase starts (s, same clock as the rows).
+    pub flight_start_s: f64,
+    /// Time the landing controller takes over (s).
+    pub landing_start_s: f64,
+    /// Limits.
+    pub limits: TraceLimits,
+    /// The episode's report (filled when the episode ends).
+    pub report: Option<EpisodeReport>,
+}
+
+/// A whole episode's trace.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EpisodeTrace {
+    /// Sidecar data.
+    pub meta: TraceMeta,
+    /// One row per tick.
+    pub rows: Vec<TraceRow>,
+}
+
+fn joint_short_name(j: JointId) -> String {
+    let u = j.unitree_name();
+    u.strip_suffix("_joint").map(str::to_owned).unwrap_or(u)
+}
+
+/// The CSV header, in column order.
+pub fn trace_csv_header() -> Vec<String> {
+    let mut h: Vec<String> = ["t_s", "phase", "base_x_m", "base_y_m", "base_z_m"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    for s in ["base_qw", "base_qx", "base_qy", "base_qz"] {
+        h.push(s.into());
+    }
+    for s in ["base_roll_rad", "base_pitch_rad", "base_yaw_rad"] {
+        h.push(s.into());
+    }
+    let joints: Vec<String> = JointId::ALL.iter().map(|&j| joint_short_name(j)).collect();
+    for (prefix, suffix) in [
+        ("q", "rad"),
+        ("qdot", "rad_s"),
+        ("tau_req", "nm"),
+        ("tau_cmd", "nm"),
+        ("tau_app", "nm"),
+        ("volt", "v"),
+    ] {
+        for j in &joints {
+            h.push(format!("{prefix}_{j}_{suffix}"));
+        }
+    }
+    h.push("power_cmd_w".into());
+    h.push("power_app_w".into());
+    for leg in Leg::ALL {
+        h.push(format!("contact_{}", leg.prefix()));
+    }
+    for leg in Leg::ALL {
+        for a in ["x", "y", "z"] {
+            h.push(format!("offset_{}_{a}_m", leg.prefix()));
+        }
+    }
+    h
+}
+
+impl EpisodeTrace {
+    /// The rows as CSV text (header first).
+    pub fn to_csv(&self) -> String {
+        let mut s = trace_csv_header().join(",");
+        s.push('\n');
+        for r in &self.rows {
+            // `write!` into a String cannot fail.
+            let _ = write!(s, "{},{}", r.t_s, r.phase.name());
+            let nums = r
+                .base_pos_m
+                .iter()
+                .chain(&r.base_quat_wxyz)
+                .chain(&r.base_rpy_rad)
+                .chain(&r.q_rad)
+                .chain(&r.qdot_rad_s)
+                .chain(&r.tau_requested_nm)
+                .chain(&r.tau_commanded_nm)
+                .chain(&r.tau_applied_nm)
+                .chain(&r.voltage_v)
+                .chain([&r.power_commanded_w, &r.power_applied_w]);
+            for v in nums {
+                let _ = write!(s, ",{v}");
+            }
+            for c in r.contact {
+                s.push_str(if c { ",1" } else { ",0" });
+            }
+            for v in r.offsets_m {
+                let _ = write!(s, ",{v}");
+            }
+            s.push('\n');
+        }
+        s
+    }
+
+    /// Writes `dir/episode_<k>.csv` and `dir/episode_<k>.json` atomically (each to a temporary
+    /// file, then renamed), creating `dir`. Returns the CSV path.
+    ///
+    /// # Errors
+    /// [`Error::Io`] naming the path.
+    pub fn write(&self, dir: &Path, k: usize) -> Result<PathBuf> {
+        std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+        let csv = dir.join(format!("episode_{k}.csv"));
+        let json = dir.join(format!("episode_{k}.json"));
+        let meta = serde_json::to_string_pretty(&self.meta).map_err(|e| Error::Io {
+            path: json.clone(),
+            source: std::io::Error::other(e),
+        })?;
+        write_atomic(&csv, self.to_csv().as_bytes())?;
+        write_atomic(&json, meta.as_bytes())?;
+        Ok(csv)
+    }
+}
+
+fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let io = |source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = PathBuf::from(tmp);
+    std::fs::write(&tmp, bytes).map_err(io)?;
+    std::fs::rename(&tmp, path).map_err(io)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn header_names_every_column_once() {
+        let h = trace_csv_header();
+        assert_eq!(h.len(), 2 + 3 + 4 + 3 + 6 * 12 + 2 + 4 + 12);
+        let mut sorted = h.clone();
+        sorted.sort();
+        sorted.dedup();
+        assert_eq!(sorted.len(), h.len());
+        assert!(h.contains(&"volt_RR_thigh_v".to_string()));
+        assert!(h.contains(&"tau_cmd_RR_calf_nm".to_string()));
+        assert!(h.contains(&"offset_RL_z_m".to_string()));
+    }
+}
