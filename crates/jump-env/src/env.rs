@@ -83,6 +83,7 @@ struct Episode {
     policy_steps: usize,
     tick: usize,
     trace: Option<EpisodeTrace>,
+    unstable_at_start: bool,
 }
 
 /// The jump MDP. Implements [`sac::Env`].
@@ -273,13 +274,21 @@ impl JumpEnv {
         sim.reset(&init).map_err(Error::Sim)?;
         let mut state = sim.state();
         let settle_steps = (self.settings.pre_settle_s * 1000.0).round() as usize;
+        let mut unstable_at_start = false;
         for _ in 0..settle_steps {
             let out = self
                 .controller
                 .compute(&first, &joint_state(&state), None, Phase::Contact)
                 .map_err(Error::Control)?;
-            sim.step(&out.torque_nm).map_err(Error::Sim)?;
-            sim.read_state(&mut state);
+            match sim.step(&out.torque_nm) {
+                Ok(()) => sim.read_state(&mut state),
+                // The episode is lost before it starts: the first step ends it with the flag.
+                Err(sim_mujoco::Error::Unstable { .. }) => {
+                    unstable_at_start = true;
+                    break;
+                }
+                Err(other) => return Err(Error::Sim(other)),
+            }
         }
         let x0 = start.x_m;
         let mut start_features = [0.0; STATE_DIM];
@@ -331,6 +340,7 @@ impl JumpEnv {
             policy_steps: 0,
             tick: 0,
             trace,
+            unstable_at_start,
         });
         Ok(self.observation())
     }
@@ -378,8 +388,11 @@ impl JumpEnv {
             r_len = r.samples.len();
             flight_start = r.flight_start_index;
         }
-        let mut unstable = false;
+        let mut unstable = e.unstable_at_start;
         for _ in 0..self.settings.physics_steps_per_action {
+            if unstable {
+                break;
+            }
             if e.k >= flight_start {
                 break;
             }
@@ -617,4 +630,12 @@ impl Env for JumpEnv {
     fn step(&mut self, action: &[f64]) -> Result<Step> {
         self.step_episode(action)
     }
+}
+
+/// Physics ticks one episode of `reference` takes (pre-settle + trajectory + landing hold),
+/// when it does not end early.
+pub fn episode_ticks(settings: &EnvSettings, reference: &JumpReference) -> usize {
+    (settings.pre_settle_s * 1000.0).round() as usize
+        + reference.samples.len()
+        + (settings.landing.settle_s * 1000.0).round() as usize
 }

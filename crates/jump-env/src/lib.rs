@@ -22,7 +22,7 @@ mod settings;
 mod trace;
 mod vec_env;
 
-pub use env::{ACTION_DIM, EpisodeReport, JumpEnv, platform_for};
+pub use env::{ACTION_DIM, EpisodeReport, JumpEnv, episode_ticks, platform_for};
 pub use error::{Error, Result};
 pub use eval::{ActionSource, EvalSummary, FeedForward, MeanStd, evaluate, run_episode};
 pub use noise::{NoisePreset, NoiseSample, NoiseSettings};

@@ -178,7 +178,7 @@ pub fn from_trajectory(
 }
 
 /// Loads every `*.json` trajectory file in `dir` (sorted by file name) as references, each
-/// accepted as in [`from_trajectory`] with `max_violation`.
+/// accepted as in [`from_trajectory`] with `max_violation`; `dir` may also be one file.
 ///
 /// # Errors
 /// [`Error::Library`] naming the file for an unreadable or invalid file (unknown schema
@@ -217,11 +217,15 @@ fn load_each(
         path: path.display().to_string(),
         reason,
     };
-    let mut files: Vec<_> = std::fs::read_dir(dir)
-        .map_err(|e| library_error(dir, e.to_string()))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "json"))
-        .collect();
+    let mut files: Vec<_> = if dir.is_file() {
+        vec![dir.to_path_buf()]
+    } else {
+        std::fs::read_dir(dir)
+            .map_err(|e| library_error(dir, e.to_string()))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "json"))
+            .collect()
+    };
     files.sort();
     let (mut refs, mut skipped) = (Vec::new(), Vec::new());
     for p in &files {

@@ -226,3 +226,69 @@ fn tempfile_dir() -> std::path::PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
+
+#[test]
+fn a_trace_records_every_tick_with_its_phase_and_limits() {
+    let settings = EnvSettings {
+        plant_limits: Some(motor_limits::LimitMode::VoltageAndPower),
+        ..EnvSettings::default()
+    };
+    let file = std::path::Path::new("../../assets/trajectories/jump_x0.60_z0.00.json");
+    let refs = jump_env::load_library(&Robot::a1(), file, 1e-5).unwrap();
+    // The pre-settle is not traced.
+    let ticks = jump_env::episode_ticks(&settings, &refs[0])
+        - (settings.pre_settle_s * 1000.0).round() as usize;
+    let mut env = JumpEnv::new(settings, refs).unwrap();
+    env.set_record_trace(true);
+    let report = jump_env::run_episode(&mut env, &jump_env::FeedForward, 4).unwrap();
+    let trace = env.last_trace().unwrap();
+    assert_eq!(trace.rows.len(), ticks);
+    assert_eq!(trace.meta.report.as_ref(), Some(&report));
+    let phases: Vec<_> = trace.rows.iter().map(|r| r.phase).collect();
+    let first_flight = phases
+        .iter()
+        .position(|p| *p == jump_env::TracePhase::Flight)
+        .unwrap();
+    let first_landing = phases
+        .iter()
+        .position(|p| *p == jump_env::TracePhase::Landing)
+        .unwrap();
+    assert!((trace.meta.flight_start_s - trace.rows[first_flight].t_s + 1e-3).abs() < 1e-9);
+    assert!((trace.meta.landing_start_s - trace.rows[first_landing].t_s + 1e-3).abs() < 1e-9);
+    assert!(
+        phases[..first_flight]
+            .iter()
+            .all(|p| *p == jump_env::TracePhase::Contact)
+    );
+    // The plant obeys the limits: applied torques never demand more than the battery voltage,
+    // and the report's peaks are the commanded demand, which the trace reproduces.
+    let motors = motor_limits::MotorModel::new(motor_limits::MotorParams::a1()).unwrap();
+    let mut peak_v: f64 = 0.0;
+    for (k, r) in trace.rows.iter().enumerate() {
+        let qdot = if k == 0 {
+            [0.0; 12]
+        } else {
+            trace.rows[k - 1].qdot_rad_s
+        };
+        for (j, (&tau, &w)) in r.tau_applied_nm.iter().zip(&qdot).enumerate() {
+            let v = motors.voltage_v(tau, w);
+            assert!(v.abs() <= 21.5 + 1e-6, "tick {k} joint {j}: {v} V");
+        }
+        peak_v = peak_v.max(r.voltage_v.iter().fold(0.0_f64, |m, v| m.max(v.abs())));
+    }
+    assert!((peak_v - report.peak_voltage_v).abs() < 1e-9);
+    // Files: header + one line per tick, and a sidecar that parses back.
+    let dir = std::env::temp_dir().join(format!("jump-env-trace-{}", std::process::id()));
+    let csv = trace.write(&dir, 0).unwrap();
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header.len(), jump_env::trace_csv_header().len());
+    assert_eq!(lines.clone().count(), ticks);
+    assert!(lines.all(|l| l.split(',').count() == header.len()));
+    let meta: jump_env::TraceMeta =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("episode_0.json")).unwrap())
+            .unwrap();
+    assert_eq!(meta.limits.battery_voltage_v, 21.5);
+    assert_eq!(meta.reference, trace.meta.reference);
+}
