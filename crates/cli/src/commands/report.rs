@@ -1,26 +1,39 @@
-//! `jumpctl report`: gathers evaluation summaries and training runs into one Markdown page.
-//! (The paper's figures — training curves, voltage/power plots — are not drawn yet.)
+//! `jumpctl report`: gathers evaluation summaries (the evaluation table), training runs and the
+//! figures of `jumpctl plot` into one Markdown page (e.g. `docs/results/README.md`), each table
+//! and figure with the command that regenerates it written next to it.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
+use anyhow::{Context, bail};
 
 use crate::commands::fs::write_atomic;
+use crate::commands::plot::command_line;
+use crate::commands::plot::plotting::curves::rolling_mean;
+use crate::commands::plot::plotting::table::Table;
 
 /// Arguments of `jumpctl report`.
 #[derive(clap::Args, Debug)]
 pub(crate) struct ReportArgs {
-    /// Output folders of `jumpctl eval` (each with summary.json), as `label=dir` or `dir`.
+    /// Output folders of `jumpctl eval` (each with summary.json), as `dir`, `label=dir` or
+    /// `policy@setting=dir` (the table then has policy and setting columns).
     #[arg(long = "eval", num_args = 1..)]
     evals: Vec<String>,
     /// Run folders of `jumpctl train` (each with episodes.csv and eval.csv).
     #[arg(long = "train", num_args = 1..)]
     trains: Vec<PathBuf>,
+    /// Figures drawn by `jumpctl plot` (each with its `.cmd` file), as `path` or
+    /// `path=caption`; copied next to the page when they are elsewhere.
+    #[arg(long = "figure", num_args = 1..)]
+    figures: Vec<String>,
     /// The Markdown file to write.
     #[arg(long)]
     out: PathBuf,
-    /// The command that regenerates the inputs, written into the page.
+    /// Title of the page.
+    #[arg(long, default_value = "jumpctl report")]
+    title: String,
+    /// The commands that regenerate the inputs (e.g. the `jumpctl eval` runs), written into the
+    /// page above the tables.
     #[arg(long)]
     command: Option<String>,
 }
@@ -29,66 +42,318 @@ fn read(path: &Path) -> anyhow::Result<String> {
     std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))
 }
 
-fn f(v: &serde_json::Value, path: &[&str]) -> f64 {
-    path.iter()
-        .fold(v, |v, k| &v[*k])
-        .as_f64()
-        .unwrap_or(f64::NAN)
+/// One evaluation (a summary.json of `jumpctl eval`).
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct EvalRow {
+    /// Policy column.
+    pub(crate) policy: String,
+    /// Setting column.
+    pub(crate) setting: String,
+    /// Episodes.
+    pub(crate) episodes: u64,
+    /// Reward mean, std.
+    pub(crate) reward: (f64, f64),
+    /// Success rate in [0, 1].
+    pub(crate) success_rate: f64,
+    /// Landing error mean, std (m).
+    pub(crate) landing_error_m: (f64, f64),
+    /// Peak voltage demand: mean over episodes, max (V).
+    pub(crate) peak_voltage_v: (f64, f64),
+    /// Peak power: mean over episodes, max (W).
+    pub(crate) peak_power_w: (f64, f64),
+    /// Episodes cut by a simulator instability.
+    pub(crate) unstable: u64,
+}
+
+/// Reads `spec` (`dir`, `label=dir` or `policy@setting=dir`).
+pub(crate) fn read_eval(spec: &str) -> anyhow::Result<EvalRow> {
+    let (label, dir) = match spec.split_once('=') {
+        Some((l, d)) if !l.is_empty() => (l, d),
+        _ => (spec, spec),
+    };
+    let (policy, setting) = label.split_once('@').unwrap_or((label, "-"));
+    let path = Path::new(dir).join("summary.json");
+    let v: serde_json::Value = serde_json::from_str(&read(&path)?)
+        .with_context(|| format!("parsing {}", path.display()))?;
+    let num = |keys: &[&str]| -> anyhow::Result<f64> {
+        let x = keys.iter().fold(&v, |v, k| &v[*k]);
+        match x.as_f64() {
+            Some(f) if f.is_finite() => Ok(f),
+            _ => bail!(
+                "{}: `{}` is {x}, not a finite number",
+                path.display(),
+                keys.join(".")
+            ),
+        }
+    };
+    let int = |key: &str| -> anyhow::Result<u64> {
+        v[key]
+            .as_u64()
+            .with_context(|| format!("{}: `{key}` is {}, not a count", path.display(), v[key]))
+    };
+    Ok(EvalRow {
+        policy: policy.to_owned(),
+        setting: setting.to_owned(),
+        episodes: int("episodes")?,
+        reward: (num(&["reward", "mean"])?, num(&["reward", "std"])?),
+        success_rate: num(&["success_rate"])?,
+        landing_error_m: (
+            num(&["landing_error_m", "mean"])?,
+            num(&["landing_error_m", "std"])?,
+        ),
+        peak_voltage_v: (
+            num(&["peak_voltage_v", "mean"])?,
+            num(&["max_peak_voltage_v"])?,
+        ),
+        peak_power_w: (num(&["peak_power_w", "mean"])?, num(&["max_peak_power_w"])?),
+        unstable: int("unstable")?,
+    })
+}
+
+/// The evaluation table (Markdown).
+pub(crate) fn eval_table(rows: &[EvalRow]) -> String {
+    let mut md = String::from(
+        "| policy | setting | episodes | reward (mean ± std) | success | landing error (m) | peak voltage (V): mean, max | peak power (W): mean, max | unstable |\n\
+         |---|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {:.1} ± {:.1} | {:.0} % | {:.3} ± {:.3} | {:.1}, {:.1} | {:.0}, {:.0} | {} |",
+            r.policy,
+            r.setting,
+            r.episodes,
+            r.reward.0,
+            r.reward.1,
+            100.0 * r.success_rate,
+            r.landing_error_m.0,
+            r.landing_error_m.1,
+            r.peak_voltage_v.0,
+            r.peak_voltage_v.1,
+            r.peak_power_w.0,
+            r.peak_power_w.1,
+            r.unstable
+        );
+    }
+    md
+}
+
+fn train_row(dir: &Path) -> anyhow::Result<String> {
+    let episodes = Table::read(&dir.join("episodes.csv"))?;
+    let (steps, count, tail) = if episodes.is_empty() {
+        (0.0, 0, f64::NAN)
+    } else {
+        let steps = episodes.numbers("env_steps")?;
+        let returns = episodes.numbers("return")?;
+        let tail = rolling_mean(&returns, 20)
+            .last()
+            .copied()
+            .unwrap_or(f64::NAN);
+        (steps.last().copied().unwrap_or(0.0), returns.len(), tail)
+    };
+    let eval_path = dir.join("eval.csv");
+    let last_eval = if eval_path.exists() {
+        let eval = Table::read(&eval_path)?;
+        if eval.is_empty() {
+            "-".to_owned()
+        } else {
+            let s = eval.numbers("env_steps")?;
+            let m = eval.numbers("mean_return")?;
+            let sd = eval.numbers("std_return")?;
+            let k = s.len() - 1;
+            format!("{:.1} ± {:.1} at {:.0} steps", m[k], sd[k], s[k])
+        }
+    } else {
+        "-".to_owned()
+    };
+    let tail = if tail.is_nan() {
+        "-".to_owned()
+    } else {
+        format!("{tail:.1}")
+    };
+    Ok(format!(
+        "| {} | {steps:.0} | {count} | {tail} | {last_eval} |",
+        dir.display()
+    ))
+}
+
+/// The `.cmd` file of a figure.
+fn cmd_path(figure: &Path) -> PathBuf {
+    let mut s = figure.as_os_str().to_owned();
+    s.push(".cmd");
+    PathBuf::from(s)
+}
+
+/// Puts `figure` (and its `.cmd`) beside the page; returns (file name, command).
+fn place_figure(figure: &Path, page_dir: &Path) -> anyhow::Result<(String, String)> {
+    let cmd = cmd_path(figure);
+    let command = read(&cmd)
+        .with_context(|| {
+            format!(
+                "{} has no {} (draw it with `jumpctl plot`, which writes the command beside it)",
+                figure.display(),
+                cmd.display()
+            )
+        })?
+        .trim()
+        .to_owned();
+    let name = figure
+        .file_name()
+        .with_context(|| format!("{}: not a file name", figure.display()))?
+        .to_string_lossy()
+        .into_owned();
+    let target = page_dir.join(&name);
+    let same = match (figure.canonicalize(), target.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if !same {
+        let bytes =
+            std::fs::read(figure).with_context(|| format!("reading {}", figure.display()))?;
+        write_atomic(&target, &bytes)?;
+        write_atomic(&cmd_path(&target), format!("{command}\n").as_bytes())?;
+    }
+    Ok((name, command))
 }
 
 pub(crate) fn run(args: &ReportArgs) -> anyhow::Result<()> {
-    let mut md = String::from("# jumpctl report\n\n");
+    let page_dir = args
+        .out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."))
+        .to_path_buf();
+    let mut md = format!("# {}\n\n", args.title);
+    let _ = writeln!(
+        md,
+        "This page was written by:\n\n```sh\n{}\n```\n",
+        command_line()
+    );
     if let Some(c) = &args.command {
-        let _ = writeln!(md, "Regenerate with:\n\n```sh\n{c}\n```\n");
+        let _ = writeln!(md, "Its inputs were made with:\n\n```sh\n{c}\n```\n");
     }
     if !args.evals.is_empty() {
-        md.push_str("## Evaluations\n\n| run | episodes | reward | success | landing error (m) | peak V (max) | peak W (max) | unstable |\n|---|---|---|---|---|---|---|---|\n");
-        for e in &args.evals {
-            let (label, dir) = e.split_once('=').unwrap_or((e, e));
-            let path = Path::new(dir).join("summary.json");
-            let v: serde_json::Value = serde_json::from_str(&read(&path)?)
-                .with_context(|| format!("parsing {}", path.display()))?;
-            let _ = writeln!(
-                md,
-                "| {label} | {} | {:.1} ± {:.1} | {:.0} % | {:.3} ± {:.3} | {:.1} | {:.0} | {} |",
-                v["episodes"],
-                f(&v, &["reward", "mean"]),
-                f(&v, &["reward", "std"]),
-                100.0 * f(&v, &["success_rate"]),
-                f(&v, &["landing_error_m", "mean"]),
-                f(&v, &["landing_error_m", "std"]),
-                f(&v, &["max_peak_voltage_v"]),
-                f(&v, &["max_peak_power_w"]),
-                v["unstable"],
-            );
+        let rows = args
+            .evals
+            .iter()
+            .map(|e| read_eval(e))
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        md.push_str("## Evaluation\n\n");
+        md.push_str(&eval_table(&rows));
+        md.push_str(
+            "\nReward: the terminal reward per episode (w = 100 at the goal). Success: landing \
+             within the success criteria of jump-env's settings. Peak voltage and power: per \
+             episode, of the commanded torques; mean over episodes and the largest.\n\n",
+        );
+    }
+    if !args.trains.is_empty() {
+        md.push_str("## Training runs\n\n| run | env steps | episodes | mean return, last 20 episodes | last deterministic eval |\n|---|---|---|---|---|\n");
+        for dir in &args.trains {
+            md.push_str(&train_row(dir)?);
+            md.push('\n');
         }
         md.push('\n');
     }
-    if !args.trains.is_empty() {
-        md.push_str("## Training runs\n\n| run | env steps | episodes | mean return, last 20 | last deterministic eval |\n|---|---|---|---|---|\n");
-        for dir in &args.trains {
-            let episodes = read(&dir.join("episodes.csv"))?;
-            let rows: Vec<Vec<f64>> = episodes
-                .lines()
-                .skip(1)
-                .map(|l| l.split(',').filter_map(|x| x.parse().ok()).collect())
-                .collect();
-            let returns: Vec<f64> = rows.iter().filter_map(|r| r.get(2).copied()).collect();
-            let tail = &returns[returns.len().saturating_sub(20)..];
-            let mean = tail.iter().sum::<f64>() / tail.len().max(1) as f64;
-            let steps = rows.last().and_then(|r| r.first().copied()).unwrap_or(0.0);
-            let eval = read(&dir.join("eval.csv")).unwrap_or_default();
-            let last_eval = eval.lines().skip(1).last().unwrap_or("-").to_owned();
+    if !args.figures.is_empty() {
+        md.push_str("## Figures\n\n");
+        for f in &args.figures {
+            let (path, caption) = match f.split_once('=') {
+                Some((p, c)) => (Path::new(p), c.to_owned()),
+                None => (Path::new(f.as_str()), String::new()),
+            };
+            let (name, command) = place_figure(path, &page_dir)?;
+            let caption = if caption.is_empty() {
+                name.clone()
+            } else {
+                caption
+            };
             let _ = writeln!(
                 md,
-                "| {} | {steps:.0} | {} | {mean:.1} | {last_eval} |",
-                dir.display(),
-                returns.len()
+                "### {caption}\n\n![{caption}]({name})\n\nRegenerate with:\n\n```sh\n{command}\n```\n"
             );
         }
-        md.push_str("\n(eval.csv columns: env_steps, episodes, mean return, std, min, max.)\n");
     }
     write_atomic(&args.out, md.as_bytes())?;
     println!("wrote {}", args.out.display());
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eval_rows_read_every_number_and_name_missing_keys() {
+        let dir = tempfile::tempdir().unwrap();
+        let s = r#"{"episodes": 100, "reward": {"mean": 42.5, "std": 3.25},
+            "success_rate": 0.31, "landing_error_m": {"mean": 0.071, "std": 0.02},
+            "peak_voltage_v": {"mean": 20.1, "std": 1.0}, "max_peak_voltage_v": 21.5,
+            "peak_power_w": {"mean": 1100.0, "std": 50.0}, "max_peak_power_w": 1290.0,
+            "unstable": 2}"#;
+        std::fs::write(dir.path().join("summary.json"), s).unwrap();
+        let spec = format!("learned@blocks-10cm={}", dir.path().display());
+        let r = read_eval(&spec).unwrap();
+        assert_eq!(
+            (r.policy.as_str(), r.setting.as_str()),
+            ("learned", "blocks-10cm")
+        );
+        assert_eq!(r.episodes, 100);
+        assert_eq!(r.reward, (42.5, 3.25));
+        assert_eq!(r.peak_power_w, (1100.0, 1290.0));
+        let t = eval_table(&[r]);
+        assert!(
+            t.contains("| learned | blocks-10cm | 100 | 42.5 ± 3.2 | 31 % | 0.071 ± 0.020 | 20.1, 21.5 | 1100, 1290 | 2 |"),
+            "{t}"
+        );
+        std::fs::write(
+            dir.path().join("summary.json"),
+            s.replace("\"success_rate\": 0.31,", ""),
+        )
+        .unwrap();
+        let e = read_eval(&spec).unwrap_err().to_string();
+        assert!(e.contains("summary.json: `success_rate` is null"), "{e}");
+    }
+
+    /// Every experiment config in the repository parses as `jumpctl train --config` reads it
+    /// (and, with the simulator build, its `[jump.env]` as jump-env settings).
+    #[test]
+    fn every_config_in_configs_loads() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+        let mut n = 0;
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().and_then(|e| e.to_str()) != Some("toml") {
+                continue;
+            }
+            let cfg = crate::commands::train::load_config(&path)
+                .unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
+            if cfg.env == crate::commands::train::EnvKind::Jump {
+                let noise = cfg.jump.noise.as_deref().unwrap_or("ideal");
+                assert!(
+                    ["ideal", "blocks-5cm", "blocks-10cm"].contains(&noise),
+                    "{}: noise {noise}",
+                    path.display()
+                );
+                assert!(
+                    matches!(cfg.jump.gains.as_deref(), None | Some("high" | "low")),
+                    "{}",
+                    path.display()
+                );
+                #[cfg(feature = "mujoco")]
+                {
+                    let s: jump_env::EnvSettings = serde_json::from_value(cfg.jump.env.clone())
+                        .unwrap_or_else(|e| panic!("{}: [jump.env]: {e}", path.display()));
+                    s.validate().unwrap();
+                    let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
+                    if let Some(mode) = stem.strip_prefix("ablation-") {
+                        let want: motor_limits::LimitMode =
+                            toml::Value::String(mode.to_owned()).try_into().unwrap();
+                        assert_eq!(s.controller.limit_mode, want, "{}", path.display());
+                    }
+                }
+            }
+            n += 1;
+        }
+        assert!(n >= 11, "only {n} configs in {}", dir.display());
+    }
 }
