@@ -6,11 +6,13 @@ use std::sync::{Mutex, MutexGuard};
 use std::time::Instant;
 
 use jump_env::{ACTION_DIM, JumpEnv};
-use numpy::{PyArray1, PyReadonlyArrayDyn};
+use numpy::ndarray::Array3;
+use numpy::{IntoPyArray, PyArray1, PyArray3, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 
 use crate::arrays::{array1, vector};
 use crate::errors::{Error, Result};
+use crate::render::render_env;
 use crate::settings::{EnvArgs, hold_references, trajectory_references};
 
 /// One jump environment (the Rust engine under `a1jump.JumpEnv`).
@@ -98,6 +100,26 @@ impl PyJumpEnv {
             step.terminated,
             step.truncated,
         ))
+    }
+
+    /// The current state (between episodes: the last episode's final state) drawn from the
+    /// side, as a `(height, width, 3)` uint8 array; `RuntimeError` before the first `reset`.
+    #[pyo3(signature = (width=480, height=320))]
+    fn render<'py>(
+        &self,
+        py: Python<'py>,
+        width: u32,
+        height: u32,
+    ) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        let img = py.detach(|| -> Result<jump_render::RgbImage> {
+            render_env(&*self.env()?, width, height)
+        })?;
+        let shape = (img.height as usize, img.width as usize, 3);
+        let array = Array3::from_shape_vec(shape, img.data).map_err(|e| Error::Argument {
+            name: "width/height",
+            reason: e.to_string(),
+        })?;
+        Ok(array.into_pyarray(py))
     }
 
     /// The last finished episode's report as JSON (None before the first episode ends).

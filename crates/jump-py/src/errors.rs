@@ -3,7 +3,7 @@
 //! | Rust error | Python exception |
 //! |---|---|
 //! | bad input: wrong shape, NaN/inf, unknown preset or limit mode, bad settings, bad action | `ValueError` |
-//! | `step` before `reset` (or after the episode ended) | `RuntimeError` |
+//! | `step` before `reset` (or after the episode ended), `render` before the first `reset` | `RuntimeError` |
 //! | the simulator failed (other than an instability, which ends the episode) | `a1jump.SimulationError` (a `RuntimeError`) |
 //! | a trajectory file or measured log that cannot be read | `OSError` |
 //! | the optimizer's QP set-up failed | `RuntimeError` |
@@ -34,6 +34,13 @@ pub enum Error {
     /// setting, or the simulator.
     #[error(transparent)]
     Gap(model_gap::Error),
+    /// The side-view renderer refused its inputs (a zero or too large image size, a
+    /// non-finite state).
+    #[error(transparent)]
+    Render(#[from] jump_render::Error),
+    /// `render()` before the first `reset()`: there is no state to draw.
+    #[error("render() before reset(): there is no state to draw yet; call reset() first")]
+    NoState,
     /// The motor limits refused their inputs.
     #[error(transparent)]
     Limits(#[from] motor_limits::Error),
@@ -138,8 +145,9 @@ impl From<Error> for PyErr {
                 _ => PyValueError::new_err(text),
             },
             Error::NotImplemented { .. } => PyNotImplementedError::new_err(text),
-            Error::Poisoned => PyRuntimeError::new_err(text),
+            Error::Poisoned | Error::NoState => PyRuntimeError::new_err(text),
             Error::Limits(_)
+            | Error::Render(_)
             | Error::Shape { .. }
             | Error::NonFinite { .. }
             | Error::UnknownName { .. }

@@ -6,6 +6,7 @@ mod errors;
 mod gap;
 mod limits;
 mod module;
+mod render;
 mod settings;
 mod trajopt;
 mod vec_env;

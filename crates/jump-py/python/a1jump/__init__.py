@@ -13,7 +13,8 @@
 * :func:`record_gap_log`, :func:`analyze_gap` -- the model-gap workflow: record a simulated
   "measured" log with hidden effects, find and fit the effect a log shows.
 
-Not built yet: ``render()`` images (returns ``None``).
+``JumpEnv(render_mode="rgb_array").render()`` draws the current state from the side (an
+``HxWx3`` uint8 array); the vector env has no ``render()`` images.
 """
 
 from __future__ import annotations

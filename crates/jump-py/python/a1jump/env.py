@@ -57,15 +57,19 @@ class JumpEnv(gym.Env[np.ndarray, np.ndarray]):
         settings: a dict overlaid on the Rust ``EnvSettings`` defaults (nested dicts merge),
             e.g. ``{"landing": {"settle_s": 0.2}, "reward_weight": 50.0}``; unknown fields raise
             ``ValueError``.
-        render_mode: must be None: there is no renderer yet, ``render()`` returns None.
+        render_mode: None (``render()`` returns None) or ``"rgb_array"``: ``render()`` returns
+            the current state drawn from the side (see :meth:`render`).
+        render_width: width of the ``render()`` image, pixels.
+        render_height: height of the ``render()`` image, pixels.
 
     Raises:
-        ValueError: unknown preset or mode, bad settings.
+        ValueError: unknown preset or mode, bad settings, a render size that is not positive.
         OSError: a trajectory file cannot be read.
-        NotImplementedError: a ``render_mode``.
+        NotImplementedError: a ``render_mode`` other than None and ``"rgb_array"`` (``"human"``
+            needs a display, which a1jump does not open).
     """
 
-    metadata: dict[str, Any] = {"render_modes": [], "render_fps": 50}
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 50}
 
     def __init__(
         self,
@@ -79,12 +83,19 @@ class JumpEnv(gym.Env[np.ndarray, np.ndarray]):
         reference_index: int | None = None,
         settings: dict[str, Any] | None = None,
         render_mode: str | None = None,
+        render_width: int = 480,
+        render_height: int = 320,
     ) -> None:
-        if render_mode is not None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise NotImplementedError(
-                f"render_mode={render_mode!r}: a1jump has no renderer yet (render() returns None)"
+                f"render_mode={render_mode!r}: a1jump's renderer supports "
+                f"{self.metadata['render_modes']} (or None)"
             )
-        self.render_mode = None
+        for name, value in (("render_width", render_width), ("render_height", render_height)):
+            if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value <= 0:
+                raise ValueError(f"{name} must be a positive int, got {value!r}")
+        self.render_mode = render_mode
+        self.render_size = (int(render_width), int(render_height))
         self._env = _a1jump.RustJumpEnv(
             settings_json=_settings_json(settings),
             noise=noise,
@@ -131,9 +142,24 @@ class JumpEnv(gym.Env[np.ndarray, np.ndarray]):
             info["report"] = self.last_report
         return obs, reward, terminated, truncated, info
 
-    def render(self) -> None:
-        """No renderer yet: returns None."""
-        return None
+    def render(self) -> np.ndarray | None:
+        """The current state drawn from the side, with ``render_mode="rgb_array"``: a
+        ``(render_height, render_width, 3)`` uint8 array (RGB). Between episodes it shows the
+        last episode's final state. With ``render_mode=None`` it returns None.
+
+        The picture is jump-render's drawing of the robot's links from the kinematics (trunk
+        box, legs, feet; left legs fainter), the floor and the episode's blocks and platform,
+        in a fixed world window x in [-0.5, 1.5] m (floor 0.1 m above the bottom edge), so
+        the jump's motion shows from frame to frame. MuJoCo's own renderer is not used: it
+        needs OpenGL, which CPU-only, display-less machines do not have.
+
+        Raises:
+            RuntimeError: ``render()`` before the first ``reset()`` (there is no state yet).
+        """
+        if self.render_mode is None:
+            return None
+        width, height = self.render_size
+        return self._env.render(width, height)
 
     def rust_benchmark(self, steps: int, seed: int = 0) -> tuple[int, int, float]:
         """Runs ``steps`` all-zero policy steps in Rust alone (no Python per step), resetting

@@ -13,9 +13,8 @@ from a1jump import JumpEnv
 
 def test_gymnasium_check_env_passes():
     env = JumpEnv(noise="blocks-5cm", hold_seconds=0.3)
-    # skip_render_check: there is no renderer (render() returns None, render_modes is empty).
     check_env(env, skip_render_check=True)
-    check_env(JumpEnv(hold_seconds=0.2))  # the render check too: render_mode None
+    check_env(JumpEnv(hold_seconds=0.2))  # the render check too, with render_mode None
 
 
 def test_spaces_and_constants():
@@ -88,12 +87,65 @@ def test_reset_seeding_is_reproducible_and_seedless_resets_follow_np_random():
     assert i1["episode_seed"] == i2["episode_seed"] != 5
 
 
-def test_render_returns_none_and_render_modes_are_refused():
+def test_render_without_render_mode_returns_none_and_unknown_modes_are_refused():
     env = JumpEnv(hold_seconds=0.2)
     env.reset(seed=0)
     assert env.render() is None
     with pytest.raises(NotImplementedError, match="renderer"):
-        JumpEnv(render_mode="rgb_array")
+        JumpEnv(render_mode="human")
+    with pytest.raises(ValueError, match="render_width"):
+        JumpEnv(render_mode="rgb_array", render_width=0)
+
+
+def _robot_pixels(img: np.ndarray) -> int:
+    """Pixels that are neither the white sky nor the floor's two colours (jump-render's
+    defaults): the robot and obstacles."""
+    flat = img.reshape(-1, 3)
+    skip = np.array([[255, 255, 255], [222, 216, 204], [90, 80, 70]], dtype=np.uint8)
+    return int((~(flat[:, None, :] == skip[None, :, :]).all(axis=2).any(axis=1)).sum())
+
+
+def test_render_rgb_array_draws_the_current_state():
+    env = JumpEnv(render_mode="rgb_array", hold_seconds=0.2, render_width=320, render_height=200)
+    assert "rgb_array" in env.metadata["render_modes"]
+    # before the first reset there is no state: a clear RuntimeError, not a blank frame
+    with pytest.raises(RuntimeError, match="reset"):
+        env.render()
+    env.reset(seed=0)
+    img = env.render()
+    assert isinstance(img, np.ndarray)
+    assert img.shape == (200, 320, 3) and img.dtype == np.uint8
+    robot = _robot_pixels(img)
+    assert robot > 0.02 * 320 * 200, robot
+    # the window is fixed at x in [-0.5, 1.5] m: the robot standing near x = 0 is drawn in
+    # the left quarter-and-a-bit of the picture (x = 0 is column 80 of 320)
+    cols = np.nonzero((img != 255).any(axis=2)[: 200 - 30].any(axis=0))[0]
+    assert 30 <= cols.min() and cols.max() <= 140, (cols.min(), cols.max())
+    # default size, and it follows the state: a step changes the picture
+    big = JumpEnv(render_mode="rgb_array", hold_seconds=0.2)
+    big.reset(seed=0)
+    first = big.render()
+    assert first.shape == (320, 480, 3)
+    for _ in range(3):
+        big.step(np.full(12, 1.0))
+    assert not np.array_equal(first, big.render())
+
+
+def test_render_shows_the_blocks_of_the_episode():
+    env = JumpEnv("blocks-10cm", render_mode="rgb_array", hold_seconds=0.2)
+    env.reset(seed=1)
+    img = env.render()
+    # jump-render's default obstacle colour: the blocks under the feet are drawn
+    obstacle = np.array([170, 160, 150], dtype=np.uint8)
+    assert (img.reshape(-1, 3) == obstacle).all(axis=1).sum() > 50, "no block drawn"
+    # an ideal episode has no blocks
+    ideal = JumpEnv("ideal", render_mode="rgb_array", hold_seconds=0.2)
+    ideal.reset(seed=1)
+    assert (ideal.render().reshape(-1, 3) == obstacle).all(axis=1).sum() == 0
+
+
+def test_gymnasium_check_env_with_rgb_array_rendering():
+    check_env(JumpEnv(render_mode="rgb_array", hold_seconds=0.2))
 
 
 def test_registered_with_gymnasium():
