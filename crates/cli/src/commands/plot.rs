@@ -84,7 +84,7 @@ struct TraceArgs {
     #[arg(long = "trace", num_args = 1.., required = true)]
     traces: Vec<PathBuf>,
     /// Legend names, one per trace in order (default: limit modes and jump).
-    #[arg(long = "label")]
+    #[arg(long = "label", num_args = 1..)]
     labels: Vec<String>,
     /// Which leg's thigh and calf: FR, FL, RR or RL.
     #[arg(long, default_value = "RR")]

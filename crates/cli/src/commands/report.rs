@@ -32,6 +32,9 @@ pub(crate) struct ReportArgs {
     /// Title of the page.
     #[arg(long, default_value = "jumpctl report")]
     title: String,
+    /// A Markdown file (hand-written findings) included after the title.
+    #[arg(long)]
+    notes: Option<PathBuf>,
     /// The commands that regenerate the inputs (e.g. the `jumpctl eval` runs), written into the
     /// page above the tables.
     #[arg(long)]
@@ -229,6 +232,10 @@ pub(crate) fn run(args: &ReportArgs) -> anyhow::Result<()> {
         "This page was written by:\n\n```sh\n{}\n```\n",
         command_line()
     );
+    if let Some(n) = &args.notes {
+        md.push_str(read(n)?.trim_end());
+        md.push_str("\n\n");
+    }
     if let Some(c) = &args.command {
         let _ = writeln!(md, "Its inputs were made with:\n\n```sh\n{c}\n```\n");
     }

@@ -516,13 +516,18 @@ impl Figure for TraceFigure {
                     });
                 }
             }
+            let n = self.traces.len();
             for (i, (label, t)) in self.traces.iter().enumerate() {
                 let c = PALETTE[i % PALETTE.len()];
-                let s = chart
-                    .draw_series(LineSeries::new(self.visible(t, *signal), c.stroke_width(2)))?;
+                // Earlier traces are drawn wider, so that coinciding curves stay visible.
+                let width = 2 + (n - 1 - i).min(3) as u32;
+                let s = chart.draw_series(LineSeries::new(
+                    self.visible(t, *signal),
+                    c.stroke_width(width),
+                ))?;
                 if p == 0 {
                     s.label(label.clone()).legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                        PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(width))
                     });
                 }
             }
