@@ -234,6 +234,41 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         println!("all (CPU time): {:.1} us", t * 1e6);
         return Ok(());
     }
+    if let Some(i) = args.iter().position(|a| a == "--update-only") {
+        // Only updates, for profilers: `--update-only OBS_DIM` (act 12 for 700, else 1).
+        let od: usize = args.get(i + 1).map_or(Ok(700), |s| s.parse())?;
+        let ad = if od == 700 { 12 } else { 1 };
+        let threads: usize = args
+            .iter()
+            .position(|a| a == "--threads")
+            .and_then(|i| args.get(i + 1))
+            .map_or(Ok(1), |s| s.parse())?;
+        let settings = SacSettings {
+            threads,
+            ..SacSettings::default()
+        };
+        let b = settings.batch_size;
+        let mut agent = Agent::new(&settings, od, ad, 7)?;
+        let mut batch = Batch::<f32>::zeros(b, od, ad);
+        let mut rng = Rng::new(3);
+        rng.fill_normal(&mut batch.critic_in);
+        rng.fill_normal(&mut batch.next_in);
+        rng.fill_normal(&mut batch.reward);
+        batch.not_done.fill(1.0);
+        let c = Clock::now();
+        let mut n = 0u32;
+        while c.wall.elapsed().as_secs_f64() < seconds {
+            agent.update_on_batch(&batch)?;
+            n += 1;
+        }
+        let (w, u) = c.elapsed();
+        println!(
+            "{n} updates: {:.1} updates/s wall, {:.1} updates/s cpu",
+            f64::from(n) / w,
+            f64::from(n) / u
+        );
+        return Ok(());
+    }
     let reference = |od: usize, threads: usize| match (od, threads) {
         (700, 1) => Some(30.9),
         (8, 1) => Some(49.5),

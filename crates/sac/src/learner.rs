@@ -252,12 +252,22 @@ impl<T: Scalar> Learner<T> {
     /// [`Learner::grad_critics`]. Uses [`Learner::eps_next`] for the next-state action.
     pub fn critic_loss_grad(&mut self, batch: &mut Batch<T>, alpha: T, par: Par) -> f64 {
         self.next_action(batch, par);
-        self.critic_loss_grad_after_next(batch, alpha, par)
+        self.critic_loss_grad_after_next(batch, alpha, par, None)
     }
 
     /// [`Learner::critic_loss_grad`] once [`Learner::next_action`] has run. With a parallel
     /// `par` the two critics (and the two targets) run as parallel tasks, each sequential.
-    fn critic_loss_grad_after_next(&mut self, batch: &mut Batch<T>, alpha: T, par: Par) -> f64 {
+    ///
+    /// `step`: `None` leaves the gradients in [`Learner::grad_critics`]; `Some(tau)` instead
+    /// applies the critics' Adam steps inside their backward passes (fused, no gradient vector),
+    /// together with the Polyak update of the targets when `tau` is `Some`.
+    fn critic_loss_grad_after_next(
+        &mut self,
+        batch: &mut Batch<T>,
+        alpha: T,
+        par: Par,
+        step: Option<Option<f64>>,
+    ) -> f64 {
         let b = batch.size;
         let (parallel, inner) = split_par(par);
         let ws = &mut self.ws;
@@ -283,13 +293,32 @@ impl<T: Scalar> Learner<T> {
         }
         let [c0, c1] = &mut ws.critic;
         let [d0, d1] = &mut ws.d_q;
-        let [g0, g1] = &mut self.grad_critics;
-        let [m0, m1] = &self.critics;
+        let [m0, m1] = &mut self.critics;
         let (x, y) = (&batch.critic_in, &ws.y);
+        let (out0, out1) = match step {
+            None => {
+                let [g0, g1] = &mut self.grad_critics;
+                (CriticOut::Grad(g0), CriticOut::Grad(g1))
+            }
+            Some(tau) => {
+                let [o0, o1] = &mut self.adam_critics;
+                let [tg0, tg1] = &mut self.targets;
+                (
+                    CriticOut::Step {
+                        adam: o0,
+                        target: tau.map(|tau| (tg0.params_mut(), tau)),
+                    },
+                    CriticOut::Step {
+                        adam: o1,
+                        target: tau.map(|tau| (tg1.params_mut(), tau)),
+                    },
+                )
+            }
+        };
         let (l0, l1) = join(
             parallel,
-            || critic_fit(m0, x, y, c0, d0, g0, inner),
-            || critic_fit(m1, x, y, c1, d1, g1, inner),
+            || critic_fit(m0, x, y, c0, d0, out0, inner),
+            || critic_fit(m1, x, y, c1, d1, out1, inner),
         );
         l0 + l1
     }
@@ -297,6 +326,19 @@ impl<T: Scalar> Learner<T> {
     /// Actor loss at `obs` with temperature `alpha`, from the last [`Learner::actor_forward`]
     /// on the same `obs`; leaves the gradient in [`Learner::grad_actor`]. Returns the loss.
     pub fn actor_loss_grad(&mut self, obs: &[T], batch: usize, alpha: T, par: Par) -> f64 {
+        self.actor_loss_grad_or_step(obs, batch, alpha, par, false)
+    }
+
+    /// [`Learner::actor_loss_grad`], or with `step` the actor's Adam step fused into its
+    /// backward pass (no gradient vector).
+    fn actor_loss_grad_or_step(
+        &mut self,
+        obs: &[T],
+        batch: usize,
+        alpha: T,
+        par: Par,
+        step: bool,
+    ) -> f64 {
         let (b, od, ad) = (batch, self.obs_dim, self.act_dim);
         let (parallel, inner) = split_par(par);
         let ws = &mut self.ws;
@@ -352,14 +394,28 @@ impl<T: Scalar> Learner<T> {
             self.config.log_std,
             &mut ws.d_head,
         );
-        self.actor.backward(
-            obs,
-            &mut ws.actor,
-            &ws.d_head,
-            Some(&mut self.grad_actor),
-            None,
-            par,
-        );
+        if step {
+            let k = self.adam_actor.begin_step();
+            self.actor.backward_step(
+                obs,
+                &mut ws.actor,
+                &ws.d_head,
+                None,
+                par,
+                &mut self.adam_actor,
+                &k,
+                None,
+            );
+        } else {
+            self.actor.backward(
+                obs,
+                &mut ws.actor,
+                &ws.d_head,
+                Some(&mut self.grad_actor),
+                None,
+                par,
+            );
+        }
         loss
     }
 
@@ -399,29 +455,18 @@ impl<T: Scalar> Learner<T> {
             self.adam_alpha.step(&mut self.log_alpha, &[T::of(g_alpha)]);
         }
         let alpha = T::of(alpha_used);
-        let critic_loss = self.critic_loss_grad_after_next(batch, alpha, par);
+        // Critic step, with its Adam step and the targets' Polyak update fused into the
+        // backward pass.
+        let tau = update_targets.then_some(self.config.tau);
+        let critic_loss = self.critic_loss_grad_after_next(batch, alpha, par, Some(tau));
         let mean_q = self.ws.critic[0]
             .output()
             .iter()
             .map(|q| q.to_f64())
             .sum::<f64>()
             / b as f64;
-        {
-            let tau = update_targets.then_some(self.config.tau);
-            let [o0, o1] = &mut self.adam_critics;
-            let [c0, c1] = &mut self.critics;
-            let [t0, t1] = &mut self.targets;
-            let [g0, g1] = &self.grad_critics;
-            join(
-                parallel,
-                || critic_step(o0, c0, g0, t0, tau),
-                || critic_step(o1, c1, g1, t1, tau),
-            );
-        }
         let obs = &batch.critic_in[..obs_len];
-        let actor_loss = self.actor_loss_grad(obs, b, alpha, par);
-        self.adam_actor
-            .step(self.actor.params_mut(), &self.grad_actor);
+        let actor_loss = self.actor_loss_grad_or_step(obs, b, alpha, par, true);
         let entropy = -self.ws.logp_pi.iter().map(|l| l.to_f64()).sum::<f64>() / b as f64;
         UpdateStats {
             critic_loss,
@@ -473,15 +518,27 @@ fn policy_sample<T: Scalar>(
     squashed::sample(head, eps, batch, bounds, out.0, out.1);
 }
 
+/// What a critic's backward pass does with the parameter gradient.
+enum CriticOut<'a, T> {
+    /// Write it here.
+    Grad(&'a mut [T]),
+    /// Apply an Adam step fused into the backward pass, and the Polyak update of the target
+    /// (`(target params, tau)`) if given.
+    Step {
+        adam: &'a mut Adam<T>,
+        target: Option<(&'a mut [T], f64)>,
+    },
+}
+
 /// Forward and backward pass of one critic on the squared error against `y`; returns its half
 /// mean squared error.
 fn critic_fit<T: Scalar>(
-    net: &Mlp<T>,
+    net: &mut Mlp<T>,
     x: &[T],
     y: &[T],
     cache: &mut MlpCache<T>,
     d: &mut Vec<T>,
-    grad: &mut [T],
+    out: CriticOut<'_, T>,
     par: Par,
 ) -> f64 {
     let b = y.len();
@@ -494,22 +551,14 @@ fn critic_fit<T: Scalar>(
         loss += 0.5 * r.to_f64() * r.to_f64() / b as f64;
         d[i] = r * scale;
     }
-    net.backward(x, cache, d, Some(grad), None, par);
-    loss
-}
-
-/// Adam step of one critic, fused with its Polyak target update when `tau` is given.
-fn critic_step<T: Scalar>(
-    adam: &mut Adam<T>,
-    net: &mut Mlp<T>,
-    grad: &[T],
-    target: &mut Mlp<T>,
-    tau: Option<f64>,
-) {
-    match tau {
-        Some(tau) => adam.step_with_polyak(net.params_mut(), grad, target.params_mut(), tau),
-        None => adam.step(net.params_mut(), grad),
+    match out {
+        CriticOut::Grad(grad) => net.backward(x, cache, d, Some(grad), None, par),
+        CriticOut::Step { adam, target } => {
+            let k = adam.begin_step();
+            net.backward_step(x, cache, d, None, par, adam, &k, target);
+        }
     }
+    loss
 }
 
 #[cfg(test)]
@@ -667,6 +716,121 @@ mod tests {
                 assert!((y - (b.reward[i] + 0.9 * v)).abs() < 1e-12);
                 assert!((y - b.reward[i]).abs() > 1e-6);
             }
+        }
+    }
+
+    #[test]
+    fn fused_update_equals_gradient_then_adam() {
+        // The update applies Adam inside the backward passes, block by block; it must equal
+        // computing the full gradients first and stepping Adam on whole vectors afterwards.
+        for update_targets in [true, false] {
+            let mut rng = Rng::new(13);
+            let mut fused = learner(&mut rng);
+            let b = batch(&mut rng);
+            let mut reference = fused.clone();
+            let stats = fused.update(&mut b.clone(), Par::Seq, update_targets);
+
+            let l = &mut reference;
+            let obs = b.critic_in[..B * OD].to_vec();
+            l.actor_forward(&obs, B, Par::Seq);
+            let alpha = l.alpha();
+            let (_, g_alpha) = l.alpha_loss_grad();
+            l.adam_alpha.step(&mut l.log_alpha, &[g_alpha]);
+            let critic_loss = l.critic_loss_grad(&mut b.clone(), alpha, Par::Seq);
+            for k in 0..2 {
+                let (c, t) = (&mut l.critics[k], &mut l.targets[k]);
+                if update_targets {
+                    let tau = l.config.tau;
+                    l.adam_critics[k].step_with_polyak(
+                        c.params_mut(),
+                        &l.grad_critics[k],
+                        t.params_mut(),
+                        tau,
+                    );
+                } else {
+                    l.adam_critics[k].step(c.params_mut(), &l.grad_critics[k]);
+                }
+            }
+            let actor_loss = l.actor_loss_grad(&obs, B, alpha, Par::Seq);
+            l.adam_actor.step(l.actor.params_mut(), &l.grad_actor);
+
+            assert_eq!(stats.critic_loss, critic_loss);
+            assert_eq!(stats.actor_loss, actor_loss);
+            assert_eq!(fused.actor.params(), reference.actor.params());
+            assert_eq!(fused.log_alpha, reference.log_alpha);
+            for k in 0..2 {
+                assert_eq!(fused.critics[k].params(), reference.critics[k].params());
+                assert_eq!(fused.targets[k].params(), reference.targets[k].params());
+                assert_eq!(fused.adam_critics[k], reference.adam_critics[k]);
+            }
+            assert_eq!(fused.adam_actor, reference.adam_actor);
+            // The update changed every network (and the targets only when asked).
+            let fresh = learner(&mut Rng::new(13));
+            assert_ne!(fused.actor.params(), fresh.actor.params());
+            assert_ne!(fused.critics[0].params(), fresh.critics[0].params());
+            assert_eq!(
+                fused.targets[0].params() == fresh.targets[0].params(),
+                !update_targets
+            );
+        }
+    }
+
+    #[test]
+    fn fused_update_is_exact_with_wide_layers() {
+        // Layers wider than one gradient block (128 columns) are stepped in several blocks.
+        let mut rng = Rng::new(21);
+        let cfg = UpdateConfig {
+            gamma: 0.99,
+            tau: 0.01,
+            target_entropy: -1.0,
+            learn_alpha: true,
+            log_std: LogStdBounds {
+                min: -20.0,
+                max: 2.0,
+            },
+        };
+        let mut fused = Learner::<f32>::new(
+            4,
+            1,
+            &[300, 130],
+            Activation::Tanh,
+            AdamConfig::with_learning_rate(1e-3),
+            1.0,
+            cfg,
+            &mut rng,
+        );
+        fused.prepare_noise(8);
+        rng.fill_normal(&mut fused.eps);
+        rng.fill_normal(&mut fused.eps_next);
+        let mut b = Batch::<f32>::zeros(8, 4, 1);
+        rng.fill_normal(&mut b.critic_in);
+        rng.fill_normal(&mut b.next_in);
+        rng.fill_normal(&mut b.reward);
+        b.not_done.fill(1.0);
+        let mut reference = fused.clone();
+        fused.update(&mut b.clone(), Par::Seq, true);
+        let l = &mut reference;
+        let obs = b.critic_in[..8 * 4].to_vec();
+        l.actor_forward(&obs, 8, Par::Seq);
+        let alpha = l.alpha() as f32;
+        let (_, g_alpha) = l.alpha_loss_grad();
+        l.adam_alpha.step(&mut l.log_alpha, &[g_alpha as f32]);
+        l.critic_loss_grad(&mut b.clone(), alpha, Par::Seq);
+        for k in 0..2 {
+            let tau = l.config.tau;
+            l.adam_critics[k].step_with_polyak(
+                l.critics[k].params_mut(),
+                &l.grad_critics[k],
+                l.targets[k].params_mut(),
+                tau,
+            );
+        }
+        l.actor_loss_grad(&obs, 8, alpha, Par::Seq);
+        l.adam_actor.step(l.actor.params_mut(), &l.grad_actor);
+        assert_eq!(fused.actor.params(), reference.actor.params());
+        for k in 0..2 {
+            assert_eq!(fused.critics[k].params(), reference.critics[k].params());
+            assert_eq!(fused.targets[k].params(), reference.targets[k].params());
         }
     }
 

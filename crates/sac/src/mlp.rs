@@ -11,6 +11,7 @@ use faer::traits::pulp::Arch;
 use faer::{Accum, MatMut, MatRef, Par};
 use serde::{Deserialize, Serialize};
 
+use crate::adam::{Adam, AdamStep};
 use crate::{Rng, Scalar};
 
 /// Hidden-layer nonlinearity.
@@ -77,6 +78,7 @@ pub struct MlpCache<T> {
     batch: usize,
     acts: Vec<Vec<T>>,
     scratch: [Vec<T>; 2],
+    grad: Vec<T>,
 }
 
 impl<T> MlpCache<T> {
@@ -86,6 +88,7 @@ impl<T> MlpCache<T> {
             batch: 0,
             acts: Vec::new(),
             scratch: [Vec::new(), Vec::new()],
+            grad: Vec::new(),
         }
     }
 }
@@ -285,47 +288,191 @@ impl<T: Scalar> Mlp<T> {
         x: &[T],
         cache: &mut MlpCache<T>,
         d_out: &[T],
-        mut grad: Option<&mut [T]>,
+        grad: Option<&mut [T]>,
         d_input: Option<(&mut [T], usize)>,
         par: Par,
     ) {
-        let batch = cache.batch;
-        let n_layers = self.sizes.len() - 1;
-        assert_eq!(
-            d_out.len(),
-            batch * self.n_out(),
-            "MLP output gradient length"
-        );
         if let Some(g) = grad.as_deref() {
             assert_eq!(g.len(), self.params.len(), "MLP gradient length");
         }
-        let MlpCache { acts, scratch, .. } = cache;
-        let [s0, s1] = scratch;
-        // `cur` holds dL/dZ of layer l; the next one is written into `nxt`.
-        let (mut cur, mut nxt) = (s0, s1);
-        cur.clear();
-        cur.extend_from_slice(d_out);
-        let mut d_input = d_input;
-        for l in (0..n_layers).rev() {
-            let (n_in, n_out) = (self.sizes[l], self.sizes[l + 1]);
-            let (w_off, b_off) = self.offsets(l);
-            let w = mat(&self.params[w_off..b_off], n_in, n_out);
-            let input = if l == 0 { x } else { &acts[l - 1] };
+        let mut sink = StoreGrad {
+            params: &self.params,
+            grad,
+        };
+        backward_core(
+            &self.sizes,
+            self.activation,
+            x,
+            cache,
+            d_out,
+            d_input,
+            par,
+            &mut sink,
+        );
+    }
+
+    /// [`Mlp::backward`] fused with the optimizer: each block of the parameter gradient is
+    /// applied by Adam step `k` right after it is computed (while it is in cache), together with
+    /// the Polyak update of `target` (`(target params, tau)`) when given. No full gradient vector
+    /// is formed. The blocks of layer `l` are stepped after the input gradient of layer `l` has
+    /// used the old weights, so the result equals [`Mlp::backward`] followed by
+    /// [`Adam::apply`] on the whole vector.
+    ///
+    /// # Panics
+    /// On buffer lengths that do not match the network (internal invariants).
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn backward_step(
+        &mut self,
+        x: &[T],
+        cache: &mut MlpCache<T>,
+        d_out: &[T],
+        d_input: Option<(&mut [T], usize)>,
+        par: Par,
+        adam: &mut Adam<T>,
+        k: &AdamStep<T>,
+        target: Option<(&mut [T], f64)>,
+    ) {
+        if let Some((t, _)) = &target {
+            assert_eq!(t.len(), self.params.len(), "Polyak target length");
+        }
+        let mut scratch = std::mem::take(&mut cache.grad);
+        let mut sink = StepGrad {
+            params: &mut self.params,
+            adam,
+            k,
+            target,
+            scratch: &mut scratch,
+        };
+        backward_core(
+            &self.sizes,
+            self.activation,
+            x,
+            cache,
+            d_out,
+            d_input,
+            par,
+            &mut sink,
+        );
+        cache.grad = scratch;
+    }
+}
+
+/// Output columns per block of the weight gradient: the block (`n_in x 128`, 365 kB for
+/// `n_in = 712`) stays in the core's L2 cache between its matrix product and its Adam step.
+const GRAD_BLOCK_COLS: usize = 128;
+
+/// Receives the parameter gradient of a backward pass block by block.
+trait GradSink<T> {
+    /// All parameters of the network (the backward pass reads the weights from here).
+    fn params(&self) -> &[T];
+    /// Whether parameter gradients are wanted at all.
+    fn wants_grad(&self) -> bool;
+    /// A buffer for the gradient of `params[range]` (contents unspecified; overwritten).
+    fn buffer(&mut self, range: std::ops::Range<usize>) -> &mut [T];
+    /// The buffer of `range` is filled.
+    fn filled(&mut self, range: std::ops::Range<usize>);
+}
+
+/// Writes the gradient into a full-length vector.
+struct StoreGrad<'a, T> {
+    params: &'a [T],
+    grad: Option<&'a mut [T]>,
+}
+
+impl<T> GradSink<T> for StoreGrad<'_, T> {
+    fn params(&self) -> &[T] {
+        self.params
+    }
+    fn wants_grad(&self) -> bool {
+        self.grad.is_some()
+    }
+    fn buffer(&mut self, range: std::ops::Range<usize>) -> &mut [T] {
+        match &mut self.grad {
+            Some(g) => &mut g[range],
+            None => &mut [],
+        }
+    }
+    fn filled(&mut self, _range: std::ops::Range<usize>) {}
+}
+
+/// Applies an Adam step (and a Polyak target update) to each gradient block as it arrives.
+struct StepGrad<'a, 'k, T> {
+    params: &'a mut [T],
+    adam: &'a mut Adam<T>,
+    k: &'k AdamStep<T>,
+    target: Option<(&'a mut [T], f64)>,
+    scratch: &'a mut Vec<T>,
+}
+
+impl<T: Scalar> GradSink<T> for StepGrad<'_, '_, T> {
+    fn params(&self) -> &[T] {
+        self.params
+    }
+    fn wants_grad(&self) -> bool {
+        true
+    }
+    fn buffer(&mut self, range: std::ops::Range<usize>) -> &mut [T] {
+        let n = range.len();
+        if self.scratch.len() < n {
+            self.scratch.resize(n, T::of(0.0));
+        }
+        &mut self.scratch[..n]
+    }
+    fn filled(&mut self, range: std::ops::Range<usize>) {
+        let n = range.len();
+        let target = self
+            .target
+            .as_mut()
+            .map(|(t, tau)| (&mut t[range.clone()], *tau));
+        self.adam.apply(
+            self.k,
+            range.start,
+            &mut self.params[range],
+            &self.scratch[..n],
+            target,
+        );
+    }
+}
+
+/// The backward pass shared by [`Mlp::backward`] and [`Mlp::backward_step`]. Per layer, from
+/// the last: the gradient with respect to the layer input (old weights), then the weight and
+/// bias gradients in blocks of [`GRAD_BLOCK_COLS`] output columns, each handed to `sink`.
+#[allow(clippy::too_many_arguments)]
+fn backward_core<T: Scalar, S: GradSink<T>>(
+    sizes: &[usize],
+    activation: Activation,
+    x: &[T],
+    cache: &mut MlpCache<T>,
+    d_out: &[T],
+    d_input: Option<(&mut [T], usize)>,
+    par: Par,
+    sink: &mut S,
+) {
+    let batch = cache.batch;
+    let n_layers = sizes.len() - 1;
+    assert_eq!(
+        d_out.len(),
+        batch * sizes[n_layers],
+        "MLP output gradient length"
+    );
+    let MlpCache { acts, scratch, .. } = cache;
+    let [s0, s1] = scratch;
+    // `cur` holds dL/dZ of layer l; the next one is written into `nxt`.
+    let (mut cur, mut nxt) = (s0, s1);
+    cur.clear();
+    cur.extend_from_slice(d_out);
+    let mut d_input = d_input;
+    // Layers are visited last to first; `end` is where the current layer's parameters end.
+    let mut end = sink.params().len();
+    for l in (0..n_layers).rev() {
+        let (n_in, n_out) = (sizes[l], sizes[l + 1]);
+        let w_off = end - (n_in * n_out + n_out);
+        let b_off = w_off + n_in * n_out;
+        end = w_off;
+        let input = if l == 0 { x } else { &acts[l - 1] };
+        {
+            let w = mat(&sink.params()[w_off..b_off], n_in, n_out);
             let dz = mat(cur, batch, n_out);
-            if let Some(g) = grad.as_deref_mut() {
-                let (gw, gb) = g[w_off..b_off + n_out].split_at_mut(b_off - w_off);
-                matmul(
-                    mat_mut(gw, n_in, n_out),
-                    Accum::Replace,
-                    mat(input, batch, n_in).transpose(),
-                    dz,
-                    T::of(1.0),
-                    par,
-                );
-                for (gbj, col) in gb.iter_mut().zip(cur.chunks_exact(batch)) {
-                    *gbj = column_sum(col);
-                }
-            }
             if l > 0 {
                 nxt.resize(batch * n_in, T::of(0.0));
                 matmul(
@@ -336,8 +483,7 @@ impl<T: Scalar> Mlp<T> {
                     T::of(1.0),
                     par,
                 );
-                self.activation.backprop(nxt, &acts[l - 1]);
-                std::mem::swap(&mut cur, &mut nxt);
+                activation.backprop(nxt, &acts[l - 1]);
             } else if let Some((buf, first)) = d_input.take() {
                 let k = buf.len() / batch.max(1);
                 assert!(
@@ -353,6 +499,37 @@ impl<T: Scalar> Mlp<T> {
                     par,
                 );
             }
+        }
+        if sink.wants_grad() {
+            let x_t = mat(input, batch, n_in).transpose();
+            let mut j0 = 0;
+            while j0 < n_out {
+                let j1 = (j0 + GRAD_BLOCK_COLS).min(n_out);
+                let range = w_off + j0 * n_in..w_off + j1 * n_in;
+                let gw = sink.buffer(range.clone());
+                matmul(
+                    mat_mut(gw, n_in, j1 - j0),
+                    Accum::Replace,
+                    x_t,
+                    mat(&cur[j0 * batch..j1 * batch], batch, j1 - j0),
+                    T::of(1.0),
+                    par,
+                );
+                sink.filled(range);
+                let range = b_off + j0..b_off + j1;
+                let gb = sink.buffer(range.clone());
+                for (gbj, col) in gb
+                    .iter_mut()
+                    .zip(cur[j0 * batch..j1 * batch].chunks_exact(batch))
+                {
+                    *gbj = column_sum(col);
+                }
+                sink.filled(range);
+                j0 = j1;
+            }
+        }
+        if l > 0 {
+            std::mem::swap(&mut cur, &mut nxt);
         }
     }
 }
