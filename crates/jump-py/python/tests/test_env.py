@@ -117,10 +117,13 @@ def test_render_rgb_array_draws_the_current_state():
     assert img.shape == (200, 320, 3) and img.dtype == np.uint8
     robot = _robot_pixels(img)
     assert robot > 0.02 * 320 * 200, robot
-    # the window is fixed at x in [-0.5, 1.5] m: the robot standing near x = 0 is drawn in
-    # the left quarter-and-a-bit of the picture (x = 0 is column 80 of 320)
-    cols = np.nonzero((img != 255).any(axis=2)[: 200 - 30].any(axis=0))[0]
-    assert 30 <= cols.min() and cols.max() <= 140, (cols.min(), cols.max())
+    # the window is fixed at x in [-0.5, 1.5] m (0.00625 m per pixel): the trunk of the robot
+    # standing at x = 0 is centred on column 80 of 320 (jump-render's default trunk colour)
+    trunk = np.nonzero((img == np.array([150, 180, 220], dtype=np.uint8)).all(axis=2))
+    assert trunk[1].size > 100
+    assert abs(trunk[1].mean() - 80.0) < 5.0, trunk[1].mean()
+    # and its width is the trunk box's 0.267 m = 43 px (plus the hip discs' 0.046 m radius)
+    assert 40 <= trunk[1].max() - trunk[1].min() <= 80, (trunk[1].min(), trunk[1].max())
     # default size, and it follows the state: a step changes the picture
     big = JumpEnv(render_mode="rgb_array", hold_seconds=0.2)
     big.reset(seed=0)
