@@ -113,6 +113,15 @@ impl EnvSettings {
             |field: &'static str, reason: String| Err(Error::InvalidSetting { field, reason });
         self.noise.validate()?;
         self.scene.validate().map_err(Error::Sim)?;
+        if self.scene.timestep_s != 0.001 {
+            return bad(
+                "scene.timestep_s",
+                format!(
+                    "{} s: the env runs control and physics in lockstep at 1 kHz (0.001 s)",
+                    self.scene.timestep_s
+                ),
+            );
+        }
         self.controller.validate().map_err(Error::Control)?;
         let l = &self.landing;
         if ![l.kp_nm_per_rad, l.kd_nm_s_per_rad, l.settle_s]

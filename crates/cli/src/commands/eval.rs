@@ -8,8 +8,8 @@ use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use jump_control::ControllerSettings;
 use jump_env::{
-    ActionSource, EnvSettings, EvalSummary, FeedForward, NoisePreset, evaluate,
-    load_library_skipping,
+    ActionSource, EnvSettings, EvalSummary, FeedForward, JumpEnv, NoisePreset, evaluate,
+    load_library_skipping, run_episode,
 };
 use motor_limits::LimitMode;
 
@@ -57,6 +57,18 @@ pub(crate) struct EvalArgs {
     /// Track non-converged trajectories whose constraint violation (max norm) is at most this.
     #[arg(long, default_value_t = jump_env::MAX_ACCEPTED_VIOLATION)]
     max_violation: f64,
+    /// Environment settings (TOML, the fields of `jump_env::EnvSettings`, e.g.
+    /// `[scene]\nground_solref = [0.005, 1.0]`) used as the base; the controller gains and
+    /// limit mode, the noise and the plant limits always come from the flags above.
+    #[arg(long)]
+    env_settings: Option<PathBuf>,
+    /// Only these references (names as in the files, e.g. `jump_x0.60_z0.20`; repeatable).
+    #[arg(long = "reference")]
+    references: Vec<String>,
+    /// Also write per-tick traces of the first N episodes into `<out>/traces/`
+    /// (format: docs/trace-format.md).
+    #[arg(long, default_value_t = 0)]
+    traces: usize,
     /// Output folder for episodes.csv and summary.json.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -76,12 +88,24 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     };
     controller.limit_mode = parse_mode(&args.limits)?;
     let plant_limits = args.plant_limits.as_deref().map(parse_mode).transpose()?;
+    let base = match &args.env_settings {
+        None => EnvSettings::default(),
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .with_context(|| format!("reading --env-settings {}", p.display()))?;
+            toml::from_str::<EnvSettings>(&text).with_context(|| {
+                format!("--env-settings {}: not valid env settings", p.display())
+            })?
+        }
+    };
+    controller.motor = base.controller.motor;
     let settings = EnvSettings {
         controller,
         noise: noise.settings(),
         plant_limits,
-        ..EnvSettings::default()
+        ..base
     };
+    settings.validate()?;
     let robot = a1_model::Robot::a1();
     let (refs, skipped) = load_library_skipping(&robot, &args.trajectories, args.max_violation)
         .with_context(|| {
@@ -93,6 +117,23 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     for s in &skipped {
         eprintln!("warning: left out: {s}");
     }
+    let refs = if args.references.is_empty() {
+        refs
+    } else {
+        let known: Vec<String> = refs.iter().map(|r| r.name.clone()).collect();
+        for want in &args.references {
+            if !known.contains(want) {
+                anyhow::bail!(
+                    "--reference {want}: not in {} (known: {})",
+                    args.trajectories.display(),
+                    known.join(", ")
+                );
+            }
+        }
+        refs.into_iter()
+            .filter(|r| args.references.contains(&r.name))
+            .collect()
+    };
     let policy;
     let source: &dyn ActionSource = if args.policy == "feedforward" {
         &FeedForward
@@ -191,5 +232,28 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         serde_json::to_string_pretty(&s)?.as_bytes(),
     )?;
     println!("wrote {}/episodes.csv and summary.json", out.display());
+    if args.traces > 0 {
+        // Same seeds, same episodes: re-run the first ones with the trace on.
+        let mut env = JumpEnv::new(settings, refs)?;
+        env.set_record_trace(true);
+        let dir = out.join("traces");
+        for (k, expected) in reports.iter().enumerate().take(args.traces) {
+            let report = run_episode(&mut env, source, args.seed + k as u64)?;
+            let Some(trace) = env.last_trace() else {
+                anyhow::bail!("episode {k}: no trace was recorded");
+            };
+            if report != *expected {
+                anyhow::bail!("episode {k}: the traced re-run differs from the evaluation");
+            }
+            let mut trace = trace.clone();
+            trace.meta.policy = args.policy.clone();
+            trace.write(&dir, k)?;
+        }
+        println!(
+            "wrote {} traces into {}",
+            args.traces.min(args.episodes),
+            dir.display()
+        );
+    }
     Ok(())
 }
