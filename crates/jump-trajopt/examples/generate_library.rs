@@ -31,19 +31,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     })?;
     let total_s = t0.elapsed().as_secs_f64();
     println!(
-        "goal_x goal_z status iterations violation_inf cost solve_s peak_V peak_W replay_landing_err_m replay_pitch_err_rad"
+        "goal_x goal_z status iterations qp_iterations violation_inf cost solve_s ms_per_iteration peak_V peak_W replay_landing_err_m replay_pitch_err_rad"
     );
     for s in &sols {
         let r = replay(&model, s, 0.001);
         println!(
-            "{:.2} {:.2} {:?} {} {:.2e} {:.4} {:.2} {:.2} {:.0} {:.4} {:.4}",
+            "{:.2} {:.2} {:?} {} {} {:.2e} {:.4} {:.2} {:.0} {:.2} {:.0} {:.4} {:.4}",
             s.goal.x_m,
             s.goal.z_m,
             s.status,
             s.stats.iterations,
+            s.stats.qp_iterations,
             s.stats.violation_inf,
             s.stats.cost,
             s.stats.solve_time_s,
+            1e3 * s.stats.solve_time_s / s.stats.iterations.max(1) as f64,
             s.peak_voltage_v,
             s.peak_power_w,
             r.landing_error_m,

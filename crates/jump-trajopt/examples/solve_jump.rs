@@ -46,5 +46,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         sol.peak_power_w,
         sol.max_foot_drift_m
     );
+    let t = &sol.stats.timing;
+    let it = sol.stats.iterations.max(1) as f64;
+    println!(
+        "per iteration: total {:.1} ms = jacobian {:.1} + hessian {:.1} + qp {:.1} + line search {:.1} ms; {:.1} QP iterations",
+        1e3 * sol.stats.solve_time_s / it,
+        1e3 * t.jacobian_s / it,
+        1e3 * t.hessian_s / it,
+        1e3 * t.qp_s / it,
+        1e3 * t.line_search_s / it,
+        sol.stats.qp_iterations as f64 / it
+    );
     Ok(())
 }

@@ -21,8 +21,11 @@ pub use library::{
 };
 pub use model::{FOOT_FRONT, FOOT_REAR, NQ, NU, PlanarModel, PointSet, RigidBodyTerms};
 pub use replay::{ReplayFeedback, ReplayReport, local_defects_rad, replay, replay_with_feedback};
-pub use settings::{CostWeights, MinNormalForces, PhaseDurations, SqpSettings, TrajoptSettings};
+pub use settings::{
+    Collocation, CostWeights, HessianApproximation, MinNormalForces, PhaseDurations, SqpSettings,
+    TrajoptSettings,
+};
 pub use solution::{PlanarKnot, Solution, SqpProgress, solve, solve_with_progress};
-pub use sqp::{SolveStats, SolveStatus};
+pub use sqp::{SolveStats, SolveStatus, SolveTiming};
 pub use trajectory::{JOINT_NAMES, JumpTrajectory, NUM_JOINTS, SCHEMA_VERSION, Samples};
 pub use transcription::{JumpGoal, Phase};

@@ -1,7 +1,8 @@
 //! Replay of the optimized torques through the planar dynamics with RK4.
 //!
-//! The feed-forward torques are interpolated linearly between knots (as the trapezoidal
-//! transcription assumes) and integrated open loop with classical RK4 at `dt_s` (1 ms or finer).
+//! The feed-forward torques are interpolated as the transcription assumes (linearly between
+//! trapezoidal knots; quadratically through start, midpoint and end of a Hermite-Simpson
+//! interval) and integrated open loop with classical RK4 at `dt_s` (1 ms or finer).
 //! During contact phases the contact forces come from the constrained dynamics
 //! `[M -J^T; J 0] [qdd; f] = [S tau - h; -Jdot qd - 2 w J qd - w^2 (p - p0)]` (Baumgarte
 //! stabilization, `w = 50 rad/s`, `p0` the initial foot position), so the stance feet stay put.
@@ -126,8 +127,17 @@ fn run(
     let mut v = first.qd;
     let mut max_path_error_m = 0.0f64;
     let mut takeoff_error_m = 0.0;
-    for w in knots.windows(2) {
-        let (k0, k1) = (&w[0], &w[1]);
+    let mut next = 0;
+    while next + 1 < knots.len() {
+        // one grid interval: start knot, Hermite-Simpson midpoint (if any), end knot
+        let k0 = &knots[next];
+        let (km, k1) = if knots[next + 1].midpoint && next + 2 < knots.len() {
+            next += 2;
+            (Some(&knots[next - 1]), &knots[next])
+        } else {
+            next += 1;
+            (None, &knots[next])
+        };
         let span = k1.t_s - k0.t_s;
         if span <= 0.0 {
             continue; // phase-switch copy
@@ -141,11 +151,20 @@ fn run(
         let h = span / steps as f64;
         let tau_at = |s: f64, q: &[f64; NQ], v: &[f64; NQ]| -> [f64; NU] {
             std::array::from_fn(|j| {
-                let ff = k0.tau_nm[j] + s * (k1.tau_nm[j] - k0.tau_nm[j]);
+                let ff = match km {
+                    // quadratic through the three collocation points (Hermite-Simpson)
+                    Some(m) => {
+                        2.0 * (s - 0.5) * (s - 1.0) * k0.tau_nm[j]
+                            - 4.0 * s * (s - 1.0) * m.tau_nm[j]
+                            + 2.0 * s * (s - 0.5) * k1.tau_nm[j]
+                    }
+                    None => k0.tau_nm[j] + s * (k1.tau_nm[j] - k0.tau_nm[j]),
+                };
                 feedback.map_or(ff, |fb| {
-                    let qd = k0.q[3 + j] + s * (k1.q[3 + j] - k0.q[3 + j]);
-                    let vd = k0.qd[3 + j] + s * (k1.qd[3 + j] - k0.qd[3 + j]);
-                    ff + fb.kp_nm_per_rad * (qd - q[3 + j]) + fb.kd_nm_s_per_rad * (vd - v[3 + j])
+                    let i = 3 + j;
+                    let qd = hermite(k0.q[i], k0.qd[i], k1.q[i], k1.qd[i], span, s);
+                    let vd = hermite(k0.qd[i], k0.qdd[i], k1.qd[i], k1.qdd[i], span, s);
+                    ff + fb.kp_nm_per_rad * (qd - q[i]) + fb.kd_nm_s_per_rad * (vd - v[i])
                 })
             })
         };
@@ -194,4 +213,14 @@ fn run(
         takeoff_error_m,
     };
     (report, defects)
+}
+
+/// Cubic Hermite interpolation on `[0, span]` at fraction `s` from values `p0, p1` and slopes
+/// `m0, m1`.
+pub(crate) fn hermite(p0: f64, m0: f64, p1: f64, m1: f64, span: f64, s: f64) -> f64 {
+    let (s2, s3) = (s * s, s * s * s);
+    (2.0 * s3 - 3.0 * s2 + 1.0) * p0
+        + (s3 - 2.0 * s2 + s) * span * m0
+        + (-2.0 * s3 + 3.0 * s2) * p1
+        + (s3 - s2) * span * m1
 }

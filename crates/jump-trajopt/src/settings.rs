@@ -75,26 +75,62 @@ impl Default for CostWeights {
     }
 }
 
+/// Which (positive semi-definite) Hessian the SQP subproblems use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
+pub enum HessianApproximation {
+    /// The exact Lagrangian Hessian per knot, projected on the PSD cone. The bilinear
+    /// `M(q) qdd` and `J_c(q)^T f` terms make every block indefinite, and clipping their negative
+    /// eigenvalues adds curvature on the accelerations and forces that is orders of magnitude
+    /// larger than the torque cost's: the SQP then converges only linearly.
+    ProjectedLagrangian,
+    /// The Lagrangian's (q, qd) block per knot projected on the PSD cone, the bilinear cross
+    /// terms with qdd and the contact forces left out, plus the exact cost Hessian.
+    ProjectedStates,
+    /// Damped (Powell) BFGS per knot block on the knot's Lagrangian, started from the
+    /// [`Self::ProjectedStates`] blocks at the first multipliers: learns the cross terms the
+    /// projection drops, from gradient differences, while staying positive definite.
+    PartitionedBfgs,
+    /// Only the cost Hessian (a constrained Gauss-Newton method; erratic here: the merit
+    /// oscillates, see the README).
+    CostOnly,
+}
+
 /// Settings of the sequential quadratic programming solver.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SqpSettings {
     /// Iteration limit.
     pub max_iterations: usize,
+    /// Hessian of the QP subproblems.
+    pub hessian: HessianApproximation,
     /// Converged when the max-norm of the constraint violation (natural units) is below this...
     pub violation_tol: f64,
-    /// ... and the max-norm of the step, relative to `1 + |x|`, is below this.
+    /// ... and either the max-norm of the step, relative to `1 + |x|`, is below this...
     pub step_tol: f64,
+    /// ... or the cost decrease the QP model predicts for the step, `-(g^T d + d^T P d / 2)`,
+    /// relative to `1 + |f|`, is below this (the stationarity test: the QP finds no direction
+    /// that still lowers the cost by more than this fraction).
+    pub optimality_tol: f64,
     /// Initial diagonal added to the (convexified) Lagrangian Hessian; adapted every iteration
     /// (x10 after a shortened step, /4 after a full one).
     pub hessian_regularization: f64,
     /// Smallest adaptive regularization (default = the initial one, i.e. adaptation off: with
     /// smaller values the SQP took long steps the line search then cut, see the README).
     pub min_regularization: f64,
+    /// Full (and second-order-corrected) steps are accepted against the largest merit of this
+    /// many recent iterates (non-monotone watchdog; 1 = monotone), until the predicted relative
+    /// decrease falls below `10 * optimality_tol`; from then on the line search is monotone, so
+    /// the violation converges.
+    pub nonmonotone_memory: usize,
     /// Armijo sufficient-decrease constant of the merit line search.
     pub armijo: f64,
     /// Smallest line-search step before the iteration is declared stalled.
     pub min_step: f64,
+    /// Solve the QP without elastic slacks (smaller, faster) while the previous QP needed none;
+    /// the elastic QP is the fallback when the plain one is infeasible.
+    pub plain_qp: bool,
     /// Initial l1 penalty of the merit function and the elastic QP.
     pub initial_penalty: f64,
     /// Largest penalty; a linearization still infeasible there for 5 iterations means
@@ -106,16 +142,33 @@ impl Default for SqpSettings {
     fn default() -> Self {
         Self {
             max_iterations: 150,
+            hessian: HessianApproximation::ProjectedStates,
             violation_tol: 1e-6,
             step_tol: 1e-6,
-            hessian_regularization: 1e-4,
-            min_regularization: 1e-4,
+            optimality_tol: 1e-4,
+            hessian_regularization: 1e-7,
+            min_regularization: 1e-7,
+            nonmonotone_memory: 4,
             armijo: 1e-4,
             min_step: 1e-6,
+            plain_qp: true,
             initial_penalty: 100.0,
             max_penalty: 1e6,
         }
     }
+}
+
+/// How the dynamics are integrated between grid knots.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
+pub enum Collocation {
+    /// Trapezoidal rule between grid knots (second order; the local defect in flight reaches
+    /// 1e-2 rad per 10 ms interval, so an open-loop replay drifts by centimetres).
+    Trapezoidal,
+    /// Hermite-Simpson (separated form, fourth order): each interval gets a midpoint knot with
+    /// its own state, acceleration, torque and forces, and the dynamics hold at all three points.
+    HermiteSimpson,
 }
 
 /// All settings of a jump optimization.
@@ -124,6 +177,8 @@ impl Default for SqpSettings {
 pub struct TrajoptSettings {
     /// Grid step, s (the paper: 10 ms).
     pub dt_s: f64,
+    /// Integration rule between grid knots.
+    pub collocation: Collocation,
     /// Phase durations; each must be a whole number of grid steps.
     pub phases: PhaseDurations,
     /// Coulomb friction coefficient of the feet.
@@ -169,6 +224,7 @@ impl Default for TrajoptSettings {
     fn default() -> Self {
         Self {
             dt_s: 0.01,
+            collocation: Collocation::HermiteSimpson,
             phases: PhaseDurations::default(),
             friction_coefficient: 0.8,
             min_normal_force: MinNormalForces::default(),

@@ -16,6 +16,10 @@ pub struct PlanarKnot {
     pub t_s: f64,
     /// Contact phase of this knot.
     pub phase: Phase,
+    /// A Hermite-Simpson interval midpoint (half a grid step after the previous knot), not a
+    /// grid knot.
+    #[serde(default)]
+    pub midpoint: bool,
     /// Generalized coordinates `[x, z, pitch, thigh_F, calf_F, thigh_R, calf_R]` (m, rad).
     pub q: [f64; NQ],
     /// Their rates (m/s, rad/s).
@@ -175,6 +179,7 @@ fn unpack(tr: &Transcription, x: &[f64], status: SolveStatus, stats: SolveStats)
             PlanarKnot {
                 t_s: kn.t_s,
                 phase: kn.phase,
+                midpoint: kn.mid,
                 q,
                 qd,
                 qdd,

@@ -11,7 +11,9 @@
 //!   "phase_end_s": [0.5, 0.8, 1.2],            end of double contact, rear contact, flight
 //!   "initial_trunk": [x, z, pitch], "landing_trunk": [x, z, pitch],   m, m, rad (world)
 //!   "coarse": Samples,                          the 10 ms grid (121 samples)
-//!   "fine": Samples                             linearly interpolated to 1 ms (1201 samples)
+//!   "fine": Samples                             interpolated to 1 ms (1201 samples): q, qd cubic
+//!                                              Hermite per interval, torque quadratic through the
+//!                                              Hermite-Simpson midpoint (linear for trapezoidal)
 //! }
 //! Samples = {
 //!   "dt_s": 0.01,
@@ -37,6 +39,7 @@ use crate::error::{Error, Result};
 use a1_model::{JointId, Leg, Robot};
 
 use crate::model::NQ;
+use crate::replay::hermite;
 use crate::solution::{PlanarKnot, Solution};
 use crate::sqp::{SolveStats, SolveStatus};
 use crate::transcription::{JumpGoal, Phase};
@@ -184,7 +187,7 @@ pub struct JumpTrajectory {
     pub landing_trunk: [f64; 3],
     /// The optimization grid.
     pub coarse: Samples,
-    /// Linear interpolation of `coarse` to `fine.dt_s`.
+    /// `coarse` interpolated to `fine.dt_s` (cubic Hermite states, quadratic/linear torque).
     pub fine: Samples,
 }
 
@@ -265,15 +268,25 @@ impl JumpTrajectory {
     /// Joint order and foot kinematics come from `robot` (`a1_model::Robot::a1()` for the A1): hip
     /// angles 0, left legs equal to the right ones, torques split equally.
     pub fn from_solution(robot: &Robot, sol: &Solution, fine_dt_s: f64) -> Result<Self> {
-        // unique grid times: at a switch keep the later phase's copy
+        // unique grid times (at a switch keep the later phase's copy), each with the
+        // Hermite-Simpson midpoint knot that follows it, if any
         let mut knots: Vec<&PlanarKnot> = Vec::with_capacity(sol.knots.len());
+        let mut mids: Vec<Option<&PlanarKnot>> = Vec::with_capacity(sol.knots.len());
         for k in &sol.knots {
+            if k.midpoint {
+                if let Some(m) = mids.last_mut() {
+                    *m = Some(k);
+                }
+                continue;
+            }
             if let Some(last) = knots.last()
                 && (last.t_s - k.t_s).abs() < 1e-9
             {
                 knots.pop();
+                mids.pop();
             }
             knots.push(k);
+            mids.push(None);
         }
         let coarse: Vec<Sample> = knots.iter().map(|k| sample_of(robot, k)).collect();
         let dt = if knots.len() > 1 {
@@ -295,23 +308,35 @@ impl JumpTrajectory {
         }
         let sub = ratio as usize;
         let mut fine = Vec::with_capacity((coarse.len() - 1) * sub + 1);
-        for w in coarse.windows(2) {
-            let (a, b) = (&w[0], &w[1]);
+        for (w, mid) in knots.windows(2).zip(&mids) {
+            let (a, b) = (w[0], w[1]);
+            let span = b.t_s - a.t_s;
             for i in 0..sub {
                 let s = i as f64 / sub as f64;
-                let phase = a.phase;
-                let c = phase.contacts();
-                fine.push(Sample {
-                    t: a.t + s * (b.t - a.t),
-                    phase,
-                    contact: [c[0], c[0], c[1], c[1]],
-                    q: lerp(&a.q, &b.q, s),
-                    qd: lerp(&a.qd, &b.qd, s),
-                    tau: lerp(&a.tau, &b.tau, s),
-                    feet: std::array::from_fn(|l| lerp(&a.feet[l], &b.feet[l], s)),
-                    feet_v: std::array::from_fn(|l| lerp(&a.feet_v[l], &b.feet_v[l], s)),
-                    trunk: lerp(&a.trunk, &b.trunk, s),
+                // q and qd as cubic Hermite polynomials of the interval (from q, qd and qd,
+                // qdd at its ends), the torque as the transcription assumes it: quadratic through
+                // the Hermite-Simpson midpoint, else linear
+                let tau_nm = std::array::from_fn(|j| match mid {
+                    Some(m) => {
+                        2.0 * (s - 0.5) * (s - 1.0) * a.tau_nm[j]
+                            - 4.0 * s * (s - 1.0) * m.tau_nm[j]
+                            + 2.0 * s * (s - 0.5) * b.tau_nm[j]
+                    }
+                    None => a.tau_nm[j] + s * (b.tau_nm[j] - a.tau_nm[j]),
                 });
+                let k = PlanarKnot {
+                    t_s: a.t_s + s * span,
+                    phase: a.phase,
+                    midpoint: false,
+                    q: std::array::from_fn(|j| hermite(a.q[j], a.qd[j], b.q[j], b.qd[j], span, s)),
+                    qd: std::array::from_fn(|j| {
+                        hermite(a.qd[j], a.qdd[j], b.qd[j], b.qdd[j], span, s)
+                    }),
+                    qdd: lerp(&a.qdd, &b.qdd, s),
+                    tau_nm,
+                    force_n: [None, None],
+                };
+                fine.push(sample_of(robot, &k));
             }
         }
         if let Some(last) = coarse.last() {

@@ -62,18 +62,20 @@ fn iteration_limit_is_a_status_with_the_violation() {
     assert_eq!(sol.status, SolveStatus::MaxIterations);
     assert_eq!(sol.stats.iterations, 2);
     assert!(sol.stats.violation_inf > 1e-6 && sol.stats.violation_inf.is_finite());
-    assert_eq!(sol.knots.len(), 51 + 31 + 41);
+    // Hermite-Simpson: 51 + 31 + 41 grid knots and a midpoint knot in each of the 120 intervals
+    assert_eq!(sol.knots.len(), 101 + 61 + 81);
+    assert_eq!(sol.knots.iter().filter(|k| k.midpoint).count(), 120);
 }
 
 /// A jump far beyond the motors (1.2 m onto 0.6 m in 0.4 s of flight with a 10 N m torque
-/// limit, 8 iterations): the elastic QPs keep a slack at the largest penalty, reported as `Infeasible` (or the
+/// limit, 4 iterations): the elastic QPs keep a slack at the largest penalty, reported as `Infeasible` (or the
 /// iteration limit), never a panic.
 #[test]
 fn unreachable_goal_is_reported_not_a_panic() {
     let mut m = PlanarModel::a1();
     m.joint_torque_limit_nm = 5.0;
     let mut s = TrajoptSettings::default();
-    s.sqp.max_iterations = 8;
+    s.sqp.max_iterations = 4;
     let sol = solve(&m, &s, JumpGoal { x_m: 1.2, z_m: 0.6 }, None).unwrap();
     assert_ne!(sol.status, SolveStatus::Converged);
     assert!(

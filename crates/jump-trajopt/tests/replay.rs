@@ -2,10 +2,10 @@
 //! Slow (one full solve, several minutes in release on a loaded machine): run with
 //! `cargo test --release -p jump-trajopt --test replay -- --ignored --nocapture`.
 //!
-//! What holds (asserted): the replay does not depend on the integrator step (1 ms vs 0.25 ms),
-//! and with joint PD feedback (the paper's high gains, doubled for the planar joints) the
-//! replayed jump lands within 2 cm and 0.05 rad of the plan. What does NOT hold: the purely
-//! open-loop replay lands about 11 cm / 1.4 rad off (printed, see the README for the analysis).
+//! What holds (asserted): the solve converges; the replay does not depend on the integrator step
+//! (1 ms vs 0.25 ms); the purely open-loop replay of the Hermite-Simpson plan lands within 2 cm
+//! and 0.02 rad of the plan (the trapezoidal transcription of round 1 landed 11 cm / 1.4 rad
+//! off); with joint PD feedback (the paper's high gains, doubled for the planar joints) as well.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::print_stdout)]
 
 use jump_trajopt::{
@@ -24,18 +24,18 @@ fn replayed_jump_matches_the_plan() {
         None,
     )
     .unwrap();
-    assert!(
-        sol.stats.violation_inf < 1e-5,
-        "{:?} {}",
-        sol.status,
-        sol.stats.violation_inf
-    );
+    assert_eq!(sol.status, jump_trajopt::SolveStatus::Converged);
+    assert!(sol.stats.violation_inf < 1e-6, "{}", sol.stats.violation_inf);
     let (r1, r4) = (replay(&m, &sol, 1e-3), replay(&m, &sol, 2.5e-4));
     println!("open loop 1 ms: {r1:?}\nopen loop 0.25 ms: {r4:?}");
     println!("local defects: {:?}", local_defects_rad(&m, &sol, 1e-3));
     assert!(
         (r1.landing_error_m - r4.landing_error_m).abs() < 2e-3,
         "integrator-step dependence"
+    );
+    assert!(
+        r1.landing_error_m < 0.02 && r1.pitch_error_rad < 0.02,
+        "open loop: {r1:?}"
     );
     let pd = ReplayFeedback {
         kp_nm_per_rad: 600.0,

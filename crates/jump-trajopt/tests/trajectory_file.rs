@@ -31,8 +31,10 @@ fn twelve_joint_mapping_and_grids() {
     for (a, b) in t.phase_end_s.iter().zip([0.5, 0.8, 1.2]) {
         assert!((a - b).abs() < 1e-9, "{:?}", t.phase_end_s);
     }
-    // knot 10 of the plan (no phase switch before it, so coarse index = knot index)
-    let k = &sol.knots[10];
+    // grid knot 10 of the plan (no phase switch before it; with the Hermite-Simpson midpoint
+    // knots it is solution knot 20)
+    let k = &sol.knots[20];
+    assert!(!k.midpoint && (k.t_s - 0.1).abs() < 1e-12);
     let q = &t.coarse.q_rad[10];
     for leg in 0..4 {
         assert_eq!(q[3 * leg], 0.0, "hips are zero");
@@ -55,9 +57,16 @@ fn twelve_joint_mapping_and_grids() {
         ft[1] < 0.0 && t.coarse.foot_pos_trunk_m[10][1][1] > 0.0,
         "right foot y < 0"
     );
-    // the fine grid interpolates linearly: midpoint of samples 10 and 11 at fine index 105
-    let mid = 0.5 * (t.coarse.q_rad[10][2] + t.coarse.q_rad[11][2]);
+    // the fine grid interpolates q as the cubic Hermite polynomial of the interval: at its
+    // midpoint (fine index 105) (q0 + q1)/2 + h/8 (qd0 - qd1)
+    let (c0, c1) = (&t.coarse, 10);
+    let mid = 0.5 * (c0.q_rad[c1][2] + c0.q_rad[c1 + 1][2])
+        + 0.01 / 8.0 * (c0.qd_rad_s[c1][2] - c0.qd_rad_s[c1 + 1][2]);
     assert!((t.fine.q_rad[105][2] - mid).abs() < 1e-12);
+    // and the torque quadratically through the midpoint knot: exactly its torque there
+    let km = &sol.knots[21];
+    assert!(km.midpoint);
+    assert!((t.fine.tau_nm[105][2] - 0.5 * km.tau_nm[1]).abs() < 1e-9);
     // foot velocity = d/dt foot position (finite difference over the coarse grid, loose)
     let dp = (t.coarse.foot_pos_trunk_m[61][2][0] - t.coarse.foot_pos_trunk_m[59][2][0]) / 0.02;
     let v = t.coarse.foot_vel_trunk_m_s[60][2][0];

@@ -5,6 +5,7 @@ use num_dual::{Dual2SVec64, DualNum, DualSVec64};
 
 use super::{KnotRows, PointKind, Transcription};
 use crate::model::{NQ, NU};
+use crate::settings::HessianApproximation;
 
 /// Sparse Jacobian values in a fixed order (the pattern is the same at every evaluation).
 #[derive(Clone, Debug, Default)]
@@ -308,10 +309,42 @@ impl Transcription {
             }
             all_rows.push(rows);
         }
-        // trapezoidal integration inside phases, linking across phase switches
+        // integration inside phases (trapezoidal, or Hermite-Simpson through the midpoint
+        // knot), linking across phase switches
         let h = self.settings.dt_s;
-        for w in self.knots.windows(2) {
-            let (k0, k1) = (&w[0], &w[1]);
+        let kn = &self.knots;
+        for k in 0..kn.len() - 1 {
+            let k0 = &kn[k];
+            if k0.mid {
+                continue;
+            }
+            if kn[k + 1].mid {
+                // q_m = (q0 + q1)/2 + h/8 (v0 - v1); q1 = q0 + h/6 (v0 + 4 v_m + v1), and the
+                // same for (v, a)
+                let (km, k1) = (&kn[k + 1], &kn[k + 2]);
+                for (pos, vel) in [(0, NQ), (NQ, 2 * NQ)] {
+                    for i in 0..NQ {
+                        let (p0, pm, p1) = (k0.off + pos + i, km.off + pos + i, k1.off + pos + i);
+                        let (v0, vm, v1) = (k0.off + vel + i, km.off + vel + i, k1.off + vel + i);
+                        let val = x[pm] - 0.5 * (x[p0] + x[p1]) - h / 8.0 * (x[v0] - x[v1]);
+                        let r = sink.row(val, 0.0, 0.0);
+                        sink.entry(r, pm, 1.0);
+                        sink.entry(r, p0, -0.5);
+                        sink.entry(r, p1, -0.5);
+                        sink.entry(r, v0, -h / 8.0);
+                        sink.entry(r, v1, h / 8.0);
+                        let val = x[p1] - x[p0] - h / 6.0 * (x[v0] + 4.0 * x[vm] + x[v1]);
+                        let r = sink.row(val, 0.0, 0.0);
+                        sink.entry(r, p1, 1.0);
+                        sink.entry(r, p0, -1.0);
+                        sink.entry(r, v0, -h / 6.0);
+                        sink.entry(r, vm, -4.0 * h / 6.0);
+                        sink.entry(r, v1, -h / 6.0);
+                    }
+                }
+                continue;
+            }
+            let k1 = &kn[k + 1];
             if k0.phase == k1.phase {
                 for (pos, vel) in [(k0.q(), k0.v()), (k0.v(), k0.a())] {
                     let (pos1, vel1) = (pos - k0.off + k1.off, vel - k0.off + k1.off);
@@ -391,15 +424,65 @@ impl Transcription {
         (rows, cols)
     }
 
-    /// Values of the Lagrangian Hessian `d2f + sum_r y_r d2c_r` per knot, each block projected on
-    /// the positive semi-definite cone (eigenvalues clipped at 0) plus `reg` on the diagonal;
-    /// same order as [`Self::hessian_pattern`].
-    pub(crate) fn hessian_values(&self, x: &[f64], y: &[f64], reg: f64) -> Vec<f64> {
-        let mut vals = Vec::new();
+    /// Values of a PSD approximation (`mode`) of the Lagrangian Hessian `d2f + sum_r y_r d2c_r`
+    /// per knot, plus `reg` on the diagonal; same order as [`Self::hessian_pattern`].
+    pub(crate) fn hessian_values(
+        &self,
+        x: &[f64],
+        y: &[f64],
+        reg: f64,
+        mode: HessianApproximation,
+    ) -> Vec<f64> {
+        self.values_from_blocks(&self.hessian_blocks(x, y, reg, mode))
+    }
+
+    /// The per-knot blocks of [`Self::hessian_values`] (a quasi-Newton mode starts from the
+    /// projected-states blocks).
+    pub(crate) fn hessian_blocks(
+        &self,
+        x: &[f64],
+        y: &[f64],
+        reg: f64,
+        mode: HessianApproximation,
+    ) -> Vec<DMatrix<f64>> {
+        let mut out = Vec::with_capacity(self.knots.len());
         for (k, knot) in self.knots.iter().enumerate() {
             let nl = knot.len();
-            let hb = project_psd(self.lagrangian_block(k, x, y), reg);
-            for j in 0..nl {
+            let hb = match mode {
+                HessianApproximation::ProjectedLagrangian => {
+                    project_psd(self.lagrangian_block(k, x, y, true), reg)
+                }
+                HessianApproximation::ProjectedStates | HessianApproximation::PartitionedBfgs => {
+                    // project the (q, qd) block alone; the cost Hessian is diagonal and PSD
+                    let full = self.lagrangian_block(k, x, y, false);
+                    let mut hb = self.cost_block(k);
+                    let qv = project_psd(full.view((0, 0), (2 * NQ, 2 * NQ)).into_owned(), 0.0);
+                    let cost_qv = hb.view((0, 0), (2 * NQ, 2 * NQ)).into_owned();
+                    hb.view_mut((0, 0), (2 * NQ, 2 * NQ))
+                        .copy_from(&(qv + cost_qv));
+                    for i in 0..nl {
+                        hb[(i, i)] += reg;
+                    }
+                    hb
+                }
+                HessianApproximation::CostOnly => {
+                    let mut hb = self.cost_block(k);
+                    for i in 0..nl {
+                        hb[(i, i)] += reg;
+                    }
+                    hb
+                }
+            };
+            out.push(hb);
+        }
+        out
+    }
+
+    /// Upper triangles of the knot blocks in [`Self::hessian_pattern`] order.
+    pub(crate) fn values_from_blocks(&self, blocks: &[DMatrix<f64>]) -> Vec<f64> {
+        let mut vals = Vec::new();
+        for hb in blocks {
+            for j in 0..hb.ncols() {
                 for i in 0..=j {
                     vals.push(hb[(i, j)]);
                 }
@@ -409,9 +492,16 @@ impl Transcription {
     }
 
     /// The exact (unconvexified) Lagrangian Hessian block of knot `k` over its local variables.
-    pub(crate) fn lagrangian_block(&self, k: usize, x: &[f64], y: &[f64]) -> DMatrix<f64> {
-        let w = &self.settings.weights;
-        let last_index = self.knots.len() - 1;
+    /// With `cross`, the bilinear (q, qdd) and (q, f) terms and the battery-power curvature are
+    /// included; without, the block holds the (q, qd) second derivatives of the constraint rows
+    /// (plus the cost).
+    pub(crate) fn lagrangian_block(
+        &self,
+        k: usize,
+        x: &[f64],
+        y: &[f64],
+        cross: bool,
+    ) -> DMatrix<f64> {
         {
             let knot = &self.knots[k];
             let nl = knot.len();
@@ -449,6 +539,9 @@ impl Transcription {
                 for j in 0..2 * NQ {
                     hb[(i, j)] += h2[(i, j)];
                 }
+            }
+            if !cross {
+                return hb + self.cost_block(k);
             }
             // cross terms d2/dq da (M(q) lam) and d2/dq df (-J_c(q) lam)
             let q7: [DualSVec64<7>; NQ] =
@@ -504,18 +597,25 @@ impl Transcription {
                     hb[(iw, iw)] += pi * pww;
                 }
             }
-            // cost
-            for j in 0..NU {
-                hb[(3 * NQ + j, 3 * NQ + j)] += 2.0 * w.torque_sq * knot.weight_s;
-                hb[(2 * NQ + 3 + j, 2 * NQ + 3 + j)] += 2.0 * w.joint_accel_sq * knot.weight_s;
-            }
-            if k == last_index {
-                for i in 2..NQ {
-                    hb[(NQ + i, NQ + i)] += 2.0 * w.terminal_rate_sq;
-                }
-            }
-            hb
+            hb + self.cost_block(k)
         }
+    }
+
+    /// The cost Hessian block of knot `k` (diagonal).
+    pub(crate) fn cost_block(&self, k: usize) -> DMatrix<f64> {
+        let w = &self.settings.weights;
+        let knot = &self.knots[k];
+        let mut hb = DMatrix::<f64>::zeros(knot.len(), knot.len());
+        for j in 0..NU {
+            hb[(3 * NQ + j, 3 * NQ + j)] += 2.0 * w.torque_sq * knot.weight_s;
+            hb[(2 * NQ + 3 + j, 2 * NQ + 3 + j)] += 2.0 * w.joint_accel_sq * knot.weight_s;
+        }
+        if k == self.knots.len() - 1 {
+            for i in 2..NQ {
+                hb[(NQ + i, NQ + i)] += 2.0 * w.terminal_rate_sq;
+            }
+        }
+        hb
     }
 }
 
@@ -567,7 +667,7 @@ mod tests {
     #[test]
     fn sizes_and_bounds_are_consistent() {
         let tr = problem(true);
-        assert_eq!(tr.knots.len(), 51 + 31 + 41);
+        assert_eq!(tr.knots.len(), 101 + 61 + 81);
         let c = tr.constraints(&tr.cold_guess(), None);
         assert_eq!(c.len(), tr.m());
         assert!(tr.c_lo.iter().zip(&tr.c_up).all(|(l, u)| l <= u));
@@ -585,7 +685,7 @@ mod tests {
             *dense.entry((*r, *c)).or_insert(0.0) += v;
         }
         // check a spread of columns (all variables of a few knots)
-        let cols: Vec<usize> = [0usize, 40, 51, 60, 90, 122]
+        let cols: Vec<usize> = [0usize, 80, 101, 120, 170, 242]
             .iter()
             .flat_map(|&k| {
                 let kn = &tr.knots[k];
@@ -619,7 +719,7 @@ mod tests {
         let x = perturbed(&tr);
         // multipliers: only the cost (y = 0) gives a PSD Hessian, which must equal the exact one
         let y = vec![0.0; tr.m()];
-        let vals = tr.hessian_values(&x, &y, 0.0);
+        let vals = tr.hessian_values(&x, &y, 0.0, HessianApproximation::ProjectedLagrangian);
         let (rows, cols) = tr.hessian_pattern();
         let g0 = tr.cost_gradient(&x);
         let last = &tr.knots[tr.knots.len() - 1];
@@ -636,7 +736,7 @@ mod tests {
         }
         // with multipliers: the projected block is PSD and equals the raw one where that is PSD
         let y: Vec<f64> = (0..tr.m()).map(|i| ((i as f64) * 0.7).cos()).collect();
-        let vals = tr.hessian_values(&x, &y, 0.0);
+        let vals = tr.hessian_values(&x, &y, 0.0, HessianApproximation::ProjectedLagrangian);
         assert!(vals.iter().all(|v| v.is_finite()));
         // raw (q,v) second derivative of the Lagrangian by finite differences of J^T y, knot 60
         let kn = &tr.knots[60];
@@ -668,7 +768,7 @@ mod tests {
 
     fn raw_block(tr: &Transcription, x: &[f64], y: &[f64], k: usize) -> DMatrix<f64> {
         let kn = &tr.knots[k];
-        let mut m = tr.lagrangian_block(k, x, y);
+        let mut m = tr.lagrangian_block(k, x, y, true);
         for j in 0..NU {
             m[(3 * NQ + j, 3 * NQ + j)] -= 2.0 * tr.settings.weights.torque_sq * kn.weight_s;
         }

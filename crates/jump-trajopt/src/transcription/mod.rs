@@ -4,15 +4,21 @@
 //! Each phase `p` has `N_p + 1` knots on the `dt` grid; the last knot of a phase and the first
 //! knot of the next one are two copies of the same instant, linked by `q`, `qd`, `tau` equality
 //! (so the contact force and the acceleration may jump at the switch, as they do physically).
+//! With Hermite-Simpson collocation (the default) every interval also has a midpoint knot.
 //! Every knot carries `q, qd, qdd` (7 each), `tau` (4) and the forces of the feet in contact
-//! (world x, z; 2 per foot).
+//! (world x, z; 2 per foot); dynamics, contact, clearance and motor rows hold at every knot,
+//! midpoints included.
 //!
 //! * **Dynamics** at every knot, in inverse-dynamics form:
 //!   `M(q) qdd + h(q, qd) - S tau - sum_c J_c(q)^T f_c = 0`.
-//! * **Integration: trapezoidal** between consecutive knots of a phase,
-//!   `q+ = q + dt/2 (qd + qd+)` and `qd+ = qd + dt/2 (qdd + qdd+)`. Trapezoidal is second order
-//!   and time-symmetric, so the flight conserves momentum to O(dt^2) (implicit Euler does not:
-//!   see the issue), which the replay test checks.
+//! * **Integration: Hermite-Simpson** (separated form, default) between grid knots `0, 1` with
+//!   midpoint knot `m`: `q_m = (q_0 + q_1)/2 + dt/8 (qd_0 - qd_1)`,
+//!   `q_1 = q_0 + dt/6 (qd_0 + 4 qd_m + qd_1)`, and the same for `(qd, qdd)`; all rows are linear
+//!   because `qdd` is a variable. Fourth order: the open-loop replay of the (0.6, 0) plan lands
+//!   0.4 mm off (trapezoidal: 11 cm). **Trapezoidal** (`collocation = "trapezoidal"`, round 1):
+//!   `q+ = q + dt/2 (qd + qd+)` and `qd+ = qd + dt/2 (qdd + qdd+)`, second order; its local
+//!   defect in flight reaches 1e-2 rad per interval. Both are time-symmetric, so the flight
+//!   conserves momentum (implicit Euler does not: see the issue).
 //! * **Contact: velocity level.** A foot in contact has zero velocity `J_c(q) qd = 0` at every knot
 //!   of its contact phases; its position is fixed only through the initial configuration. Fixing
 //!   both the position and the velocity at every knot would over-constrain the trapezoidal rule
@@ -30,14 +36,15 @@
 //! * Boundary: the initial crouch (feet on the ground, zero velocity) is fixed; the touchdown knot
 //!   has the trunk at the goal, zero pitch and the landing joint angles (so both feet touch the
 //!   platform).
-//! * Cost: `w_tau sum_k w_k |tau_k|^2 + w_term |qd_N[2..]|^2` with trapezoidal quadrature weights.
+//! * Cost: `w_tau sum_k w_k |tau_k|^2 + w_term |qd_N[2..]|^2` with Simpson (or trapezoidal)
+//!   quadrature weights.
 
 pub(crate) mod eval;
 
 use crate::error::{Error, Result};
 use crate::model::{FOOT_FRONT, FOOT_REAR, NQ, NU, PlanarModel};
 use crate::motor::MotorConstants;
-use crate::settings::TrajoptSettings;
+use crate::settings::{Collocation, TrajoptSettings};
 
 /// A jump target: trunk displacement from the initial crouch to touchdown.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -104,6 +111,8 @@ impl Phase {
 pub(crate) struct Knot {
     pub(crate) phase: Phase,
     pub(crate) t_s: f64,
+    /// Interval midpoint (Hermite-Simpson collocation point), not a grid knot.
+    pub(crate) mid: bool,
     /// Offset of `q` in the decision vector; `qd` at +7, `qdd` at +14, `tau` at +21, forces at +25.
     pub(crate) off: usize,
     /// Offset of each contact foot's force (x, z), if in contact.
@@ -215,62 +224,75 @@ impl Transcription {
             });
         }
 
+        let hs = settings.collocation == Collocation::HermiteSimpson;
         let mut knots = Vec::new();
         let mut off = 0;
         let mut t_start = 0.0;
         for (p, &phase) in Phase::ALL.iter().enumerate() {
             let contacts = phase.contacts();
             for i in 0..=steps[p] {
-                let mut force = [None, None];
-                let mut nf = 0;
-                for leg in 0..2 {
-                    if contacts[leg] {
-                        force[leg] = Some(off + 3 * NQ + NU + 2 * nf);
-                        nf += 1;
+                // the grid knot, then (Hermite-Simpson, not after the last) the interval midpoint
+                let n_sub = if hs && i < steps[p] { 2 } else { 1 };
+                for sub in 0..n_sub {
+                    let mid = sub == 1;
+                    let mut force = [None, None];
+                    let mut nf = 0;
+                    for leg in 0..2 {
+                        if contacts[leg] {
+                            force[leg] = Some(off + 3 * NQ + NU + 2 * nf);
+                            nf += 1;
+                        }
                     }
-                }
-                let weight_s = if i == 0 || i == steps[p] {
-                    0.5 * dt
-                } else {
-                    dt
-                };
-                let mut clearance = Vec::new();
-                for leg in 0..2 {
-                    clearance.push(ClearancePoint {
-                        kind: PointKind::Hip,
-                        leg,
-                        min_height_m: settings.hip_clearance_m,
-                    });
-                    clearance.push(ClearancePoint {
-                        kind: PointKind::Knee,
-                        leg,
-                        min_height_m: settings.knee_clearance_m,
-                    });
-                }
-                // swing feet (not at the touchdown knot, where the landing pose puts them on the platform)
-                let last = p == 2 && i == steps[p];
-                for leg in 0..2 {
-                    if !contacts[leg] && !last && (p != 1 || i != 0) {
+                    let end = i == 0 || i == steps[p];
+                    // quadrature of the torque cost: trapezoidal (dt/2, dt, ..., dt/2) or
+                    // Simpson per interval (dt/6, 4 dt/6, dt/6)
+                    let weight_s = match (hs, mid, end) {
+                        (true, true, _) => 4.0 * dt / 6.0,
+                        (true, false, true) => dt / 6.0,
+                        (true, false, false) => dt / 3.0,
+                        (false, _, true) => 0.5 * dt,
+                        (false, _, false) => dt,
+                    };
+                    let mut clearance = Vec::new();
+                    for leg in 0..2 {
                         clearance.push(ClearancePoint {
-                            kind: PointKind::Foot,
+                            kind: PointKind::Hip,
                             leg,
-                            min_height_m: model.foot_radius_m + settings.foot_clearance_m
-                                - settings.swing_foot_tolerance_m,
+                            min_height_m: settings.hip_clearance_m,
+                        });
+                        clearance.push(ClearancePoint {
+                            kind: PointKind::Knee,
+                            leg,
+                            min_height_m: settings.knee_clearance_m,
                         });
                     }
+                    // swing feet (not at the touchdown knot, where the landing pose puts them on
+                    // the platform, nor right at the front foot's lift-off)
+                    let last = p == 2 && i == steps[p];
+                    for leg in 0..2 {
+                        if !contacts[leg] && !last && (p != 1 || i != 0) {
+                            clearance.push(ClearancePoint {
+                                kind: PointKind::Foot,
+                                leg,
+                                min_height_m: model.foot_radius_m + settings.foot_clearance_m
+                                    - settings.swing_foot_tolerance_m,
+                            });
+                        }
+                    }
+                    let knot = Knot {
+                        phase,
+                        t_s: t_start + (i as f64 + if mid { 0.5 } else { 0.0 }) * dt,
+                        mid,
+                        off,
+                        force,
+                        weight_s,
+                        clearance,
+                        pin: [false; 2],
+                        rows: KnotRows::default(),
+                    };
+                    off += knot.len();
+                    knots.push(knot);
                 }
-                let knot = Knot {
-                    phase,
-                    t_s: t_start + i as f64 * dt,
-                    off,
-                    force,
-                    weight_s,
-                    clearance,
-                    pin: [false; 2],
-                    rows: KnotRows::default(),
-                };
-                off += knot.len();
-                knots.push(knot);
             }
             t_start += steps[p] as f64 * dt;
         }
