@@ -25,7 +25,11 @@ fn replayed_jump_matches_the_plan() {
     )
     .unwrap();
     assert_eq!(sol.status, jump_trajopt::SolveStatus::Converged);
-    assert!(sol.stats.violation_inf < 1e-6, "{}", sol.stats.violation_inf);
+    assert!(
+        sol.stats.violation_inf < 1e-6,
+        "{}",
+        sol.stats.violation_inf
+    );
     let (r1, r4) = (replay(&m, &sol, 1e-3), replay(&m, &sol, 2.5e-4));
     println!("open loop 1 ms: {r1:?}\nopen loop 0.25 ms: {r4:?}");
     println!("local defects: {:?}", local_defects_rad(&m, &sol, 1e-3));
