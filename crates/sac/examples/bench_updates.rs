@@ -1,7 +1,8 @@
 //! SAC update throughput against the machine's f32 matrix-multiply rate, measured in the same
 //! run at the same shapes.
 //!
-//! `cargo run --release -p sac --example bench_updates [-- --seconds 3]`
+//! `cargo run --release -p sac --example bench_updates [-- --seconds 3] [--windows 5]
+//! [--only 700]`; `-- --update-only 700 [--threads 1]` runs only updates (for profilers).
 //!
 //! For each case (obs 700 / act 12 and obs 8 / act 1; paper networks 2 x 512 tanh, batch 64) and
 //! thread count (1, 2) it prints the median updates/s over repeated timing windows, the GFLOP/s
@@ -213,6 +214,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .position(|a| a == "--seconds")
         .and_then(|i| args.get(i + 1))
         .map_or(Ok(3.0), |s| s.parse())?;
+    let opt = |name: &str| {
+        args.iter()
+            .position(|a| a == name)
+            .and_then(|i| args.get(i + 1))
+    };
+    let windows: usize = opt("--windows").map_or(Ok(5), |s| s.parse())?.max(1);
+    let only: Option<usize> = opt("--only").map(|s| s.parse()).transpose()?;
     println!("load average at start: {}", loadavg());
     if args.iter().any(|a| a == "--detail") {
         let prods = update_products(700, 12, &[512, 512], 64);
@@ -295,7 +303,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "vs 700x512",
         "vs SB3"
     );
+    let mut rates = Vec::new();
     for (od, ad) in [(700usize, 12usize), (8, 1)] {
+        if only.is_some_and(|o| o != od) {
+            continue;
+        }
         for threads in [1usize, 2] {
             let settings = SacSettings {
                 threads,
@@ -323,28 +335,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             for _ in 0..5 {
                 agent.update_on_batch(&batch)?;
             }
-            // Interleave update windows and matmul windows so that both see the same load.
-            let (mut upd_w, mut upd_c, mut mm_w, mut mm_c) = (vec![], vec![], vec![], vec![]);
+            // Interleave update windows and matmul windows so that both see the same load;
+            // ratios are medians of the per-window ratios.
             let par = if threads == 1 {
                 Par::Seq
             } else {
                 Par::rayon(threads)
             };
-            for _ in 0..5 {
-                let c = Clock::now();
-                let mut n = 0u32;
-                while c.wall.elapsed().as_secs_f64() < seconds / 5.0 || n < 3 {
-                    agent.update_on_batch(&batch)?;
-                    n += 1;
-                }
-                let (w, u) = c.elapsed();
-                upd_w.push(w / f64::from(n));
-                upd_c.push(u / f64::from(n));
-                let (w, u) = in_pool(threads, || time_products(&prods, par, seconds / 5.0));
-                mm_w.push(w);
-                mm_c.push(u);
-            }
-            let (uw, uc, mw, mc) = (median(upd_w), median(upd_c), median(mm_w), median(mm_c));
             let single = [Mm {
                 m: 64,
                 k: 700,
@@ -352,37 +349,65 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 ta: false,
                 tb: false,
             }];
-            let (sw, sc) = in_pool(threads, || time_products(&single, par, 0.5));
             let sflop = 2.0 * (64 * 700 * 512) as f64;
             let g = |f: f64, t: f64| f / t / 1e9;
+            // Per window: [update wall, update cpu, products wall, products cpu, single wall,
+            // single cpu] seconds.
+            let mut win: Vec<[f64; 6]> = Vec::new();
+            for _ in 0..windows {
+                let c = Clock::now();
+                let mut n = 0u32;
+                while c.wall.elapsed().as_secs_f64() < seconds / windows as f64 || n < 3 {
+                    agent.update_on_batch(&batch)?;
+                    n += 1;
+                }
+                let (w, u) = c.elapsed();
+                let (mw, mc) = in_pool(threads, || {
+                    time_products(&prods, par, seconds / windows as f64)
+                });
+                let (sw, sc) = in_pool(threads, || {
+                    time_products(&single, par, 0.5 * seconds / windows as f64)
+                });
+                win.push([w / f64::from(n), u / f64::from(n), mw, mc, sw, sc]);
+            }
+            let col = |i: usize| median(win.iter().map(|r| r[i]).collect());
+            let ratio = |f: &dyn Fn(&[f64; 6]) -> f64| median(win.iter().map(f).collect());
             let vs = |t: f64| {
                 reference(od, threads).map_or("-".to_owned(), |r| format!("{:.2}x", 1.0 / t / r))
             };
+            for (clock, o) in [("wall", 0usize), ("cpu", 1)] {
+                let (u, m, sgl) = (col(o), col(2 + o), col(4 + o));
+                println!(
+                    "{:>9} {:>3} {:>5} {:>10.1} {:>9.1} {:>10.1} {:>10.1} {:>9.1}% {:>9.1}% {:>8}",
+                    if o == 0 {
+                        format!("{od}/{ad}")
+                    } else {
+                        String::new()
+                    },
+                    if o == 0 {
+                        threads.to_string()
+                    } else {
+                        String::new()
+                    },
+                    clock,
+                    1.0 / u,
+                    g(flops, u),
+                    g(flops, m),
+                    g(sflop, sgl),
+                    100.0 * ratio(&|r| r[2 + o] / r[o]),
+                    100.0 * ratio(&|r| g(flops, r[o]) / g(sflop, r[4 + o])),
+                    vs(u)
+                );
+            }
+            rates.push((od, threads, 1.0 / col(0), 1.0 / col(1)));
+        }
+    }
+    for (od, _, w1, c1) in rates.iter().filter(|r| r.1 == 1) {
+        if let Some((_, _, w2, c2)) = rates.iter().find(|r| r.0 == *od && r.1 == 2) {
             println!(
-                "{:>9} {:>3} {:>5} {:>10.1} {:>9.1} {:>10.1} {:>10.1} {:>9.1}% {:>9.1}% {:>8}",
-                format!("{od}/{ad}"),
-                threads,
-                "wall",
-                1.0 / uw,
-                g(flops, uw),
-                g(flops, mw),
-                g(sflop, sw),
-                100.0 * mw / uw,
-                100.0 * g(flops, uw) / g(sflop, sw),
-                vs(uw)
-            );
-            println!(
-                "{:>9} {:>3} {:>5} {:>10.1} {:>9.1} {:>10.1} {:>10.1} {:>9.1}% {:>9.1}% {:>8}",
-                "",
-                "",
-                "cpu",
-                1.0 / uc,
-                g(flops, uc),
-                g(flops, mc),
-                g(sflop, sc),
-                100.0 * mc / uc,
-                100.0 * g(flops, uc) / g(sflop, sc),
-                vs(uc)
+                "obs {od}: 2 threads / 1 thread: {:.2}x wall, {:.2}x cpu (updates per on-CPU second)",
+                w2 / w1,
+                c2 / c1
             );
         }
     }

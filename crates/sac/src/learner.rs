@@ -111,9 +111,11 @@ pub struct Learner<T> {
     pub eps: Vec<T>,
     /// Standard normal noise for the policy sample at `next_obs`.
     pub eps_next: Vec<T>,
-    /// Gradient buffers (kept to avoid allocation; public for the gradient checks).
+    /// Actor gradient written by [`Learner::actor_loss_grad`] (the gradient checks);
+    /// [`Learner::update`] does not use it.
     pub grad_actor: Vec<T>,
-    /// Critic gradient buffers.
+    /// Critic gradients written by [`Learner::critic_loss_grad`]; [`Learner::update`] does not
+    /// use them.
     pub grad_critics: [Vec<T>; 2],
     obs_dim: usize,
     act_dim: usize,
@@ -419,9 +421,15 @@ impl<T: Scalar> Learner<T> {
         loss
     }
 
-    /// One SAC update in Stable-Baselines3's order: temperature step, critic step (with the
-    /// Polyak update of the targets fused into it), actor step. The noise buffers
-    /// ([`Learner::eps`], [`Learner::eps_next`]) must be filled for `batch.size` samples.
+    /// One SAC update in Stable-Baselines3's order: temperature step, critic step, actor step.
+    /// The noise buffers ([`Learner::eps`], [`Learner::eps_next`]) must be filled for
+    /// `batch.size` samples.
+    ///
+    /// The Adam steps of the critics and the actor (and the Polyak update of the targets) are
+    /// fused into their backward passes: each 128-column block of a weight gradient is applied
+    /// while it is in cache, so no full gradient vector is written ([`Learner::grad_actor`] and
+    /// [`Learner::grad_critics`] are left untouched). The result equals computing the gradients
+    /// first and stepping afterwards, bit for bit (tested).
     ///
     /// With a parallel `par` (inside a rayon pool) the independent pieces run as parallel tasks:
     /// the two actor passes (at `obs` and `next_obs`), the two targets, the two critics and their
