@@ -143,6 +143,9 @@ fn render_a_trace_uses_its_ticks_and_sidecar() {
         "{}",
         String::from_utf8_lossy(&st.stderr)
     );
+    let stdout = String::from_utf8_lossy(&st.stdout);
+    // the snapshots are ticks 0, 50 and 100, at the trace's own times
+    assert!(stdout.contains("t = 0.001, 0.051, 0.101 s"), "{stdout}");
     let (w, h, rgb) = read_png(&out.join("strip.png"));
     assert_eq!((w, h), (300, 80));
     // the block's colour (jump-render's default obstacle colour) is in the picture

@@ -114,8 +114,11 @@ fn draw(sk: &Skeleton, obstacles: &[Obstacle], view: &View, win: &Window) -> Res
         floor_start.saturating_sub(1)..floor_start.saturating_add(1),
         c.ground_line,
     );
-    // obstacles
-    for o in obstacles {
+    // obstacles, lowest first, so that a taller box overlapping a lower one (the left and
+    // right blocks under a pair of feet) hides the lower one's outline
+    let mut by_height: Vec<&Obstacle> = obstacles.iter().collect();
+    by_height.sort_by(|a, b| a.height_m.total_cmp(&b.height_m));
+    for o in by_height {
         let corners = [
             win.to_px(o.x_min_m, 0.0),
             win.to_px(o.x_max_m, 0.0),

@@ -52,6 +52,8 @@ pub(crate) struct RenderArgs {
 /// The frames of a jump, their tick, and the scene.
 struct Jump {
     frames: Vec<Frame>,
+    /// Time of each frame, s.
+    times_s: Vec<f64>,
     tick_s: f64,
     obstacles: Vec<Obstacle>,
 }
@@ -87,6 +89,7 @@ fn from_trajectory(robot: &Robot, path: &Path) -> anyhow::Result<Jump> {
         .collect();
     Ok(Jump {
         frames,
+        times_s: s.t_s.clone(),
         tick_s: s.dt_s,
         obstacles: trajectory_platform(robot, &traj).into_iter().collect(),
     })
@@ -196,6 +199,7 @@ fn from_trace(path: &Path) -> anyhow::Result<Jump> {
     }
     Ok(Jump {
         frames,
+        times_s: times,
         tick_s,
         obstacles,
     })
@@ -239,7 +243,7 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
         .with_context(|| format!("writing {}", strip_path.display()))?;
     let times: Vec<String> = jump_render::strip_indices(n, args.frames)?
         .iter()
-        .map(|&i| format!("{:.3}", jump.tick_s * i as f64))
+        .map(|&i| format!("{:.3}", jump.times_s[i]))
         .collect();
     println!(
         "wrote {} ({}x{} px: {} snapshots at t = {} s)",
