@@ -1,6 +1,9 @@
-//! Records a log with hidden effects and runs the workflow: `cargo run --release -p model-gap --example record_and_analyze -- "payload=1.5" 3` (env WIN, SG, EVERY override the window length, smoothing and sampling).
+//! Records a log with hidden effects and runs the workflow: `cargo run --release -p model-gap --example record_and_analyze -- "payload=1.5" 3` (env WIN, SG, EVERY override the window length, smoothing half-width and sampling interval, in s; TRAJ=<file.json> records a jump instead of the sweep, LIMITS=saturate|voltage-and-power sets its controller limits, NOISE scales the sensor noise, SEED the seed, RATE the log rate in Hz, NOCONTACTS=1 drops the contact columns).
 #![allow(clippy::print_stdout, clippy::unwrap_used)]
-use model_gap::{Effects, GapSettings, RecordSettings, analyze, record};
+use model_gap::{
+    Effects, GapSettings, Protocol, RecordSettings, SensorNoise, analyze, load_jump_reference,
+    record, record_jump,
+};
 fn main() {
     let spec = std::env::args().nth(1).unwrap_or_default();
     let dur: f64 = std::env::args()
@@ -8,24 +11,43 @@ fn main() {
         .map(|s| s.parse().unwrap())
         .unwrap_or(3.0);
     let e = Effects::parse(&spec).unwrap();
-    let log = record(
-        &RecordSettings {
-            duration_s: dur,
-            ..RecordSettings::default()
-        },
-        &e,
-    )
-    .unwrap();
+    let mut rs = RecordSettings {
+        duration_s: dur,
+        ..RecordSettings::default()
+    };
+    if let Ok(k) = std::env::var("NOISE") {
+        rs.noise = SensorNoise::scaled(k.parse().unwrap());
+    }
+    if let Ok(k) = std::env::var("SEED") {
+        rs.seed = k.parse().unwrap();
+    }
+    if let Ok(r) = std::env::var("RATE") {
+        rs.log_rate_hz = r.parse().unwrap();
+    }
+    if std::env::var("NOCONTACTS").is_ok() {
+        rs.log_contacts = false;
+    }
+    if let Ok(l) = std::env::var("LIMITS") {
+        rs.jump.controller.limit_mode = serde_json::from_str(&format!("{l:?}")).unwrap();
+    }
+    let log = match std::env::var("TRAJ") {
+        Ok(path) => {
+            rs.protocol = Protocol::Jump;
+            record_jump(&rs, &load_jump_reference(path).unwrap(), &e).unwrap()
+        }
+        Err(_) => record(&rs, &e).unwrap(),
+    };
+    println!("recorded {:.2} s", log.duration_s());
     let t = std::time::Instant::now();
     let mut gs = GapSettings::default();
     if let Ok(w) = std::env::var("WIN") {
         gs.compare.window_s = w.parse().unwrap();
     }
     if let Ok(w) = std::env::var("SG") {
-        gs.compare.smoothing_half_width = w.parse().unwrap();
+        gs.compare.smoothing_half_width_s = w.parse().unwrap();
     }
     if let Ok(w) = std::env::var("EVERY") {
-        gs.compare.sample_every = w.parse().unwrap();
+        gs.compare.sample_interval_s = w.parse().unwrap();
     }
     gs.compare.threads = 1;
     let a = analyze(&log, &gs).unwrap();
@@ -50,7 +72,23 @@ fn main() {
             );
         }
     }
+    if std::env::var("WINDOWS").is_ok() {
+        windows(&a);
+    }
     for i in &a.identified {
         println!("ID {} = {:.4} ci {:?}", i.kind, i.value, i.ci95);
+    }
+}
+
+/// Prints the held-out windows' nominal and corrected costs (env WINDOWS=1).
+#[allow(dead_code)]
+fn windows(a: &model_gap::GapAnalysis) {
+    for (n, c) in a.held_out_nominal.iter().zip(&a.held_out_corrected) {
+        println!(
+            "  window {:3}: nominal {:10.1} corrected {:10.1}",
+            n.window,
+            n.cost(),
+            c.cost()
+        );
     }
 }

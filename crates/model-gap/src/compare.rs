@@ -9,6 +9,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sim_mujoco::InitialState;
 
+use crate::effects::Effects;
 use crate::error::{Error, Result};
 use crate::log::{MeasuredLog, Sample, joint_label};
 use crate::plant::Plant;
@@ -96,18 +97,26 @@ pub fn channel_name(c: usize) -> String {
     }
 }
 
-/// Tunables of the comparison.
+/// Tunables of the comparison. Every length is in seconds, converted to the log's own rate,
+/// so logs at any rate (at most 10 ms per row) are handled alike.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CompareSettings {
     /// Length of each shooting window (s).
     pub window_s: f64,
-    /// Compare every this many ticks inside a window.
-    pub sample_every: usize,
-    /// Half-width (ticks) of the quadratic Savitzky-Golay smoothing of the window start state.
-    pub smoothing_half_width: usize,
+    /// Compare every this long inside a window (s; at least every row).
+    pub sample_interval_s: f64,
+    /// Half-width (s; at least 2 rows) of the quadratic Savitzky-Golay smoothing of the window
+    /// start state.
+    pub smoothing_half_width_s: f64,
     /// Every `holdout_every`-th window is held out of the fit (2 = alternate windows).
     pub holdout_every: usize,
+    /// At most this many windows (evenly spread over the log) are used: bounds the time of a
+    /// long log (120 = 12 s of data with 0.1 s windows).
+    pub max_windows: usize,
+    /// Largest simulator time step (s): a log row longer than this is simulated in equal
+    /// substeps with its command held.
+    pub max_sim_timestep_s: f64,
     /// Worker threads (windows are simulated in parallel).
     pub threads: usize,
 }
@@ -116,9 +125,11 @@ impl Default for CompareSettings {
     fn default() -> Self {
         Self {
             window_s: 0.1,
-            sample_every: 5,
-            smoothing_half_width: 6,
+            sample_interval_s: 0.005,
+            smoothing_half_width_s: 0.006,
             holdout_every: 2,
+            max_windows: 120,
+            max_sim_timestep_s: 0.001,
             threads: 2,
         }
     }
@@ -146,12 +157,26 @@ pub struct Prepared {
     pub log: MeasuredLog,
     /// Time step (s): the log's median.
     pub dt_s: f64,
+    /// Simulator steps per log row (the simulator's time step is `dt_s / substeps`).
+    pub substeps: usize,
+    /// Compare every this many rows.
+    pub sample_every: usize,
+    /// Half-width (rows) of the start-state smoothing.
+    pub smoothing_half_width: usize,
+    /// Windows before the `max_windows` selection.
+    pub windows_available: usize,
     /// The windows.
     pub windows: Vec<Window>,
     /// Estimated white-noise standard deviation per channel (SI units).
     pub noise_sigma: [f64; NUM_CHANNELS],
     /// Residual scale per channel: max(noise, group floor).
     pub scale: [f64; NUM_CHANNELS],
+    /// Per window and channel, the factor applied to the normalized residual: 1 until
+    /// [`Prepared::calibrate_weights`], then `1 / sqrt(max(v, 1))` with `v` the variance the
+    /// sensor noise alone produces in that window and channel group (start-state noise grows
+    /// fast in windows with impacts or slip: such windows count less, as in generalized least
+    /// squares).
+    pub weights: Vec<[f64; NUM_CHANNELS]>,
     /// Settings used.
     pub settings: CompareSettings,
 }
@@ -285,10 +310,20 @@ impl Prepared {
     /// [`Error::InvalidSetting`] for bad settings; [`Error::NotEnoughData`] if the log is too
     /// short for two windows or its time step exceeds 10 ms.
     pub fn new(log: &MeasuredLog, settings: &CompareSettings) -> Result<Self> {
-        if !(settings.window_s > 0.0 && settings.sample_every > 0 && settings.holdout_every >= 2) {
+        let ok = |v: f64| v.is_finite() && v > 0.0;
+        if !(ok(settings.window_s)
+            && ok(settings.sample_interval_s)
+            && settings.smoothing_half_width_s.is_finite()
+            && settings.smoothing_half_width_s >= 0.0
+            && ok(settings.max_sim_timestep_s)
+            && settings.holdout_every >= 2
+            && settings.max_windows >= 2)
+        {
             return Err(Error::InvalidSetting {
                 field: "compare",
-                reason: "window_s > 0, sample_every >= 1, holdout_every >= 2 required".into(),
+                reason: "window_s, sample_interval_s, max_sim_timestep_s > 0, \
+                         smoothing_half_width_s >= 0, holdout_every >= 2, max_windows >= 2 required"
+                    .into(),
             });
         }
         let dt = log.median_dt_s().ok_or_else(|| Error::NotEnoughData {
@@ -299,13 +334,17 @@ impl Prepared {
                 what: format!("the median time step {dt} s exceeds 10 ms"),
             });
         }
-        let m = settings.smoothing_half_width;
+        let substeps = ((dt / settings.max_sim_timestep_s) - 1e-9).ceil().max(1.0) as usize;
+        let sample_every = ((settings.sample_interval_s / dt).round() as usize).max(1);
+        let m = ((settings.smoothing_half_width_s / dt).round() as usize).max(2);
         let steps = ((settings.window_s / dt).round() as usize).max(2);
+        // Commands kept before a window for the delay line: the largest delay of the library
+        // (30 ms) plus margin.
+        let history = ((0.04 / dt).ceil() as usize).max(2);
         let s = &log.samples;
         // Contiguous segments (no gap above 1.5 dt).
-        let mut windows = Vec::new();
+        let mut starts = Vec::new();
         let mut seg_start = 0;
-        let history = 40;
         for i in 1..=s.len() {
             let gap = i == s.len() || s[i].time_s - s[i - 1].time_s > 1.5 * dt;
             if !gap {
@@ -314,21 +353,31 @@ impl Prepared {
             let seg_end = i; // exclusive
             let mut k0 = seg_start + m;
             while k0 + steps.max(m) < seg_end {
-                let past: Vec<[f64; NUM_JOINTS]> = (k0.saturating_sub(history).max(seg_start)..k0)
-                    .map(|k| s[k].tau_cmd_nm)
-                    .collect();
-                let n = windows.len();
-                windows.push(Window {
-                    start: k0,
-                    steps,
-                    held_out: n % settings.holdout_every == 1,
-                    init: smoothed_state(s, k0, m),
-                    past_commands: past,
-                });
+                starts.push((seg_start, k0));
                 k0 += steps;
             }
             seg_start = i;
         }
+        let available = starts.len();
+        if available > settings.max_windows {
+            let n = settings.max_windows;
+            starts = (0..n)
+                .map(|i| starts[((2 * i + 1) * available) / (2 * n)])
+                .collect();
+        }
+        let windows: Vec<Window> = starts
+            .iter()
+            .enumerate()
+            .map(|(n, &(seg_start, k0))| Window {
+                start: k0,
+                steps,
+                held_out: n % settings.holdout_every == 1,
+                init: smoothed_state(s, k0, m),
+                past_commands: (k0.saturating_sub(history).max(seg_start)..k0)
+                    .map(|k| s[k].tau_cmd_nm)
+                    .collect(),
+            })
+            .collect();
         if windows.iter().filter(|w| w.held_out).count() < 1 || windows.len() < 2 {
             return Err(Error::NotEnoughData {
                 what: format!(
@@ -343,11 +392,32 @@ impl Prepared {
         Ok(Self {
             log: log.clone(),
             dt_s: dt,
+            substeps,
+            sample_every,
+            smoothing_half_width: m,
+            windows_available: available,
+            weights: vec![[1.0; NUM_CHANNELS]; windows.len()],
             windows,
             noise_sigma,
             scale,
             settings: settings.clone(),
         })
+    }
+
+    /// The simulator time step for this log (s).
+    pub fn sim_timestep_s(&self) -> f64 {
+        self.dt_s / self.substeps as f64
+    }
+
+    /// A plant of `effects` on `scene` (its time step replaced by [`Prepared::sim_timestep_s`])
+    /// stepping [`Prepared::substeps`] times per log row.
+    ///
+    /// # Errors
+    /// Simulator errors building the scene, motor-limit errors.
+    pub fn plant(&self, scene: &sim_mujoco::SceneSettings, effects: &Effects) -> Result<Plant> {
+        let mut scene = scene.clone();
+        scene.timestep_s = self.sim_timestep_s();
+        Ok(Plant::new(&scene, effects)?.with_substeps(self.substeps))
     }
 
     /// Indices of the fit (`held_out = false`) or held-out windows.
@@ -367,7 +437,7 @@ impl Prepared {
         let s = &self.log.samples;
         let mut sim = plant.sim()?;
         sim.reset(&w.init, &w.past_commands)?;
-        let every = self.settings.sample_every;
+        let every = self.sample_every;
         let mut out = WindowResidual {
             window: wi,
             sample_index: Vec::new(),
@@ -377,7 +447,7 @@ impl Prepared {
         };
         for k in 0..w.steps {
             let idx = w.start + k;
-            if !out.unstable && sim.step(&s[idx].tau_cmd_nm).is_err() {
+            if !out.unstable && sim.tick(&s[idx].tau_cmd_nm).is_err() {
                 out.unstable = true;
             }
             if (k + 1) % every != 0 {
@@ -391,7 +461,10 @@ impl Prepared {
                 continue;
             }
             let st = sim.state();
-            let r = residual(st, &channels(meas), &quat(meas), &self.scale);
+            let mut r = residual(st, &channels(meas), &quat(meas), &self.scale);
+            for (x, wt) in r.iter_mut().zip(&self.weights[wi]) {
+                *x *= wt;
+            }
             out.samples.push(r);
             out.sim_contact.push(st.foot_contact);
         }
@@ -463,19 +536,83 @@ impl Prepared {
     /// The held-out cost a perfect model would have, given the estimated sensor noise: each
     /// held-out window is simulated twice on `plant`, from its start state and from that state
     /// perturbed by the noise left after smoothing, and the second run (plus white measurement
-    /// noise) is compared with the first. Deterministic for a given `seed`.
+    /// noise) is compared with the first, with the current [`Prepared::weights`].
+    /// Deterministic for a given `seed`.
     ///
     /// # Errors
     /// Simulator set-up errors.
     pub fn noise_floor_cost(&self, plant: &Plant, seed: u64) -> Result<f64> {
+        let which = self.window_indices(true);
+        let runs = self.noise_runs(plant, seed, &which)?;
+        Ok(which
+            .iter()
+            .zip(&runs)
+            .map(|(&wi, (sq, _))| {
+                sq.iter()
+                    .zip(&self.weights[wi])
+                    .map(|(a, w)| a * w * w)
+                    .sum::<f64>()
+            })
+            .sum())
+    }
+
+    /// Sets [`Prepared::weights`] from `realizations` noise-only simulations of every window on
+    /// `plant` (the nominal model).
+    ///
+    /// # Errors
+    /// Simulator set-up errors.
+    pub fn calibrate_weights(
+        &mut self,
+        plant: &Plant,
+        realizations: usize,
+        seed: u64,
+    ) -> Result<()> {
+        let which: Vec<usize> = (0..self.windows.len()).collect();
+        let mut acc = vec![([0.0; NUM_CHANNELS], 0usize); which.len()];
+        for r in 0..realizations.max(1) {
+            let runs = self.noise_runs(plant, seed.wrapping_add(7_777_777 * r as u64), &which)?;
+            for (a, (sq, n)) in acc.iter_mut().zip(runs) {
+                for (x, y) in a.0.iter_mut().zip(sq) {
+                    *x += y;
+                }
+                a.1 += n;
+            }
+        }
+        for (wi, (sq, n)) in acc.iter().enumerate() {
+            for g in ChannelGroup::ALL {
+                let chans: Vec<usize> = (0..NUM_CHANNELS)
+                    .filter(|&c| ChannelGroup::of(c) == g)
+                    .collect();
+                let v =
+                    chans.iter().map(|&c| sq[c]).sum::<f64>() / ((*n).max(1) * chans.len()) as f64;
+                let w = if v.is_finite() {
+                    1.0 / v.max(1.0).sqrt()
+                } else {
+                    1.0
+                };
+                for c in chans {
+                    self.weights[wi][c] = w;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Noise-only runs of windows `which`: per window, the sum over compared ticks of the
+    /// squared normalized (unweighted) residual per channel, and the number of compared ticks.
+    fn noise_runs(
+        &self,
+        plant: &Plant,
+        seed: u64,
+        which: &[usize],
+    ) -> Result<Vec<([f64; NUM_CHANNELS], usize)>> {
         use rand::SeedableRng;
         use rand_distr::{Distribution, StandardNormal};
-        let m = self.settings.smoothing_half_width as f64;
+        let m = self.smoothing_half_width as f64;
         let sg_var =
             3.0 * (3.0 * m * m + 3.0 * m - 1.0) / ((2.0 * m + 1.0) * (4.0 * m * m + 4.0 * m - 3.0));
         let sg_sd = sg_var.sqrt();
-        let which = self.window_indices(true);
-        let run = |wi: usize| -> Result<f64> {
+        let run = |wi: usize| -> Result<([f64; NUM_CHANNELS], usize)> {
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ (wi as u64 * 7919));
             let mut g = |s: f64| -> f64 {
                 let z: f64 = StandardNormal.sample(&mut rng);
@@ -500,13 +637,14 @@ impl Prepared {
             init.base_quat *= UnitQuaternion::from_scaled_axis(dr);
             let mut b = plant.sim()?;
             b.reset(&init, &w.past_commands)?;
-            let mut cost = 0.0;
+            let mut sq = [0.0; NUM_CHANNELS];
+            let mut count = 0;
             for k in 0..w.steps {
                 let cmd = &s[w.start + k].tau_cmd_nm;
-                if a.step(cmd).is_err() || b.step(cmd).is_err() {
+                if a.tick(cmd).is_err() || b.tick(cmd).is_err() {
                     break;
                 }
-                if (k + 1) % self.settings.sample_every != 0 {
+                if (k + 1) % self.sample_every != 0 {
                     continue;
                 }
                 let mut mc = state_channels(a.state());
@@ -518,24 +656,26 @@ impl Prepared {
                 let dq = Vector3::new(g(n[27]), g(n[28]), g(n[29]));
                 let mq = a.state().base_quat * UnitQuaternion::from_scaled_axis(dq);
                 let r = residual(b.state(), &mc, &mq, &self.scale);
-                cost += r.iter().map(|x| x * x).sum::<f64>();
+                for (x, y) in sq.iter_mut().zip(r) {
+                    *x += y * y;
+                }
+                count += 1;
             }
-            Ok(cost)
+            Ok((sq, count))
         };
         let go = || {
             which
                 .par_iter()
                 .map(|&wi| run(wi))
-                .collect::<Result<Vec<f64>>>()
+                .collect::<Result<Vec<_>>>()
         };
-        let costs = match rayon::ThreadPoolBuilder::new()
+        match rayon::ThreadPoolBuilder::new()
             .num_threads(self.settings.threads.max(1))
             .build()
         {
             Ok(pool) => pool.install(go),
             Err(_) => go(),
-        }?;
-        Ok(costs.iter().sum())
+        }
     }
 }
 

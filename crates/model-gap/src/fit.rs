@@ -11,7 +11,6 @@ use sim_mujoco::SceneSettings;
 use crate::compare::{NUM_CHANNELS, Prepared, WindowResidual, total_cost};
 use crate::effects::{EffectKind, Effects};
 use crate::error::Result;
-use crate::plant::Plant;
 
 /// Tunables of the fit.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -110,7 +109,9 @@ impl Problem<'_> {
             .zip(u)
             .map(|(&k, &x)| from_u(k, x))
             .collect();
-        let plant = Plant::new(self.scene, &apply(self.base, self.kinds, &values))?;
+        let plant = self
+            .prep
+            .plant(self.scene, &apply(self.base, self.kinds, &values))?;
         self.prep.simulate(&plant, &self.fit_windows)
     }
 }

@@ -47,8 +47,16 @@ pub struct GapSettings {
     pub noise_floor_realizations: usize,
     /// Seed of the noise-floor simulation.
     pub seed: u64,
-    /// Nominal scene (the model being corrected). Its time step is replaced by the log's.
+    /// Weight each window and channel group by the inverse of the variance the sensor noise
+    /// alone produces there (see `Prepared::weights`): windows where contact makes the
+    /// comparison chaotic (landing impacts) count less.
+    pub weight_by_noise: bool,
+    /// Nominal scene (the model being corrected). Its time step is replaced by the log's (or
+    /// a fraction of it, see `compare.max_sim_timestep_s`).
     pub scene: SceneSettings,
+    /// Effects already in the model being corrected (e.g. an earlier overlay's); the
+    /// candidates are fitted on top of them, and one of them may be re-fitted.
+    pub base: Effects,
 }
 
 impl Default for GapSettings {
@@ -66,7 +74,9 @@ impl Default for GapSettings {
             max_final_over_noise: 6.0,
             noise_floor_realizations: 4,
             seed: 0,
+            weight_by_noise: true,
             scene: SceneSettings::default(),
+            base: Effects::nominal(),
         }
     }
 }
@@ -196,6 +206,12 @@ pub struct LogSummary {
     pub held_out_windows: usize,
     /// Window length (s).
     pub window_s: f64,
+    /// Simulator steps per log row.
+    pub sim_substeps: usize,
+    /// Windows the log holds (before the `compare.max_windows` selection).
+    pub windows_available: usize,
+    /// Whether the log has foot contacts (else the phases come from the simulation).
+    pub has_contacts: bool,
 }
 
 impl GapAnalysis {
@@ -226,11 +242,18 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
             reason: "the candidate library is empty".into(),
         });
     }
-    let prep = Prepared::new(log, &settings.compare)?;
-    let mut scene = settings.scene.clone();
-    scene.timestep_s = prep.dt_s;
+    let mut prep = Prepared::new(log, &settings.compare)?;
+    let scene = settings.scene.clone();
+    let base = &settings.base;
     let held = prep.window_indices(true);
-    let nominal = Plant::new(&scene, &Effects::nominal())?;
+    let nominal = prep.plant(&scene, base)?;
+    if settings.weight_by_noise {
+        prep.calibrate_weights(
+            &nominal,
+            settings.noise_floor_realizations,
+            settings.seed ^ 0x5eed_5eed,
+        )?;
+    }
     let nominal_held = prep.simulate(&nominal, &held)?;
     let s0 = total_cost(&nominal_held);
     let nominal_noise_floor = noise_floor(&prep, &nominal, settings)?;
@@ -242,7 +265,7 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
     let t1 = Instant::now();
     let mut rounds = Vec::new();
     let mut identified: Vec<IdentifiedEffect> = Vec::new();
-    let mut current = Effects::nominal();
+    let mut current = base.clone();
     let mut current_fit: Option<Fit> = None;
     let mut current_cost = s0;
     let mut current_held = nominal_held.clone();
@@ -256,7 +279,10 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
         for round in 0..settings.max_effects {
             let mut cands = Vec::new();
             for &kind in &settings.library {
-                if current.get(kind).is_some() {
+                if current_fit
+                    .as_ref()
+                    .is_some_and(|f| f.kinds.contains(&kind))
+                {
                     continue;
                 }
                 let mut kinds: Vec<EffectKind> = current_fit
@@ -276,9 +302,9 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
                     },
                     ..settings.fit.clone()
                 };
-                let f = fit(&prep, &scene, &Effects::nominal(), &kinds, &start, &fs)?;
+                let f = fit(&prep, &scene, base, &kinds, &start, &fs)?;
                 evaluations += f.evaluations + 1;
-                let plant = Plant::new(&scene, &f.effects(&Effects::nominal()))?;
+                let plant = prep.plant(&scene, &f.effects(base))?;
                 let hc = total_cost(&prep.simulate(&plant, &held)?);
                 let excess = (current_cost - noise_floor).max(1e-12);
                 cands.push(CandidateScore {
@@ -334,12 +360,12 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
                     explained_fraction: frac,
                 });
             }
-            current = best.fit.effects(&Effects::nominal());
+            current = best.fit.effects(base);
             current_cost = best.held_out_cost;
             current_fit = Some(best.fit);
             // The noise floor depends on the dynamics (more vigorous motion amplifies the start
             // state's noise more): re-estimate it with the corrected model.
-            noise_floor = self::noise_floor(&prep, &Plant::new(&scene, &current)?, settings)?;
+            noise_floor = self::noise_floor(&prep, &prep.plant(&scene, &current)?, settings)?;
             evaluations += 1;
             if current_cost <= settings.stop_below_noise_ratio * noise_floor {
                 break;
@@ -359,10 +385,10 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
             );
             outcome = Outcome::UnexplainedResidual;
             identified.clear();
-            current = Effects::nominal();
+            current = base.clone();
             noise_floor = nominal_noise_floor;
         } else {
-            let plant = Plant::new(&scene, &current)?;
+            let plant = prep.plant(&scene, &current)?;
             current_held = prep.simulate(&plant, &held)?;
             evaluations += 1;
         }
@@ -372,10 +398,10 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
     let t2 = Instant::now();
     let bd = breakdown(&prep, &nominal_held, &current_held);
     let replay_nominal = full_replay(&prep, &nominal).ok();
-    let replay_corrected = if current.is_empty() {
+    let replay_corrected = if current == *base {
         replay_nominal.clone()
     } else {
-        full_replay(&prep, &Plant::new(&scene, &current)?).ok()
+        full_replay(&prep, &prep.plant(&scene, &current)?).ok()
     };
     let evaluate_s = t2.elapsed().as_secs_f64();
     Ok(GapAnalysis {
@@ -389,6 +415,9 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
             fit_windows: prep.window_indices(false).len(),
             held_out_windows: held.len(),
             window_s: settings.compare.window_s,
+            sim_substeps: prep.substeps,
+            windows_available: prep.windows_available,
+            has_contacts: log.has_contacts(),
         },
         nominal_held_out_cost: s0,
         noise_floor_cost: nominal_noise_floor,
@@ -398,7 +427,7 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
         breakdown: bd,
         replay_nominal,
         replay_corrected,
-        smoothing_half_width: settings.compare.smoothing_half_width,
+        smoothing_half_width: prep.smoothing_half_width,
         noise_sigma: prep.noise_sigma.to_vec(),
         timings: Timings {
             compare_s,
@@ -432,6 +461,6 @@ pub fn held_out_residuals(
     scene: &SceneSettings,
     effects: &Effects,
 ) -> Result<Vec<WindowResidual>> {
-    let plant = Plant::new(scene, effects)?;
+    let plant = prep.plant(scene, effects)?;
     prep.simulate(&plant, &prep.window_indices(true))
 }

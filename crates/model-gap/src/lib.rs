@@ -17,7 +17,10 @@ pub mod report;
 pub use effects::{EffectKind, Effects};
 pub use error::{Error, Result};
 pub use identify::{GapAnalysis, GapSettings, Outcome, analyze};
-pub use overlay::Overlay;
+pub use overlay::{EnvOverlay, EnvOverlayOptions, Overlay, UnsupportedEffect};
 pub use plant::Plant;
-pub use record::{Protocol, RecordSettings, SensorNoise, record};
+pub use record::{
+    JumpRecordSettings, Protocol, RecordSettings, SensorNoise, load_jump_reference, record,
+    record_jump, record_jump_on, record_on,
+};
 pub use report::{ReportFiles, write_report};

@@ -3,10 +3,15 @@
 //! SceneSettings-based simulator can deserialize it directly); the actuator-level effects (delay,
 //! strength, voltage and power limits), which SceneSettings cannot hold, are in `[effects]`
 //! together with the scene-level ones, and [`Overlay::plant`] applies all of them.
+//!
+//! [`Overlay::env_settings`] maps an overlay onto jump-env's [`EnvSettings`] (what `jumpctl
+//! eval` and training use) and says which effects the env cannot represent yet.
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
+use jump_env::EnvSettings;
+use motor_limits::LimitMode;
 use serde::{Deserialize, Serialize};
 use sim_mujoco::SceneSettings;
 
@@ -14,6 +19,67 @@ use crate::effects::{EffectKind, Effects};
 use crate::error::{Error, Result};
 use crate::log::write::write_atomic;
 use crate::plant::{Plant, scene_settings};
+
+/// Options of [`Overlay::env_settings`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EnvOverlayOptions {
+    /// jump-env's plant limits use the controller's motor constants. With this set, an
+    /// identified battery voltage or power becomes both the plant's limit (`plant_limits`)
+    /// **and** what the controller believes (`controller.motor`), which is what an engineer who
+    /// measured the battery would configure. Off: the limits are reported as unsupported.
+    pub limits_into_controller: bool,
+}
+
+/// An effect the env cannot represent.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct UnsupportedEffect {
+    /// The effect.
+    pub kind: EffectKind,
+    /// Its value (the effect's unit).
+    pub value: f64,
+    /// Why, and what jump-env would need.
+    pub reason: String,
+}
+
+/// The env settings for an overlay, and what could not be carried over.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnvOverlay {
+    /// The base settings with every representable effect applied.
+    pub settings: EnvSettings,
+    /// Effects applied.
+    pub applied: Vec<EffectKind>,
+    /// Effects left out, with the reason.
+    pub unsupported: Vec<UnsupportedEffect>,
+}
+
+impl EnvOverlay {
+    /// The settings if every effect was applied.
+    ///
+    /// # Errors
+    /// [`Error::UnsupportedByEnv`] naming each effect left out and why.
+    pub fn require_complete(self) -> Result<EnvSettings> {
+        if self.unsupported.is_empty() {
+            return Ok(self.settings);
+        }
+        Err(Error::UnsupportedByEnv {
+            effects: self
+                .unsupported
+                .iter()
+                .map(|u| {
+                    format!(
+                        "{} = {} {} ({})",
+                        u.kind,
+                        u.value,
+                        u.kind.info().unit,
+                        u.reason
+                    )
+                })
+                .collect::<Vec<_>>()
+                .join("; "),
+        })
+    }
+}
 
 /// Overlay schema version written by this build.
 pub const OVERLAY_SCHEMA_VERSION: u32 = 1;
@@ -67,6 +133,99 @@ impl Overlay {
     /// Effect names, simulator errors.
     pub fn plant(&self) -> Result<Plant> {
         Plant::new(&self.scene, &self.effects()?)
+    }
+
+    /// jump-env settings with this overlay's effects on top of `base` (e.g.
+    /// `EnvSettings::default()` or the settings `jumpctl eval` built). Only the **effects** are
+    /// applied, to `base.scene` (its time step, blocks and platform stay): joint friction,
+    /// damping, armature, payload, foot friction and ground softness go into the scene;
+    /// voltage and power limits only with [`EnvOverlayOptions::limits_into_controller`];
+    /// actuation delay and motor strength are not representable by jump-env yet (see the crate
+    /// README), nor is the plant-only `fr-calf-torque-offset`.
+    ///
+    /// # Errors
+    /// [`Error::EffectSpec`] for an unknown effect name.
+    pub fn env_settings(
+        &self,
+        base: &EnvSettings,
+        options: EnvOverlayOptions,
+    ) -> Result<EnvOverlay> {
+        let effects = self.effects()?;
+        let mut settings = base.clone();
+        settings.scene = scene_settings(&base.scene, &effects);
+        let mut applied = Vec::new();
+        let mut unsupported = Vec::new();
+        let mut skip = |kind: EffectKind, value: f64, reason: &str| {
+            unsupported.push(UnsupportedEffect {
+                kind,
+                value,
+                reason: reason.to_owned(),
+            });
+        };
+        let (v, p) = (
+            effects.get(EffectKind::VoltageLimit),
+            effects.get(EffectKind::PowerLimit),
+        );
+        for (&kind, &value) in &effects.0 {
+            match kind {
+                EffectKind::JointFriction
+                | EffectKind::JointDamping
+                | EffectKind::Armature
+                | EffectKind::Payload
+                | EffectKind::FootFriction
+                | EffectKind::GroundSoftness => applied.push(kind),
+                EffectKind::VoltageLimit | EffectKind::PowerLimit => {
+                    if options.limits_into_controller {
+                        applied.push(kind);
+                    } else {
+                        skip(
+                            kind,
+                            value,
+                            "jump-env's plant_limits use the controller's motor constants; a \
+                             separate plant battery needs EnvSettings::plant_actuation.motor",
+                        );
+                    }
+                }
+                EffectKind::ActuationDelay => skip(
+                    kind,
+                    value,
+                    "jump-env has no command delay; needs EnvSettings::plant_actuation.delay_s",
+                ),
+                EffectKind::MotorStrength => skip(
+                    kind,
+                    value,
+                    "jump-env has no torque scale; needs EnvSettings::plant_actuation.strength",
+                ),
+                EffectKind::FrCalfTorqueOffset => skip(
+                    kind,
+                    value,
+                    "a plant-only test effect, never part of a corrected model",
+                ),
+            }
+        }
+        if options.limits_into_controller && (v.is_some() || p.is_some()) {
+            let m = &mut settings.controller.motor;
+            if let Some(v) = v {
+                m.battery_voltage_v = v;
+            }
+            if let Some(p) = p {
+                m.battery_power_w = p;
+            }
+            let mode = if p.is_some() {
+                LimitMode::VoltageAndPower
+            } else {
+                LimitMode::Voltage
+            };
+            settings.plant_limits = Some(match settings.plant_limits {
+                Some(LimitMode::VoltageAndPower) => LimitMode::VoltageAndPower,
+                _ => mode,
+            });
+        }
+        Ok(EnvOverlay {
+            settings,
+            applied,
+            unsupported,
+        })
     }
 
     /// TOML text.

@@ -101,6 +101,7 @@ pub struct Plant {
     scene: Scene,
     actuation: Actuation,
     effects: Effects,
+    substeps: usize,
 }
 
 impl Plant {
@@ -114,7 +115,20 @@ impl Plant {
             scene,
             actuation: Actuation::new(effects)?,
             effects: effects.clone(),
+            substeps: 1,
         })
+    }
+
+    /// The same plant with `n` (at least 1) simulator steps per [`PlantSim::tick`]: a log row
+    /// spans `n` time steps of the scene, its command held (zero-order hold).
+    pub fn with_substeps(mut self, n: usize) -> Self {
+        self.substeps = n.max(1);
+        self
+    }
+
+    /// Simulator steps per [`PlantSim::tick`].
+    pub fn substeps(&self) -> usize {
+        self.substeps
     }
 
     /// The compiled scene.
@@ -136,6 +150,7 @@ impl Plant {
             sim: self.scene.sim()?,
             act: self.actuation,
             dt_s: self.scene.settings().timestep_s,
+            substeps: self.substeps,
             history: VecDeque::new(),
             state: RobotState::default(),
         })
@@ -147,6 +162,7 @@ pub struct PlantSim {
     sim: Sim,
     act: Actuation,
     dt_s: f64,
+    substeps: usize,
     /// Past commands, newest first (for the delay).
     history: VecDeque<[f64; NUM_JOINTS]>,
     state: RobotState,
@@ -161,8 +177,9 @@ impl std::fmt::Debug for PlantSim {
 }
 
 impl PlantSim {
-    /// Places the robot. `past_commands` are the commands before the start, oldest first (the
-    /// delay line is filled with them; missing history repeats the oldest one given, or zero).
+    /// Places the robot. `past_commands` are the commands of the ticks before the start, oldest
+    /// first (the delay line is filled with them, each held for the plant's substeps; missing
+    /// history repeats the oldest one given, or zero).
     ///
     /// # Errors
     /// Simulator errors (non-finite state).
@@ -174,8 +191,14 @@ impl PlantSim {
         self.sim.reset(init)?;
         self.sim.read_state(&mut self.state);
         self.history.clear();
-        for c in past_commands.iter().rev() {
-            self.history.push_back(*c);
+        let keep = self.history_needed() + 1;
+        'fill: for c in past_commands.iter().rev() {
+            for _ in 0..self.substeps {
+                if self.history.len() >= keep {
+                    break 'fill;
+                }
+                self.history.push_back(*c);
+            }
         }
         Ok(())
     }
@@ -226,6 +249,17 @@ impl PlantSim {
         let tau = self.applied_torque(cmd)?;
         self.sim.step(&tau)?;
         self.sim.read_state(&mut self.state);
+        Ok(())
+    }
+
+    /// One log tick: [`PlantSim::step`] repeated for the plant's substeps with the same command.
+    ///
+    /// # Errors
+    /// As [`PlantSim::step`].
+    pub fn tick(&mut self, cmd: &[f64; NUM_JOINTS]) -> Result<()> {
+        for _ in 0..self.substeps {
+            self.step(cmd)?;
+        }
         Ok(())
     }
 

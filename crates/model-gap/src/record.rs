@@ -1,17 +1,24 @@
-//! Making measured logs from simulated runs: a joint-PD controller tracks a protocol's joint
-//! targets on a [`Plant`] (possibly with hidden effects), using noisy measurements, and every tick
-//! is logged in the measured-log format with the noisy state and the exact commanded torques.
+//! Making measured logs from simulated runs: a controller drives a [`Plant`] (possibly with
+//! hidden effects) from noisy measurements, and every control tick is logged in the
+//! measured-log format with the noisy state and the exact commanded torques.
 //!
-//! Protocols (all on the ground, see the crate README for why):
-//! - `stand`: hold the home pose.
-//! - `sweep`: a chirp (0.5 -> 3 Hz) of every joint kind at once around the home pose: hips in phase
-//!   (lateral sway), thighs front/rear in anti-phase (the feet are pushed apart and together, so
-//!   the ground takes internal forces and low friction shows as slip), calves in phase (squat).
-//! - `mixed` (default): the sweep for half the time, then a faster one (to 5 Hz, 1.6x the calf
-//!   amplitude) whose higher joint speeds and torques let the voltage and power limits bind.
-//!   (A PD-only vertical hop was tried and flips the robot; jumps need jump-trajopt.)
+//! Protocols (see the crate README for why each exists):
+//! - `stand`: hold the home pose (joint PD).
+//! - `sweep` (default): a chirp (0.5 -> 3 Hz) of every joint kind at once around the home pose,
+//!   joint PD, feet on the ground: hips in phase (lateral sway), thighs front/rear in anti-phase
+//!   (the feet are pushed apart and together, so the ground takes internal forces and low
+//!   friction shows as slip), calves in phase (squat).
+//! - `mixed`: the sweep for half the time, then a faster one (experimental: tips over).
+//! - `jump` ([`record_jump`]): a jump-trajopt trajectory tracked by the paper's
+//!   [`jump_control::TrackingController`] (contact phases with `Phase::Contact`, flight with
+//!   `Phase::Flight`), then a joint-PD landing hold, as in jump-env's episodes.
+
+use std::path::Path;
 
 use a1_model::{JointKind, NUM_JOINTS, Robot};
+use jump_control::{ControllerSettings, JointState, Phase, ReferenceSample, TrackingController};
+use jump_env::{JumpReference, LandingSettings};
+use motor_limits::LimitMode;
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -22,7 +29,7 @@ use sim_mujoco::{InitialState, RobotState, SceneSettings};
 use crate::effects::Effects;
 use crate::error::{Error, Result};
 use crate::log::{MeasuredLog, Sample};
-use crate::plant::Plant;
+use crate::plant::{Plant, PlantSim};
 
 /// What motion to record.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -36,6 +43,9 @@ pub enum Protocol {
     /// The sweep, then a faster sweep (0.5 -> 5 Hz, larger calf motion): reaches higher joint
     /// speeds and torques. Experimental: the robot tips over after about 3 s of the fast part.
     Mixed,
+    /// A jump trajectory tracked by the tracking controller, then a landing hold
+    /// ([`record_jump`]; needs a trajectory).
+    Jump,
 }
 
 impl std::str::FromStr for Protocol {
@@ -45,9 +55,10 @@ impl std::str::FromStr for Protocol {
             "stand" => Ok(Self::Stand),
             "sweep" => Ok(Self::Sweep),
             "mixed" => Ok(Self::Mixed),
+            "jump" => Ok(Self::Jump),
             _ => Err(Error::InvalidSetting {
                 field: "protocol",
-                reason: format!("{s:?}: expected stand, sweep or mixed"),
+                reason: format!("{s:?}: expected stand, sweep, mixed or jump"),
             }),
         }
     }
@@ -105,24 +116,66 @@ impl SensorNoise {
     }
 }
 
+/// Settings of the `jump` protocol.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct JumpRecordSettings {
+    /// The tracking controller. Default: the paper's high gains with the controller's limit
+    /// mode `saturate` (torque clip only), so that a hidden voltage or power limit of the plant
+    /// is not already respected by the commands; `voltage-and-power` makes the controller
+    /// believe the A1's limits (`motor`), as in jump-env.
+    pub controller: ControllerSettings,
+    /// The joint-PD landing hold after the trajectory (jump-env's landing controller).
+    pub landing: LandingSettings,
+    /// Unlogged settling on the ground holding the first sample (s).
+    pub pre_settle_s: f64,
+    /// Logged hold of the first sample before the trajectory starts (s).
+    pub lead_in_s: f64,
+    /// Logged landing hold after the trajectory ends (s).
+    pub landing_hold_s: f64,
+}
+
+impl Default for JumpRecordSettings {
+    fn default() -> Self {
+        Self {
+            controller: ControllerSettings {
+                limit_mode: LimitMode::Saturate,
+                ..ControllerSettings::high_gains()
+            },
+            landing: LandingSettings::default(),
+            pre_settle_s: 0.1,
+            lead_in_s: 0.2,
+            landing_hold_s: 0.8,
+        }
+    }
+}
+
 /// Settings of a recording.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RecordSettings {
     /// The motion.
     pub protocol: Protocol,
-    /// Duration (s).
+    /// Duration (s) of the `stand`, `sweep` and `mixed` protocols (a jump lasts as long as its
+    /// trajectory plus the lead-in and the landing hold).
     pub duration_s: f64,
-    /// Joint PD stiffness (N m/rad) of the tracking controller (the hop's push uses 3x).
+    /// Joint PD stiffness (N m/rad) of the `stand`/`sweep`/`mixed` controller.
     pub kp_nm_per_rad: f64,
     /// Joint PD damping (N m s/rad).
     pub kd_nm_s_per_rad: f64,
+    /// Control and log rate (Hz): the controller runs and a row is logged at this rate, the
+    /// command held between rows. Must divide the simulator rate (1 / `scene.timestep_s`).
+    pub log_rate_hz: f64,
+    /// Whether the log holds the optional foot-contact columns.
+    pub log_contacts: bool,
     /// Sensor noise.
     pub noise: SensorNoise,
     /// Seed of the noise.
     pub seed: u64,
     /// Nominal scene (time step, ...) under the hidden effects.
     pub scene: SceneSettings,
+    /// The `jump` protocol.
+    pub jump: JumpRecordSettings,
 }
 
 impl Default for RecordSettings {
@@ -132,9 +185,12 @@ impl Default for RecordSettings {
             duration_s: 4.0,
             kp_nm_per_rad: 100.0,
             kd_nm_s_per_rad: 2.0,
+            log_rate_hz: 1000.0,
+            log_contacts: true,
             noise: SensorNoise::default(),
             seed: 0,
             scene: SceneSettings::default(),
+            jump: JumpRecordSettings::default(),
         }
     }
 }
@@ -148,7 +204,7 @@ fn targets(
 ) -> ([f64; NUM_JOINTS], [f64; NUM_JOINTS], f64) {
     let home = robot.home_pose();
     let sweep_end = match protocol {
-        Protocol::Stand => return (home, [0.0; NUM_JOINTS], 1.0),
+        Protocol::Stand | Protocol::Jump => return (home, [0.0; NUM_JOINTS], 1.0),
         Protocol::Sweep => duration_s,
         Protocol::Mixed => 0.5 * duration_s,
     };
@@ -228,66 +284,87 @@ impl Noiser {
     }
 }
 
-/// Records a log of `settings.protocol` on the A1 with the hidden `effects`.
-///
-/// # Errors
-/// [`Error::InvalidSetting`] for a non-positive duration or gains; simulator errors (e.g. the
-/// robot became unstable with extreme effects).
-pub fn record(settings: &RecordSettings, effects: &Effects) -> Result<MeasuredLog> {
-    if !(settings.duration_s.is_finite() && settings.duration_s > 0.0) {
+/// The exact state as a sample (no noise), for unlogged settling.
+fn exact(s: &RobotState) -> Sample {
+    let mut out = Sample::at_rest(s.time_s, [0.0; 3], s.q);
+    out.qd_rad_s = s.qdot;
+    let q = s.base_quat;
+    out.base_quat_wxyz = [q.w, q.i, q.j, q.k];
+    out
+}
+
+/// Simulator steps per logged tick for `settings`.
+fn substeps(settings: &RecordSettings) -> Result<usize> {
+    let r = settings.log_rate_hz;
+    let ratio = 1.0 / (r * settings.scene.timestep_s);
+    let n = ratio.round();
+    if !(r.is_finite() && r > 0.0 && n >= 1.0 && (ratio - n).abs() < 1e-6) {
         return Err(Error::InvalidSetting {
-            field: "duration_s",
-            reason: format!("{} must be > 0", settings.duration_s),
+            field: "log_rate_hz",
+            reason: format!(
+                "{r} Hz does not divide the simulator rate {} Hz",
+                1.0 / settings.scene.timestep_s
+            ),
         });
     }
+    Ok(n as usize)
+}
+
+/// Who decides the command of a tick: `Some(k)` for logged tick `k` at time `k / rate`, `None`
+/// for unlogged settling.
+type Control<'a> = dyn FnMut(Option<usize>, &Sample) -> Result<[f64; NUM_JOINTS]> + 'a;
+
+/// Runs `settle` unlogged ticks then `ticks + 1` logged ones.
+fn run(
+    settings: &RecordSettings,
+    sim: &mut PlantSim,
+    settle: usize,
+    ticks: usize,
+    control: &mut Control<'_>,
+) -> Result<MeasuredLog> {
+    let sub = substeps(settings)?;
+    let dt = 1.0 / settings.log_rate_hz;
+    for _ in 0..settle {
+        let cmd = control(None, &exact(sim.state()))?;
+        for _ in 0..sub {
+            sim.step(&cmd)?;
+        }
+    }
+    let mut noiser = Noiser {
+        rng: ChaCha8Rng::seed_from_u64(settings.seed),
+        noise: settings.noise.clone(),
+    };
+    let mut log = MeasuredLog::default();
+    for k in 0..=ticks {
+        let mut m = noiser.measure(sim.state());
+        m.time_s = k as f64 * dt;
+        let cmd = control(Some(k), &m)?;
+        m.tau_cmd_nm = cmd;
+        if !settings.log_contacts {
+            m.foot_contact = None;
+        }
+        log.samples.push(m);
+        if k < ticks {
+            for _ in 0..sub {
+                sim.step(&cmd)?;
+            }
+        }
+    }
+    Ok(log)
+}
+
+fn check_common(settings: &RecordSettings) -> Result<()> {
+    substeps(settings)?;
     if !(settings.kp_nm_per_rad >= 0.0 && settings.kd_nm_s_per_rad >= 0.0) {
         return Err(Error::InvalidSetting {
             field: "kp_nm_per_rad/kd_nm_s_per_rad",
             reason: "gains must be >= 0".into(),
         });
     }
-    let plant = Plant::new(&settings.scene, effects)?;
-    let robot = plant.scene().robot().clone();
-    let mut sim = plant.sim()?;
-    // Start slightly above the nominal height and let the robot settle for 0.3 s (not logged).
-    let home = robot.home_pose();
-    sim.reset(
-        &InitialState::at_rest(robot.nominal_standing_height_m() + 0.005, home),
-        &[],
-    )?;
-    let dt = plant.scene().settings().timestep_s;
-    let settle = (0.3 / dt).round() as usize;
-    for _ in 0..settle {
-        let s = sim.state();
-        let tau: [f64; NUM_JOINTS] = std::array::from_fn(|i| {
-            settings.kp_nm_per_rad * (home[i] - s.q[i]) - settings.kd_nm_s_per_rad * s.qdot[i]
-        });
-        sim.step(&tau)?;
-    }
-    let mut noiser = Noiser {
-        rng: ChaCha8Rng::seed_from_u64(settings.seed),
-        noise: settings.noise.clone(),
-    };
-    let steps = (settings.duration_s / dt).round() as usize;
-    let mut log = MeasuredLog::default();
-    let effort: [f64; NUM_JOINTS] =
-        std::array::from_fn(|j| robot.joint(a1_model::JointId::ALL[j]).effort_nm);
-    for k in 0..=steps {
-        let t = k as f64 * dt;
-        let mut m = noiser.measure(sim.state());
-        m.time_s = t;
-        let (q_ref, qd_ref, gain) = targets(settings.protocol, &robot, t, settings.duration_s);
-        for j in 0..NUM_JOINTS {
-            let tau = gain * settings.kp_nm_per_rad * (q_ref[j] - m.q_rad[j])
-                + settings.kd_nm_s_per_rad * (qd_ref[j] - m.qd_rad_s[j]);
-            m.tau_cmd_nm[j] = tau.clamp(-effort[j], effort[j]);
-        }
-        let cmd = m.tau_cmd_nm;
-        log.samples.push(m);
-        if k < steps {
-            sim.step(&cmd)?;
-        }
-    }
+    Ok(())
+}
+
+fn add_meta(log: &mut MeasuredLog, settings: &RecordSettings, effects: &Effects) {
     log.meta
         .insert("source".into(), "jumpctl record (MuJoCo)".into());
     log.meta.insert(
@@ -302,6 +379,210 @@ pub fn record(settings: &RecordSettings, effects: &Effects) -> Result<MeasuredLo
     log.meta.insert(
         "sensor_noise".into(),
         serde_json::to_string(&settings.noise).unwrap_or_default(),
+    );
+}
+
+/// Records a log of `settings.protocol` (`stand`, `sweep` or `mixed`) on the A1 with the
+/// hidden `effects`. For `jump` use [`record_jump`].
+///
+/// # Errors
+/// [`Error::InvalidSetting`] for a non-positive duration or gains, a log rate that does not
+/// divide the simulator rate, or the `jump` protocol; simulator errors (e.g. the robot became
+/// unstable with extreme effects).
+pub fn record(settings: &RecordSettings, effects: &Effects) -> Result<MeasuredLog> {
+    if settings.protocol == Protocol::Jump {
+        return Err(Error::InvalidSetting {
+            field: "protocol",
+            reason: "the jump protocol needs a trajectory: use record_jump".into(),
+        });
+    }
+    if !(settings.duration_s.is_finite() && settings.duration_s > 0.0) {
+        return Err(Error::InvalidSetting {
+            field: "duration_s",
+            reason: format!("{} must be > 0", settings.duration_s),
+        });
+    }
+    check_common(settings)?;
+    let plant = Plant::new(&settings.scene, effects)?;
+    record_on(settings, &plant)
+}
+
+/// [`record`] on a given plant (e.g. an overlay's corrected model with further effects).
+///
+/// # Errors
+/// As [`record`].
+pub fn record_on(settings: &RecordSettings, plant: &Plant) -> Result<MeasuredLog> {
+    check_common(settings)?;
+    let robot = plant.scene().robot().clone();
+    let mut sim = plant.sim()?;
+    // Start slightly above the nominal height and let the robot settle for 0.3 s (not logged).
+    let home = robot.home_pose();
+    sim.reset(
+        &InitialState::at_rest(robot.nominal_standing_height_m() + 0.005, home),
+        &[],
+    )?;
+    let rate = settings.log_rate_hz;
+    let settle = (0.3 * rate).round() as usize;
+    let ticks = (settings.duration_s * rate).round() as usize;
+    let effort: [f64; NUM_JOINTS] =
+        std::array::from_fn(|j| robot.joint(a1_model::JointId::ALL[j]).effort_nm);
+    let (kp, kd) = (settings.kp_nm_per_rad, settings.kd_nm_s_per_rad);
+    let mut control = |k: Option<usize>, m: &Sample| -> Result<[f64; NUM_JOINTS]> {
+        let (q_ref, qd_ref, gain) = match k {
+            None => (home, [0.0; NUM_JOINTS], 1.0),
+            Some(k) => targets(
+                settings.protocol,
+                &robot,
+                k as f64 / rate,
+                settings.duration_s,
+            ),
+        };
+        Ok(std::array::from_fn(|j| {
+            let tau = gain * kp * (q_ref[j] - m.q_rad[j]) + kd * (qd_ref[j] - m.qd_rad_s[j]);
+            tau.clamp(-effort[j], effort[j])
+        }))
+    };
+    let mut log = run(settings, &mut sim, settle, ticks, &mut control)?;
+    add_meta(&mut log, settings, plant.effects());
+    Ok(log)
+}
+
+/// Loads a jump-trajopt trajectory file (`assets/trajectories/*.json`) as a reference, accepted
+/// as by jump-env ([`jump_env::from_trajectory`] with [`jump_env::MAX_ACCEPTED_VIOLATION`]).
+///
+/// # Errors
+/// [`Error::Trajectory`] naming the file.
+pub fn load_jump_reference(path: impl AsRef<Path>) -> Result<JumpReference> {
+    let path = path.as_ref();
+    let bad = |message: String| Error::Trajectory {
+        path: path.to_path_buf(),
+        message,
+    };
+    let t = jump_trajopt::JumpTrajectory::load(path).map_err(|e| bad(e.to_string()))?;
+    let name = path
+        .file_stem()
+        .map_or("trajectory".into(), |s| s.to_string_lossy().into_owned());
+    jump_env::from_trajectory(&Robot::a1(), &name, &t, jump_env::MAX_ACCEPTED_VIOLATION)
+        .map_err(|e| bad(e.to_string()))
+}
+
+/// Records a jump: the robot is placed at the reference's start pose, settles for
+/// `jump.pre_settle_s` (not logged), holds the first sample for `jump.lead_in_s`, tracks the
+/// reference with the tracking controller (`Phase::Contact` before the flight index,
+/// `Phase::Flight` after), then holds the landing pose with the landing controller for
+/// `jump.landing_hold_s`. The reference is sampled at 1 kHz; at another log rate the sample
+/// nearest in time is tracked.
+///
+/// # Errors
+/// [`Error::InvalidSetting`] for a reference onto a platform (the comparison's scene is flat
+/// ground) or bad settings; controller and simulator errors.
+pub fn record_jump(
+    settings: &RecordSettings,
+    reference: &JumpReference,
+    effects: &Effects,
+) -> Result<MeasuredLog> {
+    let plant = Plant::new(&settings.scene, effects)?;
+    record_jump_on(settings, reference, &plant)
+}
+
+/// [`record_jump`] on a given plant.
+///
+/// # Errors
+/// As [`record_jump`].
+pub fn record_jump_on(
+    settings: &RecordSettings,
+    reference: &JumpReference,
+    plant: &Plant,
+) -> Result<MeasuredLog> {
+    check_common(settings)?;
+    reference.validate().map_err(|e| Error::InvalidSetting {
+        field: "reference",
+        reason: e.to_string(),
+    })?;
+    if reference.platform_height_m > 0.0 {
+        return Err(Error::InvalidSetting {
+            field: "reference",
+            reason: format!(
+                "{} lands on a {} m platform; record and gap simulate flat ground only",
+                reference.name, reference.platform_height_m
+            ),
+        });
+    }
+    let j = &settings.jump;
+    for (name, v) in [
+        ("jump.pre_settle_s", j.pre_settle_s),
+        ("jump.lead_in_s", j.lead_in_s),
+        ("jump.landing_hold_s", j.landing_hold_s),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(Error::InvalidSetting {
+                field: "jump",
+                reason: format!("{name} = {v} must be finite and >= 0"),
+            });
+        }
+    }
+    let robot = plant.scene().robot().clone();
+    let ctl_err = |e: jump_control::Error| Error::InvalidSetting {
+        field: "jump.controller",
+        reason: e.to_string(),
+    };
+    let tracking = TrackingController::new(robot.clone(), j.controller).map_err(ctl_err)?;
+    let mut landing_settings = j.controller;
+    landing_settings.cartesian_enabled = false;
+    landing_settings.joint.kp_nm_per_rad = j.landing.kp_nm_per_rad;
+    landing_settings.joint.kd_nm_s_per_rad = j.landing.kd_nm_s_per_rad;
+    let landing = TrackingController::new(robot.clone(), landing_settings).map_err(ctl_err)?;
+    let first = reference.samples[0];
+    let hold = ReferenceSample::hold(&robot, reference.landing_q_rad);
+    let mut sim = plant.sim()?;
+    sim.reset(
+        &InitialState {
+            base_pos_world: Vector3::new(reference.start.x_m, 0.0, reference.start.z_m + 0.002),
+            base_quat: UnitQuaternion::from_euler_angles(0.0, reference.start.pitch_rad, 0.0),
+            base_lin_vel_world: Vector3::zeros(),
+            base_ang_vel_body: Vector3::zeros(),
+            q: first.q_rad,
+            qdot: [0.0; NUM_JOINTS],
+        },
+        &[],
+    )?;
+    let rate = settings.log_rate_hz;
+    let lead = (j.lead_in_s * rate).round() as usize;
+    // Reference sample k is at k ms: the trajectory spans (len - 1) ms.
+    let traj_s = (reference.samples.len() - 1) as f64 * 1e-3;
+    let traj = (traj_s * rate + 1e-9).floor() as usize + 1;
+    let ticks = lead + traj + (j.landing_hold_s * rate).round() as usize;
+    let settle = (j.pre_settle_s * rate).round() as usize;
+    let mut control = |k: Option<usize>, m: &Sample| -> Result<[f64; NUM_JOINTS]> {
+        let js = JointState {
+            q_rad: m.q_rad,
+            qdot_rad_s: m.qd_rad_s,
+        };
+        let out = match k {
+            Some(k) if k >= lead + traj => landing.compute(&hold, &js, None, Phase::Flight),
+            Some(k) if k >= lead => {
+                let idx = (((k - lead) as f64 / rate) * 1000.0).round() as usize;
+                let idx = idx.min(reference.samples.len() - 1);
+                let phase = if idx >= reference.flight_start_index {
+                    Phase::Flight
+                } else {
+                    Phase::Contact
+                };
+                tracking.compute(&reference.samples[idx], &js, None, phase)
+            }
+            _ => tracking.compute(&first, &js, None, Phase::Contact),
+        };
+        Ok(out.map_err(ctl_err)?.torque_nm)
+    };
+    let mut log = run(settings, &mut sim, settle, ticks, &mut control)?;
+    add_meta(&mut log, settings, plant.effects());
+    log.meta.insert("trajectory".into(), reference.name.clone());
+    log.meta.insert(
+        "controller_limit_mode".into(),
+        serde_json::to_string(&j.controller.limit_mode)
+            .unwrap_or_default()
+            .trim_matches('"')
+            .to_owned(),
     );
     Ok(log)
 }

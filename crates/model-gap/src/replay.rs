@@ -36,7 +36,7 @@ pub fn full_replay(prep: &Prepared, plant: &Plant) -> Result<ReplayError> {
     let mut last = 0.0;
     let mut k = w0.start;
     while k + 1 < s.len() && s[k + 1].time_s - s[k].time_s <= 1.5 * prep.dt_s {
-        if sim.step(&s[k].tau_cmd_nm).is_err() {
+        if sim.tick(&s[k].tau_cmd_nm).is_err() {
             break;
         }
         let st = sim.state();

@@ -73,14 +73,25 @@ pub fn write_report(
     let ls = &a.log_summary;
     let _ = writeln!(
         w,
-        "{} samples, {:.3} s at {:.1} Hz; {} shooting windows of {} s ({} fit, {} held out, alternating).{}\n",
+        "{} samples, {:.3} s at {:.1} Hz (simulated in {} step(s) per row); {} shooting windows of {} s ({} fit, {} held out, alternating{}); foot contacts {}.{}\n",
         ls.samples,
         ls.duration_s,
         1.0 / ls.dt_s,
+        ls.sim_substeps,
         ls.fit_windows + ls.held_out_windows,
         ls.window_s,
         ls.fit_windows,
         ls.held_out_windows,
+        if ls.windows_available > ls.fit_windows + ls.held_out_windows {
+            format!(", evenly chosen from {} available", ls.windows_available)
+        } else {
+            String::new()
+        },
+        if ls.has_contacts {
+            "logged"
+        } else {
+            "not logged (phases from the simulation)"
+        },
         if skipped.is_empty() {
             String::new()
         } else {
@@ -457,6 +468,35 @@ pub fn write_report(
             "none: the nominal model".to_owned()
         } else {
             a.effects.to_spec()
+        }
+    );
+    let env = overlay.env_settings(
+        &jump_env::EnvSettings::default(),
+        crate::overlay::EnvOverlayOptions::default(),
+    )?;
+    let _ = writeln!(
+        w,
+        "For the jump environment (`jumpctl eval`, training), `Overlay::env_settings` applies {}{}.\n",
+        if env.applied.is_empty() {
+            "nothing (no effect)".to_owned()
+        } else {
+            env.applied
+                .iter()
+                .map(|k| k.name())
+                .collect::<Vec<_>>()
+                .join(", ")
+        },
+        if env.unsupported.is_empty() {
+            String::new()
+        } else {
+            format!(
+                "; it cannot represent yet: {}",
+                env.unsupported
+                    .iter()
+                    .map(|u| format!("{} ({})", u.kind, u.reason))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            )
         }
     );
     let _ = writeln!(

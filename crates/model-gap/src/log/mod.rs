@@ -109,6 +109,27 @@ impl MeasuredLog {
         Some(dts[dts.len() / 2])
     }
 
+    /// Concatenates logs (e.g. several recordings of one robot) into one, shifting each one's
+    /// time so that a gap of 1 s separates them: the comparison never puts a window across a
+    /// gap. Metadata keys are prefixed with `log<i>.`.
+    pub fn concat(logs: Vec<MeasuredLog>) -> MeasuredLog {
+        let mut out = MeasuredLog::default();
+        let mut offset = 0.0;
+        for (i, l) in logs.into_iter().enumerate() {
+            let first = l.samples.first().map_or(0.0, |s| s.time_s);
+            let shift = if i == 0 { 0.0 } else { offset + 1.0 - first };
+            for (k, v) in l.meta {
+                out.meta.entry(format!("log{i}.{k}")).or_insert(v);
+            }
+            for mut s in l.samples {
+                s.time_s += shift;
+                offset = s.time_s;
+                out.samples.push(s);
+            }
+        }
+        out
+    }
+
     /// Whether every sample has foot contacts.
     pub fn has_contacts(&self) -> bool {
         !self.samples.is_empty() && self.samples.iter().all(|s| s.foot_contact.is_some())

@@ -61,3 +61,78 @@ pub(crate) fn assert_identified_alone(kind: EffectKind, value: f64, secs: f64) {
         first.ci95
     );
 }
+
+/// The committed flat jump used by the jump tests (0.5 m forward).
+pub(crate) fn jump_reference(name: &str) -> jump_env::JumpReference {
+    let path = format!(
+        "{}/../../assets/trajectories/{name}.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    model_gap::load_jump_reference(path).unwrap()
+}
+
+/// Records the committed jump `trajectory` with the hidden `spec` and analyses it.
+pub(crate) fn run_jump(trajectory: &str, spec: &str, settings: &RecordSettings) -> GapAnalysis {
+    let effects = Effects::parse(spec).unwrap();
+    let log = model_gap::record_jump(settings, &jump_reference(trajectory), &effects).unwrap();
+    analyze_and_print(&format!("{spec} on {trajectory}"), &log)
+}
+
+/// Analyses `log` with the default settings and prints the result.
+pub(crate) fn analyze_and_print(spec: &str, log: &model_gap::log::MeasuredLog) -> GapAnalysis {
+    let t = std::time::Instant::now();
+    let a = analyze(log, &GapSettings::default()).unwrap();
+    println!(
+        "hidden [{spec}] ({:.2} s log): {:?} in {:.1} s; nominal {:.3e}, noise floor {:.3e}, final {:.3e}, reduction {:.1} %",
+        log.duration_s(),
+        a.outcome,
+        t.elapsed().as_secs_f64(),
+        a.nominal_held_out_cost,
+        a.noise_floor_cost,
+        a.final_held_out_cost,
+        100.0 * a.gap_reduction()
+    );
+    for r in &a.rounds {
+        for c in r.candidates.iter().take(3) {
+            println!(
+                "   {} -> {:?} explained {:.3}",
+                c.kind, c.fit.values, c.explained_fraction
+            );
+        }
+    }
+    for e in &a.identified {
+        println!("   identified {} = {:.5} CI {:?}", e.kind, e.value, e.ci95);
+    }
+    a
+}
+
+/// Asserts the acceptance criteria for `kind` hidden alone at `value`.
+pub(crate) fn assert_alone(a: &GapAnalysis, kind: EffectKind, value: f64) {
+    assert_eq!(a.outcome, model_gap::Outcome::Identified, "{kind}");
+    let first = &a.identified[0];
+    assert_eq!(first.kind, kind, "named {} instead of {kind}", first.kind);
+    let rel = (first.value - value).abs() / value.abs();
+    assert!(
+        rel <= 0.2,
+        "{kind}: fitted {} vs hidden {value} ({:.1} % off)",
+        first.value,
+        100.0 * rel
+    );
+    assert!(
+        a.gap_reduction() >= 0.7,
+        "{kind}: held-out gap shrank by only {:.1} %",
+        100.0 * a.gap_reduction()
+    );
+}
+
+/// For an effect that barely changes the data: either nothing is named, or it is `kind` within
+/// 20 % (never another effect).
+pub(crate) fn assert_no_wrong_name(a: &GapAnalysis, kind: EffectKind, value: f64) {
+    println!(
+        "   nominal gap {:.2}x the noise floor",
+        a.nominal_held_out_cost / a.noise_floor_cost
+    );
+    if a.outcome == model_gap::Outcome::Identified {
+        assert_alone(a, kind, value);
+    }
+}

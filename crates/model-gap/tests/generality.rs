@@ -1,0 +1,101 @@
+//! Logs made differently from our default recordings: another rate (500 and 250 Hz, the
+//! simulator substepping with the command held), no optional columns, more noise, a jump
+//! instead of the sweep, written to CSV and read back; long logs capped by `max_windows`.
+//! The slow jump case is ignored; run it with
+//! `cargo test --release -p model-gap --test generality -- --ignored --nocapture`.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+
+use model_gap::compare::{CompareSettings, Prepared};
+use model_gap::log::{ReadOptions, read_log, write_log};
+use model_gap::{
+    EffectKind, Effects, Outcome, Protocol, RecordSettings, SensorNoise, record, record_jump,
+};
+
+#[test]
+fn lengths_follow_the_log_rate_and_long_logs_are_capped() {
+    let log = record(
+        &RecordSettings {
+            duration_s: 2.0,
+            log_rate_hz: 250.0,
+            ..RecordSettings::default()
+        },
+        &Effects::nominal(),
+    )
+    .unwrap();
+    assert_eq!(log.len(), 501);
+    let prep = Prepared::new(&log, &CompareSettings::default()).unwrap();
+    assert_eq!(prep.substeps, 4, "4 ms rows are simulated in 1 ms steps");
+    assert!((prep.sim_timestep_s() - 0.001).abs() < 1e-12);
+    assert_eq!(prep.windows[0].steps, 25, "0.1 s windows at 250 Hz");
+    assert_eq!(prep.sample_every, 1);
+    assert_eq!(prep.smoothing_half_width, 2);
+    let capped = Prepared::new(
+        &log,
+        &CompareSettings {
+            max_windows: 6,
+            ..CompareSettings::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(capped.windows.len(), 6);
+    assert!(capped.windows_available > 6, "{}", capped.windows_available);
+    // Spread over the whole log, not its start.
+    let last = capped.windows.last().unwrap();
+    assert!(last.start > log.len() * 2 / 3, "{}", last.start);
+    assert_eq!(capped.window_indices(true).len(), 3);
+}
+
+#[test]
+fn noise_only_at_500_hz_without_contacts_is_not_an_effect() {
+    let log = record(
+        &RecordSettings {
+            duration_s: 2.5,
+            log_rate_hz: 500.0,
+            log_contacts: false,
+            noise: SensorNoise::scaled(2.0),
+            seed: 31,
+            ..RecordSettings::default()
+        },
+        &Effects::nominal(),
+    )
+    .unwrap();
+    assert!(!log.has_contacts());
+    let a = common::analyze_and_print("", &log);
+    assert_eq!(a.log_summary.sim_substeps, 2);
+    assert!(!a.log_summary.has_contacts);
+    assert_eq!(a.outcome, Outcome::NoSignificantEffect);
+}
+
+#[test]
+#[ignore = "slow: run with --ignored (see the file's doc)"]
+fn jump_at_500_hz_without_contacts_with_more_noise_names_the_motor_strength() {
+    let settings = RecordSettings {
+        protocol: Protocol::Jump,
+        log_rate_hz: 500.0,
+        log_contacts: false,
+        noise: SensorNoise::scaled(2.5),
+        seed: 41,
+        ..RecordSettings::default()
+    };
+    let log = record_jump(
+        &settings,
+        &common::jump_reference("jump_x0.60_z0.00"),
+        &Effects::parse("motor-strength=0.85").unwrap(),
+    )
+    .unwrap();
+    // Through the file format, as an independent user's log would come.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("jump500.csv");
+    write_log(&log, &path).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let header = text.lines().find(|l| l.starts_with("time_s")).unwrap();
+    assert!(!header.contains("contact_"), "{header}");
+    let back = read_log(&path, &ReadOptions::default()).unwrap().log;
+    let a = common::analyze_and_print(
+        "motor-strength=0.85 (jump, 500 Hz, no contacts, 2.5x noise)",
+        &back,
+    );
+    common::assert_alone(&a, EffectKind::MotorStrength, 0.85);
+}

@@ -1,0 +1,84 @@
+//! The effects on **jump** recordings (`jump_x0.50_z0.00` tracked by the tracking controller,
+//! then a landing hold), where the A1's real motor limits bind. Slow; run with
+//! `cargo test --release -p model-gap --test jump_suite -- --ignored --test-threads 1 --nocapture`.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+
+use model_gap::{EffectKind, JumpRecordSettings, Protocol, RecordSettings};
+use motor_limits::LimitMode;
+
+fn settings(seed: u64, limit_mode: LimitMode) -> RecordSettings {
+    let mut s = RecordSettings {
+        protocol: Protocol::Jump,
+        seed,
+        jump: JumpRecordSettings::default(),
+        ..RecordSettings::default()
+    };
+    s.jump.controller.limit_mode = limit_mode;
+    s
+}
+
+/// The A1's real battery voltage; the controller does not limit (saturate only), so the
+/// plant's back-EMF limit clips whatever the commands ask beyond 21.5 V. The trajectory was
+/// planned within 21.5 V, so only the feedback's excess is clipped: a small change (measured:
+/// the nominal gap is about 1.2x the noise floor). Either nothing is named or the right effect.
+#[test]
+#[ignore = "slow: run with --ignored (see the file's doc)"]
+fn real_voltage_limit_on_a_jump() {
+    let a = common::run_jump(
+        "jump_x0.50_z0.00",
+        "voltage-limit=21.5",
+        &settings(3, LimitMode::Saturate),
+    );
+    common::assert_no_wrong_name(&a, EffectKind::VoltageLimit, 21.5);
+}
+
+/// The A1's real battery power, controller saturating only, on the flat jump whose planned
+/// power (1353 W) exceeds 1290 W by 5 %: again a small change; nothing or the right name.
+#[test]
+#[ignore = "slow: run with --ignored (see the file's doc)"]
+fn real_power_limit_on_a_jump() {
+    let a = common::run_jump(
+        "jump_x0.80_z0.00",
+        "power-limit=1290",
+        &settings(4, LimitMode::Saturate),
+    );
+    common::assert_no_wrong_name(&a, EffectKind::PowerLimit, 1290.0);
+}
+
+/// A user's 20 % error: the controller believes the A1's 21.5 V (and 1290 W) and limits its
+/// commands accordingly, but the battery only gives 17.2 V.
+#[test]
+#[ignore = "slow: run with --ignored (see the file's doc)"]
+fn voltage_20_percent_below_what_the_controller_believes() {
+    let a = common::run_jump(
+        "jump_x0.50_z0.00",
+        "voltage-limit=17.2",
+        &settings(5, LimitMode::VoltageAndPower),
+    );
+    common::assert_alone(&a, EffectKind::VoltageLimit, 17.2);
+}
+
+/// The same for the battery power: 1032 W where the controller assumes 1290 W, on the 0.8 m
+/// jump (planned peak 1353 W). The limit binds only during the push-off, about one window: in
+/// a single jump that window may be held out, so the fit cannot see it (the outcome is then an
+/// unexplained residual). Two jumps, started 50 ms apart relative to the window grid, put the
+/// push-off in fit and held-out windows alike, as several recordings of a user would.
+#[test]
+#[ignore = "slow: run with --ignored (see the file's doc)"]
+fn power_20_percent_below_what_the_controller_believes() {
+    let effects = model_gap::Effects::parse("power-limit=1032").unwrap();
+    let reference = common::jump_reference("jump_x0.80_z0.00");
+    let logs = [(6, 0.2), (7, 0.25)]
+        .into_iter()
+        .map(|(seed, lead)| {
+            let mut s = settings(seed, LimitMode::VoltageAndPower);
+            s.jump.lead_in_s = lead;
+            model_gap::record_jump(&s, &reference, &effects).unwrap()
+        })
+        .collect();
+    let log = model_gap::log::MeasuredLog::concat(logs);
+    let a = common::analyze_and_print("power-limit=1032 on 2 x jump_x0.80_z0.00", &log);
+    common::assert_alone(&a, EffectKind::PowerLimit, 1032.0);
+}
