@@ -5,7 +5,9 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use model_gap::log::{MeasuredLog, ReadOptions, SkippedRow, read_log};
-use model_gap::{EffectKind, GapSettings, Outcome, analyze, write_report};
+use model_gap::{
+    EffectKind, EnvOverlayOptions, GapSettings, Outcome, Overlay, analyze, write_report,
+};
 
 /// Arguments of `jumpctl gap`.
 #[derive(clap::Args, Debug)]
@@ -38,25 +40,11 @@ pub(crate) struct GapArgs {
     /// Seed of the noise-floor simulation.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-}
-
-/// Concatenates logs, shifting each one's time so that a gap of 1 s separates them.
-fn merge(logs: Vec<MeasuredLog>) -> MeasuredLog {
-    let mut out = MeasuredLog::default();
-    let mut offset = 0.0;
-    for (i, l) in logs.into_iter().enumerate() {
-        let first = l.samples.first().map_or(0.0, |s| s.time_s);
-        let shift = if i == 0 { 0.0 } else { offset + 1.0 - first };
-        for (k, v) in l.meta {
-            out.meta.entry(format!("log{i}.{k}")).or_insert(v);
-        }
-        for mut s in l.samples {
-            s.time_s += shift;
-            offset = s.time_s;
-            out.samples.push(s);
-        }
-    }
-    out
+    /// Start from a model overlay (model-overlay.toml of an earlier `jumpctl gap`): the model
+    /// being corrected is the nominal one plus the overlay's effects; the written overlay holds
+    /// both the old and the newly identified effects.
+    #[arg(long)]
+    model_overlay: Option<PathBuf>,
 }
 
 pub(crate) fn run(args: &GapArgs) -> anyhow::Result<()> {
@@ -80,12 +68,19 @@ pub(crate) fn run(args: &GapArgs) -> anyhow::Result<()> {
         skipped.extend(l.skipped);
         logs.push(l.log);
     }
-    let log = merge(logs);
+    let log = MeasuredLog::concat(logs);
     let mut settings = GapSettings::default();
     settings.compare.window_s = args.window_s;
     settings.compare.threads = args.threads;
     settings.max_effects = args.max_effects;
     settings.seed = args.seed;
+    if let Some(p) = &args.model_overlay {
+        let o = Overlay::load(p).with_context(|| format!("loading {}", p.display()))?;
+        settings.base = o.effects()?;
+        let dt = settings.scene.timestep_s;
+        settings.scene = o.scene.clone();
+        settings.scene.timestep_s = dt;
+    }
     if let Some(lib) = &args.library {
         settings.library = lib
             .split(',')
@@ -128,6 +123,21 @@ pub(crate) fn run(args: &GapArgs) -> anyhow::Result<()> {
                 100.0 * analysis.gap_reduction()
             );
         }
+    }
+    let overlay = Overlay::load(&files.overlay)?;
+    let env = overlay.env_settings(
+        &jump_env::EnvSettings::default(),
+        EnvOverlayOptions::default(),
+    )?;
+    if !env.unsupported.is_empty() {
+        println!(
+            "note: jump-env (eval/train) cannot represent yet: {}",
+            env.unsupported
+                .iter()
+                .map(|u| format!("{} ({})", u.kind, u.reason))
+                .collect::<Vec<_>>()
+                .join("; ")
+        );
     }
     println!(
         "report {} , overlay {} ({:.1} s)",

@@ -4,7 +4,11 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use model_gap::log::write_log;
-use model_gap::{Effects, Protocol, RecordSettings, SensorNoise, record};
+use model_gap::{
+    Effects, Overlay, Plant, Protocol, RecordSettings, SensorNoise, load_jump_reference,
+    record_jump_on, record_on,
+};
+use motor_limits::LimitMode;
 
 /// Arguments of `jumpctl record`.
 #[derive(clap::Args, Debug)]
@@ -13,13 +17,26 @@ pub(crate) struct RecordArgs {
     #[arg(long)]
     out: PathBuf,
     /// Motion: `sweep` (chirp of every joint kind, feet on the ground), `stand`, `mixed` (sweep
-    /// then a faster sweep; experimental), or `jump` (needs a jump-trajopt trajectory; not
-    /// available yet).
+    /// then a faster sweep; experimental), or `jump` (a jump-trajopt trajectory, --trajectory,
+    /// tracked by the paper's tracking controller, then a landing hold).
     #[arg(long, default_value = "sweep")]
     protocol: String,
-    /// Duration (s).
+    /// Trajectory file for `--protocol jump` (e.g. assets/trajectories/jump_x0.50_z0.00.json;
+    /// flat-ground jumps only).
+    #[arg(long)]
+    trajectory: Option<PathBuf>,
+    /// Limits the jump's tracking controller applies to its own commands: `saturate` (torque
+    /// clip only, default: a hidden voltage or power limit then binds in the plant), `voltage`
+    /// or `voltage-and-power` (the controller believes the A1's 21.5 V / 1290 W).
+    #[arg(long, default_value = "saturate")]
+    controller_limits: String,
+    /// Duration (s) of stand/sweep/mixed (a jump lasts as long as its trajectory plus 0.2 s
+    /// lead-in and the landing hold).
     #[arg(long, default_value_t = 4.0)]
     duration_s: f64,
+    /// Landing hold after a jump (s).
+    #[arg(long, default_value_t = 0.8)]
+    landing_hold_s: f64,
     /// Hidden effects of the simulated plant, `name=value,...`, e.g.
     /// `joint-friction=1.0,payload=1.5`. Names: joint-friction (N m), joint-damping (N m s/rad),
     /// armature (kg m^2), actuation-delay (s), motor-strength (1), voltage-limit (V),
@@ -27,50 +44,97 @@ pub(crate) struct RecordArgs {
     /// fr-calf-torque-offset (N m, outside the gap library).
     #[arg(long, default_value = "")]
     plant_effect: String,
+    /// Start from a model overlay written by `jumpctl gap` (model-overlay.toml): its effects
+    /// are the plant's, --plant-effect adds to or overrides them.
+    #[arg(long)]
+    model_overlay: Option<PathBuf>,
     /// Sensor noise as a multiple of the default levels (0 = noise-free).
     #[arg(long, default_value_t = 1.0)]
     noise_scale: f64,
     /// Seed of the sensor noise.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Joint PD stiffness (N m/rad).
+    /// Control and log rate (Hz); must divide the 1 kHz simulator rate (1000, 500, 250, ...).
+    #[arg(long, default_value_t = 1000.0)]
+    rate_hz: f64,
+    /// Leave out the optional foot-contact columns.
+    #[arg(long)]
+    no_contacts: bool,
+    /// Joint PD stiffness (N m/rad) of stand/sweep/mixed.
     #[arg(long, default_value_t = 100.0)]
     kp: f64,
-    /// Joint PD damping (N m s/rad).
+    /// Joint PD damping (N m s/rad) of stand/sweep/mixed.
     #[arg(long, default_value_t = 2.0)]
     kd: f64,
 }
 
-pub(crate) fn run(args: &RecordArgs) -> anyhow::Result<()> {
-    if args.protocol == "jump" {
-        anyhow::bail!(
-            "--protocol jump needs a jump trajectory from jump-trajopt, which cannot be loaded yet; \
-             use --protocol sweep (default), stand or mixed"
-        );
+fn limit_mode(s: &str) -> anyhow::Result<LimitMode> {
+    match s {
+        "saturate" => Ok(LimitMode::Saturate),
+        "voltage" => Ok(LimitMode::Voltage),
+        "voltage-and-power" => Ok(LimitMode::VoltageAndPower),
+        _ => anyhow::bail!(
+            "--controller-limits {s:?}: expected saturate, voltage or voltage-and-power"
+        ),
     }
+}
+
+pub(crate) fn run(args: &RecordArgs) -> anyhow::Result<()> {
     let protocol: Protocol = args.protocol.parse().context("parsing --protocol")?;
     anyhow::ensure!(
         args.noise_scale.is_finite() && args.noise_scale >= 0.0,
         "--noise-scale must be >= 0, got {}",
         args.noise_scale
     );
-    let effects = Effects::parse(&args.plant_effect).context("parsing --plant-effect")?;
-    let settings = RecordSettings {
+    let mut effects = Effects::parse(&args.plant_effect).context("parsing --plant-effect")?;
+    let mut settings = RecordSettings {
         protocol,
         duration_s: args.duration_s,
         kp_nm_per_rad: args.kp,
         kd_nm_s_per_rad: args.kd,
+        log_rate_hz: args.rate_hz,
+        log_contacts: !args.no_contacts,
         noise: SensorNoise::scaled(args.noise_scale),
         seed: args.seed,
         ..RecordSettings::default()
     };
-    let log = record(&settings, &effects).context("simulating the recording")?;
+    settings.jump.controller.limit_mode = limit_mode(&args.controller_limits)?;
+    settings.jump.landing_hold_s = args.landing_hold_s;
+    if let Some(p) = &args.model_overlay {
+        let o = Overlay::load(p).with_context(|| format!("loading {}", p.display()))?;
+        let mut all = o.effects()?;
+        for (k, v) in &effects.0 {
+            all.set(*k, *v);
+        }
+        effects = all;
+        // The overlay's scene already holds its scene-level effects (applying them again is
+        // idempotent); keep the recorder's own time step.
+        let dt = settings.scene.timestep_s;
+        settings.scene = o.scene.clone();
+        settings.scene.timestep_s = dt;
+    }
+    let plant = Plant::new(&settings.scene, &effects).context("building the plant")?;
+    let log = if protocol == Protocol::Jump {
+        let path = args
+            .trajectory
+            .as_ref()
+            .context("--protocol jump needs --trajectory <file.json> (see assets/trajectories/)")?;
+        let reference = load_jump_reference(path)?;
+        record_jump_on(&settings, &reference, &plant).context("simulating the jump")?
+    } else {
+        anyhow::ensure!(
+            args.trajectory.is_none(),
+            "--trajectory is only used with --protocol jump"
+        );
+        record_on(&settings, &plant).context("simulating the recording")?
+    };
     write_log(&log, &args.out).with_context(|| format!("writing {}", args.out.display()))?;
     println!(
-        "wrote {} ({} samples, {:.3} s, protocol {}, hidden effects: {})",
+        "wrote {} ({} samples, {:.3} s at {} Hz, protocol {}, hidden effects: {})",
         args.out.display(),
         log.len(),
         log.duration_s(),
+        args.rate_hz,
         args.protocol,
         if effects.is_empty() {
             "none".to_owned()
