@@ -20,11 +20,20 @@ pub enum NoisePreset {
     /// `blocks-10cm`: a block of 0–10 cm under each foot, trunk mass and inertia ±5 %.
     #[serde(rename = "blocks-10cm")]
     Blocks10cm,
+    /// `front-block-6cm`: a 6 cm block under both front feet, nominal masses (the scene of the
+    /// paper's sim-to-real ablation, Figs. 7-9).
+    #[serde(rename = "front-block-6cm")]
+    FrontBlock6cm,
 }
 
 impl NoisePreset {
     /// All presets.
-    pub const ALL: [NoisePreset; 3] = [Self::Ideal, Self::Blocks5cm, Self::Blocks10cm];
+    pub const ALL: [NoisePreset; 4] = [
+        Self::Ideal,
+        Self::Blocks5cm,
+        Self::Blocks10cm,
+        Self::FrontBlock6cm,
+    ];
 
     /// The kebab-case name.
     pub fn name(self) -> &'static str {
@@ -32,6 +41,7 @@ impl NoisePreset {
             Self::Ideal => "ideal",
             Self::Blocks5cm => "blocks-5cm",
             Self::Blocks10cm => "blocks-10cm",
+            Self::FrontBlock6cm => "front-block-6cm",
         }
     }
 
@@ -43,11 +53,17 @@ impl NoisePreset {
                 max_block_height_m: 0.05,
                 mass_variation: 0.05,
                 inertia_variation: 0.05,
+                ..NoiseSettings::default()
             },
             Self::Blocks10cm => NoiseSettings {
                 max_block_height_m: 0.10,
                 mass_variation: 0.05,
                 inertia_variation: 0.05,
+                ..NoiseSettings::default()
+            },
+            Self::FrontBlock6cm => NoiseSettings {
+                fixed_block_heights_m: Some([0.06, 0.06, 0.0, 0.0]),
+                ..NoiseSettings::default()
             },
         }
     }
@@ -81,6 +97,9 @@ pub struct NoiseSettings {
     pub mass_variation: f64,
     /// The trunk inertia is scaled by a factor uniform in `[1 - v, 1 + v]`, drawn independently.
     pub inertia_variation: f64,
+    /// Fixed block heights under the feet (m, a1-model leg order FR, FL, RR, RL), added to
+    /// the random ones (the random draws are made either way, so seeds stay comparable).
+    pub fixed_block_heights_m: Option<[f64; NUM_LEGS]>,
 }
 
 impl NoiseSettings {
@@ -100,6 +119,9 @@ impl NoiseSettings {
             }
         };
         check("noise.max_block_height_m", self.max_block_height_m, 0.3)?;
+        for h in self.fixed_block_heights_m.iter().flatten() {
+            check("noise.fixed_block_heights_m", *h, 0.3)?;
+        }
         check("noise.mass_variation", self.mass_variation, 0.5)?;
         check("noise.inertia_variation", self.inertia_variation, 0.5)
     }
@@ -108,7 +130,13 @@ impl NoiseSettings {
     pub fn draw(&self, seed: u64) -> NoiseSample {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut unit = || -> f64 { rng.random::<f64>() };
-        let block_heights_m = std::array::from_fn(|_| self.max_block_height_m * unit());
+        let mut block_heights_m: [f64; NUM_LEGS] =
+            std::array::from_fn(|_| self.max_block_height_m * unit());
+        if let Some(fixed) = self.fixed_block_heights_m {
+            for (h, f) in block_heights_m.iter_mut().zip(fixed) {
+                *h += f;
+            }
+        }
         let mass_scale = 1.0 + self.mass_variation * (2.0 * unit() - 1.0);
         let inertia_scale = 1.0 + self.inertia_variation * (2.0 * unit() - 1.0);
         NoiseSample {
@@ -155,6 +183,9 @@ mod tests {
             assert!((0.95..=1.05).contains(&n.inertia_scale));
         }
         assert_eq!(NoisePreset::Ideal.settings().draw(9), NoiseSample::NONE);
+        let front = NoisePreset::FrontBlock6cm.settings().draw(5);
+        assert_eq!(front.block_heights_m, [0.06, 0.06, 0.0, 0.0]);
+        assert_eq!((front.mass_scale, front.inertia_scale), (1.0, 1.0));
     }
 
     #[test]

@@ -30,7 +30,7 @@ pub(crate) struct EvalArgs {
     /// `feedforward` for the baseline, or the path of an exported policy (`policy.sacp`).
     #[arg(long, default_value = "feedforward")]
     policy: String,
-    /// Noise preset: ideal, blocks-5cm, blocks-10cm.
+    /// Noise preset: ideal, blocks-5cm, blocks-10cm, front-block-6cm.
     #[arg(long, default_value = "ideal")]
     noise: String,
     /// Joint gains.
