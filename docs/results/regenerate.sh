@@ -20,8 +20,24 @@ D=docs/results
 E="--episodes 100 --threads 1"
 LIB=runs/lib-flat06
 RUN=runs/results-flat06-b10-seed0
-# SKIP_EVAL=1 redraws the figures and the page from existing evaluations.
+# SKIP_EVAL=1 redraws the figures and the page from existing runs and evaluations;
+# SKIP_TRAIN=1 keeps existing short training runs (about 20 minutes for all six).
 if [ -z "${SKIP_EVAL:-}" ]; then
+
+if [ -z "${SKIP_TRAIN:-}" ]; then
+  for g in high low; do
+    for k in 0 1 2; do
+      $J train --config configs/short-blocks-10cm-$g.toml --seed $k \
+        --out $R/short-blocks-10cm-$g-seed$k
+    done
+  done
+fi
+for g in high low; do
+  for k in 0 1 2; do
+    $J eval --policy $R/short-blocks-10cm-$g-seed$k/policy.sacp --noise blocks-10cm --gains $g $E \
+      --out $R/eval-short-blocks-10cm-$g-seed$k
+  done
+done
 
 # Feed-forward baseline, every setting of Figs. 4-5, on the 13-jump library.
 for noise in ideal blocks-5cm blocks-10cm; do
@@ -50,6 +66,12 @@ done
 fi
 
 # Figures (each writes <figure>.cmd with its own command line).
+S=$R/short-blocks-10cm
+$P plot training --group "high=$S-high-seed0,$S-high-seed1,$S-high-seed2" \
+  --group "low=$S-low-seed0,$S-low-seed1,$S-low-seed2" \
+  --baseline "high=$R/eval-ff-blocks-10cm-high" --baseline "low=$R/eval-ff-blocks-10cm-low" \
+  --title "Short SAC runs under 0-10 cm blocks (15k steps, 3 seeds, band min-max)" \
+  --out $D/training-short-blocks-10cm.png
 $P plot training --run $RUN --label "learned" \
   --baseline "feed-forward=$R/eval-ff-flat06-blocks-10cm-high" \
   --title "SAC on jump (0.6, 0) under 0-10 cm blocks, high gains" --out $D/training-flat06-b10.png
@@ -76,8 +98,15 @@ $P report --title "jumpctl results" --out $D/README.md --notes $D/notes.md \
     "feed-forward high@blocks-10cm=$R/eval-ff-blocks-10cm-high" "feed-forward low@blocks-10cm=$R/eval-ff-blocks-10cm-low" \
     "feed-forward high@blocks-10cm, jump (0.6, 0) only=$R/eval-ff-flat06-blocks-10cm-high" \
     "learned snapshot high@blocks-10cm, jump (0.6, 0) only=$R/eval-learned-flat06-blocks-10cm-high" \
-  --train $RUN \
-  --figure "$D/training-flat06-b10.png=Training curve: rolling mean of 100 training episodes" \
+    "short SAC high, seed 0@blocks-10cm=$R/eval-short-blocks-10cm-high-seed0" \
+    "short SAC high, seed 1@blocks-10cm=$R/eval-short-blocks-10cm-high-seed1" \
+    "short SAC high, seed 2@blocks-10cm=$R/eval-short-blocks-10cm-high-seed2" \
+    "short SAC low, seed 0@blocks-10cm=$R/eval-short-blocks-10cm-low-seed0" \
+    "short SAC low, seed 1@blocks-10cm=$R/eval-short-blocks-10cm-low-seed1" \
+    "short SAC low, seed 2@blocks-10cm=$R/eval-short-blocks-10cm-low-seed2" \
+  --train $RUN $S-high-seed0 $S-high-seed1 $S-high-seed2 $S-low-seed0 $S-low-seed1 $S-low-seed2 \
+  --figure "$D/training-short-blocks-10cm.png=Short SAC runs under 0-10 cm blocks, high and low gains, baselines dotted" \
+    "$D/training-flat06-b10.png=Training curve: rolling mean of 100 training episodes" \
     "$D/training-flat06-b10-eval.png=Training curve: deterministic evaluations (10 episodes each)" \
     "$D/trace-limit-modes-motors.png=RR thigh and calf, jump (0.6, 0.2): controller limit modes on the limited plant" \
     "$D/trace-limit-modes-power.png=Total power, jump (0.6, 0.2): controller limit modes on the limited plant" \
