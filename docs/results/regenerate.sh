@@ -31,7 +31,19 @@ if [ -z "${SKIP_TRAIN:-}" ]; then
         --out $R/short-blocks-10cm-$g-seed$k
     done
   done
+  for m in saturate voltage voltage-and-power; do
+    $J train --config configs/short-ablation-$m.toml --out $R/short-ablation-$m-seed0
+  done
 fi
+# The ablation's policies on the plant that obeys both limits, flat ground (jumpctl eval has no
+# fixed 6 cm front block), on the paper's three targets; one (deterministic) episode each.
+for m in saturate voltage voltage-and-power; do
+  for ref in x0.60_z0.20 x0.60_z0.00 x0.70_z0.10; do
+    $J eval --policy $R/short-ablation-$m-seed0/policy.sacp --limits $m \
+      --plant-limits voltage-and-power --reference jump_$ref --noise ideal --episodes 1 \
+      --traces 1 --out $R/trace-ablation-$m-$ref
+  done
+done
 for g in high low; do
   for k in 0 1 2; do
     $J eval --policy $R/short-blocks-10cm-$g-seed$k/policy.sacp --noise blocks-10cm --gains $g $E \
@@ -79,6 +91,13 @@ $P plot training --run $RUN --label "learned" --metric eval \
   --baseline "feed-forward=$R/eval-ff-flat06-blocks-10cm-high" \
   --title "Deterministic evaluations while training" --out $D/training-flat06-b10-eval.png
 T=traces/episode_0.csv
+A=$R/trace-ablation
+$P plot trace --trace $A-saturate-x0.60_z0.20/$T $A-voltage-x0.60_z0.20/$T \
+  $A-voltage-and-power-x0.60_z0.20/$T \
+  --label "Case 1: trained with saturate" --label "Case 2: trained with voltage" \
+  --label "Case 3: trained with voltage-and-power" --panels all \
+  --title "Short ablation policies, jump (0.6, 0.2), plant with both limits" \
+  --out $D/ablation-x0.60_z0.20.png
 $P plot trace --trace $R/trace-ff-saturate-x0.60_z0.20/$T $R/trace-ff-voltage-x0.60_z0.20/$T \
   $R/trace-ff-voltage-and-power-x0.60_z0.20/$T \
   --label "controller: saturate" --label "controller: voltage" --label "controller: voltage-and-power" \
@@ -104,8 +123,18 @@ $P report --title "jumpctl results" --out $D/README.md --notes $D/notes.md \
     "short SAC low, seed 0@blocks-10cm=$R/eval-short-blocks-10cm-low-seed0" \
     "short SAC low, seed 1@blocks-10cm=$R/eval-short-blocks-10cm-low-seed1" \
     "short SAC low, seed 2@blocks-10cm=$R/eval-short-blocks-10cm-low-seed2" \
+    "Case 1 (saturate, short)@(0.6, 0.2), limited plant=$A-saturate-x0.60_z0.20" \
+    "Case 1 (saturate, short)@(0.6, 0), limited plant=$A-saturate-x0.60_z0.00" \
+    "Case 1 (saturate, short)@(0.7, 0.1), limited plant=$A-saturate-x0.70_z0.10" \
+    "Case 2 (voltage, short)@(0.6, 0.2), limited plant=$A-voltage-x0.60_z0.20" \
+    "Case 2 (voltage, short)@(0.6, 0), limited plant=$A-voltage-x0.60_z0.00" \
+    "Case 2 (voltage, short)@(0.7, 0.1), limited plant=$A-voltage-x0.70_z0.10" \
+    "Case 3 (voltage-and-power, short)@(0.6, 0.2), limited plant=$A-voltage-and-power-x0.60_z0.20" \
+    "Case 3 (voltage-and-power, short)@(0.6, 0), limited plant=$A-voltage-and-power-x0.60_z0.00" \
+    "Case 3 (voltage-and-power, short)@(0.7, 0.1), limited plant=$A-voltage-and-power-x0.70_z0.10" \
   --train $RUN $S-high-seed0 $S-high-seed1 $S-high-seed2 $S-low-seed0 $S-low-seed1 $S-low-seed2 \
   --figure "$D/training-short-blocks-10cm.png=Short SAC runs under 0-10 cm blocks, high and low gains, baselines dotted" \
+    "$D/ablation-x0.60_z0.20.png=Ablation (short policies), jump (0.6, 0.2), plant with both limits: RR thigh and calf, total power" \
     "$D/training-flat06-b10.png=Training curve: rolling mean of 100 training episodes" \
     "$D/training-flat06-b10-eval.png=Training curve: deterministic evaluations (10 episodes each)" \
     "$D/trace-limit-modes-motors.png=RR thigh and calf, jump (0.6, 0.2): controller limit modes on the limited plant" \

@@ -352,6 +352,7 @@ mod tests {
                         .unwrap_or_else(|e| panic!("{}: [jump.env]: {e}", path.display()));
                     s.validate().unwrap();
                     let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
+                    let stem = stem.strip_prefix("short-").unwrap_or(&stem);
                     if let Some(mode) = stem.strip_prefix("ablation-") {
                         let want: motor_limits::LimitMode =
                             toml::Value::String(mode.to_owned()).try_into().unwrap();
