@@ -62,6 +62,14 @@ pub(crate) struct EvalArgs {
     /// limit mode, the noise and the plant limits always come from the flags above.
     #[arg(long)]
     env_settings: Option<PathBuf>,
+    /// A corrected model from `jumpctl gap` (`overlay.toml`): its effects are applied to the
+    /// simulated robot (and identified battery limits to the controller and the plant).
+    #[arg(long)]
+    model_overlay: Option<PathBuf>,
+    /// With `--model-overlay`: leave out effects the env cannot represent (with a warning)
+    /// instead of stopping.
+    #[arg(long)]
+    partial_overlay: bool,
     /// Only these references (names as in the files, e.g. `jump_x0.60_z0.20`; repeatable).
     #[arg(long = "reference")]
     references: Vec<String>,
@@ -104,6 +112,10 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         noise: noise.settings(),
         plant_limits,
         ..base
+    };
+    let settings = match &args.model_overlay {
+        Some(p) => crate::commands::overlay::apply(&settings, p, args.partial_overlay)?,
+        None => settings,
     };
     settings.validate()?;
     let robot = a1_model::Robot::a1();

@@ -7,6 +7,8 @@ pub(crate) mod eval;
 pub(crate) mod fs;
 #[cfg(feature = "mujoco")]
 pub(crate) mod gap;
+#[cfg(feature = "mujoco")]
+pub(crate) mod overlay;
 pub(crate) mod plot;
 #[cfg(feature = "mujoco")]
 pub(crate) mod record;

@@ -50,6 +50,10 @@ pub(crate) struct JumpConfig {
     pub(crate) gains: Option<String>,
     /// Track non-converged trajectories whose constraint violation (max norm) is at most this.
     pub(crate) max_violation: f64,
+    /// A corrected model from `jumpctl gap` (`overlay.toml`) applied on top of `env`.
+    pub(crate) model_overlay: Option<PathBuf>,
+    /// With `model_overlay`: leave out effects the env cannot represent instead of stopping.
+    pub(crate) partial_overlay: bool,
     /// Everything else of the environment.
     pub(crate) env: serde_json::Value,
 }
@@ -61,6 +65,8 @@ impl Default for JumpConfig {
             noise: None,
             gains: None,
             max_violation: 1e-5,
+            model_overlay: None,
+            partial_overlay: false,
             env: serde_json::Value::Object(Default::default()),
         }
     }
@@ -147,6 +153,9 @@ fn train_jump(cfg: &TrainConfig, out: &Path, resume: bool) -> anyhow::Result<()>
             settings.controller.joint = jump_control::ControllerSettings::low_gains().joint
         }
         Some(other) => bail!("[jump] gains = {other:?}: use \"high\" or \"low\""),
+    }
+    if let Some(p) = &cfg.jump.model_overlay {
+        settings = crate::commands::overlay::apply(&settings, p, cfg.jump.partial_overlay)?;
     }
     let robot = a1_model::Robot::a1();
     let (refs, skipped) =

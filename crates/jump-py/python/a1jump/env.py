@@ -40,7 +40,7 @@ class JumpEnv(gym.Env[np.ndarray, np.ndarray]):
     ``terminated=True`` and the episode report in ``info["report"]``. All other rewards are 0.
 
     Args:
-        noise: noise preset, one of ``NOISE_PRESETS`` ("ideal", "blocks-5cm", "blocks-10cm");
+        noise: noise preset, one of ``NOISE_PRESETS`` ("ideal", "blocks-5cm", "blocks-10cm", "front-block-6cm");
             None keeps ``settings["noise"]`` (default: ideal).
         limit_mode: the controller's motor limits, one of ``LIMIT_MODES`` ("saturate",
             "voltage", "voltage-and-power"); None keeps the settings' (voltage-and-power).
