@@ -82,3 +82,17 @@ fn power_20_percent_below_what_the_controller_believes() {
     let a = common::analyze_and_print("power-limit=1032 on 2 x jump_x0.80_z0.00", &log);
     common::assert_alone(&a, EffectKind::PowerLimit, 1032.0);
 }
+
+/// Jumps with sensor noise only (1 kHz): nothing is named.
+#[test]
+#[ignore = "slow: run with --ignored (see the file's doc)"]
+fn noise_only_jumps_report_no_significant_effect() {
+    for (trajectory, seed) in [("jump_x0.50_z0.00", 3), ("jump_x0.60_z0.00", 41)] {
+        let a = common::run_jump(trajectory, "", &settings(seed, LimitMode::Saturate));
+        assert_eq!(
+            a.outcome,
+            model_gap::Outcome::NoSignificantEffect,
+            "{trajectory}"
+        );
+    }
+}
