@@ -1,5 +1,6 @@
 //! Solve the 13-jump library and write it to a directory (default `assets/trajectories`):
-//! `cargo run --release -p jump-trajopt --example generate_library -- [dir] [--cold]`
+//! `cargo run --release -p jump-trajopt --example generate_library -- [dir] [--cold] [--goals 0.6:0.2,0.7:0.2]`
+//! (`SETTINGS='<json>'` overrides the default settings; `--goals` solves and writes only those).
 #![allow(clippy::needless_range_loop, clippy::print_stdout)]
 
 use jump_trajopt::{
@@ -9,16 +10,36 @@ use jump_trajopt::{
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    let goals_arg = args
+        .iter()
+        .position(|a| a == "--goals")
+        .and_then(|i| args.get(i + 1).cloned());
     let dir = args
         .iter()
-        .find(|a| !a.starts_with("--"))
+        .find(|a| !a.starts_with("--") && Some(*a) != goals_arg.as_ref())
         .cloned()
         .unwrap_or("assets/trajectories".into());
+    let goals = match &goals_arg {
+        Some(list) => list
+            .split(',')
+            .filter_map(|g| {
+                let (x, z) = g.split_once(':')?;
+                Some(jump_trajopt::JumpGoal {
+                    x_m: x.parse().ok()?,
+                    z_m: z.parse().ok()?,
+                })
+            })
+            .collect(),
+        None => library_goals(),
+    };
     let warm = !args.iter().any(|a| a == "--cold");
     let model = PlanarModel::a1();
-    let settings = TrajoptSettings::default();
+    let settings: TrajoptSettings = match std::env::var("SETTINGS") {
+        Ok(js) => serde_json::from_str(&js)?,
+        Err(_) => TrajoptSettings::default(),
+    };
     let t0 = std::time::Instant::now();
-    let sols = solve_library(&model, &settings, &library_goals(), warm, &mut |p| {
+    let sols = solve_library(&model, &settings, &goals, warm, &mut |p| {
         if let LibraryProgress::Started { index, total, goal } = p {
             println!(
                 "[{}/{}] x = {} m, z = {} m",
