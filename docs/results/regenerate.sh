@@ -19,6 +19,14 @@ R=runs/results
 D=docs/results
 E="--episodes 100 --threads 1"
 LIB=runs/lib-flat06
+# The jump library as committed at this revision (the runs here were trained on it), extracted
+# into runs/results/library so that a library being rewritten in the working tree is not used.
+REV=${LIBRARY_REV:-ace105d}
+L=$R/library
+mkdir -p $L
+for f in $(git ls-tree --name-only $REV assets/trajectories/ | grep '\.json$'); do
+  git show $REV:$f > $L/$(basename $f)
+done
 RUN=runs/results-flat06-b10-seed0
 # SKIP_EVAL=1 redraws the figures and the page from existing runs and evaluations;
 # SKIP_TRAIN=1 keeps existing short training runs (about 20 minutes for all six).
@@ -39,14 +47,14 @@ fi
 # fixed 6 cm front block), on the paper's three targets; one (deterministic) episode each.
 for m in saturate voltage voltage-and-power; do
   for ref in x0.60_z0.20 x0.60_z0.00 x0.70_z0.10; do
-    $J eval --policy $R/short-ablation-$m-seed0/policy.sacp --limits $m \
+    $J eval --trajectories $L --policy $R/short-ablation-$m-seed0/policy.sacp --limits $m \
       --plant-limits voltage-and-power --reference jump_$ref --noise ideal --episodes 1 \
       --traces 1 --out $R/trace-ablation-$m-$ref
   done
 done
 for g in high low; do
   for k in 0 1 2; do
-    $J eval --policy $R/short-blocks-10cm-$g-seed$k/policy.sacp --noise blocks-10cm --gains $g $E \
+    $J eval --trajectories $L --policy $R/short-blocks-10cm-$g-seed$k/policy.sacp --noise blocks-10cm --gains $g $E \
       --out $R/eval-short-blocks-10cm-$g-seed$k
   done
 done
@@ -54,7 +62,7 @@ done
 # Feed-forward baseline, every setting of Figs. 4-5, on the 13-jump library.
 for noise in ideal blocks-5cm blocks-10cm; do
   for g in high low; do
-    $J eval --noise $noise --gains $g $E --out $R/eval-ff-$noise-$g
+    $J eval --trajectories $L --noise $noise --gains $g $E --out $R/eval-ff-$noise-$g
   done
 done
 
@@ -67,11 +75,11 @@ $J eval --trajectories $LIB --noise blocks-10cm --gains high $E \
 # Limit modes (feed-forward, jump (0.6, 0.2), flat ground) on the plant that obeys both limits,
 # with the first episode's trace; and the three targets with both limits.
 for mode in saturate voltage voltage-and-power; do
-  $J eval --limits $mode --plant-limits voltage-and-power --reference jump_x0.60_z0.20 \
+  $J eval --trajectories $L --limits $mode --plant-limits voltage-and-power --reference jump_x0.60_z0.20 \
     --noise ideal --episodes 1 --traces 1 --out $R/trace-ff-$mode-x0.60_z0.20
 done
 for ref in x0.60_z0.00 x0.70_z0.10; do
-  $J eval --limits voltage-and-power --plant-limits voltage-and-power --reference jump_$ref \
+  $J eval --trajectories $L --limits voltage-and-power --plant-limits voltage-and-power --reference jump_$ref \
     --noise ideal --episodes 1 --traces 1 --out $R/trace-ff-voltage-and-power-$ref
 done
 

@@ -521,10 +521,14 @@ impl Figure for TraceFigure {
                 let c = PALETTE[i % PALETTE.len()];
                 // Earlier traces are drawn wider, so that coinciding curves stay visible.
                 let width = 2 + (n - 1 - i).min(3) as u32;
-                let s = chart.draw_series(LineSeries::new(
-                    self.visible(t, *signal),
-                    c.stroke_width(width),
-                ))?;
+                // Two-point segments: plotters joins wide polylines with miters, which spike far
+                // out of the panel where a noisy signal turns sharply.
+                let pts = self.visible(t, *signal);
+                let style = c.stroke_width(width);
+                let s = chart.draw_series(
+                    pts.windows(2)
+                        .map(move |w| PathElement::new(vec![w[0], w[1]], style)),
+                )?;
                 if p == 0 {
                     s.label(label.clone()).legend(move |(x, y)| {
                         PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(width))
