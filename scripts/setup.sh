@@ -26,3 +26,20 @@ if [[ ! -f "$stamp" || ! -f "$lib" ]]; then
 fi
 # mujoco-rs links against a file named exactly libmujoco.so.
 ln -sfn "libmujoco.so.$MUJOCO_VERSION" "$deps/mujoco/libmujoco.so"
+
+# The figures (plotters' text through font-kit) need fontconfig and FreeType to build and one
+# TrueType font to draw; Debian images usually have them. If not, install them from Debian's
+# packages (needs root or sudo); with neither, say exactly what is missing.
+fonts_ok() {
+  pkg-config --exists fontconfig freetype2 2>/dev/null && fc-list 2>/dev/null | grep -qi "\.ttf"
+}
+if ! fonts_ok; then
+  pkgs="pkg-config libfontconfig1-dev libfreetype-dev fonts-dejavu-core"
+  if [[ $(id -u) -eq 0 ]]; then sudo=""; elif command -v sudo >/dev/null; then sudo="sudo"; else
+    echo "setup: the plots need Debian's $pkgs; install them (as root) and re-run" >&2; exit 1
+  fi
+  echo "setup: installing $pkgs (figures need fontconfig, FreeType and a font) ..."
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends $pkgs
+  fonts_ok || { echo "setup: fontconfig/FreeType/fonts still missing after apt-get" >&2; exit 1; }
+fi
