@@ -20,7 +20,7 @@ fn main() {
 fn one(path: &str) {
     let robot = a1_model::Robot::a1();
     let t = JumpTrajectory::load(path).unwrap();
-    let r = from_trajectory(&robot, "x", &t, 1e-5).unwrap();
+    let r = from_trajectory(&robot, "x", &t, 1e-3).unwrap();
     let coarse = &t.coarse;
     let at = |ts: f64| {
         let i = coarse
