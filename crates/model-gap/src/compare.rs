@@ -222,7 +222,45 @@ fn sg_weights(m: usize) -> Vec<f64> {
         .collect()
 }
 
-fn smoothed_state(samples: &[Sample], k: usize, m: usize) -> InitialState {
+/// The start state of a window: quadratic Savitzky-Golay smoothing of the rows around `k`,
+/// except in a channel where the smoothed value differs from the row's own by more than
+/// 4 sigma of that channel's noise: there the smoother is biased (an impact, or motion near the
+/// log's Nyquist rate such as a marginally stable controller's oscillation) and the row's own
+/// value is used.
+fn smoothed_state(
+    samples: &[Sample],
+    k: usize,
+    m: usize,
+    sigma: &[f64; NUM_CHANNELS],
+) -> InitialState {
+    let mut st = sg_state(samples, k, m);
+    let raw = &samples[k];
+    let pick = |sm: &mut f64, r: f64, c: usize| {
+        if (*sm - r).abs() > 4.0 * sigma[c] {
+            *sm = r;
+        }
+    };
+    for j in 0..NUM_JOINTS {
+        pick(&mut st.q[j], raw.q_rad[j], j);
+        pick(&mut st.qdot[j], raw.qd_rad_s[j], 12 + j);
+    }
+    for c in 0..3 {
+        pick(&mut st.base_pos_world[c], raw.base_pos_m[c], 24 + c);
+        pick(
+            &mut st.base_lin_vel_world[c],
+            raw.base_lin_vel_m_s[c],
+            30 + c,
+        );
+        pick(
+            &mut st.base_ang_vel_body[c],
+            raw.base_ang_vel_rad_s[c],
+            33 + c,
+        );
+    }
+    st
+}
+
+fn sg_state(samples: &[Sample], k: usize, m: usize) -> InitialState {
     let w = sg_weights(m);
     let mut acc = Sample::at_rest(0.0, [0.0; 3], [0.0; NUM_JOINTS]);
     acc.base_quat_wxyz = [0.0; 4];
@@ -359,6 +397,7 @@ impl Prepared {
             seg_start = i;
         }
         let available = starts.len();
+        let noise_sigma = estimate_noise(s);
         if available > settings.max_windows {
             let n = settings.max_windows;
             starts = (0..n)
@@ -372,7 +411,7 @@ impl Prepared {
                 start: k0,
                 steps,
                 held_out: n % settings.holdout_every == 1,
-                init: smoothed_state(s, k0, m),
+                init: smoothed_state(s, k0, m, &noise_sigma),
                 past_commands: (k0.saturating_sub(history).max(seg_start)..k0)
                     .map(|k| s[k].tau_cmd_nm)
                     .collect(),
@@ -387,7 +426,6 @@ impl Prepared {
                 ),
             });
         }
-        let noise_sigma = estimate_noise(s);
         let scale = std::array::from_fn(|c| noise_sigma[c].max(ChannelGroup::of(c).floor()));
         Ok(Self {
             log: log.clone(),
