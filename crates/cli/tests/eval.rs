@@ -99,8 +99,23 @@ fn a_model_overlay_changes_the_simulated_robot_and_unsupported_effects_are_named
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stderr).contains("JointDamping"));
     assert_ne!(rewards(&out), rewards(&nominal));
-    // An actuation delay is not representable by the env: an error naming it, or a warning.
-    let delay = write("delay.toml", "actuation-delay = 0.005\njoint-damping = 2.0");
+    // Actuator effects act on the plant: a 20 ms delay and a weak motor change the episodes.
+    let slow = write("slow.toml", "actuation-delay = 0.02\nmotor-strength = 0.7");
+    let out_slow = dir.path().join("slow");
+    let o = eval(&out_slow, &["--model-overlay", slow.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("ActuationDelay") && err.contains("MotorStrength"),
+        "{err}"
+    );
+    assert_ne!(rewards(&out_slow), rewards(&nominal));
+    // A plant-only test effect is not representable by the env: an error naming it, or a
+    // warning with --partial-overlay.
+    let delay = write(
+        "offset.toml",
+        "fr-calf-torque-offset = 1.0\njoint-damping = 2.0",
+    );
     let o = eval(
         &dir.path().join("d1"),
         &["--model-overlay", delay.to_str().unwrap()],
@@ -108,7 +123,7 @@ fn a_model_overlay_changes_the_simulated_robot_and_unsupported_effects_are_named
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("ActuationDelay") && err.contains("--partial-overlay"),
+        err.contains("FrCalfTorqueOffset") && err.contains("--partial-overlay"),
         "{err}"
     );
     let d2 = dir.path().join("d2");

@@ -84,6 +84,8 @@ struct Episode {
     tick: usize,
     trace: Option<EpisodeTrace>,
     unstable_at_start: bool,
+    /// Commanded torques, newest first (only with a plant delay).
+    delay_line: std::collections::VecDeque<[f64; NUM_JOINTS]>,
 }
 
 /// The jump MDP. Implements [`sac::Env`].
@@ -95,6 +97,7 @@ pub struct JumpEnv {
     controller: TrackingController,
     landing: TrackingController,
     motors: MotorModel,
+    plant_motors: MotorModel,
     episode: Option<Episode>,
     last_report: Option<EpisodeReport>,
     last_trace: Option<EpisodeTrace>,
@@ -138,6 +141,13 @@ impl JumpEnv {
         let landing =
             TrackingController::new(robot.clone(), landing_settings).map_err(Error::Control)?;
         let motors = MotorModel::new(settings.controller.motor).map_err(Error::Limits)?;
+        let plant_motors = MotorModel::new(
+            settings
+                .plant_actuation
+                .motor
+                .unwrap_or(settings.controller.motor),
+        )
+        .map_err(Error::Limits)?;
         Ok(Self {
             settings,
             robot,
@@ -146,6 +156,7 @@ impl JumpEnv {
             controller,
             landing,
             motors,
+            plant_motors,
             episode: None,
             last_report: None,
             last_trace: None,
@@ -341,6 +352,7 @@ impl JumpEnv {
             tick: 0,
             trace,
             unstable_at_start,
+            delay_line: std::collections::VecDeque::new(),
         });
         Ok(self.observation())
     }
@@ -493,10 +505,27 @@ impl JumpEnv {
             .compute(sample, &js, offsets, phase)
             .map_err(Error::Control)?;
         let mut torque = out.torque_nm;
+        let act = &self.settings.plant_actuation;
+        if act.delay_s > 0.0 {
+            let x = act.delay_s / 1e-3;
+            let n = x.floor() as usize;
+            let f = x - n as f64;
+            e.delay_line.push_front(out.torque_nm);
+            e.delay_line.truncate(n + 2);
+            let at = |k: usize| e.delay_line.get(k).or(e.delay_line.back()).copied();
+            if let (Some(a), Some(b)) = (at(n), at(n + 1)) {
+                torque = std::array::from_fn(|i| (1.0 - f) * a[i] + f * b[i]);
+            }
+        }
         if let Some(mode) = self.settings.plant_limits {
-            self.motors
+            self.plant_motors
                 .apply(mode, &mut torque, &js.qdot_rad_s)
                 .map_err(Error::Limits)?;
+        }
+        if act.strength != 1.0 {
+            for t in &mut torque {
+                *t *= act.strength;
+            }
         }
         let volts: [f64; NUM_JOINTS] =
             std::array::from_fn(|i| self.motors.voltage_v(out.torque_nm[i], js.qdot_rad_s[i]));
@@ -521,7 +550,7 @@ impl JumpEnv {
             let q = s.base_quat.quaternion();
             let (roll, pitch, yaw) = s.base_quat.euler_angles();
             let power_applied_w = self
-                .motors
+                .plant_motors
                 .total_power_w(&torque, &js.qdot_rad_s)
                 .map_err(Error::Limits)?;
             let mut offsets_m = [0.0; 3 * a1_model::NUM_LEGS];

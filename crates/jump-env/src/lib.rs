@@ -31,7 +31,7 @@ pub use reference::{
     JumpReference, MAX_ACCEPTED_VIOLATION, PlanarPose, from_trajectory, load_library,
     load_library_skipping,
 };
-pub use settings::{EnvSettings, LandingSettings, SuccessCriteria};
+pub use settings::{EnvSettings, LandingSettings, PlantActuation, SuccessCriteria};
 pub use trace::{
     EpisodeTrace, TRACE_SCHEMA_VERSION, TraceLimits, TraceMeta, TracePhase, TraceRow,
     trace_csv_header,

@@ -1,7 +1,7 @@
 //! Tunables of the jump environment.
 
 use jump_control::ControllerSettings;
-use motor_limits::LimitMode;
+use motor_limits::{LimitMode, MotorParams};
 use serde::{Deserialize, Serialize};
 use sim_mujoco::SceneSettings;
 
@@ -60,6 +60,38 @@ impl Default for SuccessCriteria {
     }
 }
 
+/// How the simulated motors differ from what the controller believes: the actuator side of
+/// "plant vs model" (the corrected model of `jumpctl gap` fills it). Applied to the commanded
+/// torque in this order: delay, the plant limits (`EnvSettings::plant_limits`) with `motor`,
+/// then `strength`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlantActuation {
+    /// Transport delay between command and torque (s), linearly interpolated between ticks.
+    pub delay_s: f64,
+    /// Torque-constant error: applied torque = `strength` x command.
+    pub strength: f64,
+    /// Motor and battery constants of the plant's limits; `None`: the controller's.
+    pub motor: Option<MotorParams>,
+}
+
+impl Default for PlantActuation {
+    fn default() -> Self {
+        Self {
+            delay_s: 0.0,
+            strength: 1.0,
+            motor: None,
+        }
+    }
+}
+
+impl PlantActuation {
+    /// True when the plant is the ideal actuator (no delay, exact strength, same motors).
+    pub fn is_ideal(&self) -> bool {
+        self.delay_s == 0.0 && self.strength == 1.0 && self.motor.is_none()
+    }
+}
+
 /// All settings of [`crate::JumpEnv`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -76,6 +108,8 @@ pub struct EnvSettings {
     /// "Plant vs model": when set, the simulated motors obey these limits as physics, whatever
     /// the controller believes (the stand-in for hardware in the sim-to-real ablation).
     pub plant_limits: Option<LimitMode>,
+    /// Actuator effects of the plant (delay, strength, its own motor constants).
+    pub plant_actuation: PlantActuation,
     /// Time the robot settles on the ground (blocks) holding the first reference sample before
     /// the trajectory starts (s).
     pub pre_settle_s: f64,
@@ -95,6 +129,7 @@ impl Default for EnvSettings {
             noise: NoiseSettings::default(),
             scene: SceneSettings::default(),
             plant_limits: None,
+            plant_actuation: PlantActuation::default(),
             pre_settle_s: 0.3,
             physics_steps_per_action: 20,
             reward_weight: 100.0,
@@ -123,6 +158,22 @@ impl EnvSettings {
             );
         }
         self.controller.validate().map_err(Error::Control)?;
+        let a = &self.plant_actuation;
+        if !(a.delay_s.is_finite() && (0.0..=0.1).contains(&a.delay_s)) {
+            return bad(
+                "plant_actuation.delay_s",
+                format!("{} is not in [0, 0.1] s", a.delay_s),
+            );
+        }
+        if !(a.strength.is_finite() && a.strength > 0.0) {
+            return bad(
+                "plant_actuation.strength",
+                format!("{} must be > 0", a.strength),
+            );
+        }
+        if let Some(m) = &a.motor {
+            m.validate().map_err(Error::Limits)?;
+        }
         let l = &self.landing;
         if ![l.kp_nm_per_rad, l.kd_nm_s_per_rad, l.settle_s]
             .iter()

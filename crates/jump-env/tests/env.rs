@@ -292,3 +292,52 @@ fn a_trace_records_every_tick_with_its_phase_and_limits() {
     assert_eq!(meta.limits.battery_voltage_v, 21.5);
     assert_eq!(meta.reference, trace.meta.reference);
 }
+
+#[test]
+fn plant_actuation_delays_and_scales_the_applied_torque() {
+    let robot = Robot::a1();
+    let refs = vec![JumpReference::hold(&robot, robot.home_pose(), 0.1)];
+    let traced = |actuation: jump_env::PlantActuation| {
+        let settings = EnvSettings {
+            plant_actuation: actuation,
+            ..EnvSettings::default()
+        };
+        let mut env = JumpEnv::new(settings, refs.clone()).unwrap();
+        env.set_record_trace(true);
+        jump_env::run_episode(&mut env, &jump_env::FeedForward, 0).unwrap();
+        env.last_trace().unwrap().rows.clone()
+    };
+    let weak = traced(jump_env::PlantActuation {
+        strength: 0.5,
+        ..Default::default()
+    });
+    for r in &weak {
+        for j in 0..12 {
+            assert_eq!(r.tau_applied_nm[j], 0.5 * r.tau_commanded_nm[j]);
+        }
+    }
+    // 2.5 ms: halfway between the commands of 2 and 3 ticks ago.
+    let late = traced(jump_env::PlantActuation {
+        delay_s: 0.0025,
+        ..Default::default()
+    });
+    for k in 3..late.len() {
+        for j in 0..12 {
+            let want =
+                0.5 * late[k - 2].tau_commanded_nm[j] + 0.5 * late[k - 3].tau_commanded_nm[j];
+            assert!(
+                (late[k].tau_applied_nm[j] - want).abs() < 1e-12,
+                "tick {k} joint {j}"
+            );
+        }
+    }
+    let bad = EnvSettings {
+        plant_actuation: jump_env::PlantActuation {
+            delay_s: -1.0,
+            ..Default::default()
+        },
+        ..EnvSettings::default()
+    };
+    let err = JumpEnv::new(bad, refs.clone()).unwrap_err().to_string();
+    assert!(err.contains("plant_actuation.delay_s"), "{err}");
+}

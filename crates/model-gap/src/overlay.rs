@@ -27,7 +27,7 @@ pub struct EnvOverlayOptions {
     /// jump-env's plant limits use the controller's motor constants. With this set, an
     /// identified battery voltage or power becomes both the plant's limit (`plant_limits`)
     /// **and** what the controller believes (`controller.motor`), which is what an engineer who
-    /// measured the battery would configure. Off: the limits are reported as unsupported.
+    /// measured the battery would configure. Off: only the plant gets them.
     pub limits_into_controller: bool,
 }
 
@@ -139,9 +139,11 @@ impl Overlay {
     /// `EnvSettings::default()` or the settings `jumpctl eval` built). Only the **effects** are
     /// applied, to `base.scene` (its time step, blocks and platform stay): joint friction,
     /// damping, armature, payload, foot friction and ground softness go into the scene;
-    /// voltage and power limits only with [`EnvOverlayOptions::limits_into_controller`];
-    /// actuation delay and motor strength are not representable by jump-env yet (see the crate
-    /// README), nor is the plant-only `fr-calf-torque-offset`.
+    /// actuation delay and motor strength into `plant_actuation`; an identified battery
+    /// voltage or power becomes the plant's limit (`plant_limits`, with
+    /// `plant_actuation.motor`), and also the controller's belief with
+    /// [`EnvOverlayOptions::limits_into_controller`]. Only the plant-only test effect
+    /// `fr-calf-torque-offset` is not representable.
     ///
     /// # Errors
     /// [`Error::EffectSpec`] for an unknown effect name.
@@ -174,28 +176,15 @@ impl Overlay {
                 | EffectKind::Payload
                 | EffectKind::FootFriction
                 | EffectKind::GroundSoftness => applied.push(kind),
-                EffectKind::VoltageLimit | EffectKind::PowerLimit => {
-                    if options.limits_into_controller {
-                        applied.push(kind);
-                    } else {
-                        skip(
-                            kind,
-                            value,
-                            "jump-env's plant_limits use the controller's motor constants; a \
-                             separate plant battery needs EnvSettings::plant_actuation.motor",
-                        );
-                    }
+                EffectKind::VoltageLimit | EffectKind::PowerLimit => applied.push(kind),
+                EffectKind::ActuationDelay => {
+                    settings.plant_actuation.delay_s = value;
+                    applied.push(kind);
                 }
-                EffectKind::ActuationDelay => skip(
-                    kind,
-                    value,
-                    "jump-env has no command delay; needs EnvSettings::plant_actuation.delay_s",
-                ),
-                EffectKind::MotorStrength => skip(
-                    kind,
-                    value,
-                    "jump-env has no torque scale; needs EnvSettings::plant_actuation.strength",
-                ),
+                EffectKind::MotorStrength => {
+                    settings.plant_actuation.strength = value;
+                    applied.push(kind);
+                }
                 EffectKind::FrCalfTorqueOffset => skip(
                     kind,
                     value,
@@ -203,13 +192,20 @@ impl Overlay {
                 ),
             }
         }
-        if options.limits_into_controller && (v.is_some() || p.is_some()) {
-            let m = &mut settings.controller.motor;
+        if v.is_some() || p.is_some() {
+            // The identified battery: the plant's limits always; what the controller believes
+            // too with `limits_into_controller`.
+            let mut m = settings.controller.motor;
             if let Some(v) = v {
                 m.battery_voltage_v = v;
             }
             if let Some(p) = p {
                 m.battery_power_w = p;
+            }
+            if options.limits_into_controller {
+                settings.controller.motor = m;
+            } else {
+                settings.plant_actuation.motor = Some(m);
             }
             let mode = if p.is_some() {
                 LimitMode::VoltageAndPower

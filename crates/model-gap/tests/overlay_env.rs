@@ -3,7 +3,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use jump_env::EnvSettings;
-use model_gap::{EffectKind, Effects, EnvOverlayOptions, Error, Overlay};
+use model_gap::{Effects, EnvOverlayOptions, Error, Overlay};
 use motor_limits::LimitMode;
 use sim_mujoco::SceneSettings;
 
@@ -47,24 +47,25 @@ fn scene_effects_go_into_the_env_scene_and_keep_its_own_settings() {
 }
 
 #[test]
-fn actuator_effects_are_reported_and_limits_can_go_into_the_controller() {
+fn actuator_effects_go_to_the_plant_and_limits_can_go_into_the_controller() {
     let o = overlay("actuation-delay=0.005,motor-strength=0.9,voltage-limit=18");
     let base = EnvSettings::default();
     let env = o.env_settings(&base, EnvOverlayOptions::default()).unwrap();
-    let kinds: Vec<EffectKind> = env.unsupported.iter().map(|u| u.kind).collect();
+    assert!(env.unsupported.is_empty(), "{:?}", env.unsupported);
+    let a = &env.settings.plant_actuation;
+    assert_eq!((a.delay_s, a.strength), (0.005, 0.9));
     assert_eq!(
-        kinds,
-        [
-            EffectKind::ActuationDelay,
-            EffectKind::MotorStrength,
-            EffectKind::VoltageLimit
-        ]
+        a.motor.unwrap().battery_voltage_v,
+        18.0,
+        "the plant's battery"
     );
-    assert_eq!(env.settings, base, "nothing representable changed");
-    let err = env.require_complete().unwrap_err();
-    assert!(matches!(err, Error::UnsupportedByEnv { .. }));
-    let msg = err.to_string();
-    assert!(msg.contains("actuation-delay = 0.005 s"), "{msg}");
+    assert_eq!(
+        env.settings.controller, base.controller,
+        "the controller believes the nominal"
+    );
+    assert_eq!(env.settings.plant_limits, Some(LimitMode::Voltage));
+    env.settings.validate().unwrap();
+    assert!(env.clone().require_complete().is_ok());
 
     let with = o
         .env_settings(
@@ -75,8 +76,16 @@ fn actuator_effects_are_reported_and_limits_can_go_into_the_controller() {
         )
         .unwrap();
     assert_eq!(with.settings.controller.motor.battery_voltage_v, 18.0);
+    assert_eq!(with.settings.plant_actuation.motor, None);
     assert_eq!(with.settings.plant_limits, Some(LimitMode::Voltage));
-    assert_eq!(with.unsupported.len(), 2);
+    assert!(with.unsupported.is_empty());
+
+    let test_only = overlay("fr-calf-torque-offset=1.0")
+        .env_settings(&base, EnvOverlayOptions::default())
+        .unwrap();
+    assert_eq!(test_only.unsupported.len(), 1);
+    let err = test_only.require_complete().unwrap_err();
+    assert!(matches!(err, Error::UnsupportedByEnv { .. }));
 
     let p = overlay("power-limit=1000")
         .env_settings(
