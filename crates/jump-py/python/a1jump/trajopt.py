@@ -32,7 +32,8 @@ def solve_jump(
         ``status`` ("converged", "max-iterations", ...: non-convergence is not an error),
         ``stats`` (iterations, ``violation_inf`` = max-norm constraint violation, cost, time),
         ``goal``, ``peak_voltage_v``, ``peak_power_w``, ``max_foot_drift_m``, and the knots as
-        arrays: ``t_s`` (K,), ``phase`` (K,) names, ``q``/``qd``/``qdd`` (K, 7) as
+        arrays: ``t_s`` (K,), ``phase`` (K,) names, ``midpoint`` (K,) bool (the Hermite-Simpson
+        interval midpoints; False for grid knots), ``q``/``qd``/``qdd`` (K, 7) as
         ``[x, z, pitch, thigh_F, calf_F, thigh_R, calf_R]``, ``tau_nm`` (K, 4) planar torques,
         ``force_n`` (K, 2, 2) front/rear foot forces (world x, z; NaN when not in contact).
 
@@ -52,6 +53,7 @@ def solve_jump(
     solution.update(
         t_s=np.array([k["t_s"] for k in knots], dtype=np.float64),
         phase=[k["phase"] for k in knots],
+        midpoint=np.array([k.get("midpoint", False) for k in knots], dtype=bool),
         q=np.array([k["q"] for k in knots], dtype=np.float64),
         qd=np.array([k["qd"] for k in knots], dtype=np.float64),
         qdd=np.array([k["qdd"] for k in knots], dtype=np.float64),

@@ -22,7 +22,10 @@ def test_solve_jump_returns_the_knots_as_arrays(short_solve):
     assert sol["status"] == "max-iterations" and sol["stats"]["iterations"] == 2
     assert sol["goal"] == {"x_m": 0.6, "z_m": 0.2}
     k = sol["t_s"].shape[0]
-    assert k == 51 + 31 + 41  # knots per phase, switch instants duplicated
+    grid = ~sol["midpoint"]
+    # Grid knots per phase (switch instants duplicated) plus one Hermite-Simpson midpoint in
+    # each of the 50 + 30 + 40 intervals.
+    assert grid.sum() == 51 + 31 + 41 and sol["midpoint"].sum() == 50 + 30 + 40
     assert sol["q"].shape == sol["qd"].shape == sol["qdd"].shape == (k, 7)
     assert sol["tau_nm"].shape == (k, 4) and sol["force_n"].shape == (k, 2, 2)
     assert np.all(np.diff(sol["t_s"]) >= 0.0) and sol["t_s"][0] == 0.0
@@ -31,7 +34,7 @@ def test_solve_jump_returns_the_knots_as_arrays(short_solve):
     assert abs(sol["q"][0, 2]) < 1e-6
     # Forces only in contact: the flight knots have none (NaN) for both feet.
     flight = [i for i, p in enumerate(sol["phase"]) if p == "flight"]
-    assert len(flight) == 41 and np.isnan(sol["force_n"][flight]).all()
+    assert len(flight) == 41 + 40 and np.isnan(sol["force_n"][flight]).all()
     assert np.isfinite(sol["force_n"][0]).all()
     assert path.is_file() and path.stat().st_size > 10_000
 
