@@ -29,7 +29,7 @@
 use std::time::Instant;
 
 use crate::error::Result;
-use crate::qp::{QpOutcome, QpSolver};
+use crate::qp::{QpBackend, QpOutcome, QpSolver};
 use crate::settings::HessianApproximation;
 use crate::transcription::Transcription;
 use crate::transcription::eval::Triplets;
@@ -168,8 +168,10 @@ pub(crate) fn run(
     timing.jacobian_s += t.elapsed().as_secs_f64();
     let (hr, hc) = tr.hessian_pattern();
     let elastic = tr.nonlinear_rows();
+    let backend = QpBackend::from_env();
     let mut qp = QpSolver::new(
         tr.n, &elastic, &tr.c_lo, &tr.c_up, &tr.x_lo, &tr.x_up, &jac.rows, &jac.cols, &hr, &hc,
+        backend,
     )?;
     // the same QP without elastic slacks (a third smaller KKT system), used while the
     // linearizations stay consistent; an infeasible or failed plain QP falls back to the elastic
@@ -184,6 +186,7 @@ pub(crate) fn run(
         &jac.cols,
         &hr,
         &hc,
+        backend,
     )?;
     let mut use_plain = false;
     let mut y = vec![0.0; tr.m()];
@@ -237,7 +240,7 @@ pub(crate) fn run(
         let mut solved = if use_plain {
             plain.solve(&x, &c, &jac.vals, &h, &g, rho)?
         } else {
-            QpOutcome::Failed(clarabel::solver::SolverStatus::Unsolved)
+            QpOutcome::Failed("not tried".into())
         };
         let plain_step = matches!(solved, QpOutcome::Solved(_));
         if !plain_step {

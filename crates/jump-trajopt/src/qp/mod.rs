@@ -1,17 +1,47 @@
-//! The one adapter between the SQP's sparse matrices (faer) and the QP solver (clarabel).
+//! The one adapter between the SQP's sparse matrices (faer) and the QP solvers: the own
+//! interior-point method ([`ipm`], default) and clarabel (reference and option).
 //!
 //! The QP of an SQP iteration, in the step `d`:
 //! `min 1/2 d^T P d + g^T d` s.t. `lo <= c + J d <= up` and `x_lo <= x + d <= x_up`.
 //! Equality rows (and fixed variables) go to clarabel's zero cone, every finite one-sided bound to
 //! its nonnegative cone. The pattern of `J` and `P` never changes, so the stacked constraint
 //! matrix and its faer argsort are built once, clarabel is set up once, and later iterations only
-//! overwrite values (`update_P/A/q/b`), reusing clarabel's symbolic factorization.
+//! overwrite values (`update_P/A/q/b`), reusing clarabel's symbolic factorization; the own
+//! solver analyses its reduced KKT pattern once as well ([`ipm::Ipm::new`]).
+//!
+//! Both backends get the same data (clarabel's `A x + s = b`, `s` in zero x nonnegative cones).
+//! The backend is [`QpBackend::InteriorPoint`] unless the environment variable
+//! `JUMP_TRAJOPT_QP=clarabel` says otherwise (a stop-gap until `SqpSettings` carries the choice).
+
+pub(crate) mod ipm;
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use faer::sparse::{Argsort, Pair, SparseColMat, SymbolicSparseColMat};
 
 use crate::error::{Error, Result};
+use ipm::{Ipm, IpmSettings, IpmStatus};
+
+/// Which QP solver the SQP uses.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum QpBackend {
+    /// The own primal-dual interior-point method on the reduced KKT system ([`ipm`]).
+    #[default]
+    InteriorPoint,
+    /// Clarabel (general conic interior point, QDLDL on the full KKT system).
+    Clarabel,
+}
+
+impl QpBackend {
+    /// The backend named by `JUMP_TRAJOPT_QP` (`clarabel` or `interior-point`), else the default.
+    pub(crate) fn from_env() -> Self {
+        match std::env::var("JUMP_TRAJOPT_QP").as_deref() {
+            Ok("clarabel") => Self::Clarabel,
+            _ => Self::InteriorPoint,
+        }
+    }
+}
 
 /// Where a row of clarabel's `A` comes from.
 #[derive(Clone, Copy, Debug)]
@@ -46,15 +76,14 @@ pub(crate) enum QpOutcome {
     Solved(QpStep),
     /// Clarabel certified the linearization infeasible.
     Infeasible,
-    /// Clarabel failed (numerical trouble, iteration limit).
-    Failed(SolverStatus),
+    /// The QP solver failed (numerical trouble, iteration limit): its status.
+    Failed(String),
 }
 
 /// The QP structure of one transcription: built once, solved every SQP iteration.
 pub(crate) struct QpSolver {
     n: usize,
     n_slack: usize,
-    m_rows: usize,
     sources: Vec<RowSource>,
     /// For each Jacobian triplet: the A-rows it feeds (index into `a_vals`, sign).
     a_from_jac: Vec<(usize, f64)>,
@@ -67,7 +96,9 @@ pub(crate) struct QpSolver {
     p_argsort: Argsort<usize>,
     n_zero: usize,
     row_of_source: Vec<[Option<usize>; 2]>,
+    backend: QpBackend,
     solver: Option<DefaultSolver<f64>>,
+    ipm: Option<Ipm>,
 }
 
 impl QpSolver {
@@ -86,6 +117,7 @@ impl QpSolver {
         jac_cols: &[usize],
         hess_rows: &[usize],
         hess_cols: &[usize],
+        backend: QpBackend,
     ) -> Result<Self> {
         let m_rows = c_lo.len();
         let mut zero = Vec::new();
@@ -214,7 +246,6 @@ impl QpSolver {
         Ok(Self {
             n,
             n_slack,
-            m_rows,
             sources,
             a_from_jac,
             a_jac_start,
@@ -226,7 +257,9 @@ impl QpSolver {
             p_argsort,
             n_zero,
             row_of_source,
+            backend,
             solver: None,
+            ipm: None,
         })
     }
 
@@ -281,6 +314,9 @@ impl QpSolver {
                 RowSource::Slack { .. } => 0.0,
             })
             .collect();
+        if self.backend == QpBackend::InteriorPoint {
+            return self.solve_ipm(&p, &g, &a, &b);
+        }
         match self.solver.as_mut() {
             Some(solver) => {
                 let upd = |e: clarabel::solver::DataUpdateError| Error::QpSetup {
@@ -329,23 +365,80 @@ impl QpSolver {
             SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
                 return Ok(QpOutcome::Infeasible);
             }
-            other => return Ok(QpOutcome::Failed(other)),
+            other => return Ok(QpOutcome::Failed(format!("clarabel: {other:?}"))),
         }
-        let mut y = vec![0.0; self.m_rows];
-        for (r, slots) in self.row_of_source.iter().enumerate() {
-            let zu = slots[0].map_or(0.0, |a| sol.z[a]);
-            let zl = slots[1].map_or(0.0, |a| sol.z[a]);
-            y[r] = zu - zl;
+        Ok(QpOutcome::Solved(step_from(
+            &self.row_of_source,
+            self.n,
+            &sol.x,
+            &sol.z,
+            sol.iterations,
+        )))
+    }
+
+    fn solve_ipm(
+        &mut self,
+        p: &SparseColMat<usize, f64>,
+        g: &[f64],
+        a: &SparseColMat<usize, f64>,
+        b: &[f64],
+    ) -> Result<QpOutcome> {
+        if self.ipm.is_none() {
+            let (ps, as_) = (p.symbolic(), a.symbolic());
+            self.ipm = Some(Ipm::new(
+                self.n + self.n_slack,
+                self.sources.len(),
+                self.n_zero,
+                ps.col_ptr(),
+                ps.row_idx(),
+                as_.col_ptr(),
+                as_.row_idx(),
+                IpmSettings::default(),
+            )?);
         }
-        let slack_l1 = sol.x[self.n..].iter().map(|v| v.max(0.0)).sum();
-        let slack_inf = sol.x[self.n..].iter().fold(0.0f64, |m, v| m.max(*v));
-        Ok(QpOutcome::Solved(QpStep {
-            d: sol.x[..self.n].to_vec(),
-            y,
-            iterations: sol.iterations,
-            slack_l1,
-            slack_inf,
-        }))
+        let Some(ipm) = self.ipm.as_mut() else {
+            return Err(Error::QpSetup {
+                reason: "interior-point solver missing".into(),
+            });
+        };
+        let sol = ipm.solve(p.val(), g, a.val(), b);
+        Ok(match sol.status {
+            IpmStatus::Solved | IpmStatus::AlmostSolved => QpOutcome::Solved(step_from(
+                &self.row_of_source,
+                self.n,
+                &sol.x,
+                &sol.z,
+                sol.iterations,
+            )),
+            IpmStatus::PrimalInfeasible => QpOutcome::Infeasible,
+            other => QpOutcome::Failed(format!("interior point: {other:?}")),
+        })
+    }
+}
+
+/// The SQP step from a QP solution in clarabel's form (`x` with slack columns, `z` per A-row):
+/// row multipliers `y_r = z_upper - z_lower`, and the elastic slacks.
+fn step_from(
+    row_of_source: &[[Option<usize>; 2]],
+    n: usize,
+    x: &[f64],
+    z: &[f64],
+    iterations: u32,
+) -> QpStep {
+    let mut y = vec![0.0; row_of_source.len()];
+    for (r, slots) in row_of_source.iter().enumerate() {
+        let zu = slots[0].map_or(0.0, |a| z[a]);
+        let zl = slots[1].map_or(0.0, |a| z[a]);
+        y[r] = zu - zl;
+    }
+    let slack_l1 = x[n..].iter().map(|v| v.max(0.0)).sum();
+    let slack_inf = x[n..].iter().fold(0.0f64, |m, v| m.max(*v));
+    QpStep {
+        d: x[..n].to_vec(),
+        y,
+        iterations,
+        slack_l1,
+        slack_inf,
     }
 }
 
@@ -355,8 +448,16 @@ mod tests {
 
     /// min 1/2 (d0^2 + d1^2) - d0 - d1  s.t. d0 + d1 = 1 (row), d0 <= 0.3 (bound), at x = 0.
     /// Optimum d = (0.3, 0.7); the equality multiplier y satisfies d1 - 1 + y = 0 -> y = 0.3.
+    const BACKENDS: [QpBackend; 2] = [QpBackend::InteriorPoint, QpBackend::Clarabel];
+
     #[test]
     fn small_qp_with_known_optimum() {
+        for backend in BACKENDS {
+            small_qp_with_known_optimum_on(backend);
+        }
+    }
+
+    fn small_qp_with_known_optimum_on(backend: QpBackend) {
         let mut qp = QpSolver::new(
             2,
             &[false],
@@ -368,6 +469,7 @@ mod tests {
             &[0, 1],
             &[0, 1],
             &[0, 1],
+            backend,
         )
         .unwrap();
         for _ in 0..2 {
@@ -396,6 +498,12 @@ mod tests {
 
     #[test]
     fn infeasible_qp_is_reported() {
+        for backend in BACKENDS {
+            infeasible_qp_is_reported_on(backend);
+        }
+    }
+
+    fn infeasible_qp_is_reported_on(backend: QpBackend) {
         // d0 = 1 as a row but d0 <= 0.5 as a bound
         let mut qp = QpSolver::new(
             1,
@@ -408,16 +516,23 @@ mod tests {
             &[0],
             &[0],
             &[0],
+            backend,
         )
         .unwrap();
         let out = qp
             .solve(&[0.0], &[0.0], &[1.0], &[1.0], &[0.0], 1.0)
             .unwrap();
-        assert!(matches!(out, QpOutcome::Infeasible), "{out:?}");
+        assert!(matches!(out, QpOutcome::Infeasible), "{backend:?}: {out:?}");
     }
 
     #[test]
     fn elastic_row_makes_the_qp_feasible_and_prices_the_violation() {
+        for backend in BACKENDS {
+            elastic_on(backend);
+        }
+    }
+
+    fn elastic_on(backend: QpBackend) {
         // same conflict, the row elastic with penalty 10: d0 = 0.5, slack 0.5
         let mut qp = QpSolver::new(
             1,
@@ -430,6 +545,7 @@ mod tests {
             &[0],
             &[0],
             &[0],
+            backend,
         )
         .unwrap();
         let QpOutcome::Solved(s) = qp
