@@ -2,7 +2,7 @@
 
 use faer::traits::pulp::Arch;
 
-use crate::Scalar;
+use crate::{Buffer, Scalar};
 
 /// Adam hyper-parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -31,13 +31,13 @@ impl AdamConfig {
 
 /// Adam state for one flat parameter vector.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Adam<T> {
+pub struct Adam<T: Scalar> {
     /// Hyper-parameters.
     pub config: AdamConfig,
     /// First moments.
-    pub m: Vec<T>,
+    pub m: Buffer<T>,
     /// Second moments.
-    pub v: Vec<T>,
+    pub v: Buffer<T>,
     /// Steps taken.
     pub t: u64,
 }
@@ -47,8 +47,8 @@ impl<T: Scalar> Adam<T> {
     pub fn new(config: AdamConfig, n: usize) -> Self {
         Self {
             config,
-            m: vec![T::of(0.0); n],
-            v: vec![T::of(0.0); n],
+            m: Buffer::zeroed(n),
+            v: Buffer::zeroed(n),
             t: 0,
         }
     }

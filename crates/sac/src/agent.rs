@@ -360,14 +360,14 @@ impl Agent {
             l.targets[k].params_mut().copy_from_slice(&r.f32(name, nq)?);
         }
         l.log_alpha = r.f32("log_alpha", 1)?;
-        l.adam_actor.m = r.f32("adam_actor_m", na)?;
-        l.adam_actor.v = r.f32("adam_actor_v", na)?;
-        l.adam_critics[0].m = r.f32("adam_critic0_m", nq)?;
-        l.adam_critics[0].v = r.f32("adam_critic0_v", nq)?;
-        l.adam_critics[1].m = r.f32("adam_critic1_m", nq)?;
-        l.adam_critics[1].v = r.f32("adam_critic1_v", nq)?;
-        l.adam_alpha.m = r.f32("adam_alpha_m", 1)?;
-        l.adam_alpha.v = r.f32("adam_alpha_v", 1)?;
+        l.adam_actor.m = r.f32("adam_actor_m", na)?.into();
+        l.adam_actor.v = r.f32("adam_actor_v", na)?.into();
+        l.adam_critics[0].m = r.f32("adam_critic0_m", nq)?.into();
+        l.adam_critics[0].v = r.f32("adam_critic0_v", nq)?.into();
+        l.adam_critics[1].m = r.f32("adam_critic1_m", nq)?.into();
+        l.adam_critics[1].v = r.f32("adam_critic1_v", nq)?.into();
+        l.adam_alpha.m = r.f32("adam_alpha_m", 1)?.into();
+        l.adam_alpha.v = r.f32("adam_alpha_v", 1)?.into();
         [
             l.adam_actor.t,
             l.adam_critics[0].t,

@@ -89,7 +89,7 @@ struct Workspace<T> {
 
 /// Networks, temperature and optimizer states of SAC.
 #[derive(Clone, Debug)]
-pub struct Learner<T> {
+pub struct Learner<T: Scalar> {
     /// Policy network: obs -> `[mean | log_std]`.
     pub actor: Mlp<T>,
     /// Twin critics: `[obs | action]` -> Q.
@@ -527,7 +527,7 @@ fn policy_sample<T: Scalar>(
 }
 
 /// What a critic's backward pass does with the parameter gradient.
-enum CriticOut<'a, T> {
+enum CriticOut<'a, T: Scalar> {
     /// Write it here.
     Grad(&'a mut [T]),
     /// Apply an Adam step fused into the backward pass, and the Polyak update of the target

@@ -2,6 +2,7 @@
 
 mod adam;
 mod agent;
+mod buffer;
 pub mod checkpoint;
 mod env;
 mod error;
@@ -19,6 +20,7 @@ mod trainer;
 
 pub use adam::{Adam, AdamConfig, polyak};
 pub use agent::Agent;
+pub use buffer::Buffer;
 pub use env::{Env, Step};
 pub use error::{Error, Result};
 pub use learner::{Batch, Learner, UpdateConfig, UpdateStats};

@@ -12,6 +12,7 @@ use faer::{Accum, MatMut, MatRef, Par};
 use serde::{Deserialize, Serialize};
 
 use crate::adam::{Adam, AdamStep};
+use crate::buffer::Buffer;
 use crate::{Rng, Scalar};
 
 /// Hidden-layer nonlinearity.
@@ -66,10 +67,10 @@ impl Activation {
 
 /// A multi-layer perceptron; see the module docs for the parameter layout.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Mlp<T> {
+pub struct Mlp<T: Scalar> {
     sizes: Vec<usize>,
     activation: Activation,
-    params: Vec<T>,
+    params: Buffer<T>,
 }
 
 /// Per-batch buffers of one network: layer outputs kept for the backward pass, plus scratch.
@@ -151,7 +152,7 @@ impl<T: Scalar> Mlp<T> {
         Self {
             sizes: sizes.to_vec(),
             activation,
-            params,
+            params: params.into(),
         }
     }
 
@@ -175,7 +176,7 @@ impl<T: Scalar> Mlp<T> {
         Ok(Self {
             sizes: sizes.to_vec(),
             activation,
-            params,
+            params: params.into(),
         })
     }
 
@@ -357,6 +358,29 @@ impl<T: Scalar> Mlp<T> {
     }
 }
 
+/// Weight matrices at least this large are read once in order ([`touch`]) before the product
+/// that needs their transpose.
+const TOUCH_MIN_WEIGHTS: usize = 1 << 16;
+
+/// Reads one element per cache line of `w`, in order, and discards the sum.
+///
+/// The input gradient `dZ W^T` reads `W` across its columns (4 neighbouring elements of each
+/// column in turn, columns 2 kB apart at 512 inputs), a pattern the hardware prefetcher does not
+/// follow: when `W` has left the core's L2 cache, faer's kernel waits on memory and runs at 55-80
+/// GFLOP/s instead of 105-115. A sequential pass first (a 1 MB matrix in 10-40 us, which the
+/// prefetcher streams) brings it back into L2/L3; measured in the update, the five 64x512x512
+/// input-gradient products together got 0.3-0.6 ms faster. See the crate README.
+fn touch<T: Scalar>(w: &[T]) {
+    let step = (64 / std::mem::size_of::<T>()).max(1);
+    let mut acc = T::of(0.0);
+    let mut i = 0;
+    while i < w.len() {
+        acc += w[i];
+        i += step;
+    }
+    std::hint::black_box(acc);
+}
+
 /// Output columns per block of the weight gradient: the block (`n_in x 128`, 365 kB for
 /// `n_in = 712`) stays in the core's L2 cache between its matrix product and its Adam step.
 const GRAD_BLOCK_COLS: usize = 128;
@@ -396,7 +420,7 @@ impl<T> GradSink<T> for StoreGrad<'_, T> {
 }
 
 /// Applies an Adam step (and a Polyak target update) to each gradient block as it arrives.
-struct StepGrad<'a, 'k, T> {
+struct StepGrad<'a, 'k, T: Scalar> {
     params: &'a mut [T],
     adam: &'a mut Adam<T>,
     k: &'k AdamStep<T>,
@@ -475,6 +499,9 @@ fn backward_core<T: Scalar, S: GradSink<T>>(
             let dz = mat(cur, batch, n_out);
             if l > 0 {
                 nxt.resize(batch * n_in, T::of(0.0));
+                if n_in * n_out >= TOUCH_MIN_WEIGHTS {
+                    touch(&sink.params()[w_off..b_off]);
+                }
                 matmul(
                     mat_mut(nxt, batch, n_in),
                     Accum::Replace,

@@ -8,7 +8,14 @@ use faer::traits::pulp::Arch;
 /// Implemented for `f32` (training; uses a vectorized rational `tanh`) and `f64` (gradient checks;
 /// uses the standard library `tanh`).
 pub trait Scalar:
-    RealField + Copy + Default + core::ops::Neg<Output = Self> + Send + Sync + 'static
+    RealField
+    + Copy
+    + Default
+    + core::ops::Neg<Output = Self>
+    + faer::traits::pulp::bytemuck::Pod
+    + Send
+    + Sync
+    + 'static
 {
     /// Converts from `f64` (rounding).
     fn of(x: f64) -> Self;
