@@ -84,6 +84,20 @@ pub struct SolveTiming {
     pub line_search_s: f64,
 }
 
+/// After a failed plain QP, the elastic QP is used for this many iterations before the plain
+/// one is tried again (a failed plain QP costs a whole extra QP solve).
+const PLAIN_RETRY_AFTER: usize = 5;
+
+/// The non-monotone watchdog turns monotone after this many iterations...
+const MONOTONE_AFTER: usize = 40;
+/// ... or when the violation (max norm, at most [`STALL_BELOW`]) is not below [`STALL_RATIO`]
+/// times its value `STALL_WINDOW` iterations earlier.
+const STALL_WINDOW: usize = 10;
+/// See [`STALL_WINDOW`].
+const STALL_RATIO: f64 = 0.5;
+/// The stall test applies only near feasibility (violation below this, natural units).
+const STALL_BELOW: f64 = 1e-3;
+
 pub(crate) struct SqpResult {
     pub(crate) x: Vec<f64>,
     pub(crate) status: SolveStatus,
@@ -189,11 +203,13 @@ pub(crate) fn run(
         backend,
     )?;
     let mut use_plain = false;
+    let mut plain_blocked = 0usize;
     let mut y = vec![0.0; tr.m()];
     let mut rho = s.initial_penalty;
     let mut nu: Option<f64> = None;
     let mut recent: Vec<(f64, f64)> = Vec::new();
     let mut monotone = false;
+    let mut viol_history: Vec<f64> = Vec::new();
     let mut bfgs: Option<Vec<nalgebra::DMatrix<f64>>> = None;
     let mut stuck = 0usize;
     // adaptive proximal regularization (Levenberg-Marquardt style): grows when the line search
@@ -243,6 +259,10 @@ pub(crate) fn run(
             QpOutcome::Failed("not tried".into())
         };
         let plain_step = matches!(solved, QpOutcome::Solved(_));
+        if use_plain && !plain_step {
+            // an inconsistent (or failed) plain QP: stay with the elastic one for a while
+            plain_blocked = PLAIN_RETRY_AFTER;
+        }
         if !plain_step {
             solved = qp.solve(&x, &c, &jac.vals, &h, &g, rho)?;
         }
@@ -307,6 +327,20 @@ pub(crate) fn run(
         // `nonmonotone_memory` iterates, evaluated with the current penalty (a watchdog against
         // the Maratos effect; backtracking stays monotone)
         if model_decrease.abs() <= 10.0 * s.optimality_tol * (1.0 + f.abs()) {
+            monotone = true;
+        }
+        // ... or after MONOTONE_AFTER iterations, or when the violation stalls: the watchdog
+        // lets the violation hover at 1e-5 on the platform jumps (round 2), a monotone search
+        // converges them
+        viol_history.push(viol_inf);
+        if !monotone
+            && (it >= MONOTONE_AFTER
+                || (it >= STALL_WINDOW
+                    && viol_inf > s.violation_tol
+                    && viol_inf <= STALL_BELOW
+                    && viol_inf > STALL_RATIO * viol_history[it - STALL_WINDOW]))
+        {
+            tracing::debug!(it, viol_inf, "line search turns monotone");
             monotone = true;
         }
         recent.push((f, viol_one));
@@ -411,7 +445,8 @@ pub(crate) fn run(
         if step.slack_inf > s.violation_tol && step.slack_inf > 0.1 * viol_inf {
             rho = (rho * 10.0).min(s.max_penalty);
         }
-        use_plain = s.plain_qp && step.slack_inf <= s.violation_tol;
+        plain_blocked = plain_blocked.saturating_sub(1);
+        use_plain = s.plain_qp && step.slack_inf <= s.violation_tol && plain_blocked == 0;
         reg = if full_step {
             (reg / 4.0).max(s.min_regularization)
         } else {

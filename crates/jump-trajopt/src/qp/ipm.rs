@@ -14,10 +14,17 @@
 //! regularization, then iterative refinement against the unregularized system). The data are
 //! Ruiz-equilibrated per solve.
 //!
+//! Warm start (SQP): the step `x = 0`, the previous QP's multipliers (rescaled to this QP's
+//! equilibration) and the slacks `h` of the current point, slacks and inequality multipliers
+//! floored at `warm_start_floor`; this halves the interior-point iterations per SQP iteration
+//! (about 28 -> 12-16 on the jump QPs), the first QP starts from Mehrotra's heuristic point.
+//!
 //! Statuses: solved; almost solved (tolerances x100 when the iteration limit or a vanishing step
 //! ends the run); primal infeasible (a Farkas certificate `A^T z = 0`, `b^T z < 0`, `z` in the
-//! dual cone, found to tolerance on the normalized multipliers); iteration limit; numerical
-//! failure. It never loops beyond `max_iter`.
+//! dual cone, found to tolerance on the normalized multipliers); stalled (the rows are linear,
+//! so three long steps that do not cut the primal residual mean inconsistent linearized
+//! equalities: the SQP then falls back to its elastic QP); iteration limit; numerical failure.
+//! It never loops beyond `max_iter`.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
@@ -42,18 +49,22 @@ pub(crate) struct IpmSettings {
     pub(crate) tol_gap_abs: f64,
     /// Relative duality-gap tolerance.
     pub(crate) tol_gap_rel: f64,
-    /// Primal tolerance accepted (status almost solved) when the primal residual stalls.
-    pub(crate) reduced_tol_feas: f64,
     /// Tolerance of the primal infeasibility certificate.
     pub(crate) tol_infeas: f64,
-    /// Static regularization of the KKT diagonal (primal `+`, dual `-`).
+    /// Static regularization of the primal KKT diagonal (`+dp`).
     pub(crate) static_reg: f64,
+    /// Static regularization of the dual (equality) KKT diagonal (`-dd`).
+    pub(crate) static_reg_dual: f64,
     /// Iterative refinement steps per KKT solve (at most).
     pub(crate) refine_steps: usize,
     /// Refinement stops when the KKT residual is below this, relative to the right-hand side.
     pub(crate) refine_tol: f64,
     /// Ruiz equilibration passes.
     pub(crate) equilibrate_passes: usize,
+    /// Start from the previous QP's multipliers and a zero step (SQP warm start).
+    pub(crate) warm_start: bool,
+    /// Smallest initial slack and inequality multiplier of a warm start (equilibrated units).
+    pub(crate) warm_start_floor: f64,
 }
 
 impl Default for IpmSettings {
@@ -63,12 +74,14 @@ impl Default for IpmSettings {
             tol_feas: 1e-8,
             tol_gap_abs: 1e-8,
             tol_gap_rel: 1e-8,
-            reduced_tol_feas: 1e-4,
             tol_infeas: 1e-8,
             static_reg: 1e-8,
+            static_reg_dual: 1e-8,
             refine_steps: 4,
             refine_tol: 1e-10,
             equilibrate_passes: 10,
+            warm_start: true,
+            warm_start_floor: 1e-2,
         }
     }
 }
@@ -143,6 +156,8 @@ pub(crate) struct Ipm {
     perm_inv: Vec<usize>,
     work: Vec<f64>,
     work2: Vec<f64>,
+    /// Multipliers of the last solved QP (warm start of the next one).
+    last_z: Option<Vec<f64>>,
     /// Triangular solves of the current QP (diagnostics).
     backsolves: usize,
     mem: MemBuffer,
@@ -283,12 +298,10 @@ impl Ipm {
             }
         }
         let diag_pos = (0..dim).map(|i| pos(i, i)).collect();
+        // faer picks simplicial for these KKT systems (~0.3M factor entries); forcing its
+        // supernodal variant was 2x slower per solve
         let params = CholeskySymbolicParams {
-            supernodal_flop_ratio_threshold: match std::env::var("JUMP_TRAJOPT_KKT").as_deref() {
-                Ok("simplicial") => SupernodalThreshold::FORCE_SIMPLICIAL,
-                Ok("supernodal") => SupernodalThreshold::FORCE_SUPERNODAL,
-                _ => SupernodalThreshold::AUTO,
-            },
+            supernodal_flop_ratio_threshold: SupernodalThreshold::AUTO,
             ..Default::default()
         };
         let chol = factorize_symbolic_cholesky(
@@ -337,6 +350,7 @@ impl Ipm {
             work: vec![0.0; dim],
             work2: vec![0.0; dim],
             backsolves: 0,
+            last_z: None,
             mem,
         })
     }
@@ -430,7 +444,7 @@ impl Ipm {
 
     /// Assemble the reduced KKT values for weights `w` (per inequality row) and factorize.
     fn factor(&mut self, p: &[f64], a: &[f64], w: &[f64]) -> bool {
-        let dp = self.settings.static_reg;
+        let (dp, dd) = (self.settings.static_reg, self.settings.static_reg_dual);
         self.kkt_vals.iter_mut().for_each(|v| *v = 0.0);
         for (k, &pos) in self.p_pos.iter().enumerate() {
             self.kkt_vals[pos] += p[k];
@@ -444,7 +458,7 @@ impl Ipm {
             self.kkt_vals[t.pos] += w[t.row] * a[t.a] * a[t.b];
         }
         for (i, &pos) in self.diag_pos.iter().enumerate() {
-            self.kkt_vals[pos] += if i < self.n { dp } else { -dp };
+            self.kkt_vals[pos] += if i < self.n { dp } else { -dd };
         }
         let mat = SparseColMatRef::new(self.kkt_symbolic.as_ref(), &self.kkt_vals);
         let reg = LdltRegularization {
@@ -486,9 +500,9 @@ impl Ipm {
             }
             out[j] += acc;
         }
-        let dp = self.settings.static_reg;
+        let (dp, dd) = (self.settings.static_reg, self.settings.static_reg_dual);
         for (o, (&sg, &vi)) in out.iter_mut().zip(self.signs.iter().zip(v)) {
-            *o -= f64::from(sg) * dp * vi;
+            *o -= if sg > 0 { dp * vi } else { -dd * vi };
         }
     }
 
@@ -532,6 +546,31 @@ impl Ipm {
 
     fn backsolve(&mut self, v: &mut [f64]) {
         self.backsolves += 1;
+        if let SymbolicCholeskyRaw::Simplicial(sym) = self.chol.raw() {
+            // L D L^T with unit L stored by columns, the pivot D_j first in column j
+            let f = sym.factor();
+            let (cp, ri, l) = (f.col_ptr(), f.row_idx(), &self.l_vals);
+            let n = v.len();
+            for j in 0..n {
+                let vj = v[j];
+                if vj != 0.0 {
+                    for k in cp[j] + 1..cp[j + 1] {
+                        v[ri[k]] -= l[k] * vj;
+                    }
+                }
+            }
+            for j in 0..n {
+                v[j] /= l[cp[j]];
+            }
+            for j in (0..n).rev() {
+                let mut acc = v[j];
+                for k in cp[j] + 1..cp[j + 1] {
+                    acc -= l[k] * v[ri[k]];
+                }
+                v[j] = acc;
+            }
+            return;
+        }
         let dim = v.len();
         let ldlt = LdltRef::new(&self.chol, &self.l_vals);
         let stack = MemStack::new(&mut self.mem);
@@ -576,44 +615,64 @@ impl Ipm {
         let dim = n + nz;
         let st = self.settings.clone();
 
-        // initial point: [P + G^T G, A_z^T; A_z, 0] [x; y] = [-q + G^T h; b_z], s = h - G x
-        let mut gth_full = vec![0.0; m];
-        gth_full[nz..].copy_from_slice(h);
-        let mut gth = vec![0.0; n];
-        self.at_mul(&as_, &gth_full, &mut gth);
-        let mut rhs = vec![0.0; dim];
-        for j in 0..n {
-            rhs[j] = -qs[j] + gth[j];
-        }
-        rhs[n..].copy_from_slice(bz);
-        if !self.factor(&ps, &as_, &vec![1.0; mg]) {
-            return fail(IpmStatus::NumericalError, 0);
-        }
         let mut sol = vec![0.0; dim];
-        if !self.kkt_solve(&rhs, &mut sol) {
-            return fail(IpmStatus::NumericalError, 0);
-        }
-        let mut x = sol[..n].to_vec();
-        let mut y = sol[n..].to_vec();
+        let mut rhs = vec![0.0; dim];
+        let tau = st.warm_start_floor;
+        let warm = self
+            .last_z
+            .as_ref()
+            .filter(|lz| st.warm_start && lz.len() == m)
+            .map(|lz| {
+                // the previous QP's multipliers (rescaled to this QP) and the step d = 0, whose
+                // slacks are h; both pushed off the boundary
+                let y: Vec<f64> = (0..nz).map(|r| c * lz[r] / e[r]).collect();
+                let z: Vec<f64> = (nz..m).map(|r| (c * lz[r] / e[r]).max(tau)).collect();
+                let s: Vec<f64> = h.iter().map(|v| v.max(tau)).collect();
+                (vec![0.0; n], y, s, z)
+            });
+        let (mut x, mut y, mut s, mut z) = match warm {
+            Some(w) => w,
+            None => {
+                // [P + G^T G, A_z^T; A_z, 0] [x; y] = [-q + G^T h; b_z], s = h - G x, z = -s
+                let mut gth_full = vec![0.0; m];
+                gth_full[nz..].copy_from_slice(h);
+                let mut gth = vec![0.0; n];
+                self.at_mul(&as_, &gth_full, &mut gth);
+                for j in 0..n {
+                    rhs[j] = -qs[j] + gth[j];
+                }
+                rhs[n..].copy_from_slice(bz);
+                if !self.factor(&ps, &as_, &vec![1.0; mg]) {
+                    return fail(IpmStatus::NumericalError, 0);
+                }
+                if !self.kkt_solve(&rhs, &mut sol) {
+                    return fail(IpmStatus::NumericalError, 0);
+                }
+                let x = sol[..n].to_vec();
+                let y = sol[n..].to_vec();
+                let mut ax = vec![0.0; m];
+                self.a_mul(&as_, &x, &mut ax);
+                let mut s: Vec<f64> = (0..mg).map(|i| h[i] - ax[nz + i]).collect();
+                let mut z: Vec<f64> = s.iter().map(|v| -v).collect();
+                // Mehrotra's shifts: make both positive, then balance the products s_i z_i
+                for v in [&mut s, &mut z] {
+                    let shift = (-1.5 * v.iter().fold(f64::INFINITY, |mn, x| mn.min(*x))).max(0.0);
+                    v.iter_mut().for_each(|x| *x += shift);
+                }
+                let sz = dot(&s, &z);
+                let (ssum, zsum) = (s.iter().sum::<f64>(), z.iter().sum::<f64>());
+                if mg > 0 && sz > 0.0 && ssum > 0.0 && zsum > 0.0 {
+                    let (ds, dz) = (0.5 * sz / zsum, 0.5 * sz / ssum);
+                    s.iter_mut().for_each(|x| *x += ds);
+                    z.iter_mut().for_each(|x| *x += dz);
+                } else {
+                    s.iter_mut().for_each(|x| *x = x.max(1.0));
+                    z.iter_mut().for_each(|x| *x = x.max(1.0));
+                }
+                (x, y, s, z)
+            }
+        };
         let mut ax = vec![0.0; m];
-        self.a_mul(&as_, &x, &mut ax);
-        let mut s: Vec<f64> = (0..mg).map(|i| h[i] - ax[nz + i]).collect();
-        let mut z: Vec<f64> = s.iter().map(|v| -v).collect();
-        // Mehrotra's shifts: make both positive, then balance the products s_i z_i
-        for v in [&mut s, &mut z] {
-            let shift = (-1.5 * v.iter().fold(f64::INFINITY, |mn, x| mn.min(*x))).max(0.0);
-            v.iter_mut().for_each(|x| *x += shift);
-        }
-        let sz = dot(&s, &z);
-        let (ssum, zsum) = (s.iter().sum::<f64>(), z.iter().sum::<f64>());
-        if mg > 0 && sz > 0.0 && ssum > 0.0 && zsum > 0.0 {
-            let (ds, dz) = (0.5 * sz / zsum, 0.5 * sz / ssum);
-            s.iter_mut().for_each(|x| *x += ds);
-            z.iter_mut().for_each(|x| *x += dz);
-        } else {
-            s.iter_mut().for_each(|x| *x = x.max(1.0));
-            z.iter_mut().for_each(|x| *x = x.max(1.0));
-        }
 
         let mut px = vec![0.0; n];
         let mut aty = vec![0.0; n];
@@ -687,15 +746,8 @@ impl Ipm {
             }
             last_res_p = res_p;
             if stall >= 3 {
-                if res_p > st.reduced_tol_feas {
-                    status = IpmStatus::Stalled;
-                    break;
-                }
-                let red = st.reduced_tol_feas;
-                if res_d <= red && (gap <= red || gap <= red * pobj.abs().min(dobj.abs())) {
-                    status = IpmStatus::AlmostSolved;
-                    break;
-                }
+                status = IpmStatus::Stalled;
+                break;
             }
             if it == st.max_iter {
                 break;
@@ -821,6 +873,8 @@ impl Ipm {
         let mut zu = Vec::with_capacity(m);
         zu.extend(y.iter().zip(&e[..nz]).map(|(v, er)| v * er / c));
         zu.extend(z.iter().zip(&e[nz..]).map(|(v, er)| v * er / c));
+        self.last_z =
+            matches!(status, IpmStatus::Solved | IpmStatus::AlmostSolved).then(|| zu.clone());
         IpmSolution {
             status,
             x: xu,

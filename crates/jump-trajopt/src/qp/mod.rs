@@ -402,6 +402,25 @@ impl QpSolver {
             });
         };
         let sol = ipm.solve(p.val(), g, a.val(), b);
+        if sol.status == IpmStatus::AlmostSolved && tracing::enabled!(tracing::Level::TRACE) {
+            // residual rows of A x + s = b on the zero cone
+            let mut r = b.to_vec();
+            let (cp, ri, v) = (a.symbolic().col_ptr(), a.symbolic().row_idx(), a.val());
+            for j in 0..sol.x.len() {
+                for k in cp[j]..cp[j + 1] {
+                    r[ri[k]] -= v[k] * sol.x[j];
+                }
+            }
+            let mut worst: Vec<(f64, usize)> = r[..self.n_zero]
+                .iter()
+                .enumerate()
+                .map(|(i, x)| (x.abs(), i))
+                .collect();
+            worst.sort_by(|a, b| b.0.total_cmp(&a.0));
+            for &(res, i) in worst.iter().take(6) {
+                tracing::trace!(res, row = ?self.sources[i], z = sol.z[i], "equality residual");
+            }
+        }
         Ok(match sol.status {
             IpmStatus::Solved | IpmStatus::AlmostSolved => QpOutcome::Solved(step_from(
                 &self.row_of_source,
