@@ -1,4 +1,4 @@
-//! Records a log with hidden effects and runs the workflow: `cargo run --release -p model-gap --example record_and_analyze -- "payload=1.5" 3` (env WIN, SG, EVERY override the window length, smoothing half-width and sampling interval, in s; TRAJ=<file.json> records a jump instead of the sweep, LIMITS=saturate|voltage-and-power sets its controller limits, NOISE scales the sensor noise, SEED the seed, RATE the log rate in Hz, NOCONTACTS=1 drops the contact columns).
+//! Records a log with hidden effects and runs the workflow: `cargo run --release -p model-gap --example record_and_analyze -- "payload=1.5" 3` (env WIN, SG, EVERY override the window length, smoothing half-width and sampling interval, in s; TRAJ=<file.json> records a jump instead of the sweep, LIMITS=saturate|voltage-and-power sets its controller limits, NOISE scales the sensor noise, SEED the seed, RATE the log rate in Hz, NOCONTACTS=1 drops the contact columns, JUMPS=n concatenates n jumps with seeds SEED, SEED+1, ... and lead-ins 0.2, 0.25, ... s).
 #![allow(clippy::print_stdout, clippy::unwrap_used)]
 use model_gap::{
     Effects, GapSettings, Protocol, RecordSettings, SensorNoise, analyze, load_jump_reference,
@@ -33,7 +33,17 @@ fn main() {
     let log = match std::env::var("TRAJ") {
         Ok(path) => {
             rs.protocol = Protocol::Jump;
-            record_jump(&rs, &load_jump_reference(path).unwrap(), &e).unwrap()
+            let reference = load_jump_reference(path).unwrap();
+            let n: u64 = std::env::var("JUMPS").map_or(1, |s| s.parse().unwrap());
+            let logs = (0..n)
+                .map(|i| {
+                    let mut r = rs.clone();
+                    r.seed += i;
+                    r.jump.lead_in_s += 0.05 * i as f64;
+                    record_jump(&r, &reference, &e).unwrap()
+                })
+                .collect();
+            model_gap::log::MeasuredLog::concat(logs)
         }
         Err(_) => record(&rs, &e).unwrap(),
     };
@@ -74,6 +84,23 @@ fn main() {
     }
     if std::env::var("WINDOWS").is_ok() {
         windows(&a);
+    }
+    println!(
+        "detection {:?}: {} significant windows, excess {:.1} of noise total {:.1} (scale {:.2}, pooled rel var {:.3})",
+        a.detection,
+        a.localized.significant_windows(),
+        a.localized.excess,
+        a.localized.noise_total,
+        a.localized.scale,
+        a.localized.pooled_rel_variance
+    );
+    let mut ws = a.localized.windows.clone();
+    ws.sort_by(|x, y| (y.ratio / y.threshold).total_cmp(&(x.ratio / x.threshold)));
+    for w in ws.iter().take(5) {
+        println!(
+            "  window {} (held {}): cost {:.1} noise {:.1} ratio {:.2} threshold {:.2} dof {:.1}",
+            w.window, w.held_out, w.cost, w.noise_mean, w.ratio, w.threshold, w.dof
+        );
     }
     for i in &a.identified {
         println!("ID {} = {:.4} ci {:?}", i.kind, i.value, i.ci95);

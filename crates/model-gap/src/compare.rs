@@ -109,8 +109,10 @@ pub struct CompareSettings {
     /// Half-width (s; at least 2 rows) of the quadratic Savitzky-Golay smoothing of the window
     /// start state.
     pub smoothing_half_width_s: f64,
-    /// Every `holdout_every`-th window is held out of the fit (2 = alternate windows).
+    /// One window in every `holdout_every` is held out of the fit (2 = half of them).
     pub holdout_every: usize,
+    /// How the held-out windows are chosen.
+    pub split: WindowSplit,
     /// At most this many windows (evenly spread over the log) are used: bounds the time of a
     /// long log (120 = 12 s of data with 0.1 s windows).
     pub max_windows: usize,
@@ -128,11 +130,33 @@ impl Default for CompareSettings {
             sample_interval_s: 0.005,
             smoothing_half_width_s: 0.006,
             holdout_every: 2,
+            split: WindowSplit::StratifiedByResidual,
             max_windows: 120,
             max_sim_timestep_s: 0.001,
             threads: 2,
         }
     }
+}
+
+/// How the windows are split into fit and held-out ones.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WindowSplit {
+    /// In time order: every `holdout_every`-th window is held out.
+    Alternate,
+    /// Stratified by operating region: the windows are ranked by their peak commanded
+    /// mechanical power (sum over the joints of |commanded torque x measured speed|, a quantity
+    /// of the log alone) and cut into consecutive groups of `holdout_every`; one window of each
+    /// group is held out. The few windows where the motors work hardest thus land in the fit
+    /// and the held-out sets alike, instead of all in one by chance.
+    StratifiedByPower,
+    /// Stratified by the nominal model's residual: as `stratified-by-power`, ranked by each
+    /// window's nominal cost over its own noise floor (the localised test's ratio; set by the
+    /// workflow once the nominal model has been compared, before any candidate is fitted, so
+    /// no fitted parameter sees the held-out windows). When the evidence sits in a few windows
+    /// (a limit binding in one push-off), they are shared between fit and held-out sets.
+    #[default]
+    StratifiedByResidual,
 }
 
 /// One shooting window.
@@ -148,6 +172,10 @@ pub struct Window {
     pub init: InitialState,
     /// Commands before the start, oldest first (for the delay line).
     pub past_commands: Vec<[f64; NUM_JOINTS]>,
+    /// Channels whose start value is the row's own rather than the smoothed one (see
+    /// `smoothed_state`): their start carries the full sensor noise, not the smoother's
+    /// reduced noise, and the noise-only simulations perturb them accordingly.
+    pub raw_start: [bool; NUM_CHANNELS],
 }
 
 /// The log prepared for comparison: windows, channel scales.
@@ -232,12 +260,14 @@ fn smoothed_state(
     k: usize,
     m: usize,
     sigma: &[f64; NUM_CHANNELS],
-) -> InitialState {
+) -> (InitialState, [bool; NUM_CHANNELS]) {
     let mut st = sg_state(samples, k, m);
     let raw = &samples[k];
-    let pick = |sm: &mut f64, r: f64, c: usize| {
+    let mut used_raw = [false; NUM_CHANNELS];
+    let mut pick = |sm: &mut f64, r: f64, c: usize| {
         if (*sm - r).abs() > 4.0 * sigma[c] {
             *sm = r;
+            used_raw[c] = true;
         }
     };
     for j in 0..NUM_JOINTS {
@@ -257,7 +287,7 @@ fn smoothed_state(
             33 + c,
         );
     }
-    st
+    (st, used_raw)
 }
 
 fn sg_state(samples: &[Sample], k: usize, m: usize) -> InitialState {
@@ -341,6 +371,61 @@ fn estimate_noise(samples: &[Sample]) -> [f64; NUM_CHANNELS] {
     out
 }
 
+/// Peak commanded mechanical power (W) over rows `k0..k0 + steps`: the largest sum over the
+/// joints of |commanded torque x measured joint speed|.
+fn peak_power_w(samples: &[Sample], k0: usize, steps: usize) -> f64 {
+    samples[k0..(k0 + steps).min(samples.len())]
+        .iter()
+        .map(|s| {
+            s.tau_cmd_nm
+                .iter()
+                .zip(&s.qd_rad_s)
+                .map(|(t, w)| (t * w).abs())
+                .sum::<f64>()
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Which of the windows starting at `starts` are held out (see [`WindowSplit`]).
+fn split_windows(
+    samples: &[Sample],
+    starts: &[(usize, usize)],
+    steps: usize,
+    settings: &CompareSettings,
+) -> Vec<bool> {
+    let k = settings.holdout_every;
+    let n = starts.len();
+    match settings.split {
+        WindowSplit::Alternate => (0..n).map(|i| i % k == 1).collect(),
+        // The residual split starts from the power split (the workflow re-stratifies).
+        WindowSplit::StratifiedByPower | WindowSplit::StratifiedByResidual => {
+            let power: Vec<f64> = starts
+                .iter()
+                .map(|&(_, k0)| peak_power_w(samples, k0, steps))
+                .collect();
+            stratified(&power, k)
+        }
+    }
+}
+
+/// Held-out flags stratified by `key` (largest first): consecutive groups of `k` in key order,
+/// one of each full group held out; which member (in time order) rotates with the group, so
+/// neither the earlier nor the later window of a pair is favoured.
+fn stratified(key: &[f64], k: usize) -> Vec<bool> {
+    let n = key.len();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| key[b].total_cmp(&key[a]).then(a.cmp(&b)));
+    let mut held = vec![false; n];
+    for (g, group) in order.chunks(k).enumerate() {
+        let mut group = group.to_vec();
+        group.sort_unstable();
+        if group.len() == k {
+            held[group[(g + 1) % k]] = true;
+        }
+    }
+    held
+}
+
 impl Prepared {
     /// Cuts `log` into windows and estimates the channel scales.
     ///
@@ -404,17 +489,22 @@ impl Prepared {
                 .map(|i| starts[((2 * i + 1) * available) / (2 * n)])
                 .collect();
         }
+        let held_out = split_windows(s, &starts, steps, settings);
         let windows: Vec<Window> = starts
             .iter()
             .enumerate()
-            .map(|(n, &(seg_start, k0))| Window {
-                start: k0,
-                steps,
-                held_out: n % settings.holdout_every == 1,
-                init: smoothed_state(s, k0, m, &noise_sigma),
-                past_commands: (k0.saturating_sub(history).max(seg_start)..k0)
-                    .map(|k| s[k].tau_cmd_nm)
-                    .collect(),
+            .map(|(n, &(seg_start, k0))| {
+                let (init, raw_start) = smoothed_state(s, k0, m, &noise_sigma);
+                Window {
+                    start: k0,
+                    steps,
+                    held_out: held_out[n],
+                    init,
+                    past_commands: (k0.saturating_sub(history).max(seg_start)..k0)
+                        .map(|k| s[k].tau_cmd_nm)
+                        .collect(),
+                    raw_start,
+                }
             })
             .collect();
         if windows.iter().filter(|w| w.held_out).count() < 1 || windows.len() < 2 {
@@ -440,6 +530,22 @@ impl Prepared {
             scale,
             settings: settings.clone(),
         })
+    }
+
+    /// Re-assigns the held-out windows, stratified by `key` (one value per window, largest
+    /// first; see [`WindowSplit`]). Does nothing with [`WindowSplit::Alternate`] or a `key` of
+    /// the wrong length.
+    pub fn stratify(&mut self, key: &[f64]) {
+        if self.settings.split == WindowSplit::Alternate || key.len() != self.windows.len() {
+            return;
+        }
+        let held = stratified(key, self.settings.holdout_every);
+        if !held.iter().any(|&h| h) {
+            return;
+        }
+        for (w, h) in self.windows.iter_mut().zip(held) {
+            w.held_out = h;
+        }
     }
 
     /// The simulator time step for this log (s).
@@ -571,27 +677,59 @@ fn state_channels(st: &sim_mujoco::RobotState) -> [f64; NUM_CHANNELS] {
 }
 
 impl Prepared {
-    /// The held-out cost a perfect model would have, given the estimated sensor noise: each
-    /// held-out window is simulated twice on `plant`, from its start state and from that state
-    /// perturbed by the noise left after smoothing, and the second run (plus white measurement
-    /// noise) is compared with the first, with the current [`Prepared::weights`].
+    /// The held-out cost a perfect model would have, given the estimated sensor noise: the sum
+    /// of [`Prepared::noise_window_costs`] over the held-out windows.
     /// Deterministic for a given `seed`.
     ///
     /// # Errors
     /// Simulator set-up errors.
     pub fn noise_floor_cost(&self, plant: &Plant, seed: u64) -> Result<f64> {
         let which = self.window_indices(true);
-        let runs = self.noise_runs(plant, seed, &which)?;
-        Ok(which
+        Ok(self.noise_window_costs(plant, seed, &which)?.iter().sum())
+    }
+
+    /// The cost each window `which` would have on a perfect model, for one realization of the
+    /// sensor noise: the window is simulated twice on `plant`, from its start state and from
+    /// that state perturbed by the noise left after smoothing, and the second run is compared
+    /// with the first plus white measurement noise, with the current [`Prepared::weights`].
+    /// Deterministic for a given `seed`.
+    ///
+    /// # Errors
+    /// Simulator set-up errors.
+    pub fn noise_window_costs(
+        &self,
+        plant: &Plant,
+        seed: u64,
+        which: &[usize],
+    ) -> Result<Vec<f64>> {
+        Ok(self
+            .noise_residuals(plant, seed, which)?
             .iter()
-            .zip(&runs)
-            .map(|(&wi, (sq, _))| {
-                sq.iter()
-                    .zip(&self.weights[wi])
-                    .map(|(a, w)| a * w * w)
-                    .sum::<f64>()
-            })
-            .sum())
+            .map(|w| w.iter().map(|r| r.iter().map(|x| x * x).sum::<f64>()).sum())
+            .collect())
+    }
+
+    /// The weighted residuals (as in [`WindowResidual::samples`]) of one noise-only realization
+    /// of each window `which` (see [`Prepared::noise_window_costs`]). A run that goes unstable
+    /// stops there (fewer samples).
+    ///
+    /// # Errors
+    /// Simulator set-up errors.
+    pub fn noise_residuals(
+        &self,
+        plant: &Plant,
+        seed: u64,
+        which: &[usize],
+    ) -> Result<Vec<Vec<[f64; NUM_CHANNELS]>>> {
+        let mut runs = self.noise_runs(plant, seed, which)?;
+        for (&wi, run) in which.iter().zip(runs.iter_mut()) {
+            for r in run.iter_mut() {
+                for (x, w) in r.iter_mut().zip(&self.weights[wi]) {
+                    *x *= w;
+                }
+            }
+        }
+        Ok(runs)
     }
 
     /// Sets [`Prepared::weights`] from `realizations` noise-only simulations of every window on
@@ -609,11 +747,13 @@ impl Prepared {
         let mut acc = vec![([0.0; NUM_CHANNELS], 0usize); which.len()];
         for r in 0..realizations.max(1) {
             let runs = self.noise_runs(plant, seed.wrapping_add(7_777_777 * r as u64), &which)?;
-            for (a, (sq, n)) in acc.iter_mut().zip(runs) {
-                for (x, y) in a.0.iter_mut().zip(sq) {
-                    *x += y;
+            for (a, run) in acc.iter_mut().zip(runs) {
+                for res in &run {
+                    for (x, y) in a.0.iter_mut().zip(res) {
+                        *x += y * y;
+                    }
                 }
-                a.1 += n;
+                a.1 += run.len();
             }
         }
         for (wi, (sq, n)) in acc.iter().enumerate() {
@@ -636,21 +776,21 @@ impl Prepared {
         Ok(())
     }
 
-    /// Noise-only runs of windows `which`: per window, the sum over compared ticks of the
-    /// squared normalized (unweighted) residual per channel, and the number of compared ticks.
+    /// Noise-only runs of windows `which`: per window, the normalized (unweighted) residual of
+    /// every compared tick.
     fn noise_runs(
         &self,
         plant: &Plant,
         seed: u64,
         which: &[usize],
-    ) -> Result<Vec<([f64; NUM_CHANNELS], usize)>> {
+    ) -> Result<Vec<Vec<[f64; NUM_CHANNELS]>>> {
         use rand::SeedableRng;
         use rand_distr::{Distribution, StandardNormal};
         let m = self.smoothing_half_width as f64;
         let sg_var =
             3.0 * (3.0 * m * m + 3.0 * m - 1.0) / ((2.0 * m + 1.0) * (4.0 * m * m + 4.0 * m - 3.0));
         let sg_sd = sg_var.sqrt();
-        let run = |wi: usize| -> Result<([f64; NUM_CHANNELS], usize)> {
+        let run = |wi: usize| -> Result<Vec<[f64; NUM_CHANNELS]>> {
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ (wi as u64 * 7919));
             let mut g = |s: f64| -> f64 {
                 let z: f64 = StandardNormal.sample(&mut rng);
@@ -662,21 +802,24 @@ impl Prepared {
             let mut a = plant.sim()?;
             a.reset(&w.init, &w.past_commands)?;
             let mut init = w.init.clone();
+            // The start's noise: the smoother's where it was used, the row's own elsewhere.
+            let sd = |c: usize| {
+                if w.raw_start[c] { n[c] } else { n[c] * sg_sd }
+            };
             for j in 0..NUM_JOINTS {
-                init.q[j] += g(n[j] * sg_sd);
-                init.qdot[j] += g(n[12 + j] * sg_sd);
+                init.q[j] += g(sd(j));
+                init.qdot[j] += g(sd(12 + j));
             }
             for k in 0..3 {
-                init.base_pos_world[k] += g(n[24 + k] * sg_sd);
-                init.base_lin_vel_world[k] += g(n[30 + k] * sg_sd);
-                init.base_ang_vel_body[k] += g(n[33 + k] * sg_sd);
+                init.base_pos_world[k] += g(sd(24 + k));
+                init.base_lin_vel_world[k] += g(sd(30 + k));
+                init.base_ang_vel_body[k] += g(sd(33 + k));
             }
             let dr = Vector3::new(g(n[27] * sg_sd), g(n[28] * sg_sd), g(n[29] * sg_sd));
             init.base_quat *= UnitQuaternion::from_scaled_axis(dr);
             let mut b = plant.sim()?;
             b.reset(&init, &w.past_commands)?;
-            let mut sq = [0.0; NUM_CHANNELS];
-            let mut count = 0;
+            let mut out = Vec::with_capacity(w.steps / self.sample_every + 1);
             for k in 0..w.steps {
                 let cmd = &s[w.start + k].tau_cmd_nm;
                 if a.tick(cmd).is_err() || b.tick(cmd).is_err() {
@@ -693,13 +836,9 @@ impl Prepared {
                 }
                 let dq = Vector3::new(g(n[27]), g(n[28]), g(n[29]));
                 let mq = a.state().base_quat * UnitQuaternion::from_scaled_axis(dq);
-                let r = residual(b.state(), &mc, &mq, &self.scale);
-                for (x, y) in sq.iter_mut().zip(r) {
-                    *x += y * y;
-                }
-                count += 1;
+                out.push(residual(b.state(), &mc, &mq, &self.scale));
             }
-            Ok((sq, count))
+            Ok(out)
         };
         let go = || {
             which

@@ -3,6 +3,8 @@
 //! in the neighbouring grid cells, then bounded Levenberg-Marquardt
 //! with forward-difference Jacobians on all parameters (log-scaled ones in log space), and a
 //! cluster-robust (sandwich, one cluster per window) covariance for the confidence intervals.
+//! [`noise_std_errors`] gives a second, noise-propagated covariance (the meat from simulated
+//! sensor-noise realizations) that stays honest when the evidence sits in a few windows.
 
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
@@ -24,6 +26,9 @@ pub struct FitSettings {
     pub max_iterations: usize,
     /// Stop when an accepted step lowers the cost by less than this fraction.
     pub rel_tolerance: f64,
+    /// Per greedy round, only this many candidates (the best by fit cost after the grid scan
+    /// and golden section) are refined by Levenberg-Marquardt; 0 = all.
+    pub refine_top: usize,
 }
 
 impl Default for FitSettings {
@@ -33,6 +38,7 @@ impl Default for FitSettings {
             golden_iterations: 9,
             max_iterations: 4,
             rel_tolerance: 1.0e-3,
+            refine_top: 3,
         }
     }
 }
@@ -219,19 +225,7 @@ pub fn fit(
     let mut jac = DMatrix::zeros(r.len(), p);
     let mut have_jac = false;
     for _ in 0..settings.max_iterations {
-        // Forward-difference Jacobian, stepping inward at a bound.
-        for i in 0..p {
-            let [a, b] = u_bounds(kinds[i]);
-            let h0 = 0.003 * (b - a);
-            let h = if u[i] + h0 <= b { h0 } else { -h0 };
-            let mut t = u.clone();
-            t[i] += h;
-            let ri = flatten(&pb.eval(&t)?);
-            if ri.len() != r.len() {
-                continue;
-            }
-            jac.set_column(i, &((ri - &r) / h));
-        }
+        jac = jacobian(&mut pb, &u, &r)?;
         have_jac = true;
         let jtj = jac.transpose() * &jac;
         let jtr = jac.transpose() * &r;
@@ -300,4 +294,104 @@ pub fn fit(
         fit_cost: cost,
         evaluations: pb.evaluations,
     })
+}
+
+/// Forward-difference Jacobian of the flattened residual at `u` (stepping inward at a bound);
+/// `r` is the residual at `u`. A column whose perturbed run has a different length (an
+/// instability) stays zero.
+fn jacobian(pb: &mut Problem<'_>, u: &[f64], r: &DVector<f64>) -> Result<DMatrix<f64>> {
+    let p = u.len();
+    let mut jac = DMatrix::zeros(r.len(), p);
+    for i in 0..p {
+        let [a, b] = u_bounds(pb.kinds[i]);
+        let h0 = 0.003 * (b - a);
+        let h = if u[i] + h0 <= b { h0 } else { -h0 };
+        let mut t = u.to_vec();
+        t[i] += h;
+        let ri = flatten(&pb.eval(&t)?);
+        if ri.len() != r.len() {
+            continue;
+        }
+        jac.set_column(i, &((ri - r) / h));
+    }
+    Ok(jac)
+}
+
+/// Noise-propagated standard errors of `fit` (parameter units) and the model evaluations they
+/// took: `(J'J)^-1 M (J'J)^-1` with `J` the Jacobian on the fit windows at the fitted values and
+/// `M = sum over windows of E[g g']`, `g = J_w' e_w` the window's score for a noise-only residual
+/// `e_w` (start state and measurements perturbed by the estimated sensor noise, as for the noise
+/// floor; `realizations` of them, windows independent). Unlike the cluster-robust covariance
+/// this does not collapse when one or two windows hold all the evidence (their scores cancel at
+/// the optimum), and it keeps the residual's autocorrelation inside a window. `NaN` where the
+/// curvature is singular.
+///
+/// # Errors
+/// Simulator errors building a scene.
+pub fn noise_std_errors(
+    prep: &Prepared,
+    scene: &SceneSettings,
+    base: &Effects,
+    fit: &Fit,
+    realizations: usize,
+    seed: u64,
+) -> Result<(Vec<f64>, usize)> {
+    let kinds = &fit.kinds;
+    let p = kinds.len();
+    let mut pb = Problem {
+        prep,
+        scene,
+        base,
+        kinds,
+        fit_windows: prep.window_indices(false),
+        evaluations: 0,
+    };
+    let u: Vec<f64> = kinds
+        .iter()
+        .zip(&fit.values)
+        .map(|(&k, &v)| to_u(k, v))
+        .collect();
+    let rs = pb.eval(&u)?;
+    let r = flatten(&rs);
+    let jac = jacobian(&mut pb, &u, &r)?;
+    let mut evaluations = pb.evaluations;
+    let mut std_errors = vec![f64::NAN; p];
+    let Some(inv) = (jac.transpose() * &jac).try_inverse() else {
+        return Ok((std_errors, evaluations));
+    };
+    let plant = prep.plant(scene, &fit.effects(base))?;
+    let n = realizations.max(2);
+    let mut meat = DMatrix::zeros(p, p);
+    let mut offsets = Vec::with_capacity(rs.len());
+    let mut row = 0;
+    for w in &rs {
+        offsets.push((row, w.samples.len()));
+        row += w.samples.len() * NUM_CHANNELS;
+    }
+    for k in 0..n {
+        let runs = prep.noise_residuals(
+            &plant,
+            seed.wrapping_add(2_000_003 * k as u64),
+            &pb.fit_windows,
+        )?;
+        evaluations += 2;
+        for (run, &(row, len)) in runs.iter().zip(&offsets) {
+            if run.len() != len {
+                continue;
+            }
+            let e = DVector::from_iterator(
+                len * NUM_CHANNELS,
+                run.iter().flat_map(|x| x.iter().copied()),
+            );
+            let g = jac.rows(row, len * NUM_CHANNELS).transpose() * e;
+            meat += &g * g.transpose() / n as f64;
+        }
+    }
+    let cov = &inv * meat * &inv;
+    for i in 0..p {
+        let v = fit.values[i];
+        let dv_du = if kinds[i].info().log_scale { v } else { 1.0 };
+        std_errors[i] = cov[(i, i)].max(0.0).sqrt() * dv_du;
+    }
+    Ok((std_errors, evaluations))
 }

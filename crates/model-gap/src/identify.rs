@@ -8,13 +8,14 @@ use serde::{Deserialize, Serialize};
 use sim_mujoco::SceneSettings;
 
 use crate::breakdown::{Breakdown, breakdown};
-use crate::compare::{CompareSettings, Prepared, WindowResidual, total_cost};
+use crate::compare::{CompareSettings, Prepared, WindowResidual, WindowSplit, total_cost};
 use crate::effects::{EffectKind, Effects};
 use crate::error::{Error, Result};
-use crate::fit::{Fit, FitSettings, fit};
+use crate::fit::{Fit, FitSettings, fit, noise_std_errors};
 use crate::log::MeasuredLog;
 use crate::plant::Plant;
 use crate::replay::{ReplayError, full_replay};
+use crate::significance::{LocalizedTest, localized_test};
 
 /// Tunables of the whole workflow.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -28,8 +29,15 @@ pub struct GapSettings {
     pub library: Vec<EffectKind>,
     /// At most this many effects are added.
     pub max_effects: usize,
-    /// The nominal held-out gap must exceed the noise floor by this factor to count as real.
+    /// The nominal held-out gap must exceed the noise floor by this factor to count as real
+    /// (the global test; see also `localized_alpha`).
     pub min_gap_over_noise: f64,
+    /// Family-wise false-alarm rate of the localised test (a residual concentrated in a few
+    /// windows; [`crate::significance`]); 0 turns it off.
+    pub localized_alpha: f64,
+    /// The significant windows' excess over their noise floors must also amount to this
+    /// fraction of the noise floor of all windows (a size bar next to the statistical one).
+    pub min_localized_excess: f64,
     /// An effect is named only if it removes at least this fraction of the held-out gap that is
     /// above the noise floor (the evidence bar).
     pub min_explained_fraction: f64,
@@ -67,6 +75,8 @@ impl Default for GapSettings {
             library: EffectKind::LIBRARY.to_vec(),
             max_effects: 2,
             min_gap_over_noise: 3.0,
+            localized_alpha: 0.01,
+            min_localized_excess: 0.1,
             min_explained_fraction: 0.5,
             min_gain_per_parameter: 0.5,
             min_gain_over_noise: 0.5,
@@ -92,6 +102,9 @@ pub struct CandidateScore {
     pub held_out_cost: f64,
     /// Fraction of the round's starting held-out gap (above the noise floor) it removes.
     pub explained_fraction: f64,
+    /// Whether the fit was refined by Levenberg-Marquardt (only the `fit.refine_top` best
+    /// after the grid scan and golden section are; the others keep that coarser fit).
+    pub refined: bool,
 }
 
 /// One greedy round.
@@ -105,6 +118,18 @@ pub struct Round {
     pub candidates: Vec<CandidateScore>,
     /// Whether the best candidate was accepted.
     pub accepted: bool,
+}
+
+/// Which test found the gap real.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Detection {
+    /// Neither: the residual is within the sensor noise.
+    None,
+    /// The held-out cost exceeds `min_gap_over_noise` x the noise floor.
+    Global,
+    /// Only the localised test: a few windows far above their own noise floors.
+    Localized,
 }
 
 /// The verdict.
@@ -162,6 +187,14 @@ pub struct GapAnalysis {
     pub nominal_held_out_cost: f64,
     /// Expected held-out cost of a perfect model (sensor noise only).
     pub noise_floor_cost: f64,
+    /// Which test found the gap real.
+    pub detection: Detection,
+    /// The localised test (every window against its own noise floor).
+    pub localized: LocalizedTest,
+    /// The held-out nuisance: (localised scale - 1) x the noise floor, the mismatch the typical
+    /// window shows above the white-noise floor. Below the global bar, an effect must gain
+    /// more than this to be named.
+    pub nuisance_cost: f64,
     /// Held-out cost of the corrected model.
     pub final_held_out_cost: f64,
     /// Noise floor re-estimated with the corrected model.
@@ -174,6 +207,8 @@ pub struct GapAnalysis {
     pub replay_nominal: Option<ReplayError>,
     /// The same with the corrected model.
     pub replay_corrected: Option<ReplayError>,
+    /// First log row of every window (index = window number).
+    pub window_starts: Vec<usize>,
     /// Half-width of the start-state smoothing (ticks).
     pub smoothing_half_width: usize,
     /// Per-channel estimated sensor noise (SI units).
@@ -245,7 +280,6 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
     let mut prep = Prepared::new(log, &settings.compare)?;
     let scene = settings.scene.clone();
     let base = &settings.base;
-    let held = prep.window_indices(true);
     let nominal = prep.plant(&scene, base)?;
     if settings.weight_by_noise {
         prep.calibrate_weights(
@@ -254,11 +288,42 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
             settings.seed ^ 0x5eed_5eed,
         )?;
     }
-    let nominal_held = prep.simulate(&nominal, &held)?;
+    let all: Vec<usize> = (0..prep.windows.len()).collect();
+    let nominal_all = prep.simulate(&nominal, &all)?;
+    // Noise-only costs of every window, per realization: the held-out sum is the noise floor,
+    // the per-window values feed the localised test and the stratified split.
+    let per_window = noise_window_realizations(&prep, &nominal, settings, &all)?;
+    let window_cost: Vec<f64> = nominal_all.iter().map(WindowResidual::cost).collect();
+    if settings.compare.split == WindowSplit::StratifiedByResidual {
+        let key: Vec<f64> = window_cost
+            .iter()
+            .zip(&per_window)
+            .map(|(c, r)| c * r.len() as f64 / r.iter().sum::<f64>().max(1e-300))
+            .collect();
+        prep.stratify(&key);
+    }
+    let held = prep.window_indices(true);
+    let nominal_held: Vec<WindowResidual> = nominal_all
+        .iter()
+        .filter(|r| prep.windows[r.window].held_out)
+        .cloned()
+        .collect();
     let s0 = total_cost(&nominal_held);
-    let nominal_noise_floor = noise_floor(&prep, &nominal, settings)?;
+    let nominal_noise_floor = per_window
+        .iter()
+        .zip(&prep.windows)
+        .filter(|(_, w)| w.held_out)
+        .map(|(r, _)| r.iter().sum::<f64>() / r.len() as f64)
+        .sum::<f64>();
+    let localized = localized_test(
+        &all,
+        &prep.windows.iter().map(|w| w.held_out).collect::<Vec<_>>(),
+        &window_cost,
+        &per_window,
+        settings.localized_alpha,
+    );
     let mut noise_floor = nominal_noise_floor;
-    let mut evaluations = 2;
+    let mut evaluations = 4;
     let compare_s = t0.elapsed().as_secs_f64();
     tracing::info!(s0, nominal_noise_floor, "nominal held-out cost");
 
@@ -269,51 +334,135 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
     let mut current_fit: Option<Fit> = None;
     let mut current_cost = s0;
     let mut current_held = nominal_held.clone();
-    let real_gap = s0 > settings.min_gap_over_noise * noise_floor;
-    let mut outcome = if real_gap {
-        Outcome::UnexplainedResidual
+    let detection = if s0 > settings.min_gap_over_noise * noise_floor {
+        Detection::Global
+    } else if settings.localized_alpha > 0.0
+        && localized.significant_windows() > 0
+        && localized.excess >= settings.min_localized_excess * localized.noise_total
+    {
+        Detection::Localized
     } else {
-        Outcome::NoSignificantEffect
+        Detection::None
     };
-    if real_gap {
+    tracing::info!(
+        ?detection,
+        significant = localized.significant_windows(),
+        excess = localized.excess,
+        "significance"
+    );
+    let mut outcome = if detection == Detection::None {
+        Outcome::NoSignificantEffect
+    } else {
+        Outcome::UnexplainedResidual
+    };
+    // Below the global bar the candidates are still fitted: a library effect fitted on the fit
+    // windows that removes a large part of the held-out gap is itself the evidence (a
+    // cross-validated test). The typical window's mismatch with the model (the localised
+    // test's scale: median window ratio over the null median) shows a nuisance above the white
+    // noise floor that no effect causes (start-state smoothing bias, coloured noise); an effect
+    // is only named below the global bar if its held-out gain exceeds that whole nuisance (so
+    // absorbing nuisance alone cannot pay) and it removes at least `min_explained_fraction` of
+    // the gap above the nuisance-corrected floor.
+    let nuisance = (localized.scale - 1.0).max(0.0) * noise_floor;
+    let worth_fitting = detection != Detection::None || s0 > noise_floor + nuisance;
+    if worth_fitting {
         for round in 0..settings.max_effects {
-            let mut cands = Vec::new();
+            // The gap a candidate must explain: the held-out cost above the noise floor, or
+            // after a localised detection the significant held-out windows' excess if larger.
+            let excess = match detection {
+                _ if round > 0 => (current_cost - noise_floor).max(1e-12),
+                Detection::Global => (current_cost - noise_floor).max(1e-12),
+                Detection::Localized => (current_cost - noise_floor - nuisance)
+                    .max(localized.excess_held_out)
+                    .max(1e-12),
+                Detection::None => (current_cost - noise_floor - nuisance).max(1e-12),
+            };
+            let prior_kinds: Vec<EffectKind> = current_fit
+                .as_ref()
+                .map(|f| f.kinds.clone())
+                .unwrap_or_default();
+            let prior_values: Vec<f64> = current_fit
+                .as_ref()
+                .map(|f| f.values.clone())
+                .unwrap_or_default();
+            let lm_iterations = if round == 0 {
+                settings.fit.max_iterations
+            } else {
+                settings.fit.max_iterations.min(5)
+            };
+            // Stage 1: grid scan and golden section for every candidate (no Levenberg-Marquardt).
+            let coarse = FitSettings {
+                max_iterations: 0,
+                ..settings.fit.clone()
+            };
+            let mut fits = Vec::new();
             for &kind in &settings.library {
-                if current_fit
-                    .as_ref()
-                    .is_some_and(|f| f.kinds.contains(&kind))
-                {
+                if prior_kinds.contains(&kind) {
                     continue;
                 }
-                let mut kinds: Vec<EffectKind> = current_fit
-                    .as_ref()
-                    .map(|f| f.kinds.clone())
-                    .unwrap_or_default();
-                let start: Vec<f64> = current_fit
-                    .as_ref()
-                    .map(|f| f.values.clone())
-                    .unwrap_or_default();
+                let mut kinds = prior_kinds.clone();
                 kinds.push(kind);
-                let fs = FitSettings {
-                    max_iterations: if round == 0 {
-                        settings.fit.max_iterations
-                    } else {
-                        settings.fit.max_iterations.min(5)
-                    },
-                    ..settings.fit.clone()
-                };
-                let f = fit(&prep, &scene, base, &kinds, &start, &fs)?;
-                evaluations += f.evaluations + 1;
+                let f = fit(&prep, &scene, base, &kinds, &prior_values, &coarse)?;
+                evaluations += f.evaluations;
+                fits.push((kind, f, false));
+            }
+            // Stage 2: Levenberg-Marquardt (all parameters jointly) for the `refine_top` best
+            // by fit cost; the others cannot win unless the coarse search was far off.
+            let mut order: Vec<usize> = (0..fits.len()).collect();
+            order.sort_by(|&a, &b| fits[a].1.fit_cost.total_cmp(&fits[b].1.fit_cost));
+            let top = if settings.fit.refine_top == 0 {
+                fits.len()
+            } else {
+                settings.fit.refine_top
+            };
+            for &i in order.iter().take(top) {
+                refine(
+                    &prep,
+                    &scene,
+                    base,
+                    &mut fits[i],
+                    lm_iterations,
+                    settings,
+                    &mut evaluations,
+                )?;
+            }
+            let mut cands = Vec::new();
+            for (kind, f, refined) in fits {
                 let plant = prep.plant(&scene, &f.effects(base))?;
                 let hc = total_cost(&prep.simulate(&plant, &held)?);
-                let excess = (current_cost - noise_floor).max(1e-12);
+                evaluations += 1;
                 cands.push(CandidateScore {
                     kind,
                     explained_fraction: (current_cost - hc) / excess,
                     fit: f,
                     held_out_cost: hc,
+                    refined,
                 });
-                tracing::info!(%kind, hc, "candidate scored");
+                tracing::info!(%kind, hc, refined, "candidate scored");
+            }
+            // A coarse candidate that scores best on the held-out windows is refined too.
+            if let Some(bi) = (0..cands.len())
+                .min_by(|&a, &b| cands[a].held_out_cost.total_cmp(&cands[b].held_out_cost))
+                .filter(|&bi| !cands[bi].refined)
+            {
+                let c = &mut cands[bi];
+                let mut slot = (c.kind, c.fit.clone(), false);
+                refine(
+                    &prep,
+                    &scene,
+                    base,
+                    &mut slot,
+                    lm_iterations,
+                    settings,
+                    &mut evaluations,
+                )?;
+                let plant = prep.plant(&scene, &slot.1.effects(base))?;
+                let hc = total_cost(&prep.simulate(&plant, &held)?);
+                evaluations += 1;
+                c.fit = slot.1;
+                c.refined = true;
+                c.held_out_cost = hc;
+                c.explained_fraction = (current_cost - hc) / excess;
             }
             cands.sort_by(|a, b| a.held_out_cost.total_cmp(&b.held_out_cost));
             let Some(best) = cands.first().cloned() else {
@@ -321,6 +470,8 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
             };
             let accepted = if round == 0 {
                 best.explained_fraction >= settings.min_explained_fraction
+                    && (detection == Detection::Global
+                        || current_cost - best.held_out_cost > nuisance)
             } else {
                 best.explained_fraction >= settings.min_gain_per_parameter
                     && current_cost - best.held_out_cost
@@ -336,6 +487,27 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
                 break;
             }
             outcome = Outcome::Identified;
+            // Confidence intervals: the cluster-robust ones fail when the evidence sits in a
+            // few windows; the noise-propagated ones (the score's spread under the estimated
+            // sensor noise, simulated) do not. Each parameter keeps the larger.
+            let mut best = best;
+            let (se, n_evals) = noise_std_errors(
+                &prep,
+                &scene,
+                base,
+                &best.fit,
+                settings.noise_floor_realizations,
+                settings.seed ^ 0xc1c1_c1c1,
+            )?;
+            evaluations += n_evals;
+            for (a, b) in best.fit.std_errors.iter_mut().zip(se) {
+                *a = if a.is_finite() { a.max(b) } else { b };
+            }
+            if let Some(r) = rounds.last_mut()
+                && let Some(c) = r.candidates.first_mut()
+            {
+                c.fit.std_errors.clone_from(&best.fit.std_errors);
+            }
             // Re-read every parameter from the joint fit (earlier ones were re-fitted).
             identified.clear();
             for (i, &k) in best.fit.kinds.iter().enumerate() {
@@ -421,12 +593,16 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
         },
         nominal_held_out_cost: s0,
         noise_floor_cost: nominal_noise_floor,
+        detection,
+        localized,
+        nuisance_cost: nuisance,
         final_noise_floor_cost: noise_floor,
         final_held_out_cost: total_cost(&current_held),
         rounds,
         breakdown: bd,
         replay_nominal,
         replay_corrected,
+        window_starts: prep.windows.iter().map(|w| w.start).collect(),
         smoothing_half_width: prep.smoothing_half_width,
         noise_sigma: prep.noise_sigma.to_vec(),
         timings: Timings {
@@ -450,6 +626,50 @@ fn noise_floor(prep: &Prepared, plant: &Plant, settings: &GapSettings) -> Result
         sum += prep.noise_floor_cost(plant, settings.seed.wrapping_add(1_000_003 * r as u64))?;
     }
     Ok(sum / n as f64)
+}
+
+/// Noise-only costs of windows `which` on `plant`: `out[i][r]` for window `which[i]` and
+/// realization `r` (the seeds of [`noise_floor`]).
+fn noise_window_realizations(
+    prep: &Prepared,
+    plant: &Plant,
+    settings: &GapSettings,
+    which: &[usize],
+) -> Result<Vec<Vec<f64>>> {
+    let n = settings.noise_floor_realizations.max(2);
+    let mut out = vec![Vec::with_capacity(n); which.len()];
+    for r in 0..n {
+        let costs = prep.noise_window_costs(
+            plant,
+            settings.seed.wrapping_add(1_000_003 * r as u64),
+            which,
+        )?;
+        for (o, c) in out.iter_mut().zip(costs) {
+            o.push(c);
+        }
+    }
+    Ok(out)
+}
+
+/// Levenberg-Marquardt refinement of a coarse candidate fit (`slot`: kind, fit, refined).
+fn refine(
+    prep: &Prepared,
+    scene: &SceneSettings,
+    base: &Effects,
+    slot: &mut (EffectKind, Fit, bool),
+    lm_iterations: usize,
+    settings: &GapSettings,
+    evaluations: &mut usize,
+) -> Result<()> {
+    let fs = FitSettings {
+        max_iterations: lm_iterations,
+        ..settings.fit.clone()
+    };
+    let f = fit(prep, scene, base, &slot.1.kinds, &slot.1.values, &fs)?;
+    *evaluations += f.evaluations;
+    slot.1 = f;
+    slot.2 = true;
+    Ok(())
 }
 
 /// Held-out residuals of `effects` (for plots).

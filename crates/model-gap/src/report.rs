@@ -73,7 +73,7 @@ pub fn write_report(
     let ls = &a.log_summary;
     let _ = writeln!(
         w,
-        "{} samples, {:.3} s at {:.1} Hz (simulated in {} step(s) per row); {} shooting windows of {} s ({} fit, {} held out, alternating{}); foot contacts {}.{}\n",
+        "{} samples, {:.3} s at {:.1} Hz (simulated in {} step(s) per row); {} shooting windows of {} s ({} fit, {} held out, stratified by peak commanded power unless `compare.split` says otherwise{}); foot contacts {}.{}\n",
         ls.samples,
         ls.duration_s,
         1.0 / ls.dt_s,
@@ -107,13 +107,39 @@ pub fn write_report(
     // Verdict.
     let _ = writeln!(w, "## Verdict\n");
     let ratio = a.nominal_held_out_cost / a.noise_floor_cost.max(1e-300);
+    let loc = &a.localized;
+    let sig: Vec<String> = loc
+        .windows
+        .iter()
+        .filter(|e| e.significant)
+        .map(|e| {
+            let t = log
+                .samples
+                .get(a.window_starts.get(e.window).copied().unwrap_or(0))
+                .map_or(f64::NAN, |s| s.time_s);
+            format!("t = {t:.2} s ({:.1}x its floor)", e.ratio)
+        })
+        .collect();
     match a.outcome {
         Outcome::NoSignificantEffect => {
             let _ = writeln!(
                 w,
                 "**No significant missing effect.** The nominal model's held-out gap is {:.2}x the gap \
-                 expected from sensor noise alone (the bar is {:.1}x), so nothing beyond noise is missing.\n",
-                ratio, 3.0
+                 expected from sensor noise alone (the bar is {:.1}x), and {}, so nothing beyond noise is missing.\n",
+                ratio,
+                3.0,
+                if sig.is_empty() {
+                    format!(
+                        "no window is significantly above its own noise floor (localised test, \
+                         family-wise false-alarm rate {})",
+                        pct(loc.alpha)
+                    )
+                } else {
+                    format!(
+                        "the windows above their own noise floors ({}) hold too small an excess to count",
+                        sig.join(", ")
+                    )
+                }
             );
         }
         Outcome::Identified => {
@@ -151,6 +177,20 @@ pub fn write_report(
             );
         }
     }
+    if a.detection == crate::identify::Detection::Localized {
+        let _ = writeln!(
+            w,
+            "The global held-out gap is only {:.2}x the noise floor (under the {:.1}x bar), but the residual is \
+             **localised**: {} window(s) are far above their own noise floors (localised test, family-wise \
+             false-alarm rate {}): {}. Their excess over the floor is {:.2}x the noise floor of all windows.\n",
+            ratio,
+            3.0,
+            sig.len(),
+            pct(loc.alpha),
+            sig.join(", "),
+            loc.excess / loc.noise_total.max(1e-300)
+        );
+    }
     if !a.identified.is_empty() {
         let _ = writeln!(
             w,
@@ -173,8 +213,10 @@ pub fn write_report(
         }
         let _ = writeln!(
             w,
-            "\nConfidence intervals are cluster-robust (sandwich estimate with one cluster per window), so \
-             correlated residuals inside a window do not make them too narrow.\n"
+            "\nEach confidence interval is the wider of two: cluster-robust (sandwich estimate with one \
+             cluster per window, so correlated residuals inside a window do not make it too narrow) and \
+             noise-propagated (the score's spread over simulated sensor-noise realizations; it stays honest \
+             when the evidence sits in one or two windows, where the cluster estimate collapses).\n"
         );
     }
 
@@ -423,10 +465,15 @@ pub fn write_report(
                 .collect();
             let _ = writeln!(
                 w,
-                "| {} | {} | {} | {:.4e} | {} |",
+                "| {} | {} | {}{} | {:.4e} | {} |",
                 i + 1,
                 c.kind,
                 vals.join(", "),
+                if c.refined {
+                    ""
+                } else {
+                    " (coarse: grid + golden section only)"
+                },
                 c.held_out_cost,
                 pct(c.explained_fraction)
             );

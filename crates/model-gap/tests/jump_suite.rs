@@ -60,12 +60,29 @@ fn voltage_20_percent_below_what_the_controller_believes() {
     common::assert_alone(&a, EffectKind::VoltageLimit, 17.2);
 }
 
-/// The same for the battery power: 1032 W where the controller assumes 1290 W, on the 0.8 m
-/// jump (planned peak 1353 W). The limit binds only during the push-off, about one window: in
-/// a single jump that window may be held out, so the fit cannot see it (the outcome is then an
-/// unexplained residual). Two jumps, started 50 ms apart relative to the window grid, put the
-/// push-off in fit and held-out windows alike, as several recordings of a user would. Either
-/// nothing or the power limit (within 20 %) is named (see the README for the measured outcome).
+/// The same for the battery power: 1032 W where the controller assumes 1290 W, on one 0.8 m
+/// jump (planned peak 1353 W). The limit binds only during the push-off: the global gap is
+/// under the 3x bar, but the localised test finds the push-off window far above its own noise
+/// floor, the split stratified by the nominal residual shares the strongest windows between
+/// fit and held-out sets, and the fitted power limit gains more on the held-out windows than
+/// the whole nuisance (measured: 1020 W, CI 995-1045 W).
+#[test]
+#[ignore = "slow: run with --ignored (see the file's doc)"]
+fn power_20_percent_below_on_one_jump() {
+    let a = common::run_jump(
+        "jump_x0.80_z0.00",
+        "power-limit=1032",
+        &settings(6, LimitMode::VoltageAndPower),
+    );
+    assert_eq!(a.outcome, model_gap::Outcome::Identified);
+    let e = &a.identified[0];
+    assert_eq!(e.kind, EffectKind::PowerLimit);
+    assert!((e.value - 1032.0).abs() <= 0.2 * 1032.0, "{}", e.value);
+    assert!(a.final_held_out_cost < a.nominal_held_out_cost);
+}
+
+/// The same on two jumps, started 50 ms apart relative to the window grid. Either nothing or
+/// the power limit (within 20 %) is named (see the README for the measured outcome).
 #[test]
 #[ignore = "slow: run with --ignored (see the file's doc)"]
 fn power_20_percent_below_what_the_controller_believes() {
@@ -81,8 +98,8 @@ fn power_20_percent_below_what_the_controller_believes() {
         .collect();
     let log = model_gap::log::MeasuredLog::concat(logs);
     let a = common::analyze_and_print("power-limit=1032 on 2 x jump_x0.80_z0.00", &log);
-    // Measured: named (1014 W) before the start state fell back to the raw rows where the
-    // smoothing is biased; since then the gap is 2.2x the floor, below the 3x bar: a miss,
+    // Measured: below the global bar, no window significant enough on its own, and the fitted
+    // power limit's held-out gain (0.27x the floor) is under the nuisance (0.31x): a miss,
     // never a wrong name.
     common::assert_no_wrong_name(&a, EffectKind::PowerLimit, 1032.0);
 }

@@ -104,8 +104,16 @@ pub(crate) fn run(args: &GapArgs) -> anyhow::Result<()> {
             analysis.nominal_held_out_cost / analysis.noise_floor_cost.max(1e-300)
         ),
         Outcome::UnexplainedResidual => println!(
-            "unexplained residual: the gap is {:.1}x the noise floor but no library effect explains it; see the report",
-            analysis.nominal_held_out_cost / analysis.noise_floor_cost.max(1e-300)
+            "unexplained residual: the gap is {:.1}x the noise floor{} but no library effect explains it; see the report",
+            analysis.nominal_held_out_cost / analysis.noise_floor_cost.max(1e-300),
+            if analysis.detection == model_gap::identify::Detection::Localized {
+                format!(
+                    ", localised in {} window(s) far above their own noise floors,",
+                    analysis.localized.significant_windows()
+                )
+            } else {
+                String::new()
+            }
         ),
         Outcome::Identified => {
             for e in &analysis.identified {
