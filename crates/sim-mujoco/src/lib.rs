@@ -32,10 +32,11 @@ mod version;
 
 pub use error::{Error, Result};
 pub use scene::{
-    Block, FLOOR_GEOM, PAYLOAD_BODY, PLATFORM_GEOM, Payload, Platform, Scene, SceneSettings,
+    Block, FLOOR_GEOM, FrictionCone, PAYLOAD_BODY, PLATFORM_GEOM, Payload, Platform, Scene,
+    SceneSettings,
     block_geom_name, foot_site_name,
 };
-pub use sim::{EXPLOSION_SPEED, InitialState, RobotState, Sim};
+pub use sim::{Accelerations, EXPLOSION_SPEED, InitialState, RobotState, Sim};
 pub use version::{
     EXPECTED_MUJOCO_VERSION, EXPECTED_MUJOCO_VERSION_NUMBER, check_mujoco_version,
     loaded_mujoco_version,

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use a1_model::{JointId, Leg, NUM_JOINTS, NUM_LEGS, Robot};
 use mujoco_rs::mujoco_c::{
-    _mjtGeomBase as GeomType, _mjtObjBase as Obj, mjtIntegrator, mjtLimited, mjtTrn,
+    _mjtGeomBase as GeomType, _mjtObjBase as Obj, mjtCone, mjtIntegrator, mjtLimited, mjtTrn,
 };
 use mujoco_rs::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -93,8 +93,9 @@ pub struct SceneSettings {
     pub timestep_s: f64,
     /// Sliding friction coefficient of the feet, the floor, blocks and platform.
     pub foot_friction: f64,
-    /// MuJoCo `solref` (time constant s, damping ratio) of the ground, blocks and platform:
-    /// larger time constants make softer ground. MuJoCo's default is (0.02, 1).
+    /// MuJoCo `solref` (time constant s, damping ratio) of every contact (set on the ground,
+    /// blocks, platform and the robot's geoms alike, since MuJoCo mixes the two geoms' values):
+    /// larger time constants make softer contacts. MuJoCo's default is (0.02, 1).
     pub ground_solref: [f64; 2],
     /// Rotor inertia reflected to each joint (kg m^2), MuJoCo `armature`. No measured public
     /// value exists for the A1; 0 by default.
@@ -113,6 +114,26 @@ pub struct SceneSettings {
     pub blocks: Vec<Block>,
     /// A landing platform, if any.
     pub platform: Option<Platform>,
+    /// MuJoCo's friction cone (`option/cone`): `pyramidal` (MuJoCo's default) or `elliptic`.
+    pub friction_cone: FrictionCone,
+    /// MuJoCo `option/impratio`: frictional-to-normal constraint impedance ratio. Values above
+    /// 1 (with the elliptic cone) make friction harder, i.e. less of the soft-contact creep
+    /// that lets loaded feet slide below the friction limit. MuJoCo's default is 1.
+    pub impratio: f64,
+    /// MuJoCo `option/noslip_iterations`: iterations of the post-solver that removes the
+    /// tangential slip of soft contacts. 0 (MuJoCo's default) is off.
+    pub noslip_iterations: u32,
+}
+
+/// MuJoCo's friction-cone model (`option/cone`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FrictionCone {
+    /// The pyramid approximation, MuJoCo's default.
+    #[default]
+    Pyramidal,
+    /// The exact (elliptic) cone.
+    Elliptic,
 }
 
 impl Default for SceneSettings {
@@ -129,6 +150,9 @@ impl Default for SceneSettings {
             payload: None,
             blocks: Vec::new(),
             platform: None,
+            friction_cone: FrictionCone::Pyramidal,
+            impratio: 1.0,
+            noslip_iterations: 0,
         }
     }
 }
@@ -162,6 +186,15 @@ impl SceneSettings {
             return bad(
                 "ground_solref",
                 format!("{:?} must be positive", self.ground_solref),
+            );
+        }
+        if !positive(self.impratio) {
+            return bad("impratio", format!("{} must be > 0", self.impratio));
+        }
+        if self.noslip_iterations > 1000 {
+            return bad(
+                "noslip_iterations",
+                format!("{} is more than 1000", self.noslip_iterations),
             );
         }
         if !(self.joint_armature_kg_m2.is_finite() && self.joint_armature_kg_m2 >= 0.0) {
@@ -368,6 +401,12 @@ fn edit_spec(spec: &mut MjSpec, robot: &Robot, s: &SceneSettings) -> Result<()> 
         let opt = spec.option_mut();
         opt.timestep = s.timestep_s;
         opt.integrator = mjtIntegrator::mjINT_IMPLICITFAST as i32;
+        opt.cone = match s.friction_cone {
+            FrictionCone::Pyramidal => mjtCone::mjCONE_PYRAMIDAL,
+            FrictionCone::Elliptic => mjtCone::mjCONE_ELLIPTIC,
+        } as i32;
+        opt.impratio = s.impratio;
+        opt.noslip_iterations = s.noslip_iterations as i32;
     }
 
     // Floating base and trunk mass/inertia.
@@ -412,11 +451,15 @@ fn edit_spec(spec: &mut MjSpec, robot: &Robot, s: &SceneSettings) -> Result<()> 
         }
     }
 
-    // Robot geoms collide with the environment only (no self-collision), with the foot friction.
+    // Robot geoms collide with the environment only (no self-collision), with the foot friction
+    // and the ground's solref: MuJoCo mixes the two geoms' solref of a contact (solmix-weighted
+    // mean), so the robot side must carry it too for `ground_solref` to be the contact's.
     for geom in spec.geom_iter_mut() {
         geom.set_contype(1);
         geom.set_conaffinity(0);
         geom.friction_mut()[0] = s.foot_friction;
+        geom.solref_mut()[0] = s.ground_solref[0];
+        geom.solref_mut()[1] = s.ground_solref[1];
     }
 
     // Foot sites (for positions, velocities and Jacobians) at the foot-link origins.

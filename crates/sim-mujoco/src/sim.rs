@@ -42,6 +42,17 @@ pub struct RobotState {
     pub foot_force_world: [Vector3<f64>; NUM_LEGS],
 }
 
+/// Generalized accelerations of the robot at one instant (see [`Sim::accelerations`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Accelerations {
+    /// Acceleration of the trunk-frame origin, world frame (m/s^2).
+    pub base_lin_acc_world: Vector3<f64>,
+    /// Angular acceleration of the trunk, trunk frame (rad/s^2).
+    pub base_ang_acc_body: Vector3<f64>,
+    /// Joint accelerations, a1-model order (rad/s^2).
+    pub qddot: [f64; NUM_JOINTS],
+}
+
 /// Where to put the robot on [`Sim::reset`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct InitialState {
@@ -165,6 +176,40 @@ impl Sim {
         self.foot_force_world = [Vector3::zeros(); NUM_LEGS];
         self.warnings_seen = self.warning_counts();
         Ok(())
+    }
+
+    /// The accelerations these joint torques (N m, a1-model order) produce at the current state,
+    /// contacts, damping and friction included, without advancing time (MuJoCo's `mj_forward`;
+    /// the torques stay set as the controls). For checks of other models of the robot against
+    /// MuJoCo's, e.g. the planar jump model in flight.
+    ///
+    /// # Errors
+    /// [`Error::NonFiniteTorque`] if a torque is not finite (nothing is computed).
+    pub fn accelerations(&mut self, torque_nm: &[f64; NUM_JOINTS]) -> Result<Accelerations> {
+        if let Some(id) = JointId::ALL
+            .into_iter()
+            .find(|id| !torque_nm[id.index()].is_finite())
+        {
+            return Err(Error::NonFiniteTorque {
+                joint: id,
+                value: torque_nm[id.index()],
+            });
+        }
+        {
+            let ctrl = self.data.ctrl_mut();
+            for id in JointId::ALL {
+                ctrl[self.layout.actuator[id.index()]] = torque_nm[id.index()];
+            }
+        }
+        self.data.forward();
+        let l = &self.layout;
+        let qacc = self.data.qacc();
+        let v = |i: usize| Vector3::new(qacc[i], qacc[i + 1], qacc[i + 2]);
+        Ok(Accelerations {
+            base_lin_acc_world: v(l.free_dof),
+            base_ang_acc_body: v(l.free_dof + 3),
+            qddot: std::array::from_fn(|j| qacc[l.joint_dof[j]]),
+        })
     }
 
     /// Applies the 12 joint torques (N m, a1-model order) for one time step and advances.
