@@ -583,6 +583,8 @@ impl JumpEnv {
                 power_applied_w,
                 contact: s.foot_contact,
                 offsets_m,
+                foot_pos_m: s.foot_pos_world.map(|v| [v.x, v.y, v.z]),
+                foot_force_n: s.foot_force_world.map(|v| [v.x, v.y, v.z]),
             });
         }
         stepped

@@ -17,7 +17,7 @@ use crate::noise::NoiseSample;
 use crate::reference::PlanarPose;
 
 /// Trace file schema version (`docs/trace-format.md`).
-pub const TRACE_SCHEMA_VERSION: u32 = 1;
+pub const TRACE_SCHEMA_VERSION: u32 = 2;
 
 /// Which part of the episode a tick belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -75,6 +75,11 @@ pub struct TraceRow {
     pub contact: [bool; NUM_LEGS],
     /// Learned foot offsets in use (trunk frame, m), zero outside contact.
     pub offsets_m: [f64; 3 * NUM_LEGS],
+    /// Foot-sphere centres in the world after the tick (m), legs in a1-model's order.
+    pub foot_pos_m: [[f64; 3]; NUM_LEGS],
+    /// Force on each foot from the ground, blocks and platform, world frame (N), from the
+    /// contact solution of the tick.
+    pub foot_force_n: [[f64; 3]; NUM_LEGS],
 }
 
 /// The limits a trace was recorded under (for plots: the dotted lines).
@@ -165,9 +170,11 @@ pub fn trace_csv_header() -> Vec<String> {
     for leg in Leg::ALL {
         h.push(format!("contact_{}", leg.prefix()));
     }
-    for leg in Leg::ALL {
-        for a in ["x", "y", "z"] {
-            h.push(format!("offset_{}_{a}_m", leg.prefix()));
+    for (prefix, suffix) in [("offset", "m"), ("foot", "m"), ("grf", "n")] {
+        for leg in Leg::ALL {
+            for a in ["x", "y", "z"] {
+                h.push(format!("{prefix}_{}_{a}_{suffix}", leg.prefix()));
+            }
         }
     }
     h
@@ -199,7 +206,12 @@ impl EpisodeTrace {
             for c in r.contact {
                 s.push_str(if c { ",1" } else { ",0" });
             }
-            for v in r.offsets_m {
+            for v in r
+                .offsets_m
+                .iter()
+                .chain(r.foot_pos_m.iter().flatten())
+                .chain(r.foot_force_n.iter().flatten())
+            {
                 let _ = write!(s, ",{v}");
             }
             s.push('\n');

@@ -8,8 +8,9 @@ use serde::Deserialize;
 
 use crate::commands::plot::plotting::table::Table;
 
-/// The trace schema version this reader understands.
-pub(crate) const SCHEMA_VERSION: u32 = 1;
+/// The trace schema versions this reader understands: 2 added the foot positions and forces,
+/// columns this reader does not use, so version-1 traces still plot.
+pub(crate) const SCHEMA_VERSIONS: [u32; 2] = [1, 2];
 
 /// The limits block of the sidecar.
 #[derive(Clone, Debug, Deserialize)]
@@ -29,7 +30,7 @@ pub(crate) struct SidecarLimits {
 /// The parts of the JSON sidecar the plots use (other keys are ignored).
 #[derive(Clone, Debug, Deserialize)]
 pub(crate) struct Sidecar {
-    /// Must be [`SCHEMA_VERSION`].
+    /// One of [`SCHEMA_VERSIONS`].
     pub(crate) schema_version: u32,
     /// Reference (jump) name.
     pub(crate) reference: String,
@@ -105,9 +106,9 @@ pub(crate) fn read_trace(csv: &Path, leg: &str, torque: TorqueSignal) -> anyhow:
     })?;
     let meta: Sidecar = serde_json::from_str(&text)
         .with_context(|| format!("{}: not a trace sidecar", json.display()))?;
-    if meta.schema_version != SCHEMA_VERSION {
+    if !SCHEMA_VERSIONS.contains(&meta.schema_version) {
         bail!(
-            "{}: schema_version {} (this jumpctl reads version {SCHEMA_VERSION})",
+            "{}: schema_version {} (this jumpctl reads versions {SCHEMA_VERSIONS:?})",
             json.display(),
             meta.schema_version
         );
