@@ -54,7 +54,7 @@ fn accel(
     }
     let w = 50.0;
     for (c, &leg) in legs.iter().enumerate() {
-        let kin = model.foot_kin(q, v, leg);
+        let kin = model.contact_kin(q, v, leg);
         for r in 0..2 {
             let row = NQ + 2 * c + r;
             let mut jv = 0.0;
@@ -119,8 +119,8 @@ fn run(
     let knots = &sol.knots;
     let first = &knots[0];
     let feet0 = [
-        model.foot_position(&first.q, 0),
-        model.foot_position(&first.q, 1),
+        model.contact_position(&first.q, 0),
+        model.contact_position(&first.q, 1),
     ];
     let mut q = first.q;
     q[2] += pitch_perturbation_rad;

@@ -189,8 +189,15 @@ pub struct TrajoptSettings {
     pub hip_clearance_m: f64,
     /// Calf-joint (knee) height above the ground (or platform) at all times, m.
     pub knee_clearance_m: f64,
-    /// Swing-foot clearance above the ground/platform (beyond the foot radius), m.
+    /// Swing-foot clearance above the ground/platform (beyond the foot radius), m: the height a
+    /// swing foot must reach, rising at `swing_foot_rise_m_s` from its lift-off and coming
+    /// down at the same rate to the touchdown (see `swing_foot_rise_m_s`).
     pub foot_clearance_m: f64,
+    /// How fast the required swing-foot clearance ramps up after lift-off (and down before
+    /// touchdown), m/s. Without it a foot may leave the plan's contact set yet drag along
+    /// the ground at zero height; a simulated (or real) foot there still pushes, which
+    /// pitched every platform jump nose-up in MuJoCo (see the crate README).
+    pub swing_foot_rise_m_s: f64,
     /// How far below the ground a swing foot may be (absorbs the O(dt^2) drift of the stance
     /// foot under the velocity-level contact constraint), m.
     pub swing_foot_tolerance_m: f64,
@@ -230,8 +237,9 @@ impl Default for TrajoptSettings {
             min_normal_force: MinNormalForces::default(),
             hip_clearance_m: 0.07,
             knee_clearance_m: 0.05,
-            foot_clearance_m: 0.0,
-            swing_foot_tolerance_m: 0.002,
+            foot_clearance_m: 0.03,
+            swing_foot_rise_m_s: 0.5,
+            swing_foot_tolerance_m: 0.001,
             pin_liftoff: false,
             platform_margin_m: 0.1,
             platform_edge_width_m: 0.01,
@@ -318,6 +326,12 @@ impl TrajoptSettings {
         ] {
             check(name, v, (0.0..1.0).contains(&v), "must lie in [0, 1) m")?;
         }
+        check(
+            "swing_foot_rise_m_s",
+            self.swing_foot_rise_m_s,
+            (0.0..10.0).contains(&self.swing_foot_rise_m_s),
+            "must lie in [0, 10) m/s",
+        )?;
         let w = self.platform_edge_width_m;
         check(
             "platform_edge_width_m",

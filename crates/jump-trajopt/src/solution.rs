@@ -171,8 +171,8 @@ fn unpack(tr: &Transcription, x: &[f64], status: SolveStatus, stats: SolveStats)
             peak_power_w = peak_power_w.max(p);
             for leg in 0..2 {
                 if kn.force[leg].is_some() {
-                    let pf = tr.model.foot_position(&q, leg);
-                    let p0 = tr.initial_feet_m[leg];
+                    let pf = tr.model.contact_position(&q, leg);
+                    let p0 = tr.initial_contact_m[leg];
                     max_foot_drift_m = max_foot_drift_m.max((pf[0] - p0[0]).hypot(pf[1] - p0[1]));
                 }
             }

@@ -253,6 +253,51 @@ impl PlanarModel {
         self.foot_kin(q, &[T::from(0.0); NQ], leg).jac
     }
 
+    /// Jacobian of foot `leg`'s contact point: the material point of the foot sphere at its
+    /// bottom when [`PlanarModel::rolling_feet`] (the foot Jacobian with `-r` added to the
+    /// x-row's pitch, thigh and calf columns: `v = v_centre + omega x (-r e_z)`), the sphere
+    /// centre otherwise. Contact forces map to generalized forces through its transpose, and
+    /// `J_c qd = 0` is rolling without slipping.
+    pub fn contact_jacobian<T: DualNum<Primitive = f64> + Copy>(
+        &self,
+        q: &[T; NQ],
+        leg: usize,
+    ) -> [[T; NQ]; 2] {
+        self.contact_kin(q, &[T::from(0.0); NQ], leg).jac
+    }
+
+    /// The contact's position invariant: `(x_centre - r theta_calf, z_centre)` with rolling feet
+    /// (`theta_calf` = pitch + thigh + calf, the calf's absolute angle), the sphere centre
+    /// otherwise. It stays constant while the foot rolls without slipping; its Jacobian is
+    /// [`Self::contact_jacobian`].
+    pub fn contact_position<T: DualNum<Primitive = f64> + Copy>(
+        &self,
+        q: &[T; NQ],
+        leg: usize,
+    ) -> [T; 2] {
+        self.contact_kin(q, &[T::from(0.0); NQ], leg).pos
+    }
+
+    /// [`Self::foot_kin`] of the contact (see [`Self::contact_jacobian`]); the bias
+    /// acceleration is the foot's, since the rolling term of the Jacobian is constant.
+    pub(crate) fn contact_kin<T: DualNum<Primitive = f64> + Copy>(
+        &self,
+        q: &[T; NQ],
+        qd: &[T; NQ],
+        leg: usize,
+    ) -> PointKin<T> {
+        let mut k = self.foot_kin(q, qd, leg);
+        if self.rolling_feet {
+            let r = T::from(self.foot_radius_m);
+            let (jt, jc) = (3 + 2 * leg, 4 + 2 * leg);
+            k.pos[0] -= r * (q[2] + q[jt] + q[jc]);
+            for col in [2, jt, jc] {
+                k.jac[0][col] -= r;
+            }
+        }
+        k
+    }
+
     /// `Jdot qd` of foot `leg`: its acceleration when `qdd = 0`.
     pub fn foot_bias_acceleration<T: DualNum<Primitive = f64> + Copy>(
         &self,
@@ -314,7 +359,7 @@ impl PlanarModel {
         }
         for (leg, f) in forces.iter().enumerate() {
             if let Some(f) = f {
-                let jac = self.foot_jacobian(q, leg);
+                let jac = self.contact_jacobian(q, leg);
                 for i in 0..NQ {
                     r[i] -= jac[0][i] * f[0] + jac[1][i] * f[1];
                 }
@@ -405,6 +450,49 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The rolling contact: its Jacobian is the derivative of the contact invariant, the x-row
+    /// differs from the sphere centre's by -r on pitch, thigh and calf, and with point feet the
+    /// two coincide.
+    #[test]
+    fn contact_jacobian_is_the_rolling_contact_point() {
+        let m = model();
+        assert!(m.rolling_feet);
+        let r = m.foot_radius_m;
+        for k in 0..4 {
+            let q = sample_q(k as f64);
+            for leg in 0..2 {
+                let jac = m.contact_jacobian(&q, leg);
+                let foot = m.foot_jacobian(&q, leg);
+                for j in 0..NQ {
+                    let h = 1e-6;
+                    let mut qp = q;
+                    let mut qm = q;
+                    qp[j] += h;
+                    qm[j] -= h;
+                    let (pp, pm) = (m.contact_position(&qp, leg), m.contact_position(&qm, leg));
+                    for row in 0..2 {
+                        assert_relative_eq!(
+                            jac[row][j],
+                            (pp[row] - pm[row]) / (2.0 * h),
+                            epsilon = 1e-8
+                        );
+                    }
+                    let rolls = j == 2 || j == 3 + 2 * leg || j == 4 + 2 * leg;
+                    let expected = foot[0][j] - if rolls { r } else { 0.0 };
+                    assert_relative_eq!(jac[0][j], expected, epsilon = 1e-12);
+                    assert_relative_eq!(jac[1][j], foot[1][j], epsilon = 1e-12);
+                }
+            }
+        }
+        let point = PlanarModel {
+            rolling_feet: false,
+            ..m.clone()
+        };
+        let q = sample_q(1.0);
+        assert_eq!(point.contact_jacobian(&q, 1), point.foot_jacobian(&q, 1));
+        assert_eq!(point.contact_position(&q, 1), point.foot_position(&q, 1));
     }
 
     #[test]

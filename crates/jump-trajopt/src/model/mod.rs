@@ -59,6 +59,19 @@ pub struct PlanarModel {
     pub thigh_limits_rad: [f64; 2],
     /// Calf joint limits (lower, upper), rad.
     pub calf_limits_rad: [f64; 2],
+    /// How a foot in contact touches the ground. `true` (the default): the foot is the sphere of
+    /// radius [`Self::foot_radius_m`], the contact force acts at its lowest point and the sphere
+    /// rolls without slipping, so its centre moves `r` per radian of calf rotation, as the A1's
+    /// ball feet do in MuJoCo (and on the robot). `false`: the sphere centre is pinned and takes
+    /// the force (a point foot; rounds 1-2 of this crate). The difference is a moment of
+    /// `r f_x` on the whole body, about 1 N m at push-off: over the 0.3 s rear-leg phase it
+    /// changes the take-off pitch rate by about 1 rad/s (see the crate README).
+    #[serde(default = "rolling_feet_default")]
+    pub rolling_feet: bool,
+}
+
+fn rolling_feet_default() -> bool {
+    true
 }
 
 impl PlanarModel {
@@ -88,6 +101,7 @@ impl PlanarModel {
             joint_speed_limit_rad_s: p.joint_speed_limit_rad_s,
             thigh_limits_rad: p.thigh_limits_rad,
             calf_limits_rad: p.calf_limits_rad,
+            rolling_feet: true,
         }
     }
 
@@ -168,6 +182,7 @@ fn a1_facts() -> PlanarModel {
         joint_speed_limit_rad_s: 21.0,
         thigh_limits_rad: [-std::f64::consts::FRAC_PI_3, 4.18879],
         calf_limits_rad: [-2.69653, -0.916298],
+        rolling_feet: true,
     }
 }
 

@@ -114,7 +114,7 @@ impl Transcription {
         let mut contact = [None, None];
         for leg in 0..2 {
             if knot.force[leg].is_some() {
-                let jac = self.model.foot_jacobian(q, leg);
+                let jac = self.model.contact_jacobian(q, leg);
                 let mut fv = [T::from(0.0); 2];
                 for r in 0..2 {
                     for i in 0..NQ {
@@ -128,8 +128,8 @@ impl Transcription {
         let mut pin = [None, None];
         for leg in 0..2 {
             if knot.pin[leg] && self.settings.pin_liftoff {
-                let p0 = self.initial_feet_m[leg];
-                let p = pts.foot[leg];
+                let p0 = self.initial_contact_m[leg];
+                let p = self.model.contact_position(q, leg);
                 pin[leg] = Some([p[0] - p0[0], p[1] - p0[1]]);
             }
         }
@@ -206,7 +206,7 @@ impl Transcription {
                     }
                     for leg in 0..2 {
                         if let Some(f) = knot.force[leg] {
-                            let jc = self.model.foot_jacobian(&q, leg);
+                            let jc = self.model.contact_jacobian(&q, leg);
                             sink.entry(r, f, -jc[0][i]);
                             sink.entry(r, f + 1, -jc[1][i]);
                         }
@@ -563,7 +563,7 @@ impl Transcription {
             }
             for leg in 0..2 {
                 if let Some(f) = knot.force[leg] {
-                    let jc = self.model.foot_jacobian(&q7, leg);
+                    let jc = self.model.contact_jacobian(&q7, leg);
                     let lf = f - knot.off;
                     for r in 0..2 {
                         let mut jl = DualSVec64::<7>::from_re(0.0);

@@ -187,7 +187,8 @@ pub(crate) struct Transcription {
     pub(crate) q_init: [f64; NQ],
     pub(crate) q_final: [f64; NQ],
     pub(crate) platform_edge_x_m: f64,
-    pub(crate) initial_feet_m: [[f64; 2]; 2],
+    /// [`PlanarModel::contact_position`] of the feet at the start.
+    pub(crate) initial_contact_m: [[f64; 2]; 2],
 }
 
 impl Transcription {
@@ -214,6 +215,10 @@ impl Transcription {
             model.foot_position(&q_init, FOOT_FRONT),
             model.foot_position(&q_init, FOOT_REAR),
         ];
+        let initial_contact_m = [
+            model.contact_position(&q_init, FOOT_FRONT),
+            model.contact_position(&q_init, FOOT_REAR),
+        ];
         if goal.z_m > 0.0
             && platform_edge_x_m <= initial_feet_m[FOOT_FRONT][0] + model.foot_radius_m
         {
@@ -225,6 +230,9 @@ impl Transcription {
         }
 
         let hs = settings.collocation == Collocation::HermiteSimpson;
+        // lift-off times of the front (end of double contact) and rear (take-off) feet
+        let liftoff_s = [steps[0] as f64 * dt, (steps[0] + steps[1]) as f64 * dt];
+        let touchdown_s = (steps[0] + steps[1] + steps[2]) as f64 * dt;
         let mut knots = Vec::new();
         let mut off = 0;
         let mut t_start = 0.0;
@@ -269,12 +277,17 @@ impl Transcription {
                     // swing feet (not at the touchdown knot, where the landing pose puts them on
                     // the platform, nor right at the front foot's lift-off)
                     let last = p == 2 && i == steps[p];
+                    let t_knot = t_start + (i as f64 + if mid { 0.5 } else { 0.0 }) * dt;
                     for leg in 0..2 {
                         if !contacts[leg] && !last && (p != 1 || i != 0) {
+                            // clearance ramps up from the leg's lift-off and down to touchdown
+                            let ramp = settings.swing_foot_rise_m_s
+                                * (t_knot - liftoff_s[leg]).min(touchdown_s - t_knot).max(0.0);
                             clearance.push(ClearancePoint {
                                 kind: PointKind::Foot,
                                 leg,
-                                min_height_m: model.foot_radius_m + settings.foot_clearance_m
+                                min_height_m: model.foot_radius_m
+                                    + settings.foot_clearance_m.min(ramp)
                                     - settings.swing_foot_tolerance_m,
                             });
                         }
@@ -369,7 +382,7 @@ impl Transcription {
             q_init,
             q_final,
             platform_edge_x_m,
-            initial_feet_m,
+            initial_contact_m,
         };
         tr.build_rows();
         Ok(tr)
