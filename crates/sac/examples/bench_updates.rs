@@ -16,8 +16,8 @@
 use std::time::Instant;
 
 use faer::linalg::matmul::matmul;
-use faer::{Accum, Mat, Par};
-use sac::{Agent, Batch, Rng, SacSettings};
+use faer::{Accum, MatMut, MatRef, Par};
+use sac::{Agent, Batch, Buffer, Rng, SacSettings};
 
 #[derive(Clone, Copy)]
 struct Mm {
@@ -148,22 +148,36 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-/// Seconds (wall, CPU) of running all `prods` once, medians over windows.
+/// Seconds (wall, CPU) of running all `prods` once, medians over windows. The operands live in
+/// [`sac::Buffer`]s like the networks' parameters (huge pages where the system grants them), so
+/// that the comparison with the update is not one of page sizes.
 fn time_products(prods: &[Mm], par: Par, seconds: f64) -> (f64, f64) {
     let mut rng = Rng::new(1);
-    let mut mats = Vec::new();
-    for p in prods {
-        let mut f =
-            |r: usize, c: usize| Mat::<f32>::from_fn(r, c, |_, _| rng.uniform_in(-1.0, 1.0) as f32);
-        let a = if p.ta { f(p.k, p.m) } else { f(p.m, p.k) };
-        let bm = if p.tb { f(p.n, p.k) } else { f(p.k, p.n) };
-        mats.push((a, bm, Mat::<f32>::zeros(p.m, p.n)));
-    }
+    let mut fill = |n: usize| {
+        let mut b = Buffer::<f32>::zeroed(n);
+        for x in b.iter_mut() {
+            *x = rng.uniform_in(-1.0, 1.0) as f32;
+        }
+        b
+    };
+    let mut mats: Vec<(Buffer<f32>, Buffer<f32>, Buffer<f32>)> = prods
+        .iter()
+        .map(|p| (fill(p.m * p.k), fill(p.k * p.n), Buffer::zeroed(p.m * p.n)))
+        .collect();
     let mut run = || {
         for (p, (a, b, c)) in prods.iter().zip(mats.iter_mut()) {
-            let av = if p.ta { a.transpose() } else { a.as_ref() };
-            let bv = if p.tb { b.transpose() } else { b.as_ref() };
-            matmul(c.as_mut(), Accum::Replace, av, bv, 1.0, par);
+            let av = if p.ta {
+                MatRef::from_column_major_slice(a, p.k, p.m).transpose()
+            } else {
+                MatRef::from_column_major_slice(a, p.m, p.k)
+            };
+            let bv = if p.tb {
+                MatRef::from_column_major_slice(b, p.n, p.k).transpose()
+            } else {
+                MatRef::from_column_major_slice(b, p.k, p.n)
+            };
+            let cv = MatMut::from_column_major_slice_mut(c, p.m, p.n);
+            matmul(cv, Accum::Replace, av, bv, 1.0, par);
         }
     };
     for _ in 0..3 {
