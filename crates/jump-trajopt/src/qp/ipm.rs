@@ -9,10 +9,10 @@
 //! `[P + G^T W G + dp I, A_z^T; A_z, -dd I] [dx; dy] = r` with `W = diag(z / s)`.
 //! In the SQP every inequality row (bounds, friction, voltage, clearance) lies inside one knot,
 //! so `G^T W G` adds nothing outside the per-knot Hessian blocks and the KKT pattern is the same
-//! at every iteration of every QP: it is analysed once (AMD ordering, faer's supernodal symbolic
-//! factorization) and only refactorized numerically (LDL^T with static and dynamic
-//! regularization, then iterative refinement against the unregularized system). The data are
-//! Ruiz-equilibrated per solve.
+//! at every iteration of every QP: it is analysed once (faer's AMD ordering, then the symbolic
+//! phase of [`super::ldl::Ldl`] on the permuted pattern) and only refactorized numerically
+//! (`L D L^T` with static and dynamic regularization, then iterative refinement against the
+//! unregularized system). The data are Ruiz-equilibrated per solve.
 //!
 //! Warm start (SQP): the step `x = 0`, the previous QP's multipliers (rescaled to this QP's
 //! equilibration) and the slacks `h` of the current point, slacks and inequality multipliers
@@ -26,16 +26,11 @@
 //! equalities: the SQP then falls back to its elastic QP); iteration limit; numerical failure.
 //! It never loops beyond `max_iter`.
 
-use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
-use faer::sparse::linalg::SupernodalThreshold;
-use faer::sparse::linalg::cholesky::{
-    CholeskySymbolicParams, LdltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
-    factorize_symbolic_cholesky,
-};
-use faer::sparse::{Pair, SparseColMatRef, SymbolicSparseColMat};
-use faer::{Conj, MatMut, Par, Side};
+use faer::Side;
+use faer::sparse::linalg::cholesky::{SymmetricOrdering, factorize_symbolic_cholesky};
+use faer::sparse::{Pair, SymbolicSparseColMat};
 
+use super::ldl::Ldl;
 use crate::error::{Error, Result};
 
 /// Tolerances and limits of [`Ipm`].
@@ -77,7 +72,7 @@ impl Default for IpmSettings {
             tol_infeas: 1e-8,
             static_reg: 1e-8,
             static_reg_dual: 1e-8,
-            refine_steps: 4,
+            refine_steps: 2,
             refine_tol: 1e-10,
             equilibrate_passes: 10,
             warm_start: true,
@@ -146,8 +141,7 @@ pub(crate) struct Ipm {
     diag_pos: Vec<usize>,
     kkt_symbolic: SymbolicSparseColMat<usize>,
     kkt_vals: Vec<f64>,
-    chol: SymbolicCholesky<usize>,
-    l_vals: Vec<f64>,
+    ldl: Ldl,
     /// Expected pivot signs (permuted order).
     signs: Vec<i8>,
     /// KKT position `k` holds original unknown `perm_fwd[k]`.
@@ -160,7 +154,6 @@ pub(crate) struct Ipm {
     last_z: Option<Vec<f64>>,
     /// Triangular solves of the current QP (diagnostics).
     backsolves: usize,
-    mem: MemBuffer,
 }
 
 fn inf_norm(v: &[f64]) -> f64 {
@@ -298,31 +291,13 @@ impl Ipm {
             }
         }
         let diag_pos = (0..dim).map(|i| pos(i, i)).collect();
-        // faer picks simplicial for these KKT systems (~0.3M factor entries); forcing its
-        // supernodal variant was 2x slower per solve
-        let params = CholeskySymbolicParams {
-            supernodal_flop_ratio_threshold: SupernodalThreshold::AUTO,
-            ..Default::default()
-        };
-        let chol = factorize_symbolic_cholesky(
-            kkt_symbolic.as_ref(),
-            Side::Upper,
-            SymmetricOrdering::Identity,
-            params,
-        )
-        .map_err(|e| setup(format!("symbolic factorization: {e:?}")))?;
-        let req = chol
-            .factorize_numeric_ldlt_scratch::<f64>(Par::Seq, Default::default())
-            .or(chol.solve_in_place_scratch::<f64>(1, Par::Seq));
-        let mem = MemBuffer::try_new(req).map_err(|_| setup("scratch allocation".into()))?;
+        let ldl = Ldl::new(kkt_symbolic.col_ptr(), kkt_symbolic.row_idx());
         tracing::debug!(
             dim,
             kkt_nnz = kkt_symbolic.row_idx().len(),
-            factor_nnz = chol.len_val(),
-            supernodal = matches!(chol.raw(), SymbolicCholeskyRaw::Supernodal(_)),
+            factor_nnz = ldl.factor_nnz(),
             "interior-point KKT analysed"
         );
-        let l_vals = vec![0.0; chol.len_val()];
         let signs = perm_fwd
             .iter()
             .map(|&i| if i < n { 1 } else { -1 })
@@ -342,8 +317,7 @@ impl Ipm {
             diag_pos,
             kkt_vals: vec![0.0; kkt_symbolic.row_idx().len()],
             kkt_symbolic,
-            chol,
-            l_vals,
+            ldl,
             signs,
             perm_fwd,
             perm_inv,
@@ -351,7 +325,6 @@ impl Ipm {
             work2: vec![0.0; dim],
             backsolves: 0,
             last_z: None,
-            mem,
         })
     }
 
@@ -460,25 +433,14 @@ impl Ipm {
         for (i, &pos) in self.diag_pos.iter().enumerate() {
             self.kkt_vals[pos] += if i < self.n { dp } else { -dd };
         }
-        let mat = SparseColMatRef::new(self.kkt_symbolic.as_ref(), &self.kkt_vals);
-        let reg = LdltRegularization {
-            dynamic_regularization_signs: Some(&self.signs),
-            dynamic_regularization_delta: 1e-7,
-            dynamic_regularization_epsilon: 1e-13,
-        };
-        let stack = MemStack::new(&mut self.mem);
-        self.chol
-            .factorize_numeric_ldlt::<f64>(
-                &mut self.l_vals,
-                mat,
-                Side::Upper,
-                reg,
-                Par::Seq,
-                stack,
-                Default::default(),
-            )
-            .is_ok()
-            && self.l_vals.iter().all(|v| v.is_finite())
+        self.ldl.factor(
+            self.kkt_symbolic.col_ptr(),
+            self.kkt_symbolic.row_idx(),
+            &self.kkt_vals,
+            &self.signs,
+            1e-7,
+            1e-13,
+        )
     }
 
     /// `K v` with the unregularized KKT matrix (the assembled values minus the static terms), in
@@ -546,40 +508,7 @@ impl Ipm {
 
     fn backsolve(&mut self, v: &mut [f64]) {
         self.backsolves += 1;
-        if let SymbolicCholeskyRaw::Simplicial(sym) = self.chol.raw() {
-            // L D L^T with unit L stored by columns, the pivot D_j first in column j
-            let f = sym.factor();
-            let (cp, ri, l) = (f.col_ptr(), f.row_idx(), &self.l_vals);
-            let n = v.len();
-            for j in 0..n {
-                let vj = v[j];
-                if vj != 0.0 {
-                    for k in cp[j] + 1..cp[j + 1] {
-                        v[ri[k]] -= l[k] * vj;
-                    }
-                }
-            }
-            for j in 0..n {
-                v[j] /= l[cp[j]];
-            }
-            for j in (0..n).rev() {
-                let mut acc = v[j];
-                for k in cp[j] + 1..cp[j + 1] {
-                    acc -= l[k] * v[ri[k]];
-                }
-                v[j] = acc;
-            }
-            return;
-        }
-        let dim = v.len();
-        let ldlt = LdltRef::new(&self.chol, &self.l_vals);
-        let stack = MemStack::new(&mut self.mem);
-        ldlt.solve_in_place_with_conj(
-            Conj::No,
-            MatMut::from_column_major_slice_mut(v, dim, 1),
-            Par::Seq,
-            stack,
-        );
+        self.ldl.solve(v);
     }
 
     /// Solve the QP with values `p` (pattern of `P`), `q`, `a` (pattern of `A`) and `b`.

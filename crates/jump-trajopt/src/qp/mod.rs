@@ -14,6 +14,7 @@
 //! `JUMP_TRAJOPT_QP=clarabel` says otherwise (a stop-gap until `SqpSettings` carries the choice).
 
 pub(crate) mod ipm;
+mod ldl;
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};

@@ -1,0 +1,218 @@
+//! Up-looking sparse `L D L^T` factorization of a quasi-definite matrix with a fixed pattern.
+//!
+//! The symbolic phase (elimination tree, the pattern of every row of `L` sorted ascending, and
+//! the storage slot of every entry) runs once; each numeric factorization is then a plain loop
+//! over precomputed index lists, without the per-column reach search of a general-purpose
+//! simplicial code (QDLDL's algorithm with the symbolic work hoisted out). Pivots whose sign
+//! disagrees with the expected one (primal `+`, dual `-`) or that are too small are replaced by
+//! `sign * delta` (dynamic regularization).
+
+/// Symbolic structure and numeric values of `K = L D L^T` (`K` given as its upper triangle in
+/// CSC, rows sorted within each column, diagonal present).
+pub(crate) struct Ldl {
+    n: usize,
+    /// Row pattern of L per row `k` (columns `i < k`, ascending): `row_pat[row_ptr[k]..row_ptr[k+1]]`.
+    row_ptr: Vec<usize>,
+    row_pat: Vec<usize>,
+    /// Storage slot in `l_val` of each row-pattern entry.
+    row_slot: Vec<usize>,
+    /// L by columns (strictly lower, unit diagonal implied).
+    l_col_ptr: Vec<usize>,
+    l_row: Vec<usize>,
+    l_val: Vec<f64>,
+    d: Vec<f64>,
+    y: Vec<f64>,
+    /// Pivots replaced by the dynamic regularization in the last factorization.
+    pub(crate) regularized: usize,
+}
+
+impl Ldl {
+    /// Symbolic analysis of the upper-triangular pattern `(col_ptr, row_idx)`.
+    pub(crate) fn new(col_ptr: &[usize], row_idx: &[usize]) -> Self {
+        const NONE: usize = usize::MAX;
+        let n = col_ptr.len().saturating_sub(1);
+        // elimination tree
+        let mut parent = vec![NONE; n];
+        let mut ancestor = vec![NONE; n];
+        for k in 0..n {
+            for &r in &row_idx[col_ptr[k]..col_ptr[k + 1]] {
+                let mut i = r;
+                while i != NONE && i < k {
+                    let next = ancestor[i];
+                    ancestor[i] = k;
+                    if next == NONE {
+                        parent[i] = k;
+                    }
+                    i = next;
+                }
+            }
+        }
+        // row patterns: the etree paths from the entries of column k up to k
+        let mut mark = vec![NONE; n];
+        let mut row_ptr = Vec::with_capacity(n + 1);
+        let mut row_pat = Vec::new();
+        let mut col_count = vec![0usize; n];
+        row_ptr.push(0);
+        for k in 0..n {
+            mark[k] = k;
+            let start = row_pat.len();
+            for &r in &row_idx[col_ptr[k]..col_ptr[k + 1]] {
+                let mut i = r;
+                while i < k && mark[i] != k {
+                    mark[i] = k;
+                    row_pat.push(i);
+                    i = parent[i];
+                    if i == NONE {
+                        break;
+                    }
+                }
+            }
+            row_pat[start..].sort_unstable();
+            for &i in &row_pat[start..] {
+                col_count[i] += 1;
+            }
+            row_ptr.push(row_pat.len());
+        }
+        let mut l_col_ptr = Vec::with_capacity(n + 1);
+        l_col_ptr.push(0);
+        for &c in &col_count {
+            l_col_ptr.push(l_col_ptr[l_col_ptr.len() - 1] + c);
+        }
+        let mut fill = l_col_ptr[..n].to_vec();
+        let mut l_row = vec![0; row_pat.len()];
+        let mut row_slot = vec![0; row_pat.len()];
+        for k in 0..n {
+            for t in row_ptr[k]..row_ptr[k + 1] {
+                let i = row_pat[t];
+                row_slot[t] = fill[i];
+                l_row[fill[i]] = k;
+                fill[i] += 1;
+            }
+        }
+        Self {
+            n,
+            l_val: vec![0.0; row_pat.len()],
+            row_ptr,
+            row_pat,
+            row_slot,
+            l_col_ptr,
+            l_row,
+            d: vec![0.0; n],
+            y: vec![0.0; n],
+            regularized: 0,
+        }
+    }
+
+    /// Entries of `L` (strictly lower).
+    pub(crate) fn factor_nnz(&self) -> usize {
+        self.l_val.len()
+    }
+
+    /// Numeric factorization of the values `vals` (pattern of [`Self::new`]); `signs[k]` is the
+    /// expected pivot sign. Returns false on a non-finite pivot.
+    pub(crate) fn factor(
+        &mut self,
+        col_ptr: &[usize],
+        row_idx: &[usize],
+        vals: &[f64],
+        signs: &[i8],
+        delta: f64,
+        eps: f64,
+    ) -> bool {
+        self.regularized = 0;
+        for k in 0..self.n {
+            let mut dk = 0.0;
+            for p in col_ptr[k]..col_ptr[k + 1] {
+                let r = row_idx[p];
+                if r < k {
+                    self.y[r] = vals[p];
+                } else {
+                    dk = vals[p];
+                }
+            }
+            for t in self.row_ptr[k]..self.row_ptr[k + 1] {
+                let i = self.row_pat[t];
+                let slot = self.row_slot[t];
+                let yi = self.y[i];
+                self.y[i] = 0.0;
+                for q in self.l_col_ptr[i]..slot {
+                    self.y[self.l_row[q]] -= self.l_val[q] * yi;
+                }
+                let lki = yi / self.d[i];
+                dk -= lki * yi;
+                self.l_val[slot] = lki;
+            }
+            let sg = f64::from(signs[k]);
+            if sg * dk <= eps {
+                dk = sg * delta;
+                self.regularized += 1;
+            }
+            if !dk.is_finite() {
+                return false;
+            }
+            self.d[k] = dk;
+        }
+        true
+    }
+
+    /// Solve `L D L^T x = v` in place.
+    pub(crate) fn solve(&self, v: &mut [f64]) {
+        let (cp, ri, l) = (&self.l_col_ptr, &self.l_row, &self.l_val);
+        for j in 0..self.n {
+            let vj = v[j];
+            if vj != 0.0 {
+                for k in cp[j]..cp[j + 1] {
+                    v[ri[k]] -= l[k] * vj;
+                }
+            }
+        }
+        for j in 0..self.n {
+            v[j] /= self.d[j];
+        }
+        for j in (0..self.n).rev() {
+            let mut acc = v[j];
+            for k in cp[j]..cp[j + 1] {
+                acc -= l[k] * v[ri[k]];
+            }
+            v[j] = acc;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A quasi-definite 5x5 `[H A^T; A -d I]` against a dense solve by the residual.
+    #[test]
+    fn quasi_definite_solve_has_small_residual() {
+        // upper triangle, columns: H (3x3, SPD), then A rows as columns 3, 4
+        let dense = [
+            [4.0, 1.0, 0.0, 1.0, 0.0],
+            [1.0, 3.0, 0.5, 0.0, 2.0],
+            [0.0, 0.5, 2.0, 1.0, 1.0],
+            [1.0, 0.0, 1.0, -1e-8, 0.0],
+            [0.0, 2.0, 1.0, 0.0, -1e-8],
+        ];
+        let (mut cp, mut ri, mut v) = (vec![0], Vec::new(), Vec::new());
+        for j in 0..5 {
+            for i in 0..=j {
+                if dense[i][j] != 0.0 {
+                    ri.push(i);
+                    v.push(dense[i][j]);
+                }
+            }
+            cp.push(ri.len());
+        }
+        let mut ldl = Ldl::new(&cp, &ri);
+        assert!(ldl.factor(&cp, &ri, &v, &[1, 1, 1, -1, -1], 1e-7, 1e-13));
+        assert_eq!(ldl.regularized, 0);
+        let b = [1.0, -2.0, 0.5, 3.0, 1.0];
+        let mut x = b;
+        ldl.solve(&mut x);
+        for i in 0..5 {
+            let kx: f64 = (0..5).map(|j| dense[i][j] * x[j]).sum();
+            assert!((kx - b[i]).abs() < 1e-9, "row {i}: {kx} vs {}", b[i]);
+        }
+    }
+}
