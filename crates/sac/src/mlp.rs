@@ -368,8 +368,8 @@ const TOUCH_MIN_WEIGHTS: usize = 1 << 16;
 /// column in turn, columns 2 kB apart at 512 inputs), a pattern the hardware prefetcher does not
 /// follow: when `W` has left the core's L2 cache, faer's kernel waits on memory and runs at 55-80
 /// GFLOP/s instead of 105-115. A sequential pass first (a 1 MB matrix in 10-40 us, which the
-/// prefetcher streams) brings it back into L2/L3; measured in the update, the five 64x512x512
-/// input-gradient products together got 0.3-0.6 ms faster. See the crate README.
+/// prefetcher streams) brings it back into L2/L3. In A/B runs of the whole update this made it
+/// 4-6 % faster (crate README, Performance). It reads only, so results do not change.
 fn touch<T: Scalar>(w: &[T]) {
     let step = (64 / std::mem::size_of::<T>()).max(1);
     let mut acc = T::of(0.0);
