@@ -214,6 +214,14 @@ fn in_pool<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {
     }
 }
 
+/// `AnonHugePages` of this process (kB, from /proc/self/smaps_rollup): how much of its memory
+/// the kernel backs with transparent huge pages.
+fn huge_pages_kb() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/smaps_rollup").ok()?;
+    let line = s.lines().find(|l| l.starts_with("AnonHugePages:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
 fn loadavg() -> String {
     std::fs::read_to_string("/proc/loadavg")
         .unwrap_or_default()
@@ -285,9 +293,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         let (w, u) = c.elapsed();
         println!(
-            "{n} updates: {:.1} updates/s wall, {:.1} updates/s cpu",
+            "{n} updates: {:.1} updates/s wall, {:.1} updates/s cpu; {} MB on huge pages",
             f64::from(n) / w,
-            f64::from(n) / u
+            f64::from(n) / u,
+            huge_pages_kb().map_or("?".to_owned(), |kb| format!("{:.0}", kb as f64 / 1024.0))
         );
         return Ok(());
     }
@@ -426,5 +435,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     println!("load average at end: {}", loadavg());
+    if let Some(kb) = huge_pages_kb() {
+        println!(
+            "memory on transparent huge pages at end: {:.1} MB",
+            kb as f64 / 1024.0
+        );
+    }
     Ok(())
 }
