@@ -4,7 +4,8 @@
 //! approximation ([`crate::HessianApproximation`], default: the exact (q, qd) block of the
 //! Lagrangian per knot projected on the PSD cone, the bilinear `M(q) qdd` / `J_c^T f` cross terms
 //! left out, plus the exact cost Hessian and a `1e-7` diagonal); solve the QP (clarabel, via
-//! [`crate::qp`]); globalize on `phi(x) = f(x) + nu |viol(x)|_1`.
+//! [`crate::qp`]: the own interior-point method, warm-started from the previous QP's multipliers,
+//! or clarabel); globalize on `phi(x) = f(x) + nu |viol(x)|_1`.
 //!
 //! * **Penalties.** The elastic QP prices slacks at `rho` (raised x10 while the QP keeps a slack;
 //!   a slack that survives `max_penalty` for five iterations gives [`SolveStatus::Infeasible`]).
@@ -12,12 +13,17 @@
 //!   |y|)/2)`), so it may decrease: with `nu = rho = 100` (round 1) the merit was dominated by
 //!   second-order violation changes and rejected most full steps.
 //! * **Plain QP.** While the previous QP needed no slack, the QP is solved without the elastic
-//!   columns (a smaller KKT system); an infeasible or failed plain QP falls back to the elastic one.
+//!   columns (a smaller KKT system); an infeasible or failed plain QP falls back to the elastic one,
+//!   which is then used for the next `PLAIN_RETRY_AFTER` (5) iterations (the plain linearization
+//!   of the contact rows is often inconsistent at the 1e-6 level, and a failed plain QP costs a
+//!   whole extra solve).
 //! * **Line search.** Full step, then one second-order correction (the same QP with `c(x + d) -
 //!   J d`), both accepted against the largest merit of the last `nonmonotone_memory` iterates
-//!   (a watchdog against the Maratos effect), then monotone Armijo backtracking. Once the
-//!   predicted relative decrease falls below `10 optimality_tol`, the acceptance turns monotone,
-//!   so the violation converges.
+//!   (a watchdog against the Maratos effect), then monotone Armijo backtracking. The acceptance
+//!   turns monotone (for good) once the predicted relative decrease falls below
+//!   `10 optimality_tol`, after `MONOTONE_AFTER` (40) iterations, or when the violation stalls
+//!   near feasibility (at most 1e-3 and not halved over 10 iterations), so the violation
+//!   converges: with the watchdog alone the platform jumps hovered at 1e-5 (round 2).
 //! * **Termination.** [`SolveStatus::Converged`] when the violation (max norm) is below
 //!   `violation_tol` and either the step is below `step_tol` or the cost decrease the QP model
 //!   predicts, `-(g^T d + d^T P d / 2)`, is below `optimality_tol (1 + |f|)`.
