@@ -26,6 +26,9 @@ pub struct FitSettings {
     pub max_iterations: usize,
     /// Stop when an accepted step lowers the cost by less than this fraction.
     pub rel_tolerance: f64,
+    /// Per greedy round, only this many candidates (the best by fit cost after the grid scan)
+    /// get the golden section; 0 = all.
+    pub golden_top: usize,
     /// Per greedy round, only this many candidates (the best by fit cost after the grid scan
     /// and golden section) are refined by Levenberg-Marquardt; 0 = all.
     pub refine_top: usize,
@@ -38,6 +41,7 @@ impl Default for FitSettings {
             golden_iterations: 9,
             max_iterations: 4,
             rel_tolerance: 1.0e-3,
+            golden_top: 5,
             refine_top: 3,
         }
     }
@@ -180,6 +184,9 @@ pub fn fit(
             }
         }
         u[i] = best.1;
+        if settings.golden_iterations == 0 {
+            continue;
+        }
         // Golden-section refinement inside the neighbouring grid cells.
         let cell = (b - a) / n as f64;
         let (mut lo, mut hi) = ((best.1 - cell).max(a), (best.1 + cell).min(b));
@@ -294,6 +301,76 @@ pub fn fit(
         fit_cost: cost,
         evaluations: pb.evaluations,
     })
+}
+
+/// Golden-section refinement of the **last** parameter of `fit` (the others held) inside the
+/// grid cells next to its value (the grid of `settings.grid_points` over its bounds), as
+/// [`fit`] does after its grid scan; for a fit made with `golden_iterations = 0`. Keeps the
+/// old value if nothing better is found.
+///
+/// # Errors
+/// Simulator errors building a scene.
+pub fn golden_refine(
+    prep: &Prepared,
+    scene: &SceneSettings,
+    base: &Effects,
+    fit: &Fit,
+    settings: &FitSettings,
+) -> Result<Fit> {
+    let kinds = &fit.kinds;
+    let Some(i) = kinds.len().checked_sub(1) else {
+        return Ok(fit.clone());
+    };
+    let mut pb = Problem {
+        prep,
+        scene,
+        base,
+        kinds,
+        fit_windows: prep.window_indices(false),
+        evaluations: 0,
+    };
+    let u: Vec<f64> = kinds
+        .iter()
+        .zip(&fit.values)
+        .map(|(&k, &v)| to_u(k, v))
+        .collect();
+    let [a, b] = u_bounds(kinds[i]);
+    let cell = (b - a) / settings.grid_points.max(2) as f64;
+    let (mut lo, mut hi) = ((u[i] - cell).max(a), (u[i] + cell).min(b));
+    let phi = 0.5 * (5.0_f64.sqrt() - 1.0);
+    let mut eval_at = |x: f64| -> Result<f64> {
+        let mut trial = u.clone();
+        trial[i] = x;
+        Ok(total_cost(&pb.eval(&trial)?))
+    };
+    let mut best = (fit.fit_cost, u[i]);
+    let mut x1 = hi - phi * (hi - lo);
+    let mut x2 = lo + phi * (hi - lo);
+    let mut f1 = eval_at(x1)?;
+    let mut f2 = eval_at(x2)?;
+    for _ in 0..settings.golden_iterations {
+        if f1 < f2 {
+            hi = x2;
+            (x2, f2) = (x1, f1);
+            x1 = hi - phi * (hi - lo);
+            f1 = eval_at(x1)?;
+        } else {
+            lo = x1;
+            (x1, f1) = (x2, f2);
+            x2 = lo + phi * (hi - lo);
+            f2 = eval_at(x2)?;
+        }
+    }
+    for (x, f) in [(x1, f1), (x2, f2)] {
+        if f < best.0 {
+            best = (f, x);
+        }
+    }
+    let mut out = fit.clone();
+    out.values[i] = from_u(kinds[i], best.1);
+    out.fit_cost = best.0;
+    out.evaluations = pb.evaluations;
+    Ok(out)
 }
 
 /// Forward-difference Jacobian of the flattened residual at `u` (stepping inward at a bound);

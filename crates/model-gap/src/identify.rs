@@ -11,7 +11,7 @@ use crate::breakdown::{Breakdown, breakdown};
 use crate::compare::{CompareSettings, Prepared, WindowResidual, WindowSplit, total_cost};
 use crate::effects::{EffectKind, Effects};
 use crate::error::{Error, Result};
-use crate::fit::{Fit, FitSettings, fit, noise_std_errors};
+use crate::fit::{Fit, FitSettings, fit, golden_refine, noise_std_errors};
 use crate::log::MeasuredLog;
 use crate::plant::Plant;
 use crate::replay::{ReplayError, full_replay};
@@ -390,9 +390,11 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
             } else {
                 settings.fit.max_iterations.min(5)
             };
-            // Stage 1: grid scan and golden section for every candidate (no Levenberg-Marquardt).
+            // Stage 1: grid scan for every candidate, golden section for the `golden_top` best
+            // by fit cost (no Levenberg-Marquardt yet).
             let coarse = FitSettings {
                 max_iterations: 0,
+                golden_iterations: 0,
                 ..settings.fit.clone()
             };
             let mut fits = Vec::new();
@@ -406,9 +408,19 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
                 evaluations += f.evaluations;
                 fits.push((kind, f, false));
             }
+            let mut order: Vec<usize> = (0..fits.len()).collect();
+            order.sort_by(|&a, &b| fits[a].1.fit_cost.total_cmp(&fits[b].1.fit_cost));
+            let top = match settings.fit.golden_top {
+                0 => fits.len(),
+                n => n,
+            };
+            for &i in order.iter().take(top) {
+                let f = golden_refine(&prep, &scene, base, &fits[i].1, &settings.fit)?;
+                evaluations += f.evaluations;
+                fits[i].1 = f;
+            }
             // Stage 2: Levenberg-Marquardt (all parameters jointly) for the `refine_top` best
             // by fit cost; the others cannot win unless the coarse search was far off.
-            let mut order: Vec<usize> = (0..fits.len()).collect();
             order.sort_by(|&a, &b| fits[a].1.fit_cost.total_cmp(&fits[b].1.fit_cost));
             let top = if settings.fit.refine_top == 0 {
                 fits.len()

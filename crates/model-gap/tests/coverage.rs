@@ -37,7 +37,8 @@ fn tally(runs: &[GapAnalysis], kind: EffectKind, truth: f64) -> (usize, usize, f
 }
 
 /// With 95 % intervals, 6 runs cover the truth at least 5 times with probability 0.97 (and at
-/// least 4 times with 0.998); the old cluster-only intervals on jumps covered it 0 times.
+/// least 4 times with 0.998). The old cluster-only interval on a jump excluded the truth
+/// (17.2508-17.2517 V around 17.2 V, seed 5), as intervals a hundred times too narrow would.
 fn assert_coverage(covered: usize, n: usize, rel_half_width: f64, max_rel_half_width: f64) {
     println!(
         "   coverage {covered}/{n}, mean half-width {:.2} %",
