@@ -470,6 +470,66 @@ mod tests {
     /// Optimum d = (0.3, 0.7); the equality multiplier y satisfies d1 - 1 + y = 0 -> y = 0.3.
     const BACKENDS: [QpBackend; 2] = [QpBackend::InteriorPoint, QpBackend::Clarabel];
 
+    /// The first SQP subproblem of a real jump (cold guess of (0.6, 0.2), the elastic form the
+    /// SQP starts with): the own interior-point step and multipliers match clarabel's. (The
+    /// plain form of this linearization is inconsistent: the own solver reports it stalled.)
+    #[test]
+    fn jump_qp_matches_clarabel() {
+        use crate::model::PlanarModel;
+        use crate::settings::{HessianApproximation, TrajoptSettings};
+        use crate::transcription::{JumpGoal, Transcription};
+        let tr = Transcription::new(
+            &PlanarModel::a1(),
+            &TrajoptSettings::default(),
+            JumpGoal { x_m: 0.6, z_m: 0.2 },
+        )
+        .unwrap();
+        let mut x = tr.cold_guess();
+        tr.clamp_to_bounds(&mut x);
+        let mut jac = crate::transcription::eval::Triplets::default();
+        let c = tr.constraints(&x, Some(&mut jac));
+        let (hr, hc) = tr.hessian_pattern();
+        let y0 = vec![0.0; tr.m()];
+        let h = tr.hessian_values(&x, &y0, 1e-7, HessianApproximation::ProjectedStates);
+        let g = tr.cost_gradient(&x);
+        {
+            let elastic = tr.nonlinear_rows();
+            let mut steps = Vec::new();
+            for backend in BACKENDS {
+                let mut qp = QpSolver::new(
+                    tr.n, &elastic, &tr.c_lo, &tr.c_up, &tr.x_lo, &tr.x_up, &jac.rows, &jac.cols,
+                    &hr, &hc, backend,
+                )
+                .unwrap();
+                match qp.solve(&x, &c, &jac.vals, &h, &g, 100.0).unwrap() {
+                    QpOutcome::Solved(st) => steps.push(st),
+                    other => panic!("{backend:?}: {other:?}"),
+                }
+            }
+            let (own, cla) = (&steps[0], &steps[1]);
+            let dmax = cla.d.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let ddiff = own
+                .d
+                .iter()
+                .zip(&cla.d)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            assert!(
+                ddiff <= 1e-4 * dmax,
+                "step differs by {ddiff:e} (max |d| {dmax:e})"
+            );
+            let ymax = cla.y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let ydiff = own
+                .y
+                .iter()
+                .zip(&cla.y)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            assert!(
+                ydiff <= 1e-3 * ymax,
+                "multipliers differ by {ydiff:e} (max {ymax:e})"
+            );
+        }
+    }
+
     #[test]
     fn small_qp_with_known_optimum() {
         for backend in BACKENDS {
