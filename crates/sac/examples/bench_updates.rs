@@ -353,7 +353,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             assert_eq!(prod_macs, macs, "product list and update_macs disagree");
             let flops = 2.0 * macs as f64;
             if threads == 1 {
-                println!("obs {od} / act {ad}: {:.3} GFLOP per update", flops / 1e9);
+                println!(
+                    "obs {od} / act {ad}: {:.3} GFLOP per update; {} MB of the process on \
+                     transparent huge pages",
+                    flops / 1e9,
+                    huge_pages_kb()
+                        .map_or("?".to_owned(), |kb| format!("{:.0}", kb as f64 / 1024.0))
+                );
             }
             for _ in 0..5 {
                 agent.update_on_batch(&batch)?;
@@ -435,11 +441,5 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     println!("load average at end: {}", loadavg());
-    if let Some(kb) = huge_pages_kb() {
-        println!(
-            "memory on transparent huge pages at end: {:.1} MB",
-            kb as f64 / 1024.0
-        );
-    }
     Ok(())
 }
