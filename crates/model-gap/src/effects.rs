@@ -183,7 +183,7 @@ impl EffectKind {
             Self::FootFriction => e(
                 "foot-friction",
                 "1",
-                Some(NOMINAL_FOOT_FRICTION),
+                Some(sim_mujoco::SceneSettings::default().foot_friction),
                 [0.05, 1.5],
                 true,
                 0.3,
@@ -192,8 +192,8 @@ impl EffectKind {
             Self::GroundSoftness => e(
                 "ground-softness",
                 "s",
-                Some(NOMINAL_GROUND_TIMECONST_S),
-                [0.004, 0.2],
+                Some(sim_mujoco::SceneSettings::default().ground_solref[0]),
+                [0.002, 0.2],
                 true,
                 0.06,
                 "ground compliance: the contact's solref time constant (larger = softer ground, \
@@ -226,10 +226,6 @@ impl EffectKind {
 pub const NOMINAL_JOINT_FRICTION_NM: f64 = 0.2;
 /// Nominal joint damping of the A1 URDF (N m s/rad).
 pub const NOMINAL_JOINT_DAMPING: f64 = 0.01;
-/// Nominal foot friction of the scene.
-pub const NOMINAL_FOOT_FRICTION: f64 = 0.8;
-/// Nominal ground solref time constant (s).
-pub const NOMINAL_GROUND_TIMECONST_S: f64 = 0.02;
 
 impl fmt::Display for EffectKind {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {

@@ -38,6 +38,10 @@ pub struct GapSettings {
     /// The significant windows' excess over their noise floors must also amount to this
     /// fraction of the noise floor of all windows (a size bar next to the statistical one).
     pub min_localized_excess: f64,
+    /// At least this many windows must be significant: a single one is most often a chaotic
+    /// contact event whose noise-only cost is heavier-tailed than the test's model (measured: a
+    /// corrected sweep with one such window).
+    pub min_significant_windows: usize,
     /// An effect is named only if it removes at least this fraction of the held-out gap that is
     /// above the noise floor (the evidence bar).
     pub min_explained_fraction: f64,
@@ -77,6 +81,7 @@ impl Default for GapSettings {
             min_gap_over_noise: 3.0,
             localized_alpha: 0.01,
             min_localized_excess: 0.1,
+            min_significant_windows: 2,
             min_explained_fraction: 0.5,
             min_gain_per_parameter: 0.5,
             min_gain_over_noise: 0.5,
@@ -337,7 +342,7 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
     let detection = if s0 > settings.min_gap_over_noise * noise_floor {
         Detection::Global
     } else if settings.localized_alpha > 0.0
-        && localized.significant_windows() > 0
+        && localized.significant_windows() >= settings.min_significant_windows.max(1)
         && localized.excess >= settings.min_localized_excess * localized.noise_total
     {
         Detection::Localized

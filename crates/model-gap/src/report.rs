@@ -125,7 +125,7 @@ pub fn write_report(
             let _ = writeln!(
                 w,
                 "**No significant missing effect.** The nominal model's held-out gap is {:.2}x the gap \
-                 expected from sensor noise alone (the bar is {:.1}x), and {}, so nothing beyond noise is missing.\n",
+                 expected from sensor noise alone (the bar is {:.1}x), and {}{}, so nothing beyond noise is missing.\n",
                 ratio,
                 3.0,
                 if sig.is_empty() {
@@ -139,7 +139,21 @@ pub fn write_report(
                         "the windows above their own noise floors ({}) hold too small an excess to count",
                         sig.join(", ")
                     )
-                }
+                },
+                if a.rounds.is_empty() {
+                    String::new()
+                } else {
+                    format!(
+                        "; the candidates fitted below the bar do not pay (the best gains {:.2}x the \
+                         floor on the held-out windows, the nuisance every window shows is {:.2}x)",
+                        a.rounds[0]
+                            .candidates
+                            .first()
+                            .map_or(0.0, |c| (a.nominal_held_out_cost - c.held_out_cost)
+                                / a.noise_floor_cost.max(1e-300)),
+                        a.nuisance_cost / a.noise_floor_cost.max(1e-300)
+                    )
+                },
             );
         }
         Outcome::Identified => {

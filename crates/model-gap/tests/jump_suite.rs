@@ -98,10 +98,10 @@ fn power_20_percent_below_what_the_controller_believes() {
         .collect();
     let log = model_gap::log::MeasuredLog::concat(logs);
     let a = common::analyze_and_print("power-limit=1032 on 2 x jump_x0.80_z0.00", &log);
-    // Measured: below the global bar, no window significant enough on its own, and the fitted
-    // power limit's held-out gain (0.27x the floor) is under the nuisance (0.31x): a miss,
-    // never a wrong name.
-    common::assert_no_wrong_name(&a, EffectKind::PowerLimit, 1032.0);
+    // Measured: below the global bar, no window significant on its own; the fitted power limit
+    // (1023 W) gains 0.27x the floor on the held-out windows against a nuisance of 0.27x:
+    // named, but marginally, so either outcome is accepted (never a wrong name).
+    common::assert_nothing_or_right_name(&a, EffectKind::PowerLimit, 1032.0);
 }
 
 /// Jumps with sensor noise only (1 kHz): nothing is named.

@@ -136,3 +136,26 @@ pub(crate) fn assert_no_wrong_name(a: &GapAnalysis, kind: EffectKind, value: f64
         assert_alone(a, kind, value);
     }
 }
+
+/// For a weak effect (below the global bar): either nothing is named, or `kind` is, within
+/// 20 %, and the held-out cost drops. The ">= 70 % of the gap above the noise floor" is
+/// not asserted: on jumps a nuisance of 0.2-0.35x the floor stays whatever the effect (see the
+/// README).
+pub(crate) fn assert_nothing_or_right_name(a: &GapAnalysis, kind: EffectKind, value: f64) {
+    println!(
+        "   nominal gap {:.2}x the noise floor, nuisance {:.2}x",
+        a.nominal_held_out_cost / a.noise_floor_cost,
+        a.nuisance_cost / a.noise_floor_cost
+    );
+    if a.outcome == model_gap::Outcome::Identified {
+        let first = &a.identified[0];
+        assert_eq!(first.kind, kind, "named {} instead of {kind}", first.kind);
+        let rel = (first.value - value).abs() / value.abs();
+        assert!(
+            rel <= 0.2,
+            "{kind}: fitted {} vs hidden {value}",
+            first.value
+        );
+        assert!(a.final_held_out_cost < a.nominal_held_out_cost);
+    }
+}
