@@ -10,6 +10,8 @@
 //! solver analyses its reduced KKT pattern once as well ([`ipm::Ipm::new`]).
 //!
 //! Both backends get the same data (clarabel's `A x + s = b`, `s` in zero x nonnegative cones).
+//! When the own solver fails (stalled, iteration limit, numerical error) on an elastic QP, which
+//! the SQP has no fallback for, the same QP goes to clarabel.
 //! The backend is [`QpBackend::InteriorPoint`] unless the environment variable
 //! `JUMP_TRAJOPT_QP=clarabel` says otherwise (a stop-gap until `SqpSettings` carries the choice).
 
@@ -316,7 +318,15 @@ impl QpSolver {
             })
             .collect();
         if self.backend == QpBackend::InteriorPoint {
-            return self.solve_ipm(&p, &g, &a, &b);
+            let out = self.solve_ipm(&p, &g, &a, &b)?;
+            // the elastic QP has no fallback in the SQP: let clarabel try before giving up
+            if !(self.n_slack > 0 && matches!(out, QpOutcome::Failed(_))) {
+                return Ok(out);
+            }
+            tracing::debug!(
+                ?out,
+                "interior point failed on the elastic QP: clarabel fallback"
+            );
         }
         match self.solver.as_mut() {
             Some(solver) => {
