@@ -55,24 +55,35 @@ fn assert_coverage(covered: usize, n: usize, rel_half_width: f64, max_rel_half_w
     );
 }
 
-/// The jump case where the evidence sits in two or three windows (the battery voltage 20 %
-/// below what the controller believes): the case whose cluster-robust intervals were far too
+/// The jump case where the evidence sits in a few windows (the battery voltage 20 % below
+/// what the controller believes): the case whose cluster-robust intervals were far too
 /// narrow (17.2508-17.2517 V around 17.2 V).
 #[test]
 #[ignore = "slow: run with --ignored (see the file's doc)"]
 fn voltage_limit_intervals_cover_the_truth_on_jumps() {
     let reference = common::jump_reference("jump_x0.50_z0.00");
     let effects = Effects::parse("voltage-limit=17.2").unwrap();
+    // Two jumps per log (started 50 ms apart relative to the window grid), as a user would
+    // record: the limit then binds in windows of both the fit and the held-out sets, whatever
+    // the ground stiffness (with one jump it may bind in a single window).
     let runs: Vec<GapAnalysis> = (20..26)
         .map(|seed| {
-            let mut s = RecordSettings {
-                protocol: Protocol::Jump,
-                seed,
-                jump: JumpRecordSettings::default(),
-                ..RecordSettings::default()
-            };
-            s.jump.controller.limit_mode = LimitMode::VoltageAndPower;
-            let log = model_gap::record_jump(&s, &reference, &effects).unwrap();
+            let logs = [0.2, 0.25]
+                .into_iter()
+                .enumerate()
+                .map(|(i, lead)| {
+                    let mut s = RecordSettings {
+                        protocol: Protocol::Jump,
+                        seed: seed * 2 + i as u64,
+                        jump: JumpRecordSettings::default(),
+                        ..RecordSettings::default()
+                    };
+                    s.jump.lead_in_s = lead;
+                    s.jump.controller.limit_mode = LimitMode::VoltageAndPower;
+                    model_gap::record_jump(&s, &reference, &effects).unwrap()
+                })
+                .collect();
+            let log = model_gap::log::MeasuredLog::concat(logs);
             analyze(&log, &GapSettings::default()).unwrap()
         })
         .collect();
