@@ -246,7 +246,7 @@ impl Default for TrajoptSettings {
             pitch_bound_deg: Some(45.0),
             speed_limit: true,
             voltage_limit: true,
-            power_limit: false,
+            power_limit: true,
             initial_joints_rad: [1.2566, -2.355],
             landing_joints_rad: [0.9, -1.8],
             motor: motor_limits::MotorParams::a1(),
