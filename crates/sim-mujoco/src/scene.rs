@@ -95,7 +95,12 @@ pub struct SceneSettings {
     pub foot_friction: f64,
     /// MuJoCo `solref` (time constant s, damping ratio) of every contact (set on the ground,
     /// blocks, platform and the robot's geoms alike, since MuJoCo mixes the two geoms' values):
-    /// larger time constants make softer contacts. MuJoCo's default is (0.02, 1).
+    /// larger time constants make softer contacts. Default (0.003, 1): a stiff contact, as the
+    /// optimizer's rigid ground and the paper's PyBullet assume (static sinkage ~0.1 mm).
+    /// MuJoCo's own default (0.02, 1) sinks several mm under push-off loads, and joint-space
+    /// tracking of a plan made for rigid ground then fails: the library's feed-forward jumps
+    /// score 90-97 at 0.002-0.005 s and fall over at 0.01-0.02 s (see jump-env's README).
+    /// MuJoCo needs at least twice the time step (0.002 s at 1 kHz).
     pub ground_solref: [f64; 2],
     /// Rotor inertia reflected to each joint (kg m^2), MuJoCo `armature`. No measured public
     /// value exists for the A1; 0 by default.
@@ -141,7 +146,7 @@ impl Default for SceneSettings {
         Self {
             timestep_s: 0.001,
             foot_friction: 0.8,
-            ground_solref: [0.02, 1.0],
+            ground_solref: [0.003, 1.0],
             joint_armature_kg_m2: 0.0,
             joint_damping_nm_s_per_rad: None,
             joint_friction_nm: None,
