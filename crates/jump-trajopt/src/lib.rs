@@ -20,6 +20,7 @@ pub use library::{
     trajectory_file_name,
 };
 pub use model::{FOOT_FRONT, FOOT_REAR, NQ, NU, PlanarModel, PointSet, RigidBodyTerms};
+pub use qp::QpBackend;
 pub use replay::{ReplayFeedback, ReplayReport, local_defects_rad, replay, replay_with_feedback};
 pub use settings::{
     Collocation, CostWeights, HessianApproximation, MinNormalForces, PhaseDurations, SqpSettings,

@@ -136,6 +136,9 @@ pub struct SqpSettings {
     /// Largest penalty; a linearization still infeasible there for 5 iterations means
     /// [`crate::SolveStatus::Infeasible`].
     pub max_penalty: f64,
+    /// The QP solver of each iteration: `interior-point` (this crate's, the default) or
+    /// `clarabel` (the environment variable `JUMP_TRAJOPT_QP` overrides it).
+    pub qp: crate::QpBackend,
 }
 
 impl Default for SqpSettings {
@@ -154,6 +157,7 @@ impl Default for SqpSettings {
             plain_qp: true,
             initial_penalty: 100.0,
             max_penalty: 1e6,
+            qp: crate::QpBackend::InteriorPoint,
         }
     }
 }

@@ -35,7 +35,7 @@
 use std::time::Instant;
 
 use crate::error::Result;
-use crate::qp::{QpBackend, QpOutcome, QpSolver};
+use crate::qp::{QpOutcome, QpSolver};
 use crate::settings::HessianApproximation;
 use crate::transcription::Transcription;
 use crate::transcription::eval::Triplets;
@@ -188,7 +188,7 @@ pub(crate) fn run(
     timing.jacobian_s += t.elapsed().as_secs_f64();
     let (hr, hc) = tr.hessian_pattern();
     let elastic = tr.nonlinear_rows();
-    let backend = QpBackend::from_env();
+    let backend = tr.settings.sqp.qp.or_env();
     let mut qp = QpSolver::new(
         tr.n, &elastic, &tr.c_lo, &tr.c_up, &tr.x_lo, &tr.x_up, &jac.rows, &jac.cols, &hr, &hc,
         backend,

@@ -12,8 +12,8 @@
 //! Both backends get the same data (clarabel's `A x + s = b`, `s` in zero x nonnegative cones).
 //! When the own solver fails (stalled, iteration limit, numerical error) on an elastic QP, which
 //! the SQP has no fallback for, the same QP goes to clarabel.
-//! The backend is [`QpBackend::InteriorPoint`] unless the environment variable
-//! `JUMP_TRAJOPT_QP=clarabel` says otherwise (a stop-gap until `SqpSettings` carries the choice).
+//! The backend is `SqpSettings::qp` ([`QpBackend::InteriorPoint`] by default); the environment
+//! variable `JUMP_TRAJOPT_QP=clarabel` (or `interior-point`) overrides it, for A/B benchmarks.
 
 pub(crate) mod ipm;
 mod ldl;
@@ -28,7 +28,7 @@ use ipm::{Ipm, IpmSettings, IpmStatus};
 /// Which QP solver the SQP uses.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
-pub(crate) enum QpBackend {
+pub enum QpBackend {
     /// The own primal-dual interior-point method on the reduced KKT system ([`ipm`]).
     #[default]
     InteriorPoint,
@@ -37,11 +37,12 @@ pub(crate) enum QpBackend {
 }
 
 impl QpBackend {
-    /// The backend named by `JUMP_TRAJOPT_QP` (`clarabel` or `interior-point`), else the default.
-    pub(crate) fn from_env() -> Self {
+    /// The backend named by `JUMP_TRAJOPT_QP` (`clarabel` or `interior-point`), else `self`.
+    pub(crate) fn or_env(self) -> Self {
         match std::env::var("JUMP_TRAJOPT_QP").as_deref() {
             Ok("clarabel") => Self::Clarabel,
-            _ => Self::InteriorPoint,
+            Ok("interior-point") => Self::InteriorPoint,
+            _ => self,
         }
     }
 }
