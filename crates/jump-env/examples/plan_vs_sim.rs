@@ -46,7 +46,11 @@ fn main() {
     let f = &t.fine;
     println!(
         "reward {:.1} landing err {:.3} m pitch {:.1} deg; phases end {:?}; final rpy {:?}",
-        rep.reward, rep.landing_error_m, rep.final_pitch_deg, t.phase_end_s, tr.rows.last().unwrap().base_rpy_rad
+        rep.reward,
+        rep.landing_error_m,
+        rep.final_pitch_deg,
+        t.phase_end_s,
+        tr.rows.last().unwrap().base_rpy_rad
     );
     println!(
         "  t    ct  | plan x     z     pitch | sim  x     z     pitch | RRthigh dq  RRcalf dq | tau RRt plan/cmd/app | tau RRc plan/cmd/app | V RRt  V RRc |  P   | FR foot dx dz | RR foot dx dz | rolling FR RR | plan vx vz wy | sim vx vz wy | plan FR foot dx dz | GRF FR x z | GRF RR x z"
@@ -60,7 +64,8 @@ fn main() {
     };
     let f0 = foot_world(&tr.rows[0], a1_model::Leg::FrontRight);
     let r0 = foot_world(&tr.rows[0], a1_model::Leg::RearRight);
-    let abs_calf = |row: &jump_env::TraceRow, j: usize| row.base_rpy_rad[1] + row.q_rad[j] + row.q_rad[j + 1];
+    let abs_calf =
+        |row: &jump_env::TraceRow, j: usize| row.base_rpy_rad[1] + row.q_rad[j] + row.q_rad[j + 1];
     let (af0, ar0) = (abs_calf(&tr.rows[0], 1), abs_calf(&tr.rows[0], 7));
     let rad = robot.foot_radius_m();
     let plan_foot = |pt: [f64; 6], i: usize| {

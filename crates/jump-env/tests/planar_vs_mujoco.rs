@@ -2,8 +2,9 @@
 //! joint torques must give the same accelerations, since the optimizer plans with the first and
 //! the env tracks in the second. Joint damping and friction are off in the scene (the planar
 //! model has neither), the robot is high above the floor, hips at zero, left = right.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::print_stderr)]
 
-use a1_model::{JointId, Leg, NUM_JOINTS, Robot};
+use a1_model::{JointId, Leg, NUM_JOINTS};
 use jump_trajopt::{NQ, PlanarModel};
 use nalgebra::{SMatrix, SVector, UnitQuaternion, Vector3};
 use sim_mujoco::{InitialState, Scene, SceneSettings};
@@ -12,9 +13,8 @@ use sim_mujoco::{InitialState, Scene, SceneSettings};
 fn planar_qdd(m: &PlanarModel, q: &[f64; NQ], v: &[f64; NQ], tau: &[f64; 4]) -> [f64; NQ] {
     let rb = m.rigid_body_terms(q, v);
     let mass = SMatrix::<f64, NQ, NQ>::from_fn(|i, j| rb.mass[i][j]);
-    let rhs = SVector::<f64, NQ>::from_fn(|i, _| {
-        (if i >= 3 { tau[i - 3] } else { 0.0 }) - rb.bias[i]
-    });
+    let rhs =
+        SVector::<f64, NQ>::from_fn(|i, _| (if i >= 3 { tau[i - 3] } else { 0.0 }) - rb.bias[i]);
     let qdd = mass.lu().solve(&rhs).expect("mass matrix is invertible");
     std::array::from_fn(|i| qdd[i])
 }
@@ -26,7 +26,6 @@ fn planar_joints(leg: Leg) -> (usize, usize) {
 
 #[test]
 fn planar_model_matches_mujoco_in_flight() {
-    let robot = Robot::a1();
     let planar = PlanarModel::a1();
     let settings = SceneSettings {
         joint_damping_nm_s_per_rad: Some(0.0),
@@ -46,11 +45,7 @@ fn planar_model_matches_mujoco_in_flight() {
             [0.0, 0.0, 1.0, -5.0, 6.0, 8.0, -3.0],
             [-12.0, 8.0, -6.0, 40.0],
         ),
-        (
-            [0.0, 1.5, 0.0, 0.9, -1.8, 0.9, -1.8],
-            [0.0; NQ],
-            [0.0; 4],
-        ),
+        ([0.0, 1.5, 0.0, 0.9, -1.8, 0.9, -1.8], [0.0; NQ], [0.0; 4]),
     ];
     for (q, v, tau) in cases {
         let mut q12 = [0.0; NUM_JOINTS];
