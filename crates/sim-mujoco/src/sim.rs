@@ -186,21 +186,7 @@ impl Sim {
     /// # Errors
     /// [`Error::NonFiniteTorque`] if a torque is not finite (nothing is computed).
     pub fn accelerations(&mut self, torque_nm: &[f64; NUM_JOINTS]) -> Result<Accelerations> {
-        if let Some(id) = JointId::ALL
-            .into_iter()
-            .find(|id| !torque_nm[id.index()].is_finite())
-        {
-            return Err(Error::NonFiniteTorque {
-                joint: id,
-                value: torque_nm[id.index()],
-            });
-        }
-        {
-            let ctrl = self.data.ctrl_mut();
-            for id in JointId::ALL {
-                ctrl[self.layout.actuator[id.index()]] = torque_nm[id.index()];
-            }
-        }
+        self.set_controls(torque_nm)?;
         self.data.forward();
         let l = &self.layout;
         let qacc = self.data.qacc();
@@ -224,6 +210,15 @@ impl Sim {
     /// a bad position/velocity/acceleration or a velocity explodes; the state is then not usable
     /// and the caller should [`Sim::reset`].
     pub fn step(&mut self, torque_nm: &[f64; NUM_JOINTS]) -> Result<()> {
+        self.set_controls(torque_nm)?;
+        self.data.step2();
+        self.foot_force_world = self.compute_foot_forces();
+        self.data.step1();
+        self.check_stability()
+    }
+
+    /// Sets the motors' controls to the torques, or fails (setting nothing) on a non-finite one.
+    fn set_controls(&mut self, torque_nm: &[f64; NUM_JOINTS]) -> Result<()> {
         if let Some(id) = JointId::ALL
             .into_iter()
             .find(|id| !torque_nm[id.index()].is_finite())
@@ -233,16 +228,11 @@ impl Sim {
                 value: torque_nm[id.index()],
             });
         }
-        {
-            let ctrl = self.data.ctrl_mut();
-            for id in JointId::ALL {
-                ctrl[self.layout.actuator[id.index()]] = torque_nm[id.index()];
-            }
+        let ctrl = self.data.ctrl_mut();
+        for id in JointId::ALL {
+            ctrl[self.layout.actuator[id.index()]] = torque_nm[id.index()];
         }
-        self.data.step2();
-        self.foot_force_world = self.compute_foot_forces();
-        self.data.step1();
-        self.check_stability()
+        Ok(())
     }
 
     fn warning_counts(&self) -> [i32; FATAL_WARNINGS.len()] {
