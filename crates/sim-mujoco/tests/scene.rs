@@ -268,6 +268,31 @@ fn bad_input_gives_clear_errors() {
         Err(Error::NonFiniteTorque { joint, .. }) => assert_eq!(joint.index(), 4),
         other => panic!("expected NonFiniteTorque, got {other:?}"),
     }
+    match sim.accelerations(&tau) {
+        Err(Error::NonFiniteTorque { joint, .. }) => assert_eq!(joint.index(), 4),
+        other => panic!("expected NonFiniteTorque, got {other:?}"),
+    }
+    for (bad, field) in [
+        (
+            SceneSettings {
+                impratio: 0.0,
+                ..SceneSettings::default()
+            },
+            "impratio",
+        ),
+        (
+            SceneSettings {
+                noslip_iterations: 5000,
+                ..SceneSettings::default()
+            },
+            "noslip_iterations",
+        ),
+    ] {
+        match Scene::a1(&bad) {
+            Err(Error::InvalidSetting { field: f, .. }) => assert_eq!(f, field),
+            other => panic!("expected InvalidSetting {field}, got {:?}", other.err()),
+        }
+    }
     let mut init = InitialState::at_rest(0.27, robot.home_pose());
     init.q[0] = f64::INFINITY;
     assert!(matches!(
