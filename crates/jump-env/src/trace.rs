@@ -260,7 +260,7 @@ mod tests {
     #[test]
     fn header_names_every_column_once() {
         let h = trace_csv_header();
-        assert_eq!(h.len(), 2 + 3 + 4 + 3 + 6 * 12 + 2 + 4 + 12);
+        assert_eq!(h.len(), 2 + 3 + 4 + 3 + 6 * 12 + 2 + 4 + 3 * 12);
         let mut sorted = h.clone();
         sorted.sort();
         sorted.dedup();
@@ -268,5 +268,7 @@ mod tests {
         assert!(h.contains(&"volt_RR_thigh_v".to_string()));
         assert!(h.contains(&"tau_cmd_RR_calf_nm".to_string()));
         assert!(h.contains(&"offset_RL_z_m".to_string()));
+        assert!(h.contains(&"foot_FR_x_m".to_string()));
+        assert!(h.contains(&"grf_RL_z_n".to_string()));
     }
 }
