@@ -29,7 +29,7 @@ use ipm::{Ipm, IpmSettings, IpmStatus};
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum QpBackend {
-    /// The own primal-dual interior-point method on the reduced KKT system ([`ipm`]).
+    /// This crate's primal-dual interior-point method on the reduced KKT system (module `qp::ipm`).
     #[default]
     InteriorPoint,
     /// Clarabel (general conic interior point, QDLDL on the full KKT system).
