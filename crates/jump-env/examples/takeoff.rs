@@ -1,8 +1,8 @@
 //! Where a tracked jump departs from its plan: the body (x, z, pitch and their rates) at
 //! take-off and at the end of the trajectory in MuJoCo against the optimizer's plan, and the
 //! feed-forward reward, for floor stiffnesses (MuJoCo `solref` time constant; 0.02 s is
-//! MuJoCo's default and ours) with the controller's default `voltage-and-power` limits and with
-//! `saturate` (torque clip only).
+//! MuJoCo's default, 0.003 s the scene's) with the controller's default `voltage-and-power`
+//! limits and with `saturate` (torque clip only).
 //!
 //! `cargo run --release -p jump-env --example takeoff -- assets/trajectories/*.json`
 #![allow(clippy::print_stdout, clippy::unwrap_used, clippy::expect_used)]

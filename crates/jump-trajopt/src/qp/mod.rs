@@ -587,18 +587,11 @@ mod tests {
         }
     }
 
-    #[test]
-    fn infeasible_qp_is_reported() {
-        for backend in BACKENDS {
-            infeasible_qp_is_reported_on(backend);
-        }
-    }
-
-    fn infeasible_qp_is_reported_on(backend: QpBackend) {
-        // d0 = 1 as a row but d0 <= 0.5 as a bound
-        let mut qp = QpSolver::new(
+    /// One variable, the row `d0 = 1` (elastic or not) against the bound `d0 <= 0.5`.
+    fn conflicting_row_qp(elastic: bool, backend: QpBackend) -> QpSolver {
+        QpSolver::new(
             1,
-            &[false],
+            &[elastic],
             &[1.0],
             &[1.0],
             &[f64::NEG_INFINITY],
@@ -609,7 +602,19 @@ mod tests {
             &[0],
             backend,
         )
-        .unwrap();
+        .unwrap()
+    }
+
+    #[test]
+    fn infeasible_qp_is_reported() {
+        for backend in BACKENDS {
+            infeasible_qp_is_reported_on(backend);
+        }
+    }
+
+    fn infeasible_qp_is_reported_on(backend: QpBackend) {
+        // d0 = 1 as a row but d0 <= 0.5 as a bound
+        let mut qp = conflicting_row_qp(false, backend);
         let out = qp
             .solve(&[0.0], &[0.0], &[1.0], &[1.0], &[0.0], 1.0)
             .unwrap();
@@ -625,20 +630,7 @@ mod tests {
 
     fn elastic_on(backend: QpBackend) {
         // same conflict, the row elastic with penalty 10: d0 = 0.5, slack 0.5
-        let mut qp = QpSolver::new(
-            1,
-            &[true],
-            &[1.0],
-            &[1.0],
-            &[f64::NEG_INFINITY],
-            &[0.5],
-            &[0],
-            &[0],
-            &[0],
-            &[0],
-            backend,
-        )
-        .unwrap();
+        let mut qp = conflicting_row_qp(true, backend);
         let QpOutcome::Solved(s) = qp
             .solve(&[0.0], &[0.0], &[1.0], &[1.0], &[0.0], 10.0)
             .unwrap()
