@@ -53,7 +53,7 @@ fn main() {
         tr.rows.last().unwrap().base_rpy_rad
     );
     println!(
-        "  t    ct  | plan x     z     pitch | sim  x     z     pitch | RRthigh dq  RRcalf dq | tau RRt plan/cmd/app | tau RRc plan/cmd/app | V RRt  V RRc |  P   | FR foot dx dz | RR foot dx dz | rolling FR RR | plan vx vz wy | sim vx vz wy | plan FR foot dx dz | GRF FR x z | GRF RR x z"
+        "  t    ct  | plan x     z     pitch | sim  x     z     pitch | RRthigh dq  RRcalf dq | tau RRt plan/cmd/app | tau RRc plan/cmd/app | V RRt  V RRc |  P   | FR foot dx dz | RR foot dx dz | rolling FR RR | plan vx vz wy | sim vx vz wy | plan FR foot dx dz | GRF FR x z | GRF RR x z | plan RR foot dx dz"
     );
     let foot_world = |row: &jump_env::TraceRow, leg: a1_model::Leg| {
         let [w, x, y, z] = row.base_quat_wxyz;
@@ -68,13 +68,15 @@ fn main() {
         |row: &jump_env::TraceRow, j: usize| row.base_rpy_rad[1] + row.q_rad[j] + row.q_rad[j + 1];
     let (af0, ar0) = (abs_calf(&tr.rows[0], 1), abs_calf(&tr.rows[0], 7));
     let rad = robot.foot_radius_m();
-    let plan_foot = |pt: [f64; 6], i: usize| {
+    let plan_leg_foot = |pt: [f64; 6], i: usize, leg: a1_model::Leg| {
         let rot = nalgebra::UnitQuaternion::from_euler_angles(0.0, pt[2], 0.0);
-        let leg = a1_model::Leg::FrontRight;
         let p = rot * robot.foot_position(leg, &leg.of(&f.q_rad[i]));
         [pt[0] + p.x, pt[1] + p.z]
     };
+    let plan_foot = |pt: [f64; 6], i: usize| plan_leg_foot(pt, i, a1_model::Leg::FrontRight);
+    let plan_rear = |pt: [f64; 6], i: usize| plan_leg_foot(pt, i, a1_model::Leg::RearRight);
     let pf0 = plan_foot(f.trunk[0], 0);
+    let pr0 = plan_rear(f.trunk[0], 0);
     for (k, row) in tr.rows.iter().enumerate() {
         if (k + 1) % 20 != 0 {
             continue;
@@ -100,7 +102,7 @@ fn main() {
             None => (0.0, 0.0, 0.0, 0.0),
         };
         println!(
-            "{:5.3} {ct} | {:6.3} {:6.3} {:6.3} | {:6.3} {:6.3} {:6.3} | {:7.3} {:7.3} | {:6.1} {:6.1} {:6.1} | {:6.1} {:6.1} {:6.1} | {:5.1} {:5.1} | {:5.0} | {:6.3} {:6.3} | {:6.3} {:6.3} | {:6.3} {:6.3} | {:6.2} {:6.2} {:6.2} | {:6.2} {:6.2} {:6.2} | {:6.3} {:6.3} | {:6.1} {:6.1} | {:6.1} {:6.1}",
+            "{:5.3} {ct} | {:6.3} {:6.3} {:6.3} | {:6.3} {:6.3} {:6.3} | {:7.3} {:7.3} | {:6.1} {:6.1} {:6.1} | {:6.1} {:6.1} {:6.1} | {:5.1} {:5.1} | {:5.0} | {:6.3} {:6.3} | {:6.3} {:6.3} | {:6.3} {:6.3} | {:6.2} {:6.2} {:6.2} | {:6.2} {:6.2} {:6.2} | {:6.3} {:6.3} | {:6.1} {:6.1} | {:6.1} {:6.1} | {:6.3} {:6.3}",
             row.t_s,
             pt[0],
             pt[1],
@@ -137,6 +139,8 @@ fn main() {
             row.foot_force_n[0][2] + row.foot_force_n[1][2],
             row.foot_force_n[2][0] + row.foot_force_n[3][0],
             row.foot_force_n[2][2] + row.foot_force_n[3][2],
+            plan_rear(pt, ptr.unwrap_or(f.len() - 1))[0] - pr0[0],
+            plan_rear(pt, ptr.unwrap_or(f.len() - 1))[1] - pr0[1],
         );
     }
 }
