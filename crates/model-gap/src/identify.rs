@@ -45,6 +45,21 @@ pub struct GapSettings {
     /// An effect is named only if it removes at least this fraction of the held-out gap that is
     /// above the noise floor (the evidence bar).
     pub min_explained_fraction: f64,
+    /// In-sample naming of a strongly localised residual: when the held-out windows cannot
+    /// confirm any candidate (the evidence sits in one or two windows, and the split put them
+    /// in the fit set), a candidate is still named if the strongest significant window is at
+    /// least this many times its own noise floor, the candidate removes at least
+    /// `in_sample_min_explained` of the significant windows' excess (fit and held-out), it
+    /// leaves at most `in_sample_margin` of what the runner-up leaves, and it does not make the
+    /// held-out windows worse than `in_sample_max_held_out_loss` x the noise floor. 0 turns it
+    /// off.
+    pub in_sample_min_ratio: f64,
+    /// See `in_sample_min_ratio`.
+    pub in_sample_min_explained: f64,
+    /// See `in_sample_min_ratio`.
+    pub in_sample_margin: f64,
+    /// See `in_sample_min_ratio`.
+    pub in_sample_max_held_out_loss: f64,
     /// Complexity penalty: each added parameter must remove at least this fraction of the
     /// remaining held-out gap (above the noise floor), else the simpler model is kept.
     pub min_gain_per_parameter: f64,
@@ -83,6 +98,10 @@ impl Default for GapSettings {
             min_localized_excess: 0.1,
             min_significant_windows: 2,
             min_explained_fraction: 0.5,
+            in_sample_min_ratio: 30.0,
+            in_sample_min_explained: 0.9,
+            in_sample_margin: 0.5,
+            in_sample_max_held_out_loss: 0.05,
             min_gain_per_parameter: 0.5,
             min_gain_over_noise: 0.5,
             stop_below_noise_ratio: 1.5,
@@ -135,6 +154,26 @@ pub enum Detection {
     Global,
     /// Only the localised test: a few windows far above their own noise floors.
     Localized,
+}
+
+/// What the first named effect was confirmed on.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Evidence {
+    /// Nothing named, or the held-out windows confirmed it (cross-validated).
+    #[default]
+    HeldOut,
+    /// Only in-sample: the residual sits in a few windows far above their noise floors, the
+    /// held-out windows do not show it, and the effect explains those windows (see
+    /// `GapSettings::in_sample_min_ratio`).
+    InSample {
+        /// The significant windows it explains (indices into the windows).
+        windows: Vec<usize>,
+        /// Fraction of their excess over the floor it removes.
+        explained: f64,
+        /// The same for the runner-up candidate.
+        runner_up_explained: f64,
+    },
 }
 
 /// The verdict.
@@ -194,6 +233,9 @@ pub struct GapAnalysis {
     pub noise_floor_cost: f64,
     /// Which test found the gap real.
     pub detection: Detection,
+    /// What the first named effect was confirmed on (held-out windows, or in-sample only).
+    #[serde(default)]
+    pub evidence: Evidence,
     /// The localised test (every window against its own noise floor).
     pub localized: LocalizedTest,
     /// The held-out nuisance: (localised scale - 1) x the noise floor, the mismatch the typical
@@ -355,6 +397,7 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
         excess = localized.excess,
         "significance"
     );
+    let mut evidence = Evidence::HeldOut;
     let mut outcome = if detection == Detection::None {
         Outcome::NoSignificantEffect
     } else {
@@ -482,10 +525,10 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
                 c.explained_fraction = (current_cost - hc) / excess;
             }
             cands.sort_by(|a, b| a.held_out_cost.total_cmp(&b.held_out_cost));
-            let Some(best) = cands.first().cloned() else {
+            let Some(mut best) = cands.first().cloned() else {
                 break;
             };
-            let accepted = if round == 0 {
+            let mut accepted = if round == 0 {
                 best.explained_fraction >= settings.min_explained_fraction
                     && (detection == Detection::Global
                         || current_cost - best.held_out_cost > nuisance)
@@ -494,6 +537,27 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
                     && current_cost - best.held_out_cost
                         >= settings.min_gain_over_noise * noise_floor
             };
+            if round == 0 && !accepted {
+                if let Some((i, e)) = in_sample_naming(
+                    &prep,
+                    &scene,
+                    base,
+                    &cands,
+                    &localized,
+                    current_cost,
+                    noise_floor,
+                    settings,
+                    &mut evaluations,
+                )? {
+                    tracing::info!(kind = %cands[i].kind, ?e, "named on in-sample evidence");
+                    best = cands[i].clone();
+                    // The named candidate first, as the report lists the round.
+                    let c = cands.remove(i);
+                    cands.insert(0, c);
+                    evidence = e;
+                    accepted = true;
+                }
+            }
             rounds.push(Round {
                 base: current.clone(),
                 start_held_out_cost: current_cost,
@@ -507,7 +571,6 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
             // Confidence intervals: the cluster-robust ones fail when the evidence sits in a
             // few windows; the noise-propagated ones (the score's spread under the estimated
             // sensor noise, simulated) do not. Each parameter keeps the larger.
-            let mut best = best;
             let (se, n_evals) = noise_std_errors(
                 &prep,
                 &scene,
@@ -573,6 +636,7 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
                 "named effects leave a real residual"
             );
             outcome = Outcome::UnexplainedResidual;
+            evidence = Evidence::HeldOut;
             identified.clear();
             current = base.clone();
             noise_floor = nominal_noise_floor;
@@ -611,6 +675,7 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
         nominal_held_out_cost: s0,
         noise_floor_cost: nominal_noise_floor,
         detection,
+        evidence,
         localized,
         nuisance_cost: nuisance,
         final_noise_floor_cost: noise_floor,
@@ -632,6 +697,87 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
         held_out_corrected: current_held,
         channel_scale: prep.scale.to_vec(),
     })
+}
+
+/// In-sample naming of a strongly localised residual (see `GapSettings::in_sample_min_ratio`):
+/// the candidate (index into `cands`) that explains the significant windows, if one does
+/// clearly, with the evidence.
+#[allow(clippy::too_many_arguments)]
+fn in_sample_naming(
+    prep: &Prepared,
+    scene: &SceneSettings,
+    base: &Effects,
+    cands: &[CandidateScore],
+    localized: &LocalizedTest,
+    held_out_cost: f64,
+    noise_floor: f64,
+    settings: &GapSettings,
+    evaluations: &mut usize,
+) -> Result<Option<(usize, Evidence)>> {
+    if settings.in_sample_min_ratio <= 0.0 || cands.len() < 2 {
+        return Ok(None);
+    }
+    let sig: Vec<&crate::significance::WindowEvidence> =
+        localized.windows.iter().filter(|w| w.significant).collect();
+    let strongest = sig.iter().map(|w| w.ratio).fold(0.0, f64::max);
+    if sig.is_empty() || strongest < settings.in_sample_min_ratio {
+        return Ok(None);
+    }
+    let idx: Vec<usize> = sig.iter().map(|w| w.window).collect();
+    // The excess over the nuisance-corrected floor, as in the localised test.
+    let floor: Vec<f64> = sig.iter().map(|w| localized.scale * w.noise_mean).collect();
+    let excess0: f64 = sig
+        .iter()
+        .zip(&floor)
+        .map(|(w, f)| (w.cost - f).max(0.0))
+        .sum();
+    if excess0 <= 0.0 {
+        return Ok(None);
+    }
+    let mut explained = Vec::with_capacity(cands.len());
+    for c in cands {
+        let plant = prep.plant(scene, &c.fit.effects(base))?;
+        let res = prep.simulate(&plant, &idx)?;
+        *evaluations += 1;
+        let left: f64 = res
+            .iter()
+            .map(|r| {
+                let f = idx
+                    .iter()
+                    .position(|&i| i == r.window)
+                    .map_or(0.0, |k| floor[k]);
+                (r.cost() - f).max(0.0)
+            })
+            .sum();
+        explained.push(1.0 - left / excess0);
+    }
+    let mut order: Vec<usize> = (0..cands.len()).collect();
+    order.sort_by(|&a, &b| explained[b].total_cmp(&explained[a]));
+    let (i, j) = (order[0], order[1]);
+    let left_best = 1.0 - explained[i];
+    let left_runner = 1.0 - explained[j];
+    let ok = explained[i] >= settings.in_sample_min_explained
+        && left_best <= settings.in_sample_margin * left_runner
+        && cands[i].held_out_cost
+            <= held_out_cost + settings.in_sample_max_held_out_loss * noise_floor;
+    tracing::info!(
+        best = %cands[i].kind,
+        explained = explained[i],
+        runner_up = %cands[j].kind,
+        runner_up_explained = explained[j],
+        ok,
+        "in-sample test of the localised windows"
+    );
+    Ok(ok.then(|| {
+        (
+            i,
+            Evidence::InSample {
+                windows: idx,
+                explained: explained[i],
+                runner_up_explained: explained[j],
+            },
+        )
+    }))
 }
 
 /// The noise floor averaged over `settings.noise_floor_realizations` seeds (one realization is

@@ -133,6 +133,16 @@ pub struct JumpRecordSettings {
     pub lead_in_s: f64,
     /// Logged landing hold after the trajectory ends (s).
     pub landing_hold_s: f64,
+    /// Jumps per log (at least 1). Jump `i` is recorded with seed `seed + i` and lead-in
+    /// `lead_in_s + jump_stagger_s * i`, each from the reference's start pose, and the
+    /// recordings are joined with [`MeasuredLog::concat`] (a 1 s gap in time between them, so
+    /// no comparison window crosses from one to the next). A limit that binds for a few tens of
+    /// milliseconds per jump then binds in several windows, which the split shares between the
+    /// fit and the held-out windows.
+    pub jumps: usize,
+    /// Extra lead-in of each further jump (s), so the jumps fall differently on the window
+    /// grid.
+    pub jump_stagger_s: f64,
 }
 
 impl Default for JumpRecordSettings {
@@ -146,6 +156,8 @@ impl Default for JumpRecordSettings {
             pre_settle_s: 0.1,
             lead_in_s: 0.2,
             landing_hold_s: 0.8,
+            jumps: 1,
+            jump_stagger_s: 0.05,
         }
     }
 }
@@ -513,6 +525,7 @@ pub fn record_jump_on(
         ("jump.pre_settle_s", j.pre_settle_s),
         ("jump.lead_in_s", j.lead_in_s),
         ("jump.landing_hold_s", j.landing_hold_s),
+        ("jump.jump_stagger_s", j.jump_stagger_s),
     ] {
         if !(v.is_finite() && v >= 0.0) {
             return Err(Error::InvalidSetting {
@@ -520,6 +533,36 @@ pub fn record_jump_on(
                 reason: format!("{name} = {v} must be finite and >= 0"),
             });
         }
+    }
+    if j.jumps == 0 {
+        return Err(Error::InvalidSetting {
+            field: "jump.jumps",
+            reason: "at least one jump per log".into(),
+        });
+    }
+    if j.jumps > 1 {
+        let mut logs = Vec::with_capacity(j.jumps);
+        for i in 0..j.jumps {
+            let mut one = settings.clone();
+            one.seed = settings.seed.wrapping_add(i as u64);
+            one.jump.lead_in_s = j.lead_in_s + j.jump_stagger_s * i as f64;
+            one.jump.jumps = 1;
+            logs.push(record_jump_on(&one, reference, plant)?);
+        }
+        let mut log = MeasuredLog::concat(logs);
+        // One set of metadata for the whole log (concat keeps every part's, prefixed).
+        log.meta.clear();
+        add_meta(&mut log, settings, plant.effects());
+        log.meta.insert("trajectory".into(), reference.name.clone());
+        log.meta.insert("jumps".into(), j.jumps.to_string());
+        log.meta.insert(
+            "controller_limit_mode".into(),
+            serde_json::to_string(&j.controller.limit_mode)
+                .unwrap_or_default()
+                .trim_matches('"')
+                .to_owned(),
+        );
+        return Ok(log);
     }
     let robot = plant.scene().robot().clone();
     let ctl_err = |e: jump_control::Error| Error::InvalidSetting {

@@ -171,6 +171,34 @@ pub fn write_report(
                 pct(a.gap_reduction()),
                 pct(a.raw_reduction()),
             );
+            if let crate::identify::Evidence::InSample {
+                windows,
+                explained,
+                runner_up_explained,
+            } = &a.evidence
+            {
+                let times: Vec<String> = windows
+                    .iter()
+                    .map(|&k| {
+                        let t = log
+                            .samples
+                            .get(a.window_starts.get(k).copied().unwrap_or(0))
+                            .map_or(f64::NAN, |s| s.time_s);
+                        format!("t = {t:.2} s")
+                    })
+                    .collect();
+                let _ = writeln!(
+                    w,
+                    "**Named on in-sample evidence only.** The residual sits in {} window(s) far above their own                      noise floors ({}), which the held-out windows do not show, so they cannot confirm any                      candidate. {} is named because it removes {} of those windows' excess over the floor                      (the runner-up {}) without making the held-out windows worse. Check it on a log where                      the effect shows more often (e.g. several jumps).\n",
+                    windows.len(),
+                    times.join(", "),
+                    a.identified
+                        .first()
+                        .map_or(String::new(), |e| e.kind.to_string()),
+                    pct(*explained),
+                    pct(*runner_up_explained),
+                );
+            }
         }
         Outcome::UnexplainedResidual => {
             let best = a.rounds.first().and_then(|r| r.candidates.first());

@@ -122,3 +122,63 @@ fn noise_only_jumps_report_no_significant_effect() {
         );
     }
 }
+
+/// Records `jumps` jumps of `trajectory` in one log (seeds `seed`, `seed + 1`, ...; lead-ins
+/// 50 ms apart) with the hidden `spec`, and analyses it.
+fn run_jumps(
+    trajectory: &str,
+    spec: &str,
+    jumps: usize,
+    seed: u64,
+    limit_mode: LimitMode,
+) -> model_gap::GapAnalysis {
+    let mut s = settings(seed, limit_mode);
+    s.jump.jumps = jumps;
+    common::run_jump(trajectory, spec, &s)
+}
+
+/// A battery sagging to 17.2 V (a realistic A1 fault: 20 % under its nominal 21.5 V, which the
+/// controller still believes), on a log of three 0.5 m jumps: the limit binds at each push-off,
+/// so in several windows, which the split shares between fit and held-out sets. The issue's
+/// criteria in full: named first, within 20 %, held-out gap above noise shrinks >= 70 %.
+#[test]
+#[ignore = "slow: run with --ignored (see the file's doc)"]
+fn sagging_battery_voltage_on_three_jumps() {
+    let a = run_jumps(
+        "jump_x0.50_z0.00",
+        "voltage-limit=17.2",
+        3,
+        5,
+        LimitMode::VoltageAndPower,
+    );
+    common::assert_alone(&a, EffectKind::VoltageLimit, 17.2);
+}
+
+/// The same at 19 V (12 % under 21.5 V), on three 0.6 m jumps.
+#[test]
+#[ignore = "slow: run with --ignored (see the file's doc)"]
+fn sagging_battery_19_volts_on_three_jumps() {
+    let a = run_jumps(
+        "jump_x0.60_z0.00",
+        "voltage-limit=19",
+        3,
+        11,
+        LimitMode::VoltageAndPower,
+    );
+    common::assert_alone(&a, EffectKind::VoltageLimit, 19.0);
+}
+
+/// A supply limited to 1000 W (the A1's battery gives 1290 W; the controller believes that),
+/// on a log of three 0.8 m jumps: the criteria in full.
+#[test]
+#[ignore = "slow: run with --ignored (see the file's doc)"]
+fn supply_limited_to_1000_watts_on_three_jumps() {
+    let a = run_jumps(
+        "jump_x0.80_z0.00",
+        "power-limit=1000",
+        3,
+        6,
+        LimitMode::VoltageAndPower,
+    );
+    common::assert_alone(&a, EffectKind::PowerLimit, 1000.0);
+}

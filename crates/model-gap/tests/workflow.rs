@@ -1,7 +1,7 @@
 //! The workflow end to end on short simulated recordings (MuJoCo): noise only, one hidden effect,
 //! the report and the overlay. The exhaustive per-effect suite is `tests/effects_suite.rs`
 //! (ignored by default; see there for the command).
-#![allow(clippy::unwrap_used, clippy::expect_used)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::print_stdout)]
 
 mod common;
 
@@ -87,4 +87,55 @@ fn effect_specs_parse_and_reject_bad_input() {
     ] {
         assert!(Effects::parse(bad).is_err(), "{bad}");
     }
+}
+
+/// The performance must-hold as a test: the whole workflow (read the CSV, compare, fit
+/// the full library, second round, replay, report) on 10 s of 1 kHz data finishes in under
+/// 2 minutes, and names both hidden effects. Slow and timing-dependent (2 shared cores): run
+/// with `cargo test --release -p model-gap --test workflow -- --ignored --nocapture`
+/// (`examples/bench_workflow.rs` prints the stages).
+#[test]
+#[ignore = "benchmark: run in release with --ignored (see the doc)"]
+fn ten_seconds_at_1_khz_with_the_full_library_take_under_two_minutes() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("log.csv");
+    let log = model_gap::record(
+        &model_gap::RecordSettings {
+            duration_s: 10.0,
+            ..Default::default()
+        },
+        &Effects::parse("joint-friction=1.0,payload=1.5").unwrap(),
+    )
+    .unwrap();
+    model_gap::log::write_log(&log, &path).unwrap();
+    let t = std::time::Instant::now();
+    let loaded = model_gap::log::read_log(&path, &model_gap::log::ReadOptions::default()).unwrap();
+    let settings = model_gap::GapSettings::default();
+    assert_eq!(settings.library.len(), EffectKind::LIBRARY.len());
+    let a = model_gap::analyze(&loaded.log, &settings).unwrap();
+    model_gap::write_report(
+        &dir.path().join("out"),
+        "log.csv",
+        &loaded.log,
+        &loaded.skipped,
+        &a,
+        &settings.scene,
+    )
+    .unwrap();
+    let wall = t.elapsed().as_secs_f64();
+    println!(
+        "10 s at 1 kHz: {wall:.1} s wall (compare {:.1}, fit {:.1}, replay {:.1}), {} evaluations, {:?}",
+        a.timings.compare_s,
+        a.timings.fit_s,
+        a.timings.evaluate_s,
+        a.timings.evaluations,
+        a.identified
+            .iter()
+            .map(|e| format!("{}={:.4}", e.kind, e.value))
+            .collect::<Vec<_>>()
+    );
+    assert!(wall < 120.0, "the workflow took {wall:.1} s");
+    let named: Vec<EffectKind> = a.identified.iter().map(|e| e.kind).collect();
+    assert!(named.contains(&EffectKind::JointFriction), "{named:?}");
+    assert!(named.contains(&EffectKind::Payload), "{named:?}");
 }

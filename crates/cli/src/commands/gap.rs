@@ -130,6 +130,16 @@ pub(crate) fn run(args: &GapArgs) -> anyhow::Result<()> {
                 "held-out gap above noise reduced by {:.1} %",
                 100.0 * analysis.gap_reduction()
             );
+            if let model_gap::identify::Evidence::InSample {
+                windows, explained, ..
+            } = &analysis.evidence
+            {
+                println!(
+                    "note: named on in-sample evidence only: it explains {:.1} % of the excess of {} window(s) far above their noise floors, which the held-out windows do not show (see the report)",
+                    100.0 * explained,
+                    windows.len()
+                );
+            }
         }
     }
     let overlay = Overlay::load(&files.overlay)?;

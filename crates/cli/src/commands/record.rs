@@ -37,6 +37,11 @@ pub(crate) struct RecordArgs {
     /// Landing hold after a jump (s).
     #[arg(long, default_value_t = 0.8)]
     landing_hold_s: f64,
+    /// Jumps per log for `--protocol jump`: jump i uses seed + i and a lead-in 50 ms longer
+    /// per jump (the parts are 1 s apart in time; windows never cross between them). A limit
+    /// that binds briefly in each jump then binds in several comparison windows.
+    #[arg(long, default_value_t = 1)]
+    jumps: usize,
     /// Hidden effects of the simulated plant, `name=value,...`, e.g.
     /// `joint-friction=1.0,payload=1.5`. Names: joint-friction (N m), joint-damping (N m s/rad),
     /// armature (kg m^2), actuation-delay (s), motor-strength (1), voltage-limit (V),
@@ -100,6 +105,11 @@ pub(crate) fn run(args: &RecordArgs) -> anyhow::Result<()> {
     };
     settings.jump.controller.limit_mode = limit_mode(&args.controller_limits)?;
     settings.jump.landing_hold_s = args.landing_hold_s;
+    settings.jump.jumps = args.jumps;
+    anyhow::ensure!(
+        args.jumps == 1 || protocol == Protocol::Jump,
+        "--jumps is only used with --protocol jump"
+    );
     if let Some(p) = &args.model_overlay {
         let o = Overlay::load(p).with_context(|| format!("loading {}", p.display()))?;
         let mut all = o.effects()?;
