@@ -21,13 +21,16 @@
 //!   "phase": [N] of "double-contact" | "rear-contact" | "flight",
 //!   "contact": [N][4] bools per leg (FR, FL, RR, RL),
 //!   "q_rad": [N][12], "qd_rad_s": [N][12],
-//!   "tau_nm": [N][12]                           feed-forward torque per motor (planar / 2)
+//!   "tau_nm": [N][12]                           feed-forward torque per motor: thigh and calf
+//!                                              planar / 2; hips in contact the abduction torque
+//!                                              that balances the planned ground force (0 in
+//!                                              flight; files written before 2026-12-17 have 0)
 //!   "foot_pos_trunk_m": [N][4][3]               foot-sphere centre in the trunk frame (x fwd, y left, z up)
 //!   "foot_vel_trunk_m_s": [N][4][3]             its velocity relative to the trunk (J_leg(q) qd)
 //!   "trunk": [N][6]                             world x, z, pitch, xd, zd, pitch rate (m, rad, m/s, rad/s)
 //! }
 //! ```
-//! Conventions: hips are 0, left = right, planar torques split equally between the left and
+//! Conventions: hip angles are 0, left = right, planar torques split equally between the left and
 //! right motors; pitch positive = nose down (rotation about +y). At a phase switch the sample
 //! carries the later phase. The trunk pose is the trunk-frame origin.
 
@@ -210,8 +213,11 @@ fn sample_of(robot: &Robot, k: &PlanarKnot) -> Sample {
         let q_leg = [0.0, k.q[jt], k.q[jc]];
         let qd_leg = nalgebra::Vector3::new(0.0, k.qd[jt], k.qd[jc]);
         let a1_leg = Leg::ALL[leg];
-        let p = robot.foot_position(a1_leg, &q_leg);
-        let v = robot.foot_jacobian(a1_leg, &q_leg) * qd_leg;
+        let (p, jac) = robot.foot_position_and_jacobian(a1_leg, &q_leg);
+        let v = jac * qd_leg;
+        if let Some(f) = k.force_n[planar] {
+            tau[3 * leg] = hip_feedforward_nm(&jac, k.q[2], f);
+        }
         feet[leg] = [p[0], p[1], p[2]];
         feet_v[leg] = [v[0], v[1], v[2]];
     }
@@ -227,6 +233,43 @@ fn sample_of(robot: &Robot, k: &PlanarKnot) -> Sample {
         feet_v,
         trunk: [k.q[0], k.q[1], k.q[2], k.qd[0], k.qd[1], k.qd[2]],
     }
+}
+
+/// Contact forces of the front and rear planar foot (world x, z), N.
+type Forces = [Option<[f64; 2]>; 2];
+
+/// A planar foot's force inside one grid interval at fraction `s`: quadratic through the
+/// Hermite-Simpson midpoint (as the transcription holds the forces), else linear; held at the
+/// start value if the end value is unknown. `None` if the foot is not in contact there.
+fn interpolate_force(
+    a: Option<[f64; 2]>,
+    mid: Option<[f64; 2]>,
+    b: Option<[f64; 2]>,
+    s: f64,
+) -> Option<[f64; 2]> {
+    let a = a?;
+    Some(std::array::from_fn(|j| match (mid, b) {
+        (Some(m), Some(b)) => {
+            2.0 * (s - 0.5) * (s - 1.0) * a[j] - 4.0 * s * (s - 1.0) * m[j]
+                + 2.0 * s * (s - 0.5) * b[j]
+        }
+        (None, Some(b)) => a[j] + s * (b[j] - a[j]),
+        _ => a[j],
+    }))
+}
+
+/// Feed-forward torque of one hip abduction motor in contact (N m): the planar model has no
+/// abduction joint, but each foot sits `thigh_origin_m.y` (0.0838 m on the A1) beside the hip's
+/// axis, so the planned ground force (half the planar foot's, world x and z) has a moment about
+/// it. Without this torque the hip's PD has to be deflected to make it, and the left and right
+/// feet then squeeze the ground sideways (about 0.3 f_z each), using up friction the plan
+/// counted on for push-off. `tau = -(J^T f)_hip` with `J` the leg's trunk-frame foot Jacobian
+/// at hip angle 0 and `f` rotated into the trunk frame by the planned pitch.
+fn hip_feedforward_nm(jac: &nalgebra::Matrix3<f64>, pitch_rad: f64, pair_force_n: [f64; 2]) -> f64 {
+    let world_from_trunk = nalgebra::Rotation3::from_euler_angles(0.0, pitch_rad, 0.0);
+    let f_world = nalgebra::Vector3::new(0.5 * pair_force_n[0], 0.0, 0.5 * pair_force_n[1]);
+    let f_trunk = world_from_trunk.transpose() * f_world;
+    -jac.column(0).dot(&f_trunk)
 }
 
 struct Sample {
@@ -270,8 +313,11 @@ impl JumpTrajectory {
     pub fn from_solution(robot: &Robot, sol: &Solution, fine_dt_s: f64) -> Result<Self> {
         // unique grid times (at a switch keep the later phase's copy), each with the
         // Hermite-Simpson midpoint knot that follows it, if any
+        // `end_force[i]`: the contact forces at knot i as the interval that ends there sees them
+        // (at a switch, the earlier phase's copy)
         let mut knots: Vec<&PlanarKnot> = Vec::with_capacity(sol.knots.len());
         let mut mids: Vec<Option<&PlanarKnot>> = Vec::with_capacity(sol.knots.len());
+        let mut end_force: Vec<Forces> = Vec::with_capacity(sol.knots.len());
         for k in &sol.knots {
             if k.midpoint {
                 if let Some(m) = mids.last_mut() {
@@ -279,14 +325,18 @@ impl JumpTrajectory {
                 }
                 continue;
             }
+            let mut seen_from_before = k.force_n;
             if let Some(last) = knots.last()
                 && (last.t_s - k.t_s).abs() < 1e-9
             {
+                seen_from_before = last.force_n;
                 knots.pop();
                 mids.pop();
+                end_force.pop();
             }
             knots.push(k);
             mids.push(None);
+            end_force.push(seen_from_before);
         }
         let coarse: Vec<Sample> = knots.iter().map(|k| sample_of(robot, k)).collect();
         let dt = if knots.len() > 1 {
@@ -308,8 +358,9 @@ impl JumpTrajectory {
         }
         let sub = ratio as usize;
         let mut fine = Vec::with_capacity((coarse.len() - 1) * sub + 1);
-        for (w, mid) in knots.windows(2).zip(&mids) {
+        for (i, (w, mid)) in knots.windows(2).zip(&mids).enumerate() {
             let (a, b) = (w[0], w[1]);
+            let b_force = &end_force[i + 1];
             let span = b.t_s - a.t_s;
             for i in 0..sub {
                 let s = i as f64 / sub as f64;
@@ -334,7 +385,14 @@ impl JumpTrajectory {
                     }),
                     qdd: lerp(&a.qdd, &b.qdd, s),
                     tau_nm,
-                    force_n: [None, None],
+                    force_n: std::array::from_fn(|p| {
+                        interpolate_force(
+                            a.force_n[p],
+                            mid.and_then(|m| m.force_n[p]),
+                            b_force[p],
+                            s,
+                        )
+                    }),
                 };
                 fine.push(sample_of(robot, &k));
             }

@@ -47,6 +47,46 @@ fn twelve_joint_mapping_and_grids() {
     assert!(
         (tau[1] - 0.5 * k.tau_nm[0]).abs() < 1e-12 && (tau[11] - 0.5 * k.tau_nm[3]).abs() < 1e-12
     );
+    // hips in contact: the abduction torque that balances the moment of the planned ground
+    // force about the hip axis (trunk x through the hip origin), half the pair's force per leg,
+    // computed here from the cross product, not the Jacobian
+    let robot = a1_model::Robot::a1();
+    for (leg, pair) in [(0, 0), (1, 0), (2, 1), (3, 1)] {
+        let f = k.force_n[pair].expect("double contact at 0.1 s");
+        let (sp, cp) = k.q[2].sin_cos();
+        // world -> trunk for a rotation by pitch about +y
+        let f_trunk =
+            nalgebra::Vector3::new(cp * f[0] - sp * f[1], 0.0, sp * f[0] + cp * f[1]) * 0.5;
+        let g = robot.leg_geometry(a1_model::Leg::ALL[leg]);
+        let r = nalgebra::Vector3::from(t.coarse.foot_pos_trunk_m[10][leg]) - g.hip_origin_m;
+        let moment_x = r.cross(&f_trunk).x;
+        assert!(
+            (tau[3 * leg] + moment_x).abs() < 1e-9,
+            "leg {leg}: hip torque {} vs -moment {}",
+            tau[3 * leg],
+            -moment_x
+        );
+        assert!(tau[3 * leg].abs() > 1.0, "a real moment: {}", tau[3 * leg]);
+    }
+    assert!(
+        tau[0] * tau[3] < 0.0,
+        "left and right hips mirror each other"
+    );
+    let flight = t
+        .coarse
+        .phase
+        .iter()
+        .position(|p| *p == jump_trajopt::Phase::Flight)
+        .unwrap();
+    assert!(
+        t.coarse.tau_nm[flight..]
+            .iter()
+            .all(|row| (0..4).all(|l| row[3 * l] == 0.0))
+    );
+    assert!(
+        t.coarse.tau_nm[flight - 1][6] != 0.0,
+        "rear hips until lift-off"
+    );
     // foot in the trunk frame agrees with the planar foot (world) at zero pitch offset
     let pw = m.foot_position(&k.q, 0);
     let (s, c) = k.q[2].sin_cos();
