@@ -1,7 +1,12 @@
 //! The effects on **jump** recordings (`jump_x0.50_z0.00` tracked by the tracking controller,
 //! then a landing hold), where the A1's real motor limits bind. Slow; run with
 //! `cargo test --release -p model-gap --test jump_suite -- --ignored --test-threads 1 --nocapture`.
-#![allow(clippy::unwrap_used, clippy::expect_used)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::print_stdout,
+    clippy::panic
+)]
 
 mod common;
 
@@ -181,4 +186,37 @@ fn supply_limited_to_1000_watts_on_three_jumps() {
         LimitMode::VoltageAndPower,
     );
     common::assert_alone(&a, EffectKind::PowerLimit, 1000.0);
+}
+
+/// A battery at 20 V (7 % under the 21.5 V the controller believes) on one 0.5 m jump: the
+/// limit binds in a single window (measured: about 220x its own noise floor), which the split
+/// puts in the fit set, so the held-out windows cannot confirm any candidate and the global
+/// gap is under the bar. The in-sample rule (`GapSettings::in_sample_min_ratio`) names it: the
+/// fitted voltage limit removes nearly all of that window's excess, far more than the runner-up,
+/// and does not make the held-out windows worse. The report says it is in-sample evidence.
+#[test]
+#[ignore = "slow: run with --ignored (see the file's doc)"]
+fn single_binding_window_voltage_is_named_in_sample() {
+    let a = common::run_jump(
+        "jump_x0.50_z0.00",
+        "voltage-limit=20",
+        &settings(5, LimitMode::VoltageAndPower),
+    );
+    assert_eq!(a.outcome, model_gap::Outcome::Identified);
+    let e = &a.identified[0];
+    assert_eq!(e.kind, EffectKind::VoltageLimit);
+    assert!((e.value - 20.0).abs() <= 0.2 * 20.0, "{}", e.value);
+    let model_gap::identify::Evidence::InSample {
+        windows,
+        explained,
+        runner_up_explained,
+    } = &a.evidence
+    else {
+        panic!("expected in-sample evidence, got {:?}", a.evidence);
+    };
+    println!(
+        "   in-sample: windows {windows:?}, explained {explained:.3}, runner-up {runner_up_explained:.3}"
+    );
+    assert!(*explained >= 0.9, "{explained}");
+    assert!(a.final_held_out_cost <= a.nominal_held_out_cost * 1.05);
 }
