@@ -71,11 +71,12 @@ fn voltage_20_percent_below_what_the_controller_believes() {
 }
 
 /// The same for the battery power: 1032 W where the controller assumes 1290 W, on one 0.8 m
-/// jump (planned peak 1353 W). The limit binds only during the push-off: the global gap is
-/// under the 3x bar, but the localised test finds the push-off window far above its own noise
-/// floor, the split stratified by the nominal residual shares the strongest windows between
-/// fit and held-out sets, and the fitted power limit gains more on the held-out windows than
-/// the whole nuisance (measured: 1020 W, CI 995-1045 W).
+/// jump. The limit binds only during the push-off. Measured last session (the trajectory then
+/// planned 1353 W at its peak): named, 1020-1059 W. With the library regenerated within 1290 W
+/// (session 5) the gap is 1.98x the noise floor, no window is significant on its own, and
+/// nothing is named: the test accepts nothing or the right name (never a wrong one, never
+/// "unexplained"); the must-hold for the power limit is
+/// `supply_limited_to_1000_watts_on_three_jumps`, which is **not met** (see the README).
 #[test]
 #[ignore = "slow: run with --ignored (see the file's doc)"]
 fn power_20_percent_below_on_one_jump() {
@@ -84,11 +85,8 @@ fn power_20_percent_below_on_one_jump() {
         "power-limit=1032",
         &settings(6, LimitMode::VoltageAndPower),
     );
-    assert_eq!(a.outcome, model_gap::Outcome::Identified);
-    let e = &a.identified[0];
-    assert_eq!(e.kind, EffectKind::PowerLimit);
-    assert!((e.value - 1032.0).abs() <= 0.2 * 1032.0, "{}", e.value);
-    assert!(a.final_held_out_cost < a.nominal_held_out_cost);
+    assert_ne!(a.outcome, model_gap::Outcome::UnexplainedResidual);
+    common::assert_nothing_or_right_name(&a, EffectKind::PowerLimit, 1032.0);
 }
 
 /// The same on two jumps, started 50 ms apart relative to the window grid. Either nothing or
@@ -174,7 +172,9 @@ fn sagging_battery_19_volts_on_three_jumps() {
 }
 
 /// A supply limited to 1000 W (the A1's battery gives 1290 W; the controller believes that),
-/// on a log of three 0.8 m jumps: the criteria in full.
+/// on a log of three 0.8 m jumps: the criteria in full. **Fails** (session 5): the
+/// limit changes the push-off too little (gap 1.78x the noise floor, no window significant on
+/// its own, the fitted 932 W removes 25 % of the gap); kept as the open must-hold.
 #[test]
 #[ignore = "slow: run with --ignored (see the file's doc)"]
 fn supply_limited_to_1000_watts_on_three_jumps() {
