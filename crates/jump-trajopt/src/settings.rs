@@ -207,6 +207,13 @@ pub struct TrajoptSettings {
     pub swing_foot_tolerance_m: f64,
     /// Pin each stance foot to its initial position at its lift-off knot (off: over-constrains).
     pub pin_liftoff: bool,
+    /// Unloading before lift-off, N/s: in contact, each planar foot's normal force stays below
+    /// `rate * (time to its lift-off)`, so it falls to zero at lift-off instead of ending in a
+    /// kick (`None`: no bound, the minimum normal force holds to the last knot but one). The
+    /// optimum otherwise ends the rear-leg push with a 10 ms force spike; a tracked robot's foot
+    /// then leaves a few ms early or late, and the spike's angular impulse goes with it (0.3-0.45
+    /// rad/s of pitch rate on the 0.7 m / 0.4 m jump, enough to flip it on landing).
+    pub liftoff_unload_n_per_s: Option<f64>,
     /// The landing platform starts this far behind the rear foot's landing point, m.
     pub platform_margin_m: f64,
     /// Width of the smoothed platform edge (tanh profile), m.
@@ -245,6 +252,7 @@ impl Default for TrajoptSettings {
             swing_foot_rise_m_s: 0.5,
             swing_foot_tolerance_m: 0.001,
             pin_liftoff: false,
+            liftoff_unload_n_per_s: None,
             platform_margin_m: 0.1,
             platform_edge_width_m: 0.01,
             pitch_bound_deg: Some(45.0),
@@ -336,6 +344,14 @@ impl TrajoptSettings {
             (0.0..10.0).contains(&self.swing_foot_rise_m_s),
             "must lie in [0, 10) m/s",
         )?;
+        if let Some(r) = self.liftoff_unload_n_per_s {
+            check(
+                "liftoff_unload_n_per_s",
+                r,
+                r > 0.0,
+                "must be > 0 N/s (or absent for no bound)",
+            )?;
+        }
         let w = self.platform_edge_width_m;
         check(
             "platform_edge_width_m",
@@ -431,6 +447,26 @@ mod tests {
         assert!(matches!(s.validate(), Err(Error::PhaseNotOnGrid { .. })));
         s.phases.rear_contact_s = f64::NAN;
         assert!(matches!(s.validate(), Err(Error::PhaseNotOnGrid { .. })));
+    }
+
+    #[test]
+    fn liftoff_unload_rate_must_be_positive() {
+        let mut s = TrajoptSettings::default();
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            s.liftoff_unload_n_per_s = Some(bad);
+            assert!(
+                matches!(
+                    s.validate(),
+                    Err(Error::InvalidSetting {
+                        name: "liftoff_unload_n_per_s",
+                        ..
+                    })
+                ),
+                "{bad}"
+            );
+        }
+        s.liftoff_unload_n_per_s = Some(20_000.0);
+        assert!(s.validate().is_ok());
     }
 
     #[test]

@@ -353,6 +353,12 @@ impl Transcription {
                             _ => fmin.rear_only_n,
                         }
                     };
+                    // unload towards lift-off: f_z <= rate * (time to lift-off)
+                    if let Some(rate) = settings.liftoff_unload_n_per_s {
+                        let cap = rate * (liftoff_s[leg] - knot.t_s).max(0.0);
+                        x_up[f + 1] = x_up[f + 1].min(cap);
+                        x_lo[f + 1] = x_lo[f + 1].min(cap);
+                    }
                 }
             }
         }
@@ -475,4 +481,47 @@ fn check_pose(model: &PlanarModel, which: &'static str, thigh: f64, calf: f64) -
         });
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod unload_tests {
+    use super::*;
+
+    #[test]
+    fn normal_force_bounds_fall_to_zero_at_lift_off() {
+        let rate = 20_000.0;
+        let s = TrajoptSettings {
+            liftoff_unload_n_per_s: Some(rate),
+            ..TrajoptSettings::default()
+        };
+        let goal = JumpGoal { x_m: 0.6, z_m: 0.2 };
+        let tr = Transcription::new(&PlanarModel::a1(), &s, goal).unwrap();
+        let free =
+            Transcription::new(&PlanarModel::a1(), &TrajoptSettings::default(), goal).unwrap();
+        let liftoff = [0.5, 0.8];
+        let mut capped = 0;
+        for (k, knot) in tr.knots.iter().enumerate() {
+            for leg in 0..2 {
+                let Some(f) = knot.force[leg] else { continue };
+                let cap = rate * (liftoff[leg] - knot.t_s).max(0.0);
+                assert!(tr.x_up[f + 1] <= cap + 1e-9, "knot {k} leg {leg}");
+                assert!(
+                    tr.x_lo[f + 1] <= tr.x_up[f + 1],
+                    "knot {k} leg {leg}: empty interval"
+                );
+                if cap < 50.0 {
+                    capped += 1;
+                    assert!(
+                        tr.x_up[f + 1] < free.x_up[f + 1],
+                        "knot {k} leg {leg}: not capped"
+                    );
+                }
+                if (liftoff[leg] - knot.t_s).abs() < 1e-9 {
+                    assert_eq!(tr.x_up[f + 1], 0.0, "zero at the lift-off knot");
+                }
+            }
+        }
+        // the lift-off knot of each foot (and, at 20 kN/s, nothing else is below 50 N)
+        assert_eq!(capped, 2);
+    }
 }
