@@ -5,7 +5,7 @@
 //! (protocol `sweep`, `mixed` or `jump`; default `sweep`; for a jump the controller's limits
 //! `saturate` or `voltage-and-power`, default `voltage-and-power`). Prints the peak per-motor
 //! voltage, the peak total power, and how many 0.1 s windows exceed given voltages and powers.
-#![allow(clippy::print_stdout, clippy::unwrap_used)]
+#![allow(clippy::print_stdout, clippy::unwrap_used, clippy::expect_used)]
 
 use model_gap::{Effects, Protocol, RecordSettings, load_jump_reference, record, record_jump};
 use motor_limits::{MotorModel, MotorParams};

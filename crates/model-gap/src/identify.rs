@@ -537,8 +537,9 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
                     && current_cost - best.held_out_cost
                         >= settings.min_gain_over_noise * noise_floor
             };
-            if round == 0 && !accepted {
-                if let Some((i, e)) = in_sample_naming(
+            if round == 0
+                && !accepted
+                && let Some((i, e)) = in_sample_naming(
                     &prep,
                     &scene,
                     base,
@@ -548,15 +549,15 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
                     noise_floor,
                     settings,
                     &mut evaluations,
-                )? {
-                    tracing::info!(kind = %cands[i].kind, ?e, "named on in-sample evidence");
-                    best = cands[i].clone();
-                    // The named candidate first, as the report lists the round.
-                    let c = cands.remove(i);
-                    cands.insert(0, c);
-                    evidence = e;
-                    accepted = true;
-                }
+                )?
+            {
+                tracing::info!(kind = %cands[i].kind, ?e, "named on in-sample evidence");
+                best = cands[i].clone();
+                // The named candidate first, as the report lists the round.
+                let c = cands.remove(i);
+                cands.insert(0, c);
+                evidence = e;
+                accepted = true;
             }
             rounds.push(Round {
                 base: current.clone(),

@@ -99,3 +99,61 @@ fn jump_at_500_hz_without_contacts_with_more_noise_names_the_motor_strength() {
     );
     common::assert_alone(&a, EffectKind::MotorStrength, 0.85);
 }
+
+/// A log written by a writer of its own (not `write_log`), as another program would from the
+/// documented format only: the columns in another order (torques first, the base state before
+/// the joints, the joints in reverse order, contacts left out), 7 significant digits in
+/// exponent notation, other metadata lines, an extra `x_` column; and an effect at a magnitude no other test uses (an 8 ms actuation
+/// delay). Slow; run with `--ignored` (see the file's doc).
+#[test]
+#[ignore = "slow: run with --ignored (see the file's doc)"]
+fn a_log_from_an_independent_writer_with_another_magnitude_is_read_and_named() {
+    let log = record(
+        &RecordSettings {
+            duration_s: 3.0,
+            seed: 17,
+            ..RecordSettings::default()
+        },
+        &Effects::parse("actuation-delay=0.008").unwrap(),
+    )
+    .unwrap();
+    let legs = ["FR", "FL", "RR", "RL"];
+    let joints: Vec<String> = legs
+        .iter()
+        .flat_map(|l| ["hip", "thigh", "calf"].map(|j| format!("{l}_{j}")))
+        .collect();
+    let mut cols: Vec<String> = vec!["x_sequence".into(), "time_s".into()];
+    cols.extend(joints.iter().map(|j| format!("tau_cmd_{j}_nm")));
+    cols.extend(["gyro_x_rad_s", "gyro_y_rad_s", "gyro_z_rad_s"].map(String::from));
+    cols.extend(["quat_w", "quat_x", "quat_y", "quat_z"].map(String::from));
+    cols.extend(["base_x_m", "base_y_m", "base_z_m"].map(String::from));
+    cols.extend(["vel_x_m_s", "vel_y_m_s", "vel_z_m_s"].map(String::from));
+    cols.extend(joints.iter().rev().map(|j| format!("qd_{j}_rad_s")));
+    cols.extend(joints.iter().rev().map(|j| format!("q_{j}_rad")));
+    let mut text = String::from(
+        "# jumpctl-measured-log schema_version=1\n# source=another writer\n# robot=a1\n",
+    );
+    text.push_str(&cols.join(","));
+    text.push('\n');
+    let g = |v: f64| format!("{v:.6e}");
+    for (k, s) in log.samples.iter().enumerate() {
+        let mut row: Vec<String> = vec![k.to_string(), format!("{:.4}", s.time_s)];
+        row.extend(s.tau_cmd_nm.iter().map(|&v| g(v)));
+        row.extend(s.base_ang_vel_rad_s.iter().map(|&v| g(v)));
+        row.extend(s.base_quat_wxyz.iter().map(|&v| g(v)));
+        row.extend(s.base_pos_m.iter().map(|&v| g(v)));
+        row.extend(s.base_lin_vel_m_s.iter().map(|&v| g(v)));
+        row.extend(s.qd_rad_s.iter().rev().map(|&v| g(v)));
+        row.extend(s.q_rad.iter().rev().map(|&v| g(v)));
+        text.push_str(&row.join(","));
+        text.push('\n');
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("other.csv");
+    std::fs::write(&path, text).unwrap();
+    let loaded = read_log(&path, &ReadOptions::default()).unwrap();
+    assert_eq!(loaded.log.len(), log.len());
+    assert!(!loaded.log.has_contacts());
+    let a = common::analyze_and_print("actuation-delay=0.008 (independent writer)", &loaded.log);
+    common::assert_alone(&a, EffectKind::ActuationDelay, 0.008);
+}
