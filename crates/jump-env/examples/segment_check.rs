@@ -3,7 +3,7 @@
 //! (trunk pose and velocity, all 12 joints), tracks the plan with the env's controller (high
 //! gains, `voltage-and-power`) until `t1`, and prints the trunk against the plan every 20 ms.
 //! With `air`, the robot starts 2 m higher so no foot can touch anything (a flight check).
-//! Scene options: `elliptic`, `impratio=`, `noslip=`, `solref=`, `friction=`; `every=<ms>`
+//! Scene options: `elliptic`, `impratio=`, `noslip=`, `solref=`, `friction=`; `saturate` (torque clip only); `every=<ms>`
 //! sets the print interval (default 20). The last columns: the rear-right foot-sphere centre
 //! (world x), the slip speed of its contact point (centre speed minus r times the foot's
 //! angular speed; 0 when rolling) and its ground force ratios f_x / f_z, f_y / f_z.
@@ -28,7 +28,10 @@ fn main() {
         .map_or(20, |v| v.parse().unwrap());
     let robot = a1_model::Robot::a1();
     let r = from_trajectory(&robot, "x", &t, 1e-3).unwrap();
-    let s = EnvSettings::default();
+    let mut s = EnvSettings::default();
+    if args.iter().any(|a| a == "saturate") {
+        s.controller.limit_mode = motor_limits::LimitMode::Saturate;
+    }
     let mut scene_settings = s.scene.clone();
     for a in &args[3..] {
         if a == "elliptic" {
