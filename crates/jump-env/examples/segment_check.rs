@@ -67,7 +67,7 @@ fn main() {
     })
     .unwrap();
     println!(
-        "  t    | plan x     z      pitch   wy    | sim x      z      pitch   wy    | d pitch  d wy | RR centre x, slip vx, fx/fz fy/fz | contacts"
+        "  t    | plan x     z      pitch   wy    | sim x      z      pitch   wy    | d pitch  d wy | RR centre x, slip vx, fx/fz fy/fz | RR f_z (N), plan RR hip tau (N m) | contacts"
     );
     for k in k0..k1 {
         let st = sim.state();
@@ -79,7 +79,7 @@ fn main() {
             let slip = st.foot_vel_world[rr].x - robot.foot_radius_m() * w_foot;
             let grf = st.foot_force_world[rr];
             println!(
-                "{:.3} | {:+.4} {:.4} {:+.4} {:+.3} | {:+.4} {:.4} {:+.4} {:+.3} | {:+.4} {:+.3} | {:+.4} {:+.4} {:+.2} {:+.2} | {:?}",
+                "{:.3} | {:+.4} {:.4} {:+.4} {:+.3} | {:+.4} {:.4} {:+.4} {:+.3} | {:+.4} {:+.3} | {:+.4} {:+.4} {:+.2} {:+.2} | {:6.1} {:+.2} | {:?}",
                 f.t_s[k],
                 pl[0],
                 pl[1],
@@ -95,6 +95,8 @@ fn main() {
                 slip,
                 grf.x / grf.z.max(1e-9),
                 grf.y / grf.z.max(1e-9),
+                grf.z,
+                f.tau_nm[k][6],
                 st.foot_contact
             );
         }
