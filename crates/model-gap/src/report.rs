@@ -189,7 +189,11 @@ pub fn write_report(
                     .collect();
                 let _ = writeln!(
                     w,
-                    "**Named on in-sample evidence only.** The residual sits in {} window(s) far above their own                      noise floors ({}), which the held-out windows do not show, so they cannot confirm any                      candidate. {} is named because it removes {} of those windows' excess over the floor                      (the runner-up {}) without making the held-out windows worse. Check it on a log where                      the effect shows more often (e.g. several jumps).\n",
+                    "**Named on in-sample evidence only.** The residual sits in {} window(s) far above their own \
+                     noise floors ({}), which the held-out windows do not show, so they cannot confirm any \
+                     candidate. {} is named because it removes {} of those windows' excess over the floor \
+                     (the runner-up {}) without making the held-out windows worse. Check it on a log where \
+                     the effect shows more often (e.g. several jumps).\n",
                     windows.len(),
                     times.join(", "),
                     a.identified
