@@ -12,9 +12,13 @@ use crate::noise::NoiseSettings;
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct LandingSettings {
-    /// Stiffness (N m/rad). Default 100: the paper's "low" joint gain; the lab's code uses 5.
+    /// Stiffness (N m/rad). Default 200; the lab's code uses 5.
     pub kp_nm_per_rad: f64,
-    /// Damping (N m s/rad). Default 2; the lab's code uses 1.
+    /// Damping (N m s/rad). Default 10; the lab's code uses 1. Chosen with the 13-jump library
+    /// under ideal conditions (jump-env's README): the earlier 100 / 2 let the robot bounce
+    /// off the stiff floor (a few cm of travel per bounce); 100/5, 150/8, 200/10 and 300/10
+    /// gave library means without (0.7, 0.4) of 92.4, 93.5, 94.2 and 90.3, the lab's 5 / 1
+    /// lets the platform landings sag (25-40).
     pub kd_nm_s_per_rad: f64,
     /// How long the landing controller holds the robot before the reward is taken (s).
     pub settle_s: f64,
@@ -23,8 +27,8 @@ pub struct LandingSettings {
 impl Default for LandingSettings {
     fn default() -> Self {
         Self {
-            kp_nm_per_rad: 100.0,
-            kd_nm_s_per_rad: 2.0,
+            kp_nm_per_rad: 200.0,
+            kd_nm_s_per_rad: 10.0,
             settle_s: 0.5,
         }
     }

@@ -40,7 +40,7 @@ fn the_controller_holds_the_standing_pose() {
     let report = env.last_report().unwrap().clone();
     assert_eq!(steps, 50, "1 s of contact at 50 Hz");
     assert!(!report.unstable);
-    // The reward is taken after the landing controller (Kp 100) has held the pose for 0.5 s:
+    // The reward is taken after the landing controller (Kp 200) has held the pose for 0.5 s:
     // the trunk sags about 1.5 cm under its weight below the kinematic standing height.
     assert!(report.landing_error_m < 0.02, "{report:?}");
     assert!(report.success, "{report:?}");

@@ -119,11 +119,16 @@ pub struct SceneSettings {
     pub blocks: Vec<Block>,
     /// A landing platform, if any.
     pub platform: Option<Platform>,
-    /// MuJoCo's friction cone (`option/cone`): `pyramidal` (MuJoCo's default) or `elliptic`.
+    /// MuJoCo's friction cone (`option/cone`): `pyramidal` (MuJoCo's default) or `elliptic`
+    /// (this scene's default, with `impratio` 10).
     pub friction_cone: FrictionCone,
     /// MuJoCo `option/impratio`: frictional-to-normal constraint impedance ratio. Values above
     /// 1 (with the elliptic cone) make friction harder, i.e. less of the soft-contact creep
-    /// that lets loaded feet slide below the friction limit. MuJoCo's default is 1.
+    /// that lets loaded feet slide below the friction limit. MuJoCo's default is 1; this
+    /// scene's is 10: with MuJoCo's pyramidal cone and impratio 1 a pushing A1 foot slid 5-15
+    /// cm/s at |f_x / f_z| = 0.46-0.75 against mu 0.8 (rubber feet on a floor do not), which
+    /// made the rear legs lose 2 cm of push-off and flipped the most demanding library jumps;
+    /// with the elliptic cone and 10 the same push slides below 1.5 cm/s (jump-env's README).
     pub impratio: f64,
     /// MuJoCo `option/noslip_iterations`: iterations of the post-solver that removes the
     /// tangential slip of soft contacts. 0 (MuJoCo's default) is off.
@@ -155,8 +160,8 @@ impl Default for SceneSettings {
             payload: None,
             blocks: Vec::new(),
             platform: None,
-            friction_cone: FrictionCone::Pyramidal,
-            impratio: 1.0,
+            friction_cone: FrictionCone::Elliptic,
+            impratio: 10.0,
             noslip_iterations: 0,
         }
     }
