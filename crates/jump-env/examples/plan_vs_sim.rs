@@ -2,7 +2,7 @@
 //! rear-right thigh/calf angle error and torques (plan, commanded, applied), the contacts, the
 //! voltage and power demand. The tool behind the baseline diagnosis in jump-env's README.
 //!
-//! `cargo run --release -p jump-env --example plan_vs_sim -- assets/trajectories/jump_x0.60_z0.20.json [saturate|voltage|friction=|armature=|impratio=|noslip=|nojointloss|elliptic|landing_kp=|landing_kd=|solref=]`
+//! `cargo run --release -p jump-env --example plan_vs_sim -- assets/trajectories/jump_x0.60_z0.20.json [saturate|voltage|friction=|armature=|impratio=|noslip=|nojointloss|elliptic|pyramidal|landing_kp=|landing_kd=|solref=]`
 #![allow(clippy::print_stdout, clippy::unwrap_used, clippy::expect_used)]
 
 use jump_env::{EnvSettings, FeedForward, JumpEnv, from_trajectory, run_episode};
@@ -33,6 +33,8 @@ fn main() {
                     s.scene.joint_damping_nm_s_per_rad = Some(0.0);
                 } else if other == "elliptic" {
                     s.scene.friction_cone = sim_mujoco::FrictionCone::Elliptic;
+                } else if other == "pyramidal" {
+                    s.scene.friction_cone = sim_mujoco::FrictionCone::Pyramidal;
                 } else if let Some(v) = other.strip_prefix("landing_kp=") {
                     s.landing.kp_nm_per_rad = v.parse().unwrap();
                 } else if let Some(v) = other.strip_prefix("landing_kd=") {

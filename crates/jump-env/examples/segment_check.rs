@@ -3,7 +3,7 @@
 //! (trunk pose and velocity, all 12 joints), tracks the plan with the env's controller (high
 //! gains, `voltage-and-power`) until `t1`, and prints the trunk against the plan every 20 ms.
 //! With `air`, the robot starts 2 m higher so no foot can touch anything (a flight check).
-//! Scene options: `elliptic`, `impratio=`, `noslip=`, `solref=`, `friction=`; `saturate` (torque clip only); `every=<ms>`
+//! Scene options: `elliptic`, `pyramidal` (MuJoCo's default cone; the scene's is elliptic), `impratio=`, `noslip=`, `solref=`, `friction=`; `saturate` (torque clip only); `every=<ms>`
 //! sets the print interval (default 20). The last columns: the rear-right foot-sphere centre
 //! (world x), the slip speed of its contact point (centre speed minus r times the foot's
 //! angular speed; 0 when rolling) and its ground force ratios f_x / f_z, f_y / f_z.
@@ -36,6 +36,8 @@ fn main() {
     for a in &args[3..] {
         if a == "elliptic" {
             scene_settings.friction_cone = sim_mujoco::FrictionCone::Elliptic;
+        } else if a == "pyramidal" {
+            scene_settings.friction_cone = sim_mujoco::FrictionCone::Pyramidal;
         } else if let Some(v) = a.strip_prefix("impratio=") {
             scene_settings.impratio = v.parse().unwrap();
         } else if let Some(v) = a.strip_prefix("noslip=") {
