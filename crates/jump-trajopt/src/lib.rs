@@ -3,6 +3,7 @@
 #![allow(clippy::needless_range_loop)]
 
 mod error;
+mod interior;
 mod library;
 mod model;
 mod motor;
@@ -23,7 +24,8 @@ pub use model::{FOOT_FRONT, FOOT_REAR, NQ, NU, PlanarModel, PointSet, RigidBodyT
 pub use qp::QpBackend;
 pub use replay::{ReplayFeedback, ReplayReport, local_defects_rad, replay, replay_with_feedback};
 pub use settings::{
-    Collocation, CostWeights, HessianApproximation, MinNormalForces, PhaseDurations, SqpSettings,
+    Collocation, CostWeights, HessianApproximation, MinNormalForces, NlpMethod, PhaseDurations,
+    SqpSettings,
     TrajoptSettings,
 };
 pub use solution::{PlanarKnot, Solution, SqpProgress, solve, solve_with_progress};

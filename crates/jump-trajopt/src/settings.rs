@@ -97,7 +97,20 @@ pub enum HessianApproximation {
     CostOnly,
 }
 
-/// Settings of the sequential quadratic programming solver.
+/// Which NLP algorithm [`crate::solve`] runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
+pub enum NlpMethod {
+    /// Sequential quadratic programming (convexified Hessian, QP per iteration; `src/sqp.rs`).
+    #[default]
+    Sqp,
+    /// Primal-dual interior point on the NLP itself (exact Lagrangian Hessian, inertia
+    /// correction, filter line search, one `L D L^T` per iteration; `src/interior.rs`).
+    InteriorPoint,
+}
+
+/// Settings of the NLP solver (the SQP, or the NLP interior point with `method`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SqpSettings {
@@ -139,6 +152,13 @@ pub struct SqpSettings {
     /// The QP solver of each iteration: `interior-point` (this crate's, the default) or
     /// `clarabel` (the environment variable `JUMP_TRAJOPT_QP` overrides it).
     pub qp: crate::QpBackend,
+    /// The NLP algorithm: `sqp` or `interior-point` (the environment variable
+    /// `JUMP_TRAJOPT_METHOD` overrides it, for A/B benchmarks). The interior point uses
+    /// `max_iterations`, `violation_tol` and `barrier_tol`; the other fields are the SQP's.
+    pub method: NlpMethod,
+    /// Interior point: converged when the violation is below `violation_tol` and the scaled dual
+    /// infeasibility and complementarity (IPOPT's `E_0` without the primal part) are below this.
+    pub barrier_tol: f64,
 }
 
 impl Default for SqpSettings {
@@ -158,6 +178,8 @@ impl Default for SqpSettings {
             initial_penalty: 100.0,
             max_penalty: 1e6,
             qp: crate::QpBackend::InteriorPoint,
+            method: NlpMethod::Sqp,
+            barrier_tol: 1e-6,
         }
     }
 }
@@ -378,6 +400,12 @@ impl TrajoptSettings {
             "must be > 0",
         )?;
         check("sqp.step_tol", s.step_tol, s.step_tol > 0.0, "must be > 0")?;
+        check(
+            "sqp.barrier_tol",
+            s.barrier_tol,
+            s.barrier_tol > 0.0 && s.barrier_tol < 1.0,
+            "must lie in (0, 1)",
+        )?;
         check(
             "sqp.hessian_regularization",
             s.hessian_regularization,

@@ -4,7 +4,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::model::{NQ, NU, PlanarModel};
-use crate::settings::TrajoptSettings;
+use crate::interior;
+use crate::settings::{NlpMethod, TrajoptSettings};
 use crate::sqp::{self, SolveStats, SolveStatus};
 use crate::transcription::{JumpGoal, Phase, Transcription};
 
@@ -95,13 +96,22 @@ pub fn solve_with_progress(
         None => tr.cold_guess(),
         Some(ws) => pack_warm(&tr, ws)?,
     };
-    let res = sqp::run(&tr, x0, &mut |iteration, cost, violation_inf| {
+    let mut report = |iteration, cost, violation_inf| {
         progress(SqpProgress {
             iteration,
             cost,
             violation_inf,
         });
-    })?;
+    };
+    let method = match std::env::var("JUMP_TRAJOPT_METHOD").as_deref() {
+        Ok("sqp") => NlpMethod::Sqp,
+        Ok("interior-point") => NlpMethod::InteriorPoint,
+        _ => settings.sqp.method,
+    };
+    let res = match method {
+        NlpMethod::InteriorPoint => interior::run(&tr, x0, &mut report)?,
+        _ => sqp::run(&tr, x0, &mut report)?,
+    };
     Ok(unpack(&tr, &res.x, res.status, res.stats))
 }
 

@@ -155,6 +155,55 @@ impl Ldl {
         true
     }
 
+    /// Numeric factorization without pivot substitution, for inertia detection (the NLP
+    /// interior point): returns `(negative, zero)` pivot counts (a pivot with `|d| <= zero_tol`
+    /// counts as zero and is replaced by `zero_tol` so the loop can finish), or `None` on a
+    /// non-finite pivot.
+    pub(crate) fn factor_inertia(
+        &mut self,
+        col_ptr: &[usize],
+        row_idx: &[usize],
+        vals: &[f64],
+        zero_tol: f64,
+    ) -> Option<(usize, usize)> {
+        self.regularized = 0;
+        let (mut neg, mut zero) = (0, 0);
+        for k in 0..self.n {
+            let mut dk = 0.0;
+            for p in col_ptr[k]..col_ptr[k + 1] {
+                let r = row_idx[p];
+                if r < k {
+                    self.y[r] = vals[p];
+                } else {
+                    dk = vals[p];
+                }
+            }
+            for t in self.row_ptr[k]..self.row_ptr[k + 1] {
+                let i = self.row_pat[t];
+                let slot = self.row_slot[t];
+                let yi = self.y[i];
+                self.y[i] = 0.0;
+                for q in self.l_col_ptr[i]..slot {
+                    self.y[self.l_row[q]] -= self.l_val[q] * yi;
+                }
+                let lki = yi / self.d[i];
+                dk -= lki * yi;
+                self.l_val[slot] = lki;
+            }
+            if !dk.is_finite() {
+                return None;
+            }
+            if dk.abs() <= zero_tol {
+                zero += 1;
+                dk = zero_tol;
+            } else if dk < 0.0 {
+                neg += 1;
+            }
+            self.d[k] = dk;
+        }
+        Some((neg, zero))
+    }
+
     /// Solve `L D L^T x = v` in place.
     pub(crate) fn solve(&self, v: &mut [f64]) {
         let (cp, ri, l) = (&self.l_col_ptr, &self.l_row, &self.l_val);

@@ -16,7 +16,7 @@
 //! variable `JUMP_TRAJOPT_QP=clarabel` (or `interior-point`) overrides it, for A/B benchmarks.
 
 pub(crate) mod ipm;
-mod ldl;
+pub(crate) mod ldl;
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};

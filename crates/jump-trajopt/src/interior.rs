@@ -1,0 +1,912 @@
+//! A primal-dual interior-point method on the NLP itself (`sqp.method = "interior-point"`).
+//!
+//! The transcription `min f(x)` s.t. `lo <= c(x) <= up`, `x_lo <= x <= x_up` is rewritten with a
+//! slack `s_r = c_r(x)` per inequality row (so every inequality is a bound on `x` or `s`) and
+//! solved by the barrier method of Wächter and Biegler (IPOPT's algorithm, written from the
+//! paper, reduced to what this problem needs):
+//!
+//! * **Newton step** on the perturbed KKT conditions with the *exact* Lagrangian Hessian
+//!   ([`Transcription::lagrangian_block`] with the cross terms, no convexification). The slacks
+//!   and inequality multipliers are eliminated, so the linear system is
+//!   `[W + Sigma_x + J_I^T D J_I + dw I, J_E^T; J_E, -dc I]` with the pattern of the QP solver's
+//!   reduced KKT system (every inequality row lies inside one knot): it is ordered (AMD) and
+//!   analysed once ([`crate::qp::ldl::Ldl`]) and refactorized numerically once per iteration
+//!   (plus the inertia corrections).
+//! * **Inertia correction:** the factorization counts its negative pivots; unless there are
+//!   exactly as many as equality rows, `dw` is raised (1e-4, then x8 / x100, later starting from
+//!   a third of the last value) and the matrix refactorized. `dc = 1e-8` keeps the system
+//!   quasi-definite-like for the static ordering (the linearized contact rows can be dependent).
+//! * **Barrier:** monotone Fiacco-McCormick update `mu <- max(tol/10, min(0.2 mu, mu^1.5))` once
+//!   the barrier problem's error is below `10 mu`; fraction to the boundary
+//!   `tau = max(0.99, 1 - mu)` for the primal and the bound multipliers; the bound multipliers
+//!   are kept within a factor `1e10` of `mu / slack`.
+//! * **Filter line search** on (constraint violation `theta` (1-norm), barrier objective `phi`)
+//!   with the switching condition and Armijo rule for `phi`-type steps and up to four
+//!   second-order corrections of the first trial step (each one more back-solve with the same
+//!   factor). No feasibility-restoration phase: a failed line search raises `dw` (a shorter,
+//!   more gradient-like step) up to three times, then stops with [`SolveStatus::Stalled`].
+//! * **Termination:** violation of the original rows (max norm, natural units) below
+//!   `violation_tol` and the scaled dual infeasibility and complementarity (IPOPT's scaling
+//!   with `s_max = 100`) below `barrier_tol`.
+//!
+//! Fixed variables (`x_lo == x_up`) stay at their value (an identity row in the KKT system).
+
+use std::time::Instant;
+
+use faer::Side;
+use faer::sparse::linalg::cholesky::{SymmetricOrdering, factorize_symbolic_cholesky};
+use faer::sparse::{Pair, SymbolicSparseColMat};
+
+use crate::error::{Error, Result};
+use crate::qp::ldl::Ldl;
+use crate::sqp::{SolveStats, SolveStatus, SolveTiming, SqpResult, violation};
+use crate::transcription::Transcription;
+use crate::transcription::eval::Triplets;
+
+const MU_INIT: f64 = 0.1;
+const KAPPA_EPS: f64 = 10.0;
+const KAPPA_MU: f64 = 0.2;
+const THETA_MU: f64 = 1.5;
+const TAU_MIN: f64 = 0.99;
+const BOUND_PUSH: f64 = 1e-2;
+const KAPPA_SIGMA: f64 = 1e10;
+const GAMMA_THETA: f64 = 1e-5;
+const GAMMA_PHI: f64 = 1e-8;
+const GAMMA_ALPHA: f64 = 0.05;
+const ETA_PHI: f64 = 1e-8;
+const DELTA_SWITCH: f64 = 1.0;
+const S_THETA: f64 = 1.1;
+const S_PHI: f64 = 2.3;
+const MAX_SOC: usize = 4;
+const KAPPA_SOC: f64 = 0.99;
+const S_MAX: f64 = 100.0;
+const DELTA_W_INIT: f64 = 1e-4;
+const DELTA_W_MIN: f64 = 1e-20;
+const DELTA_W_MAX: f64 = 1e40;
+const KAPPA_W_MINUS: f64 = 1.0 / 3.0;
+const KAPPA_W_PLUS: f64 = 8.0;
+const KAPPA_W_PLUS_FIRST: f64 = 100.0;
+const DELTA_C: f64 = 1e-8;
+/// Default cost scale (see [`Problem::obj_scale`]).
+const OBJ_SCALE: f64 = 1e3;
+/// Refinement steps per KKT solve (at most).
+const REFINE_STEPS: usize = 3;
+
+/// Where a constraint row goes: an equality (index among the equalities) or an inequality
+/// (index of its slack).
+#[derive(Clone, Copy, Debug)]
+enum RowKind {
+    Eq(usize),
+    Ineq(usize),
+}
+
+/// The reduced KKT system `[H + J_I^T D J_I, J_E^T; J_E, -dc I]` of a fixed pattern.
+pub(crate) struct Kkt {
+    n: usize,
+    dim: usize,
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    vals: Vec<f64>,
+    /// KKT position per Hessian value (`usize::MAX`: touches a fixed variable).
+    h_pos: Vec<usize>,
+    /// KKT position per Jacobian triplet of an equality row (`usize::MAX` otherwise).
+    je_pos: Vec<usize>,
+    /// `(slack k, triplet a, triplet b, factor, position)` of the `J_I^T D J_I` products.
+    jij: Vec<(usize, usize, usize, f64, usize)>,
+    diag_pos: Vec<usize>,
+    fixed: Vec<bool>,
+    perm_fwd: Vec<usize>,
+    perm_inv: Vec<usize>,
+    ldl: Ldl,
+    work: Vec<f64>,
+    /// Factorizations so far.
+    pub(crate) factorizations: u64,
+}
+
+impl Kkt {
+    /// Analyse the pattern once: Hessian (upper triangle, `(hr, hc)`), Jacobian triplets with
+    /// their row kinds, fixed variables.
+    fn new(
+        n: usize,
+        n_eq: usize,
+        hr: &[usize],
+        hc: &[usize],
+        jac: &Triplets,
+        kinds: &[RowKind],
+        n_ineq: usize,
+        fixed: &[bool],
+    ) -> Result<Self> {
+        let setup = |reason: String| Error::QpSetup { reason };
+        let dim = n + n_eq;
+        let mut idx: Vec<Pair<usize, usize>> = Vec::new();
+        for (&i, &j) in hr.iter().zip(hc) {
+            if !fixed[i] && !fixed[j] {
+                idx.push(Pair {
+                    row: i.min(j),
+                    col: i.max(j),
+                });
+            }
+        }
+        let mut ineq_rows: Vec<Vec<usize>> = vec![Vec::new(); n_ineq];
+        for (t, (&r, &c)) in jac.rows.iter().zip(&jac.cols).enumerate() {
+            if fixed[c] {
+                continue;
+            }
+            match kinds[r] {
+                RowKind::Eq(e) => idx.push(Pair {
+                    row: c,
+                    col: n + e,
+                }),
+                RowKind::Ineq(k) => ineq_rows[k].push(t),
+            }
+        }
+        for row in &ineq_rows {
+            for (ia, &ta) in row.iter().enumerate() {
+                for &tb in &row[ia..] {
+                    let (ca, cb) = (jac.cols[ta], jac.cols[tb]);
+                    idx.push(Pair {
+                        row: ca.min(cb),
+                        col: ca.max(cb),
+                    });
+                }
+            }
+        }
+        for i in 0..dim {
+            idx.push(Pair { row: i, col: i });
+        }
+        let (sym0, _) = SymbolicSparseColMat::try_new_from_indices(dim, dim, &idx)
+            .map_err(|e| setup(format!("KKT pattern: {e:?}")))?;
+        let amd = factorize_symbolic_cholesky(
+            sym0.as_ref(),
+            Side::Upper,
+            SymmetricOrdering::Amd,
+            Default::default(),
+        )
+        .map_err(|e| setup(format!("AMD ordering: {e:?}")))?;
+        let (perm_fwd, perm_inv) = match amd.perm() {
+            Some(pm) => {
+                let (f, i) = pm.arrays();
+                (f.to_vec(), i.to_vec())
+            }
+            None => ((0..dim).collect(), (0..dim).collect()),
+        };
+        let up = |i: usize, j: usize| {
+            let (a, b) = (perm_inv[i], perm_inv[j]);
+            Pair {
+                row: a.min(b),
+                col: a.max(b),
+            }
+        };
+        let pidx: Vec<Pair<usize, usize>> = idx.iter().map(|p| up(p.row, p.col)).collect();
+        let (sym, _) = SymbolicSparseColMat::try_new_from_indices(dim, dim, &pidx)
+            .map_err(|e| setup(format!("KKT pattern: {e:?}")))?;
+        let col_ptr = sym.col_ptr().to_vec();
+        let row_idx = sym.row_idx().to_vec();
+        let pos = |i: usize, j: usize| -> Result<usize> {
+            let p = up(i, j);
+            let rows = &row_idx[col_ptr[p.col]..col_ptr[p.col + 1]];
+            rows.binary_search(&p.row)
+                .map(|k| col_ptr[p.col] + k)
+                .map_err(|_| setup(format!("KKT entry ({i}, {j}) missing")))
+        };
+        let mut h_pos = Vec::with_capacity(hr.len());
+        for (&i, &j) in hr.iter().zip(hc) {
+            h_pos.push(if fixed[i] || fixed[j] {
+                usize::MAX
+            } else {
+                pos(i, j)?
+            });
+        }
+        let mut je_pos = vec![usize::MAX; jac.rows.len()];
+        for (t, (&r, &c)) in jac.rows.iter().zip(&jac.cols).enumerate() {
+            if let (RowKind::Eq(e), false) = (kinds[r], fixed[c]) {
+                je_pos[t] = pos(c, n + e)?;
+            }
+        }
+        let mut jij = Vec::new();
+        for (k, row) in ineq_rows.iter().enumerate() {
+            for (ia, &ta) in row.iter().enumerate() {
+                for &tb in &row[ia..] {
+                    let (ca, cb) = (jac.cols[ta], jac.cols[tb]);
+                    // two triplets of one row in the same column: both orders land on the diagonal
+                    let f = if ta != tb && ca == cb { 2.0 } else { 1.0 };
+                    jij.push((k, ta, tb, f, pos(ca, cb)?));
+                }
+            }
+        }
+        let diag_pos = (0..dim).map(|i| pos(i, i)).collect::<Result<Vec<_>>>()?;
+        let ldl = Ldl::new(&col_ptr, &row_idx);
+        tracing::debug!(
+            dim,
+            kkt_nnz = row_idx.len(),
+            factor_nnz = ldl.factor_nnz(),
+            "NLP interior-point KKT analysed"
+        );
+        Ok(Self {
+            n,
+            dim,
+            vals: vec![0.0; row_idx.len()],
+            col_ptr,
+            row_idx,
+            h_pos,
+            je_pos,
+            jij,
+            diag_pos,
+            fixed: fixed.to_vec(),
+            perm_fwd,
+            perm_inv,
+            ldl,
+            work: vec![0.0; dim],
+            factorizations: 0,
+        })
+    }
+
+    /// Assemble with Hessian values `hv`, Jacobian values `jv`, primal diagonal `sigma_x` (n),
+    /// slack weights `d` (per inequality row), `dw`, `dc`; factorize; returns the numbers of
+    /// negative and zero pivots (`None`: non-finite).
+    #[allow(clippy::too_many_arguments)]
+    fn factor(
+        &mut self,
+        hv: &[f64],
+        jv: &[f64],
+        sigma_x: &[f64],
+        d: &[f64],
+        dw: f64,
+        dc: f64,
+    ) -> Option<(usize, usize)> {
+        self.vals.iter_mut().for_each(|v| *v = 0.0);
+        for (&p, &v) in self.h_pos.iter().zip(hv) {
+            if p != usize::MAX {
+                self.vals[p] += v;
+            }
+        }
+        for (&p, &v) in self.je_pos.iter().zip(jv) {
+            if p != usize::MAX {
+                self.vals[p] += v;
+            }
+        }
+        for &(k, a, b, f, p) in &self.jij {
+            self.vals[p] += f * d[k] * jv[a] * jv[b];
+        }
+        for i in 0..self.dim {
+            let p = self.diag_pos[i];
+            if i < self.n {
+                if self.fixed[i] {
+                    self.vals[p] = 1.0;
+                } else {
+                    self.vals[p] += sigma_x[i] + dw;
+                }
+            } else {
+                self.vals[p] -= dc;
+            }
+        }
+        self.factorizations += 1;
+        self.ldl
+            .factor_inertia(&self.col_ptr, &self.row_idx, &self.vals, 1e-300)
+    }
+
+    /// `K v` (permuted order).
+    fn mul(&self, v: &[f64], out: &mut [f64]) {
+        out.iter_mut().for_each(|o| *o = 0.0);
+        for j in 0..self.dim {
+            let vj = v[j];
+            let mut acc = 0.0;
+            for k in self.col_ptr[j]..self.col_ptr[j + 1] {
+                let i = self.row_idx[k];
+                let val = self.vals[k];
+                out[i] += val * vj;
+                if i != j {
+                    acc += val * v[i];
+                }
+            }
+            out[j] += acc;
+        }
+    }
+
+    /// Solve with the last factor and iterative refinement (original order); false on
+    /// non-finite values.
+    fn solve(&mut self, rhs: &[f64], sol: &mut [f64]) -> bool {
+        let dim = self.dim;
+        let mut r = std::mem::take(&mut self.work);
+        for k in 0..dim {
+            r[k] = rhs[self.perm_fwd[k]];
+        }
+        let mut xs = r.clone();
+        self.ldl.solve(&mut xs);
+        let rn = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let mut res = vec![0.0; dim];
+        let mut last = f64::INFINITY;
+        for _ in 0..REFINE_STEPS {
+            self.mul(&xs, &mut res);
+            for k in 0..dim {
+                res[k] = r[k] - res[k];
+            }
+            let e = res.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            if e <= 1e-12 * (1.0 + rn) || e > 0.5 * last {
+                break;
+            }
+            last = e;
+            self.ldl.solve(&mut res);
+            for k in 0..dim {
+                xs[k] += res[k];
+            }
+        }
+        for i in 0..dim {
+            sol[i] = xs[self.perm_inv[i]];
+        }
+        self.work = r;
+        sol.iter().all(|v| v.is_finite())
+    }
+}
+
+/// One bound `w_i >= val` (`upper = false`) or `w_i <= val` on the primal vector `w = (x, s)`.
+#[derive(Clone, Copy, Debug)]
+struct Bound {
+    i: usize,
+    val: f64,
+    upper: bool,
+}
+
+impl Bound {
+    fn dist(&self, w: &[f64]) -> f64 {
+        if self.upper {
+            self.val - w[self.i]
+        } else {
+            w[self.i] - self.val
+        }
+    }
+    /// Change of the distance along `dw`.
+    fn ddist(&self, dw: &[f64]) -> f64 {
+        if self.upper { -dw[self.i] } else { dw[self.i] }
+    }
+}
+
+/// Largest `alpha` in (0, 1] with `v + alpha dv >= (1 - tau) v` (all `v > 0`).
+fn fraction_to_boundary(v: impl Iterator<Item = (f64, f64)>, tau: f64) -> f64 {
+    v.fold(1.0f64, |a, (vi, di)| {
+        if di < 0.0 { a.min(-tau * vi / di) } else { a }
+    })
+}
+
+/// The problem data of one interior-point run that do not change between iterations.
+struct Problem<'a> {
+    tr: &'a Transcription,
+    n: usize,
+    kinds: Vec<RowKind>,
+    eq_rows: Vec<usize>,
+    ineq_rows: Vec<usize>,
+    bounds: Vec<Bound>,
+    fixed: Vec<bool>,
+    /// Factor on the cost (the algorithm's constants assume curvatures of order 1; the torque
+    /// cost's is ~1e-4).
+    obj_scale: f64,
+}
+
+impl Problem<'_> {
+    /// Primal residuals: `c_E - b` (per equality), `c_I - s` (per inequality).
+    fn primal_residual(&self, c: &[f64], w: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let re = self.eq_rows.iter().map(|&r| c[r] - self.tr.c_lo[r]).collect();
+        let ri = self
+            .ineq_rows
+            .iter()
+            .enumerate()
+            .map(|(k, &r)| c[r] - w[self.n + k])
+            .collect();
+        (re, ri)
+    }
+
+    fn theta(&self, c: &[f64], w: &[f64]) -> f64 {
+        let (re, ri) = self.primal_residual(c, w);
+        re.iter().chain(&ri).map(|v| v.abs()).sum()
+    }
+
+    /// Barrier objective.
+    fn phi(&self, w: &[f64], mu: f64) -> f64 {
+        let f = self.obj_scale * self.tr.cost(&w[..self.n]);
+        f - mu * self.bounds.iter().map(|b| b.dist(w).ln()).sum::<f64>()
+    }
+}
+
+/// The direction of one Newton (or second-order-correction) solve.
+struct Direction {
+    dw: Vec<f64>,
+    dy: Vec<f64>,
+}
+
+pub(crate) fn run(
+    tr: &Transcription,
+    x0: Vec<f64>,
+    progress: &mut dyn FnMut(usize, f64, f64),
+) -> Result<SqpResult> {
+    let start = Instant::now();
+    let st = &tr.settings.sqp;
+    let (n, m) = (tr.n, tr.m());
+    let mut kinds = Vec::with_capacity(m);
+    let (mut eq_rows, mut ineq_rows) = (Vec::new(), Vec::new());
+    for r in 0..m {
+        if tr.c_lo[r] == tr.c_up[r] {
+            kinds.push(RowKind::Eq(eq_rows.len()));
+            eq_rows.push(r);
+        } else {
+            kinds.push(RowKind::Ineq(ineq_rows.len()));
+            ineq_rows.push(r);
+        }
+    }
+    let (n_eq, n_in) = (eq_rows.len(), ineq_rows.len());
+    let fixed: Vec<bool> = (0..n).map(|i| tr.x_lo[i] == tr.x_up[i]).collect();
+    let mut bounds = Vec::new();
+    for i in 0..n {
+        if fixed[i] {
+            continue;
+        }
+        if tr.x_lo[i].is_finite() {
+            bounds.push(Bound {
+                i,
+                val: tr.x_lo[i],
+                upper: false,
+            });
+        }
+        if tr.x_up[i].is_finite() {
+            bounds.push(Bound {
+                i,
+                val: tr.x_up[i],
+                upper: true,
+            });
+        }
+    }
+    for (k, &r) in ineq_rows.iter().enumerate() {
+        if tr.c_lo[r].is_finite() {
+            bounds.push(Bound {
+                i: n + k,
+                val: tr.c_lo[r],
+                upper: false,
+            });
+        }
+        if tr.c_up[r].is_finite() {
+            bounds.push(Bound {
+                i: n + k,
+                val: tr.c_up[r],
+                upper: true,
+            });
+        }
+    }
+    let pb = Problem {
+        tr,
+        n,
+        kinds,
+        eq_rows,
+        ineq_rows,
+        bounds,
+        fixed,
+        obj_scale: std::env::var("JUMP_TRAJOPT_OBJ_SCALE")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(OBJ_SCALE),
+    };
+    let obj_scale = pb.obj_scale;
+    let nw = n + n_in;
+    let mut timing = SolveTiming::default();
+
+    // initial point: x inside its bounds (IPOPT's bound push), slacks = c_I(x) pushed inside
+    let mut w = vec![0.0; nw];
+    w[..n].copy_from_slice(&x0);
+    let push = |v: f64, lo: f64, up: f64| -> f64 {
+        let pl = BOUND_PUSH * lo.abs().max(1.0);
+        let pu = BOUND_PUSH * up.abs().max(1.0);
+        let (mut pl, mut pu) = (pl, pu);
+        if lo.is_finite() && up.is_finite() {
+            pl = pl.min(BOUND_PUSH * (up - lo));
+            pu = pu.min(BOUND_PUSH * (up - lo));
+        }
+        let mut v = v;
+        if lo.is_finite() {
+            v = v.max(lo + pl);
+        }
+        if up.is_finite() {
+            v = v.min(up - pu);
+        }
+        v
+    };
+    for i in 0..n {
+        w[i] = if pb.fixed[i] {
+            tr.x_lo[i]
+        } else {
+            push(w[i], tr.x_lo[i], tr.x_up[i])
+        };
+    }
+    let mut jac = Triplets::default();
+    let t = Instant::now();
+    let mut c = tr.constraints(&w[..n], Some(&mut jac));
+    timing.jacobian_s += t.elapsed().as_secs_f64();
+    for (k, &r) in pb.ineq_rows.iter().enumerate() {
+        w[n + k] = push(c[r], tr.c_lo[r], tr.c_up[r]);
+    }
+    let (hr, hc) = tr.hessian_pattern();
+    let mut kkt = Kkt::new(n, n_eq, &hr, &hc, &jac, &pb.kinds, n_in, &pb.fixed)?;
+    let nb = pb.bounds.len();
+    let mut z = vec![1.0; nb];
+    // multipliers of all rows, in row order (the Hessian takes them so); inequality rows
+    // multiply c_r(x) - s_r
+    let mut y = vec![0.0; m];
+    let mut mu = MU_INIT;
+    let mu_min = st.barrier_tol / 10.0;
+    let mut tau = TAU_MIN.max(1.0 - mu);
+    let mut filter: Vec<(f64, f64)> = Vec::new();
+    let theta_init = pb.theta(&c, &w);
+    let theta_max = 1e4 * theta_init.max(1.0);
+    let theta_min = 1e-4 * theta_init.max(1.0);
+    let mut dw_last = 0.0f64;
+    let mut dw_floor = 0.0f64;
+    let mut status = SolveStatus::MaxIterations;
+    let mut iterations = 0;
+    let mut best: Option<(f64, Vec<f64>)> = None;
+    let mut sol = vec![0.0; n + n_eq];
+    let mut rhs = vec![0.0; n + n_eq];
+    for it in 0..st.max_iterations {
+        iterations = it + 1;
+        let x = &w[..n];
+        let f = tr.cost(x);
+        let (viol_inf, _) = violation(&c, &tr.c_lo, &tr.c_up);
+        progress(it, f, viol_inf);
+        if viol_inf <= st.violation_tol && best.as_ref().is_none_or(|(bf, _)| f < *bf) {
+            best = Some((f, w[..n].to_vec()));
+        }
+        // gradient of the Lagrangian (without the bound terms), per primal component
+        let gf: Vec<f64> = tr.cost_gradient(x).iter().map(|g| obj_scale * g).collect();
+        let mut grad_l = vec![0.0; nw];
+        grad_l[..n].copy_from_slice(&gf);
+        for ((&r, &col), &v) in jac.rows.iter().zip(&jac.cols).zip(&jac.vals) {
+            grad_l[col] += v * y[r];
+        }
+        for (k, &r) in pb.ineq_rows.iter().enumerate() {
+            grad_l[n + k] = -y[r];
+        }
+        let dist: Vec<f64> = pb.bounds.iter().map(|b| b.dist(&w)).collect();
+        // optimality errors (IPOPT's scaled E_mu)
+        let mut dual = grad_l.clone();
+        for (b, &zb) in pb.bounds.iter().zip(&z) {
+            dual[b.i] += if b.upper { zb } else { -zb };
+        }
+        for i in 0..n {
+            if pb.fixed[i] {
+                dual[i] = 0.0;
+            }
+        }
+        let dual_inf = dual.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let (re, ri) = pb.primal_residual(&c, &w);
+        let primal_inf = re.iter().chain(&ri).fold(0.0f64, |a, v| a.max(v.abs()));
+        let y1: f64 = y.iter().map(|v| v.abs()).sum();
+        let z1: f64 = z.iter().sum();
+        let s_d = (S_MAX.max((y1 + z1) / (m + nb).max(1) as f64)) / S_MAX;
+        let s_c = (S_MAX.max(z1 / nb.max(1) as f64)) / S_MAX;
+        let compl = |mu: f64| {
+            z.iter()
+                .zip(&dist)
+                .fold(0.0f64, |a, (zb, d)| a.max((zb * d - mu).abs()))
+        };
+        let e0 = (dual_inf / s_d).max(compl(0.0) / s_c);
+        tracing::debug!(
+            it,
+            f,
+            viol_inf,
+            primal_inf,
+            dual_inf,
+            compl = compl(0.0),
+            mu,
+            dw = dw_last,
+            t = start.elapsed().as_secs_f64(),
+            "interior-point iterate"
+        );
+        if viol_inf <= st.violation_tol && e0 <= st.barrier_tol {
+            status = SolveStatus::Converged;
+            break;
+        }
+        // barrier update (possibly several times at one iterate)
+        loop {
+            let e_mu = (dual_inf / s_d).max(primal_inf).max(compl(mu) / s_c);
+            if mu <= mu_min || e_mu > KAPPA_EPS * mu {
+                break;
+            }
+            mu = mu_min.max((KAPPA_MU * mu).min(mu.powf(THETA_MU)));
+            tau = TAU_MIN.max(1.0 - mu);
+            filter.clear();
+        }
+        // Hessian of the Lagrangian (exact, with the cross terms)
+        let t = Instant::now();
+        let blocks: Vec<nalgebra::DMatrix<f64>> = (0..tr.knots.len())
+            .map(|k| tr.lagrangian_block(k, &w[..n], &y, true) + tr.cost_block(k) * (obj_scale - 1.0))
+            .collect();
+        let hv = tr.values_from_blocks(&blocks);
+        timing.hessian_s += t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        // barrier terms: sigma = z / dist per primal component; barrier gradient
+        let mut sigma = vec![0.0; nw];
+        let mut grad_phi_b = vec![0.0; nw];
+        for ((b, &zb), &d) in pb.bounds.iter().zip(&z).zip(&dist) {
+            sigma[b.i] += zb / d;
+            grad_phi_b[b.i] += if b.upper { mu / d } else { -mu / d };
+        }
+        // r = grad_l + barrier gradient (the dual residual of the primal-dual system)
+        let r_w: Vec<f64> = grad_l
+            .iter()
+            .zip(&grad_phi_b)
+            .enumerate()
+            .map(|(i, (g, b))| if i < n && pb.fixed[i] { 0.0 } else { g + b })
+            .collect();
+        // inertia correction
+        let mut dw = dw_floor;
+        let mut tries = 0;
+        let factor = |kkt: &mut Kkt, dw: f64| -> Option<bool> {
+            let d: Vec<f64> = sigma[n..].iter().map(|s| s + dw).collect();
+            let (neg, zero) = kkt.factor(&hv, &jac.vals, &sigma[..n], &d, dw, DELTA_C)?;
+            Some(neg == n_eq && zero == 0)
+        };
+        let mut ok = factor(&mut kkt, dw);
+        while ok == Some(false) {
+            tries += 1;
+            dw = if dw == 0.0 {
+                if dw_last == 0.0 {
+                    DELTA_W_INIT
+                } else {
+                    DELTA_W_MIN.max(KAPPA_W_MINUS * dw_last)
+                }
+            } else if dw_last == 0.0 {
+                KAPPA_W_PLUS_FIRST * dw
+            } else {
+                KAPPA_W_PLUS * dw
+            };
+            if dw > DELTA_W_MAX {
+                ok = None;
+                break;
+            }
+            ok = factor(&mut kkt, dw);
+        }
+        if ok.is_none() {
+            tracing::debug!(it, "KKT factorization failed");
+            status = SolveStatus::Stalled;
+            timing.qp_s += t.elapsed().as_secs_f64();
+            break;
+        }
+        if dw > 0.0 {
+            dw_last = dw;
+        }
+        tracing::trace!(it, dw, tries, "inertia");
+        // the direction for primal residuals (re, ri)
+        let d_slack: Vec<f64> = sigma[n..].iter().map(|s| s + dw).collect();
+        let direction = |kkt: &mut Kkt,
+                         rhs: &mut [f64],
+                         sol: &mut [f64],
+                         re: &[f64],
+                         ri: &[f64]|
+         -> Option<Direction> {
+            // top = -r_x - J_I^T (D ri + r_s)
+            let mut u = vec![0.0; n_in];
+            for k in 0..n_in {
+                u[k] = d_slack[k] * ri[k] + r_w[n + k];
+            }
+            for i in 0..n {
+                rhs[i] = -r_w[i];
+            }
+            for ((&r, &col), &v) in jac.rows.iter().zip(&jac.cols).zip(&jac.vals) {
+                if let RowKind::Ineq(k) = pb.kinds[r]
+                    && !pb.fixed[col]
+                {
+                    rhs[col] -= v * u[k];
+                }
+            }
+            for e in 0..n_eq {
+                rhs[n + e] = -re[e];
+            }
+            if !kkt.solve(rhs, sol) {
+                return None;
+            }
+            let mut dwv = vec![0.0; nw];
+            dwv[..n].copy_from_slice(&sol[..n]);
+            for i in 0..n {
+                if pb.fixed[i] {
+                    dwv[i] = 0.0;
+                }
+            }
+            // ds = J_I dx + ri
+            dwv[n..].copy_from_slice(ri);
+            for ((&r, &col), &v) in jac.rows.iter().zip(&jac.cols).zip(&jac.vals) {
+                if let RowKind::Ineq(k) = pb.kinds[r] {
+                    dwv[n + k] += v * dwv[col];
+                }
+            }
+            let mut dy = vec![0.0; m];
+            for (e, &r) in pb.eq_rows.iter().enumerate() {
+                dy[r] = sol[n + e];
+            }
+            for (k, &r) in pb.ineq_rows.iter().enumerate() {
+                // dy_I = D ds + r_s, with r_s the slack part of the dual residual
+                dy[r] = d_slack[k] * dwv[n + k] + r_w[n + k];
+            }
+            Some(Direction { dw: dwv, dy })
+        };
+        let Some(dir) = direction(&mut kkt, &mut rhs, &mut sol, &re, &ri) else {
+            status = SolveStatus::Stalled;
+            timing.qp_s += t.elapsed().as_secs_f64();
+            break;
+        };
+        timing.qp_s += t.elapsed().as_secs_f64();
+        // bound-multiplier step
+        let dz: Vec<f64> = pb
+            .bounds
+            .iter()
+            .zip(&z)
+            .zip(&dist)
+            .map(|((b, &zb), &d)| mu / d - zb - zb / d * b.ddist(&dir.dw))
+            .collect();
+        let alpha_max = fraction_to_boundary(
+            pb.bounds
+                .iter()
+                .zip(&dist)
+                .map(|(b, &d)| (d, b.ddist(&dir.dw))),
+            tau,
+        );
+        let alpha_z = fraction_to_boundary(z.iter().zip(&dz).map(|(&a, &b)| (a, b)), tau);
+        // filter line search
+        let t_ls = Instant::now();
+        let theta0 = pb.theta(&c, &w);
+        let phi0 = pb.phi(&w, mu);
+        let gphi_d: f64 = (0..nw)
+            .map(|i| {
+                let g = if i < n { gf[i] } else { 0.0 };
+                (g + grad_phi_b[i]) * dir.dw[i]
+            })
+            .sum();
+        let alpha_min = GAMMA_ALPHA
+            * if gphi_d < 0.0 {
+                let a = GAMMA_THETA.min(GAMMA_PHI * theta0 / -gphi_d);
+                if theta0 <= theta_min {
+                    a.min(DELTA_SWITCH * theta0.powf(S_THETA) / (-gphi_d).powf(S_PHI))
+                } else {
+                    a
+                }
+            } else {
+                GAMMA_THETA
+            };
+        let in_filter =
+            |th: f64, ph: f64| filter.iter().any(|&(tf, pf)| th >= tf && ph >= pf);
+        let acceptable = |alpha: f64, th: f64, ph: f64| -> (bool, bool) {
+            if !th.is_finite() || !ph.is_finite() || th > theta_max || in_filter(th, ph) {
+                return (false, false);
+            }
+            let switching = gphi_d < 0.0
+                && theta0 <= theta_min
+                && alpha * (-gphi_d).powf(S_PHI) > DELTA_SWITCH * theta0.powf(S_THETA);
+            if switching {
+                (ph <= phi0 + ETA_PHI * alpha * gphi_d, true)
+            } else {
+                (
+                    th <= (1.0 - GAMMA_THETA) * theta0 || ph <= phi0 - GAMMA_PHI * theta0,
+                    false,
+                )
+            }
+        };
+        let trial_point = |dwv: &[f64], alpha: f64| -> Vec<f64> {
+            w.iter().zip(dwv).map(|(a, b)| a + alpha * b).collect()
+        };
+        let mut accepted: Option<(Vec<f64>, Vec<f64>, f64, bool)> = None;
+        let mut alpha = alpha_max;
+        let mut first = true;
+        let mut n_trials = 0;
+        while alpha >= alpha_min {
+            n_trials += 1;
+            let wt = trial_point(&dir.dw, alpha);
+            let ct = tr.constraints(&wt[..n], None);
+            let (tht, pht) = (pb.theta(&ct, &wt), pb.phi(&wt, mu));
+            let (ok, ftype) = acceptable(alpha, tht, pht);
+            if ok {
+                accepted = Some((wt, ct, alpha, ftype));
+                break;
+            }
+            if first && tht >= theta0 {
+                // second-order corrections with the same factor
+                let (mut cse, mut csi) = pb.primal_residual(&ct, &wt);
+                for (a, b) in cse.iter_mut().zip(&re) {
+                    *a += alpha * b;
+                }
+                for (a, b) in csi.iter_mut().zip(&ri) {
+                    *a += alpha * b;
+                }
+                let mut theta_old = theta0;
+                let ts = Instant::now();
+                for _ in 0..MAX_SOC {
+                    let Some(soc) = direction(&mut kkt, &mut rhs, &mut sol, &cse, &csi) else {
+                        break;
+                    };
+                    let a_soc = fraction_to_boundary(
+                        pb.bounds
+                            .iter()
+                            .zip(&dist)
+                            .map(|(b, &d)| (d, b.ddist(&soc.dw))),
+                        tau,
+                    );
+                    let ws = trial_point(&soc.dw, a_soc);
+                    let cs = tr.constraints(&ws[..n], None);
+                    let (ths, phs) = (pb.theta(&cs, &ws), pb.phi(&ws, mu));
+                    let (ok, ftype) = acceptable(alpha, ths, phs);
+                    tracing::trace!(it, ths, phs, ok, "second-order correction");
+                    if ok {
+                        accepted = Some((ws, cs, alpha, ftype));
+                        break;
+                    }
+                    if ths > KAPPA_SOC * theta_old {
+                        break;
+                    }
+                    theta_old = ths;
+                    let (e2, i2) = pb.primal_residual(&cs, &ws);
+                    for (a, b) in cse.iter_mut().zip(&e2) {
+                        *a = a_soc * *a + b;
+                    }
+                    for (a, b) in csi.iter_mut().zip(&i2) {
+                        *a = a_soc * *a + b;
+                    }
+                }
+                timing.qp_s += ts.elapsed().as_secs_f64();
+                if accepted.is_some() {
+                    break;
+                }
+            }
+            first = false;
+            alpha *= 0.5;
+        }
+        timing.line_search_s += t_ls.elapsed().as_secs_f64();
+        let Some((wn, cn, alpha, ftype)) = accepted else {
+            tracing::debug!(it, theta0, phi0, gphi_d, alpha_max, "line search failed");
+            // no restoration phase: a stronger primal regularization next time, or stop
+            dw_floor = if dw == 0.0 {
+                DELTA_W_INIT
+            } else {
+                dw * 100.0
+            };
+            if dw_floor > 1e6 {
+                status = SolveStatus::Stalled;
+                break;
+            }
+            filter.push(((1.0 - GAMMA_THETA) * theta0, phi0 - GAMMA_PHI * theta0));
+            continue;
+        };
+        if !ftype {
+            filter.push(((1.0 - GAMMA_THETA) * theta0, phi0 - GAMMA_PHI * theta0));
+        }
+        tracing::trace!(it, alpha, alpha_max, alpha_z, n_trials, ftype, "step");
+        w = wn;
+        for (yr, dyr) in y.iter_mut().zip(&dir.dy) {
+            *yr += alpha * dyr;
+        }
+        for (zb, dzb) in z.iter_mut().zip(&dz) {
+            *zb += alpha_z * dzb;
+        }
+        // keep the bound multipliers near mu / dist
+        for (b, zb) in pb.bounds.iter().zip(z.iter_mut()) {
+            let d = b.dist(&w);
+            *zb = zb.clamp(mu / (KAPPA_SIGMA * d), KAPPA_SIGMA * mu / d);
+        }
+        let _ = cn;
+        dw_floor = 0.0;
+        let t = Instant::now();
+        c = tr.constraints(&w[..n], Some(&mut jac));
+        timing.jacobian_s += t.elapsed().as_secs_f64();
+    }
+    let mut x = w[..n].to_vec();
+    let (mut viol_inf, _) = violation(&tr.constraints(&x, None), &tr.c_lo, &tr.c_up);
+    if status != SolveStatus::Converged
+        && let Some((bf, bx)) = best
+        && (viol_inf > st.violation_tol || bf < tr.cost(&x))
+    {
+        x = bx;
+        viol_inf = violation(&tr.constraints(&x, None), &tr.c_lo, &tr.c_up).0;
+    }
+    let stats = SolveStats {
+        iterations,
+        qp_iterations: kkt.factorizations,
+        violation_inf: viol_inf,
+        cost: tr.cost(&x),
+        solve_time_s: start.elapsed().as_secs_f64(),
+        timing,
+    };
+    Ok(SqpResult { x, status, stats })
+}
