@@ -40,6 +40,7 @@ use faer::sparse::{Pair, SymbolicSparseColMat};
 use crate::error::{Error, Result};
 use crate::qp::ldl::Ldl;
 use crate::sqp::{SolveStats, SolveStatus, SolveTiming, SqpResult, violation};
+use crate::settings::SqpSettings;
 use crate::transcription::Transcription;
 use crate::transcription::eval::Triplets;
 
@@ -71,6 +72,60 @@ const DELTA_C: f64 = 1e-8;
 const OBJ_SCALE: f64 = 1e3;
 /// Refinement steps per KKT solve (at most).
 const REFINE_STEPS: usize = 3;
+
+/// The NLP `min f(x)` s.t. `c_lo <= c(x) <= c_up`, `x_lo <= x <= x_up` as the interior point
+/// sees it (the transcription, or a textbook problem in the tests).
+pub(crate) trait Nlp {
+    /// Number of variables.
+    fn n(&self) -> usize;
+    /// `(x_lo, x_up, c_lo, c_up)`.
+    fn bounds(&self) -> (&[f64], &[f64], &[f64], &[f64]);
+    fn cost(&self, x: &[f64]) -> f64;
+    fn cost_gradient(&self, x: &[f64]) -> Vec<f64>;
+    /// Constraint values; with `jac`, the Jacobian triplets (the same pattern at every call).
+    fn constraints(&self, x: &[f64], jac: Option<&mut Triplets>) -> Vec<f64>;
+    /// Upper-triangular pattern of the Lagrangian Hessian.
+    fn hessian_pattern(&self) -> (Vec<usize>, Vec<usize>);
+    /// `obj_factor d2f + sum_r y_r d2c_r` in [`Self::hessian_pattern`] order (exact).
+    fn hessian_values(&self, x: &[f64], y: &[f64], obj_factor: f64) -> Vec<f64>;
+    /// What variable `i` is (diagnostics).
+    fn describe(&self, i: usize) -> String {
+        format!("x[{i}]")
+    }
+}
+
+impl Nlp for Transcription {
+    fn n(&self) -> usize {
+        self.n
+    }
+    fn bounds(&self) -> (&[f64], &[f64], &[f64], &[f64]) {
+        (&self.x_lo, &self.x_up, &self.c_lo, &self.c_up)
+    }
+    fn cost(&self, x: &[f64]) -> f64 {
+        Transcription::cost(self, x)
+    }
+    fn cost_gradient(&self, x: &[f64]) -> Vec<f64> {
+        Transcription::cost_gradient(self, x)
+    }
+    fn constraints(&self, x: &[f64], jac: Option<&mut Triplets>) -> Vec<f64> {
+        Transcription::constraints(self, x, jac)
+    }
+    fn hessian_pattern(&self) -> (Vec<usize>, Vec<usize>) {
+        Transcription::hessian_pattern(self)
+    }
+    fn hessian_values(&self, x: &[f64], y: &[f64], obj_factor: f64) -> Vec<f64> {
+        let blocks: Vec<nalgebra::DMatrix<f64>> = (0..self.knots.len())
+            .map(|k| self.lagrangian_block(k, x, y, true) + self.cost_block(k) * (obj_factor - 1.0))
+            .collect();
+        self.values_from_blocks(&blocks)
+    }
+    fn describe(&self, i: usize) -> String {
+        match self.knots.iter().position(|kn| kn.off <= i && i < kn.off + kn.len()) {
+            Some(k) => format!("knot {k} variable {}", i - self.knots[k].off),
+            None => format!("x[{i}]"),
+        }
+    }
+}
 
 /// Where a constraint row goes: an equality (index among the equalities) or an inequality
 /// (index of its slack).
@@ -370,7 +425,8 @@ fn fraction_to_boundary(v: impl Iterator<Item = (f64, f64)>, tau: f64) -> f64 {
 
 /// The problem data of one interior-point run that do not change between iterations.
 struct Problem<'a> {
-    tr: &'a Transcription,
+    tr: &'a dyn Nlp,
+    c_lo: &'a [f64],
     n: usize,
     kinds: Vec<RowKind>,
     eq_rows: Vec<usize>,
@@ -385,7 +441,7 @@ struct Problem<'a> {
 impl Problem<'_> {
     /// Primal residuals: `c_E - b` (per equality), `c_I - s` (per inequality).
     fn primal_residual(&self, c: &[f64], w: &[f64]) -> (Vec<f64>, Vec<f64>) {
-        let re = self.eq_rows.iter().map(|&r| c[r] - self.tr.c_lo[r]).collect();
+        let re = self.eq_rows.iter().map(|&r| c[r] - self.c_lo[r]).collect();
         let ri = self
             .ineq_rows
             .iter()
@@ -413,18 +469,46 @@ struct Direction {
     dy: Vec<f64>,
 }
 
+/// Solve the transcription from `x0` (see the module documentation).
 pub(crate) fn run(
     tr: &Transcription,
     x0: Vec<f64>,
     progress: &mut dyn FnMut(usize, f64, f64),
 ) -> Result<SqpResult> {
+    let obj_scale = std::env::var("JUMP_TRAJOPT_OBJ_SCALE")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(OBJ_SCALE);
+    run_nlp(tr, &tr.settings.sqp, obj_scale, x0, progress)
+}
+
+/// Solve any [`Nlp`] from `x0` with the limits and tolerances of `st`, the cost multiplied by
+/// `obj_scale` inside the algorithm.
+pub(crate) fn run_nlp(
+    tr: &dyn Nlp,
+    st: &SqpSettings,
+    obj_scale: f64,
+    x0: Vec<f64>,
+    progress: &mut dyn FnMut(usize, f64, f64),
+) -> Result<SqpResult> {
     let start = Instant::now();
-    let st = &tr.settings.sqp;
-    let (n, m) = (tr.n, tr.m());
+    let (x_lo, x_up, c_lo, c_up) = tr.bounds();
+    let (n, m) = (tr.n(), c_lo.len());
+    if x0.len() != n || x_lo.len() != n || x_up.len() != n || c_up.len() != m {
+        return Err(Error::QpSetup {
+            reason: format!(
+                "NLP sizes: x0 {}, bounds {}/{}, rows {}/{m}, n = {n}",
+                x0.len(),
+                x_lo.len(),
+                x_up.len(),
+                c_up.len()
+            ),
+        });
+    }
     let mut kinds = Vec::with_capacity(m);
     let (mut eq_rows, mut ineq_rows) = (Vec::new(), Vec::new());
     for r in 0..m {
-        if tr.c_lo[r] == tr.c_up[r] {
+        if c_lo[r] == c_up[r] {
             kinds.push(RowKind::Eq(eq_rows.len()));
             eq_rows.push(r);
         } else {
@@ -433,57 +517,58 @@ pub(crate) fn run(
         }
     }
     let (n_eq, n_in) = (eq_rows.len(), ineq_rows.len());
-    let fixed: Vec<bool> = (0..n).map(|i| tr.x_lo[i] == tr.x_up[i]).collect();
+    let fixed: Vec<bool> = (0..n).map(|i| x_lo[i] == x_up[i]).collect();
     let mut bounds = Vec::new();
     for i in 0..n {
         if fixed[i] {
             continue;
         }
-        if tr.x_lo[i].is_finite() {
+        if x_lo[i].is_finite() {
             bounds.push(Bound {
                 i,
-                val: tr.x_lo[i],
+                val: x_lo[i],
                 upper: false,
             });
         }
-        if tr.x_up[i].is_finite() {
+        if x_up[i].is_finite() {
             bounds.push(Bound {
                 i,
-                val: tr.x_up[i],
+                val: x_up[i],
                 upper: true,
             });
         }
     }
     for (k, &r) in ineq_rows.iter().enumerate() {
-        if tr.c_lo[r].is_finite() {
+        if c_lo[r].is_finite() {
             bounds.push(Bound {
                 i: n + k,
-                val: tr.c_lo[r],
+                val: c_lo[r],
                 upper: false,
             });
         }
-        if tr.c_up[r].is_finite() {
+        if c_up[r].is_finite() {
             bounds.push(Bound {
                 i: n + k,
-                val: tr.c_up[r],
+                val: c_up[r],
                 upper: true,
             });
         }
     }
     let pb = Problem {
         tr,
+        c_lo,
         n,
         kinds,
         eq_rows,
         ineq_rows,
         bounds,
         fixed,
-        obj_scale: std::env::var("JUMP_TRAJOPT_OBJ_SCALE")
-            .ok()
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(OBJ_SCALE),
+        obj_scale,
     };
-    let obj_scale = pb.obj_scale;
+    let delta_c: f64 = std::env::var("JUMP_TRAJOPT_DELTA_C")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(DELTA_C);
     let nw = n + n_in;
     let mut timing = SolveTiming::default();
 
@@ -509,9 +594,9 @@ pub(crate) fn run(
     };
     for i in 0..n {
         w[i] = if pb.fixed[i] {
-            tr.x_lo[i]
+            x_lo[i]
         } else {
-            push(w[i], tr.x_lo[i], tr.x_up[i])
+            push(w[i], x_lo[i], x_up[i])
         };
     }
     let mut jac = Triplets::default();
@@ -519,7 +604,7 @@ pub(crate) fn run(
     let mut c = tr.constraints(&w[..n], Some(&mut jac));
     timing.jacobian_s += t.elapsed().as_secs_f64();
     for (k, &r) in pb.ineq_rows.iter().enumerate() {
-        w[n + k] = push(c[r], tr.c_lo[r], tr.c_up[r]);
+        w[n + k] = push(c[r], c_lo[r], c_up[r]);
     }
     let (hr, hc) = tr.hessian_pattern();
     let mut kkt = Kkt::new(n, n_eq, &hr, &hc, &jac, &pb.kinds, n_in, &pb.fixed)?;
@@ -546,7 +631,7 @@ pub(crate) fn run(
         iterations = it + 1;
         let x = &w[..n];
         let f = tr.cost(x);
-        let (viol_inf, _) = violation(&c, &tr.c_lo, &tr.c_up);
+        let (viol_inf, _) = violation(&c, c_lo, c_up);
         progress(it, f, viol_inf);
         if viol_inf <= st.violation_tol && best.as_ref().is_none_or(|(bf, _)| f < *bf) {
             best = Some((f, w[..n].to_vec()));
@@ -613,10 +698,7 @@ pub(crate) fn run(
         }
         // Hessian of the Lagrangian (exact, with the cross terms)
         let t = Instant::now();
-        let blocks: Vec<nalgebra::DMatrix<f64>> = (0..tr.knots.len())
-            .map(|k| tr.lagrangian_block(k, &w[..n], &y, true) + tr.cost_block(k) * (obj_scale - 1.0))
-            .collect();
-        let hv = tr.values_from_blocks(&blocks);
+        let hv = tr.hessian_values(&w[..n], &y, obj_scale);
         timing.hessian_s += t.elapsed().as_secs_f64();
         let t = Instant::now();
         // barrier terms: sigma = z / dist per primal component; barrier gradient
@@ -638,7 +720,7 @@ pub(crate) fn run(
         let mut tries = 0;
         let factor = |kkt: &mut Kkt, dw: f64| -> Option<bool> {
             let d: Vec<f64> = sigma[n..].iter().map(|s| s + dw).collect();
-            let (neg, zero) = kkt.factor(&hv, &jac.vals, &sigma[..n], &d, dw, DELTA_C)?;
+            let (neg, zero) = kkt.factor(&hv, &jac.vals, &sigma[..n], &d, dw, delta_c)?;
             Some(neg == n_eq && zero == 0)
         };
         let mut ok = factor(&mut kkt, dw);
@@ -745,6 +827,22 @@ pub(crate) fn run(
                 .map(|(b, &d)| (d, b.ddist(&dir.dw))),
             tau,
         );
+        if tracing::enabled!(tracing::Level::TRACE) {
+            let mut worst = (1.0f64, 0usize);
+            for (k, (b, &d)) in pb.bounds.iter().zip(&dist).enumerate() {
+                let dd = b.ddist(&dir.dw);
+                if dd < 0.0 && -tau * d / dd < worst.0 {
+                    worst = (-tau * d / dd, k);
+                }
+            }
+            let b = pb.bounds[worst.1];
+            let what = if b.i < n {
+                tr.describe(b.i)
+            } else {
+                format!("slack of row {}", pb.ineq_rows[b.i - n])
+            };
+            tracing::trace!(it, alpha = worst.0, what, upper = b.upper, "blocking bound");
+        }
         let alpha_z = fraction_to_boundary(z.iter().zip(&dz).map(|(&a, &b)| (a, b)), tau);
         // filter line search
         let t_ls = Instant::now();
@@ -892,13 +990,13 @@ pub(crate) fn run(
         timing.jacobian_s += t.elapsed().as_secs_f64();
     }
     let mut x = w[..n].to_vec();
-    let (mut viol_inf, _) = violation(&tr.constraints(&x, None), &tr.c_lo, &tr.c_up);
+    let (mut viol_inf, _) = violation(&tr.constraints(&x, None), c_lo, c_up);
     if status != SolveStatus::Converged
         && let Some((bf, bx)) = best
         && (viol_inf > st.violation_tol || bf < tr.cost(&x))
     {
         x = bx;
-        viol_inf = violation(&tr.constraints(&x, None), &tr.c_lo, &tr.c_up).0;
+        viol_inf = violation(&tr.constraints(&x, None), c_lo, c_up).0;
     }
     let stats = SolveStats {
         iterations,
@@ -909,4 +1007,186 @@ pub(crate) fn run(
         timing,
     };
     Ok(SqpResult { x, status, stats })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Hock-Schittkowski problem 71 (the IPOPT tutorial problem): nonconvex, one inequality,
+    /// one equality, bounds.
+    struct Hs071 {
+        x_lo: Vec<f64>,
+        x_up: Vec<f64>,
+        c_lo: Vec<f64>,
+        c_up: Vec<f64>,
+    }
+
+    impl Hs071 {
+        fn new() -> Self {
+            Self {
+                x_lo: vec![1.0; 4],
+                x_up: vec![5.0; 4],
+                c_lo: vec![25.0, 40.0],
+                c_up: vec![f64::INFINITY, 40.0],
+            }
+        }
+    }
+
+    impl Nlp for Hs071 {
+        fn n(&self) -> usize {
+            4
+        }
+        fn bounds(&self) -> (&[f64], &[f64], &[f64], &[f64]) {
+            (&self.x_lo, &self.x_up, &self.c_lo, &self.c_up)
+        }
+        fn cost(&self, x: &[f64]) -> f64 {
+            x[0] * x[3] * (x[0] + x[1] + x[2]) + x[2]
+        }
+        fn cost_gradient(&self, x: &[f64]) -> Vec<f64> {
+            vec![
+                x[3] * (2.0 * x[0] + x[1] + x[2]),
+                x[0] * x[3],
+                x[0] * x[3] + 1.0,
+                x[0] * (x[0] + x[1] + x[2]),
+            ]
+        }
+        fn constraints(&self, x: &[f64], jac: Option<&mut Triplets>) -> Vec<f64> {
+            if let Some(j) = jac {
+                j.rows.clear();
+                j.cols.clear();
+                j.vals.clear();
+                let g1 = [
+                    x[1] * x[2] * x[3],
+                    x[0] * x[2] * x[3],
+                    x[0] * x[1] * x[3],
+                    x[0] * x[1] * x[2],
+                ];
+                for (i, v) in g1.iter().enumerate() {
+                    j.rows.push(0);
+                    j.cols.push(i);
+                    j.vals.push(*v);
+                }
+                for i in 0..4 {
+                    j.rows.push(1);
+                    j.cols.push(i);
+                    j.vals.push(2.0 * x[i]);
+                }
+            }
+            vec![
+                x[0] * x[1] * x[2] * x[3],
+                x.iter().map(|v| v * v).sum(),
+            ]
+        }
+        fn hessian_pattern(&self) -> (Vec<usize>, Vec<usize>) {
+            let (mut r, mut c) = (Vec::new(), Vec::new());
+            for j in 0..4 {
+                for i in 0..=j {
+                    r.push(i);
+                    c.push(j);
+                }
+            }
+            (r, c)
+        }
+        fn hessian_values(&self, x: &[f64], y: &[f64], of: f64) -> Vec<f64> {
+            let (r, c) = self.hessian_pattern();
+            r.iter()
+                .zip(&c)
+                .map(|(&i, &j)| {
+                    let f = match (i, j) {
+                        (0, 0) => 2.0 * x[3],
+                        (0, 1) | (0, 2) => x[3],
+                        (0, 3) => 2.0 * x[0] + x[1] + x[2],
+                        (1, 3) | (2, 3) => x[0],
+                        _ => 0.0,
+                    };
+                    // g1 = x0 x1 x2 x3: the product of the two other variables off the diagonal
+                    let g1 = if i == j {
+                        0.0
+                    } else {
+                        (0..4)
+                            .filter(|&k| k != i && k != j)
+                            .map(|k| x[k])
+                            .product()
+                    };
+                    let g2 = if i == j { 2.0 } else { 0.0 };
+                    of * f + y[0] * g1 + y[1] * g2
+                })
+                .collect()
+        }
+    }
+
+    /// The textbook solution f* = 17.0140173 at x* = (1, 4.7429996, 3.8211500, 1.3794083),
+    /// from the standard start (1, 5, 5, 1), in a number of iterations like IPOPT's (8).
+    #[test]
+    fn hs071_reaches_the_known_optimum() {
+        let p = Hs071::new();
+        let st = SqpSettings {
+            barrier_tol: 1e-8,
+            ..SqpSettings::default()
+        };
+        let res = run_nlp(&p, &st, 1.0, vec![1.0, 5.0, 5.0, 1.0], &mut |_, _, _| {}).unwrap();
+        assert_eq!(res.status, SolveStatus::Converged);
+        let want = [1.0, 4.742_999_63, 3.821_149_98, 1.379_408_29];
+        for (a, b) in res.x.iter().zip(&want) {
+            assert!((a - b).abs() < 1e-6, "{:?}", res.x);
+        }
+        assert!((res.stats.cost - 17.014_017_3).abs() < 1e-6, "{}", res.stats.cost);
+        assert!(res.stats.violation_inf < 1e-8);
+        assert!(res.stats.iterations <= 20, "{} iterations", res.stats.iterations);
+    }
+
+    /// `x0 + x1 = 3` with `0 <= x <= 1`: no feasible point; a status (not `Converged`), the
+    /// violation reported, no panic, no hang.
+    #[test]
+    fn infeasible_nlp_gives_a_status() {
+        struct Bad {
+            lo: Vec<f64>,
+            up: Vec<f64>,
+            c: Vec<f64>,
+        }
+        impl Nlp for Bad {
+            fn n(&self) -> usize {
+                2
+            }
+            fn bounds(&self) -> (&[f64], &[f64], &[f64], &[f64]) {
+                (&self.lo, &self.up, &self.c, &self.c)
+            }
+            fn cost(&self, x: &[f64]) -> f64 {
+                x[0] * x[0] + x[1] * x[1]
+            }
+            fn cost_gradient(&self, x: &[f64]) -> Vec<f64> {
+                vec![2.0 * x[0], 2.0 * x[1]]
+            }
+            fn constraints(&self, x: &[f64], jac: Option<&mut Triplets>) -> Vec<f64> {
+                if let Some(j) = jac {
+                    j.rows = vec![0, 0];
+                    j.cols = vec![0, 1];
+                    j.vals = vec![1.0, 1.0];
+                }
+                vec![x[0] + x[1]]
+            }
+            fn hessian_pattern(&self) -> (Vec<usize>, Vec<usize>) {
+                (vec![0, 1], vec![0, 1])
+            }
+            fn hessian_values(&self, _x: &[f64], _y: &[f64], of: f64) -> Vec<f64> {
+                vec![2.0 * of, 2.0 * of]
+            }
+        }
+        let p = Bad {
+            lo: vec![0.0; 2],
+            up: vec![1.0; 2],
+            c: vec![3.0],
+        };
+        let st = SqpSettings {
+            max_iterations: 60,
+            ..SqpSettings::default()
+        };
+        let res = run_nlp(&p, &st, 1.0, vec![0.5, 0.5], &mut |_, _, _| {}).unwrap();
+        assert_ne!(res.status, SolveStatus::Converged);
+        assert!(res.stats.violation_inf > 0.9, "{}", res.stats.violation_inf);
+        assert!(res.x.iter().all(|v| (0.0..=1.0).contains(v)), "{:?}", res.x);
+        // wrong sizes are an error
+        assert!(run_nlp(&p, &st, 1.0, vec![0.5], &mut |_, _, _| {}).is_err());
+    }
 }

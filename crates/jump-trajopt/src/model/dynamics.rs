@@ -235,6 +235,70 @@ impl PlanarModel {
         RigidBodyTerms { mass, bias }
     }
 
+    /// `lam^T (M(q) qdd + h(q, qd) - sum_c J_c(q)^T f_c)` without forming `M` (the torque term is
+    /// linear and constant in `(q, qd)`, so it is left out): per body `m (J lam) . (J qdd + Jdot qd
+    /// + g e_z) + I (w . lam)(w . qdd)`. The scalar whose `(q, qd)` Hessian the NLP interior
+    /// point needs; with second-order dual numbers it costs a fifth of [`Self::dynamics_residual`].
+    pub(crate) fn dynamics_dot<T: DualNum<Primitive = f64> + Copy>(
+        &self,
+        q: &[T; NQ],
+        qd: &[T; NQ],
+        qdd: &[f64; NQ],
+        lam: &[f64; NQ],
+        forces: &[Option<[f64; 2]>; 2],
+    ) -> T {
+        let fr = self.frames(q, qd);
+        let mut out = T::from(0.0);
+        let mut body = |b: Body, m: f64, inertia: f64, com: [f64; 2], wcols: &[usize]| {
+            let pk = self.point(&fr, b, com);
+            let mut jl = [T::from(0.0); 2];
+            let mut acc = [pk.bias_acc[0], pk.bias_acc[1] + GRAVITY_M_S2];
+            for i in 0..NQ {
+                for r in 0..2 {
+                    jl[r] += pk.jac[r][i] * lam[i];
+                    acc[r] += pk.jac[r][i] * qdd[i];
+                }
+            }
+            out += (jl[0] * acc[0] + jl[1] * acc[1]) * m;
+            let wl: f64 = wcols.iter().map(|&c| lam[c]).sum();
+            let wa: f64 = wcols.iter().map(|&c| qdd[c]).sum();
+            out += T::from(inertia * wl * wa);
+        };
+        body(
+            Body::Trunk,
+            self.trunk_mass_kg,
+            self.trunk_inertia_kg_m2,
+            self.trunk_com_m,
+            &[2],
+        );
+        for leg in 0..2 {
+            let (jt, jc) = (3 + 2 * leg, 4 + 2 * leg);
+            body(
+                Body::Thigh(leg),
+                self.thigh_mass_kg,
+                self.thigh_inertia_kg_m2,
+                self.thigh_com_m,
+                &[2, jt],
+            );
+            body(
+                Body::Calf(leg),
+                self.calf_mass_kg,
+                self.calf_inertia_kg_m2,
+                self.calf_com_m,
+                &[2, jt, jc],
+            );
+        }
+        for (leg, f) in forces.iter().enumerate() {
+            if let Some(f) = f {
+                let jac = self.contact_jacobian(q, leg);
+                for i in 0..NQ {
+                    out -= (jac[0][i] * f[0] + jac[1][i] * f[1]) * lam[i];
+                }
+            }
+        }
+        out
+    }
+
     /// World position (x, z) of foot `leg` (0 front, 1 rear): the foot-sphere centre.
     pub fn foot_position<T: DualNum<Primitive = f64> + Copy>(
         &self,
@@ -377,6 +441,22 @@ mod tests {
 
     fn model() -> PlanarModel {
         PlanarModel::a1()
+    }
+
+    /// `dynamics_dot` equals `lam^T dynamics_residual` up to the torque term.
+    #[test]
+    fn dynamics_dot_matches_the_residual() {
+        let m = model();
+        let q = [0.1, 0.2, 0.3, 1.0, -2.0, 0.9, -1.7];
+        let qd = [0.5, -0.3, 1.2, 2.0, -3.0, 1.5, 0.7];
+        let qdd = [3.0, -9.0, 20.0, -40.0, 15.0, 7.0, -12.0];
+        let lam = [0.3, -1.1, 0.7, 0.2, -0.4, 1.3, 0.9];
+        let tau = [0.0; NU];
+        let forces = [Some([10.0, 80.0]), Some([-5.0, 60.0])];
+        let r = m.dynamics_residual(&q, &qd, &qdd, &tau, &forces);
+        let want: f64 = r.iter().zip(&lam).map(|(a, b)| a * b).sum();
+        let got: f64 = m.dynamics_dot(&q, &qd, &qdd, &lam, &forces);
+        assert_relative_eq!(got, want, max_relative = 1e-12);
     }
 
     fn sample_q(k: f64) -> [f64; NQ] {

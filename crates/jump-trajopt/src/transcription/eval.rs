@@ -104,13 +104,30 @@ impl Transcription {
         v: &[T; NQ],
         x: &[f64],
     ) -> KnotValues<T> {
+        self.knot_values_impl(k, q, v, x, true)
+    }
+
+    /// [`Self::knot_values`]; without `with_dynamics` the dynamics entries are zero (the
+    /// interior point's Hessian gets them from [`crate::PlanarModel::dynamics_dot`]).
+    fn knot_values_impl<T: DualNum<Primitive = f64> + Copy>(
+        &self,
+        k: usize,
+        q: &[T; NQ],
+        v: &[T; NQ],
+        x: &[f64],
+        with_dynamics: bool,
+    ) -> KnotValues<T> {
         let knot = &self.knots[k];
         let a: [T; NQ] = std::array::from_fn(|i| T::from(x[knot.a() + i]));
         let tau: [T; NU] = std::array::from_fn(|i| T::from(x[knot.tau() + i]));
         let forces = knot
             .force
             .map(|o| o.map(|f| [T::from(x[f]), T::from(x[f + 1])]));
-        let dynamics = self.model.dynamics_residual(q, v, &a, &tau, &forces);
+        let dynamics = if with_dynamics {
+            self.model.dynamics_residual(q, v, &a, &tau, &forces)
+        } else {
+            [T::from(0.0); NQ]
+        };
         let mut contact = [None, None];
         for leg in 0..2 {
             if knot.force[leg].is_some() {
@@ -515,11 +532,11 @@ impl Transcription {
                 std::array::from_fn(|i| Dual2SVec64::from_re(q[i]).derivative(i));
             let vd: [Dual2SVec64<14>; NQ] =
                 std::array::from_fn(|i| Dual2SVec64::from_re(v[i]).derivative(NQ + i));
-            let kv = self.knot_values(k, &qd, &vd, x);
-            let mut l = Dual2SVec64::<14>::from_re(0.0);
-            for i in 0..NQ {
-                l += kv.dynamics[i] * lam[i];
-            }
+            // the dynamics part through the cheaper scalar `lam^T (M a + h - J^T f)`
+            let kv = self.knot_values_impl(k, &qd, &vd, x, false);
+            let a: [f64; NQ] = std::array::from_fn(|i| x[knot.a() + i]);
+            let forces = knot.force.map(|o| o.map(|f| [x[f], x[f + 1]]));
+            let mut l = self.model.dynamics_dot(&qd, &vd, &a, &lam, &forces);
             for leg in 0..2 {
                 if let (Some(cv), Some(r)) = (kv.contact[leg], rows.contact[leg]) {
                     l += cv[0] * y[r] + cv[1] * y[r + 1];
