@@ -299,6 +299,119 @@ impl PlanarModel {
         out
     }
 
+    /// The `(q, qd)`-dependent part of a knot's Lagrangian, lean: `lam^T (M qdd + h - sum_c
+    /// J_c^T f_c) + sum_c mu_c^T J_c qd` and the clearance points (hips, knees, feet), from the
+    /// lever arms of each body (`J w = [w_x, w_z] + perp(sum_c w_c arm_c)`) instead of full
+    /// 2 x 7 point Jacobians: with second-order dual numbers over 14 directions this moves a
+    /// fraction of the data [`Self::dynamics_dot`] plus [`Self::points`] and
+    /// [`Self::contact_jacobian`] do. `contact_mult[c]` is `Some(mu_c)` for a foot in contact.
+    pub(crate) fn lagrangian_terms<T: DualNum<Primitive = f64> + Copy>(
+        &self,
+        q: &[T; NQ],
+        qd: &[T; NQ],
+        qdd: &[f64; NQ],
+        lam: &[f64; NQ],
+        forces: &[Option<[f64; 2]>; 2],
+        contact_mult: &[Option<[f64; 2]>; 2],
+    ) -> (T, PointSet<T>) {
+        let fr = self.frames(q, qd);
+        let zero = T::from(0.0);
+        let w2 = |cs: (T, T, T)| cs.2 * cs.2;
+        let mut out = zero;
+        let mut pts = PointSet {
+            hip: [[zero; 2]; 2],
+            knee: [[zero; 2]; 2],
+            foot: [[zero; 2]; 2],
+        };
+        // one body: arms (rotated lever vectors) with the cumulative column weights of lam and
+        // qdd, their centripetal terms, mass and inertia
+        let body =
+            |arms: &[([T; 2], f64, f64, T)], m: f64, inertia: f64, wl: f64, wa: f64| -> T {
+                let mut jl = [T::from(lam[0]), T::from(lam[1])];
+                let mut acc = [
+                    T::from(qdd[0]),
+                    T::from(qdd[1] + GRAVITY_M_S2),
+                ];
+                for &(r, cl, ca, om2) in arms {
+                    // + cl perp(r), + ca perp(r) - om2 r
+                    jl[0] += r[1] * cl;
+                    jl[1] -= r[0] * cl;
+                    acc[0] += r[1] * ca - om2 * r[0];
+                    acc[1] -= r[0] * ca + om2 * r[1];
+                }
+                (jl[0] * acc[0] + jl[1] * acc[1]) * m + T::from(inertia * wl * wa)
+            };
+        let r0 = rot(fr.trunk, self.trunk_com_m);
+        let wt = w2(fr.trunk);
+        out += body(
+            &[(r0, lam[2], qdd[2], wt)],
+            self.trunk_mass_kg,
+            self.trunk_inertia_kg_m2,
+            lam[2],
+            qdd[2],
+        );
+        for leg in 0..2 {
+            let (jt, jc) = (3 + 2 * leg, 4 + 2 * leg);
+            let (l1, a1) = (lam[2] + lam[jt], qdd[2] + qdd[jt]);
+            let (l2, a2) = (l1 + lam[jc], a1 + qdd[jc]);
+            let rh = rot(fr.trunk, self.hip_m(leg));
+            let wth = w2(fr.thigh[leg]);
+            let wc = w2(fr.calf[leg]);
+            let r1 = rot(fr.thigh[leg], self.thigh_com_m);
+            out += body(
+                &[(rh, lam[2], qdd[2], wt), (r1, l1, a1, wth)],
+                self.thigh_mass_kg,
+                self.thigh_inertia_kg_m2,
+                l1,
+                a1,
+            );
+            let rk = rot(fr.thigh[leg], [0.0, -self.thigh_length_m]);
+            let r2 = rot(fr.calf[leg], self.calf_com_m);
+            out += body(
+                &[(rh, lam[2], qdd[2], wt), (rk, l1, a1, wth), (r2, l2, a2, wc)],
+                self.calf_mass_kg,
+                self.calf_inertia_kg_m2,
+                l2,
+                a2,
+            );
+            let rf = rot(fr.calf[leg], [0.0, -self.calf_length_m]);
+            let hip = add(fr.base, rh);
+            let knee = add(hip, rk);
+            pts.hip[leg] = hip;
+            pts.knee[leg] = knee;
+            pts.foot[leg] = add(knee, rf);
+            // J_c w for a weight vector w (f64 or dual): [w0, w1] + perp(w2 rh + (w2 + wjt) rk
+            // + (w2 + wjt + wjc) rf), the rolling term -r (w2 + wjt + wjc) on the x-row
+            let roll = if self.rolling_feet {
+                self.foot_radius_m
+            } else {
+                0.0
+            };
+            if let Some(f) = forces[leg] {
+                let s = [lam[2], l1, l2];
+                let mut jx = T::from(lam[0] - roll * l2);
+                let mut jz = T::from(lam[1]);
+                for (r, c) in [(rh, s[0]), (rk, s[1]), (rf, s[2])] {
+                    jx += r[1] * c;
+                    jz -= r[0] * c;
+                }
+                out -= jx * f[0] + jz * f[1];
+            }
+            if let Some(mu) = contact_mult[leg] {
+                let v1 = qd[2] + qd[jt];
+                let v2 = v1 + qd[jc];
+                let mut jx = qd[0] - v2 * roll;
+                let mut jz = qd[1];
+                for (r, c) in [(rh, qd[2]), (rk, v1), (rf, v2)] {
+                    jx += r[1] * c;
+                    jz -= r[0] * c;
+                }
+                out += jx * mu[0] + jz * mu[1];
+            }
+        }
+        (out, pts)
+    }
+
     /// World position (x, z) of foot `leg` (0 front, 1 rear): the foot-sphere centre.
     pub fn foot_position<T: DualNum<Primitive = f64> + Copy>(
         &self,

@@ -150,8 +150,23 @@ impl Transcription {
                 pin[leg] = Some([p[0] - p0[0], p[1] - p0[1]]);
             }
         }
+        let clearance = self.clearance_values(k, &pts);
+        KnotValues {
+            dynamics,
+            contact,
+            pin,
+            clearance,
+        }
+    }
+
+    /// The clearance rows of knot `k` from the point positions.
+    fn clearance_values<T: DualNum<Primitive = f64> + Copy>(
+        &self,
+        k: usize,
+        pts: &crate::model::PointSet<T>,
+    ) -> Vec<T> {
         let s = &self.settings;
-        let clearance = knot
+        self.knots[k]
             .clearance
             .iter()
             .map(|cp| {
@@ -164,13 +179,7 @@ impl Transcription {
                     ((p[0] - self.platform_edge_x_m) / s.platform_edge_width_m).tanh() * 0.5 + 0.5;
                 p[1] - step * self.goal.z_m - cp.min_height_m
             })
-            .collect();
-        KnotValues {
-            dynamics,
-            contact,
-            pin,
-            clearance,
-        }
+            .collect()
     }
 
     fn rows_impl(
@@ -532,24 +541,38 @@ impl Transcription {
                 std::array::from_fn(|i| Dual2SVec64::from_re(q[i]).derivative(i));
             let vd: [Dual2SVec64<14>; NQ] =
                 std::array::from_fn(|i| Dual2SVec64::from_re(v[i]).derivative(NQ + i));
-            // the dynamics part through the cheaper scalar `lam^T (M a + h - J^T f)`
-            let kv = self.knot_values_impl(k, &qd, &vd, x, false);
             let a: [f64; NQ] = std::array::from_fn(|i| x[knot.a() + i]);
             let forces = knot.force.map(|o| o.map(|f| [x[f], x[f + 1]]));
-            let mut l = self.model.dynamics_dot(&qd, &vd, &a, &lam, &forces);
-            for leg in 0..2 {
-                if let (Some(cv), Some(r)) = (kv.contact[leg], rows.contact[leg]) {
-                    l += cv[0] * y[r] + cv[1] * y[r + 1];
+            let l = if rows.pin.iter().all(Option::is_none) {
+                // lean: lever arms instead of point Jacobians (see `lagrangian_terms`)
+                let mult = rows.contact.map(|o| o.map(|r| [y[r], y[r + 1]]));
+                let (l, pts) = self
+                    .model
+                    .lagrangian_terms(&qd, &vd, &a, &lam, &forces, &mult);
+                let mut l = l;
+                for (i, d) in self.clearance_values(k, &pts).iter().enumerate() {
+                    l += *d * y[rows.clearance + i];
                 }
-            }
-            for leg in 0..2 {
-                if let (Some(pv), Some(r)) = (kv.pin[leg], rows.pin[leg]) {
-                    l += pv[0] * y[r] + pv[1] * y[r + 1];
+                l
+            } else {
+                // the dynamics part through the cheaper scalar `lam^T (M a + h - J^T f)`
+                let kv = self.knot_values_impl(k, &qd, &vd, x, false);
+                let mut l = self.model.dynamics_dot(&qd, &vd, &a, &lam, &forces);
+                for leg in 0..2 {
+                    if let (Some(cv), Some(r)) = (kv.contact[leg], rows.contact[leg]) {
+                        l += cv[0] * y[r] + cv[1] * y[r + 1];
+                    }
                 }
-            }
-            for (i, d) in kv.clearance.iter().enumerate() {
-                l += *d * y[rows.clearance + i];
-            }
+                for leg in 0..2 {
+                    if let (Some(pv), Some(r)) = (kv.pin[leg], rows.pin[leg]) {
+                        l += pv[0] * y[r] + pv[1] * y[r + 1];
+                    }
+                }
+                for (i, d) in kv.clearance.iter().enumerate() {
+                    l += *d * y[rows.clearance + i];
+                }
+                l
+            };
             let h2 =
                 l.v2.unwrap_generic(nalgebra::Const::<14>, nalgebra::Const::<14>);
             for i in 0..2 * NQ {
@@ -779,6 +802,51 @@ mod tests {
                     "({i},{j}): {} vs fd {fd}",
                     raw[(i, j)]
                 );
+            }
+        }
+    }
+
+    /// The lean (q, qd) Hessian (lever arms, `lagrangian_terms`) equals the one of the full
+    /// constraint rows (`knot_values`: `dynamics_residual`, point Jacobians) at knots of every
+    /// phase, midpoints included.
+    #[test]
+    fn lean_lagrangian_hessian_matches_the_full_rows() {
+        let tr = problem(true);
+        let x = perturbed(&tr);
+        let y: Vec<f64> = (0..tr.m()).map(|i| ((i as f64) * 0.7).cos()).collect();
+        for k in [0usize, 3, 60, 100, 101, 120, 161, 162, 170, 242] {
+            let kn = &tr.knots[k];
+            let rows = &kn.rows;
+            let q: [f64; NQ] = std::array::from_fn(|i| x[kn.q() + i]);
+            let v: [f64; NQ] = std::array::from_fn(|i| x[kn.v() + i]);
+            let qd: [Dual2SVec64<14>; NQ] =
+                std::array::from_fn(|i| Dual2SVec64::from_re(q[i]).derivative(i));
+            let vd: [Dual2SVec64<14>; NQ] =
+                std::array::from_fn(|i| Dual2SVec64::from_re(v[i]).derivative(NQ + i));
+            let kv = tr.knot_values(k, &qd, &vd, &x);
+            let mut l = Dual2SVec64::<14>::from_re(0.0);
+            for i in 0..NQ {
+                l += kv.dynamics[i] * y[rows.dynamics + i];
+            }
+            for leg in 0..2 {
+                if let (Some(cv), Some(r)) = (kv.contact[leg], rows.contact[leg]) {
+                    l += cv[0] * y[r] + cv[1] * y[r + 1];
+                }
+            }
+            for (i, d) in kv.clearance.iter().enumerate() {
+                l += *d * y[rows.clearance + i];
+            }
+            let want = l.v2.unwrap_generic(nalgebra::Const::<14>, nalgebra::Const::<14>);
+            let got = tr.lagrangian_block(k, &x, &y, false) - tr.cost_block(k);
+            for i in 0..2 * NQ {
+                for j in 0..2 * NQ {
+                    assert!(
+                        (got[(i, j)] - want[(i, j)]).abs() <= 1e-9 * (1.0 + want[(i, j)].abs()),
+                        "knot {k} ({i},{j}): {} vs {}",
+                        got[(i, j)],
+                        want[(i, j)]
+                    );
+                }
             }
         }
     }
