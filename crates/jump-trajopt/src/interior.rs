@@ -14,7 +14,7 @@
 //!   (plus the inertia corrections).
 //! * **Inertia correction:** the factorization counts its negative pivots; unless there are
 //!   exactly as many as equality rows, `dw` is raised (1e-4, then x8 / x100, later starting from
-//!   a third of the last value) and the matrix refactorized. `dc = 1e-8` keeps the system
+//!   a third of the last value) and the matrix refactorized. `dc = 1e-9` keeps the system
 //!   quasi-definite-like for the static ordering (the linearized contact rows can be dependent).
 //! * **Barrier:** monotone Fiacco-McCormick update `mu <- max(tol/10, min(0.2 mu, mu^1.5))` once
 //!   the barrier problem's error is below `10 mu`; fraction to the boundary
@@ -67,11 +67,13 @@ const DELTA_W_MAX: f64 = 1e40;
 const KAPPA_W_MINUS: f64 = 1.0 / 3.0;
 const KAPPA_W_PLUS: f64 = 8.0;
 const KAPPA_W_PLUS_FIRST: f64 = 100.0;
-const DELTA_C: f64 = 1e-8;
+const DELTA_C: f64 = 1e-9;
 /// Default cost scale (see [`Problem::obj_scale`]).
 const OBJ_SCALE: f64 = 1e3;
 /// Refinement steps per KKT solve (at most).
 const REFINE_STEPS: usize = 3;
+/// Shortened steps in a row before the watchdog takes a full step.
+const WATCHDOG_TRIGGER: usize = 10;
 
 /// The NLP `min f(x)` s.t. `c_lo <= c(x) <= c_up`, `x_lo <= x <= x_up` as the interior point
 /// sees it (the transcription, or a textbook problem in the tests).
@@ -88,6 +90,12 @@ pub(crate) trait Nlp {
     fn hessian_pattern(&self) -> (Vec<usize>, Vec<usize>);
     /// `obj_factor d2f + sum_r y_r d2c_r` in [`Self::hessian_pattern`] order (exact).
     fn hessian_values(&self, x: &[f64], y: &[f64], obj_factor: f64) -> Vec<f64>;
+    /// Equality rows implied by others (the interior point leaves them out of its KKT system;
+    /// their violation is still reported): a dependent row makes the KKT matrix singular, and
+    /// the regularized step then sends its multiplier to `1 / delta_c` times the inconsistency.
+    fn redundant_rows(&self) -> Vec<bool> {
+        vec![false; self.bounds().2.len()]
+    }
     /// What variable `i` is (diagnostics).
     fn describe(&self, i: usize) -> String {
         format!("x[{i}]")
@@ -119,6 +127,25 @@ impl Nlp for Transcription {
             .collect();
         self.values_from_blocks(&blocks)
     }
+    /// The contact rows of a foot at the first knot of a phase when the foot was in contact at
+    /// the last knot of the previous phase: the two knots are copies of one instant, linked by
+    /// `q` and `qd` rows, so `J_c(q) qd = 0` holds twice.
+    fn redundant_rows(&self) -> Vec<bool> {
+        let mut red = vec![false; self.m()];
+        for k in 1..self.knots.len() {
+            let (k0, k1) = (&self.knots[k - 1], &self.knots[k]);
+            if k0.mid || k1.mid || k0.phase == k1.phase {
+                continue;
+            }
+            for leg in 0..2 {
+                if let (Some(_), Some(r)) = (k0.rows.contact[leg], k1.rows.contact[leg]) {
+                    red[r] = true;
+                    red[r + 1] = true;
+                }
+            }
+        }
+        red
+    }
     fn describe(&self, i: usize) -> String {
         match self.knots.iter().position(|kn| kn.off <= i && i < kn.off + kn.len()) {
             Some(k) => format!("knot {k} variable {}", i - self.knots[k].off),
@@ -133,6 +160,8 @@ impl Nlp for Transcription {
 enum RowKind {
     Eq(usize),
     Ineq(usize),
+    /// Left out (see [`Nlp::redundant_rows`]).
+    Skip,
 }
 
 /// The reduced KKT system `[H + J_I^T D J_I, J_E^T; J_E, -dc I]` of a fixed pattern.
@@ -193,6 +222,7 @@ impl Kkt {
                     col: n + e,
                 }),
                 RowKind::Ineq(k) => ineq_rows[k].push(t),
+                RowKind::Skip => {}
             }
         }
         for row in &ineq_rows {
@@ -505,10 +535,27 @@ pub(crate) fn run_nlp(
             ),
         });
     }
+    let fixed: Vec<bool> = (0..n).map(|i| x_lo[i] == x_up[i]).collect();
+    // rows left out: redundant ones, and equalities of fixed variables only (constant)
+    let mut skip = tr.redundant_rows();
+    skip.resize(m, false);
+    {
+        let mut jac0 = Triplets::default();
+        tr.constraints(&x0, Some(&mut jac0));
+        let mut free = vec![false; m];
+        for (&r, &col) in jac0.rows.iter().zip(&jac0.cols) {
+            free[r] |= !fixed[col];
+        }
+        for r in 0..m {
+            skip[r] |= !free[r] && c_lo[r] == c_up[r];
+        }
+    }
     let mut kinds = Vec::with_capacity(m);
     let (mut eq_rows, mut ineq_rows) = (Vec::new(), Vec::new());
     for r in 0..m {
-        if c_lo[r] == c_up[r] {
+        if skip[r] {
+            kinds.push(RowKind::Skip);
+        } else if c_lo[r] == c_up[r] {
             kinds.push(RowKind::Eq(eq_rows.len()));
             eq_rows.push(r);
         } else {
@@ -517,7 +564,6 @@ pub(crate) fn run_nlp(
         }
     }
     let (n_eq, n_in) = (eq_rows.len(), ineq_rows.len());
-    let fixed: Vec<bool> = (0..n).map(|i| x_lo[i] == x_up[i]).collect();
     let mut bounds = Vec::new();
     for i in 0..n {
         if fixed[i] {
@@ -622,6 +668,7 @@ pub(crate) fn run_nlp(
     let theta_min = 1e-4 * theta_init.max(1.0);
     let mut dw_last = 0.0f64;
     let mut dw_floor = 0.0f64;
+    let mut short_steps = 0usize;
     let mut status = SolveStatus::MaxIterations;
     let mut iterations = 0;
     let mut best: Option<(f64, Vec<f64>)> = None;
@@ -720,7 +767,12 @@ pub(crate) fn run_nlp(
         let mut tries = 0;
         let factor = |kkt: &mut Kkt, dw: f64| -> Option<bool> {
             let d: Vec<f64> = sigma[n..].iter().map(|s| s + dw).collect();
-            let (neg, zero) = kkt.factor(&hv, &jac.vals, &sigma[..n], &d, dw, delta_c)?;
+            let dc = if delta_c < 0.0 {
+                -delta_c * mu.powf(0.25)
+            } else {
+                delta_c
+            };
+            let (neg, zero) = kkt.factor(&hv, &jac.vals, &sigma[..n], &d, dw, dc)?;
             Some(neg == n_eq && zero == 0)
         };
         let mut ok = factor(&mut kkt, dw);
@@ -889,8 +941,21 @@ pub(crate) fn run_nlp(
         let mut accepted: Option<(Vec<f64>, Vec<f64>, f64, bool)> = None;
         let mut alpha = alpha_max;
         let mut first = true;
+        let mut watchdog = false;
+        if short_steps >= WATCHDOG_TRIGGER {
+            // watchdog (simplified): after this many shortened steps in a row, take the full
+            // step once and start a new filter (the backtracking is stuck on a ridge of the
+            // filter, as on the (0.7, 0.4) jump)
+            let wt = trial_point(&dir.dw, alpha_max);
+            let ct = tr.constraints(&wt[..n], None);
+            if pb.theta(&ct, &wt).is_finite() && pb.phi(&wt, mu).is_finite() {
+                tracing::debug!(it, "watchdog: full step");
+                accepted = Some((wt, ct, alpha_max, true));
+                watchdog = true;
+            }
+        }
         let mut n_trials = 0;
-        while alpha >= alpha_min {
+        while accepted.is_none() && alpha >= alpha_min {
             n_trials += 1;
             let wt = trial_point(&dir.dw, alpha);
             let ct = tr.constraints(&wt[..n], None);
@@ -969,6 +1034,14 @@ pub(crate) fn run_nlp(
         };
         if !ftype {
             filter.push(((1.0 - GAMMA_THETA) * theta0, phi0 - GAMMA_PHI * theta0));
+        }
+        if watchdog {
+            filter.clear();
+        }
+        if alpha < alpha_max {
+            short_steps += 1;
+        } else {
+            short_steps = 0;
         }
         tracing::trace!(it, alpha, alpha_max, alpha_z, n_trials, ftype, "step");
         w = wn;
