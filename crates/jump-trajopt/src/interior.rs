@@ -44,7 +44,9 @@ use crate::settings::SqpSettings;
 use crate::transcription::Transcription;
 use crate::transcription::eval::Triplets;
 
-const MU_INIT: f64 = 0.1;
+/// Initial barrier parameter (IPOPT: 0.1; here 10, i.e. 1e-2 of the cost scale: with 0.1 the
+/// iterates jammed at the pitch and calf bounds for 100+ iterations on the (0.7, 0.4) jump).
+const MU_INIT: f64 = 10.0;
 const KAPPA_EPS: f64 = 10.0;
 const KAPPA_MU: f64 = 0.2;
 const THETA_MU: f64 = 1.5;
@@ -659,7 +661,10 @@ pub(crate) fn run_nlp(
     // multipliers of all rows, in row order (the Hessian takes them so); inequality rows
     // multiply c_r(x) - s_r
     let mut y = vec![0.0; m];
-    let mut mu = MU_INIT;
+    let mut mu: f64 = std::env::var("JUMP_TRAJOPT_MU0")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(MU_INIT);
     let mu_min = st.barrier_tol / 10.0;
     let mut tau = TAU_MIN.max(1.0 - mu);
     let mut filter: Vec<(f64, f64)> = Vec::new();
