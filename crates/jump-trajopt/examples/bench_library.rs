@@ -3,8 +3,10 @@
 //! medians, with the machine load before and after. Writes no files.
 //!
 //! `cargo run --release -p jump-trajopt --example bench_library -- [--warm] [--goals 0.6:0.2,0.7:0.3]`
-//! (`SETTINGS='<json>'` overrides the settings; `JUMP_TRAJOPT_QP=clarabel` selects clarabel as
-//! the QP solver instead of the own interior-point method).
+//! (`SETTINGS='<json>'` overrides the settings; `JUMP_TRAJOPT_METHOD=interior-point` (or `sqp`)
+//! selects the NLP algorithm, `JUMP_TRAJOPT_QP=clarabel` clarabel as the SQP's QP solver instead
+//! of the own interior-point QP method). "qp_it" is the number of QP interior-point iterations
+//! (SQP) or of KKT factorizations (NLP interior point).
 #![allow(clippy::print_stdout)]
 
 use jump_trajopt::{JumpGoal, LibraryProgress, PlanarModel, TrajoptSettings, library_goals};
@@ -70,6 +72,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Err(_) => TrajoptSettings::default(),
     };
     let backend = std::env::var("JUMP_TRAJOPT_QP").unwrap_or_else(|_| "interior-point".into());
+    let method = std::env::var("JUMP_TRAJOPT_METHOD")
+        .unwrap_or_else(|_| format!("{:?}", settings.sqp.method).to_lowercase());
     let model = PlanarModel::a1();
     let load_before = load_average();
     let t0 = std::time::Instant::now();
@@ -130,7 +134,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .filter(|s| s.status == jump_trajopt::SolveStatus::Converged)
         .count();
     println!(
-        "backend {backend}, {}: {converged}/{} converged; median solve {:.2} s wall, {:.2} s cpu (max {:.2} s wall); median {} iterations; median {:.0} ms/iteration wall, {:.0} cpu; {:.1} QP iterations/iteration; all {:.1} s wall, {:.1} s cpu; load {load_before} -> {}",
+        "method {method} (QP backend {backend}, SQP only), {}: {converged}/{} converged; median solve {:.2} s wall, {:.2} s cpu (max {:.2} s wall); median {} iterations; median {:.0} ms/iteration wall, {:.0} cpu; {:.1} QP iterations/iteration; all {:.1} s wall, {:.1} s cpu; load {load_before} -> {}",
         if warm {
             "warm (previous solution)"
         } else {
