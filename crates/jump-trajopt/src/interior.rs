@@ -39,8 +39,8 @@ use faer::sparse::{Pair, SymbolicSparseColMat};
 
 use crate::error::{Error, Result};
 use crate::qp::ldl::Ldl;
-use crate::sqp::{SolveStats, SolveStatus, SolveTiming, SqpResult, violation};
 use crate::settings::SqpSettings;
+use crate::sqp::{SolveStats, SolveStatus, SolveTiming, SqpResult, violation};
 use crate::transcription::Transcription;
 use crate::transcription::eval::Triplets;
 
@@ -149,7 +149,11 @@ impl Nlp for Transcription {
         red
     }
     fn describe(&self, i: usize) -> String {
-        match self.knots.iter().position(|kn| kn.off <= i && i < kn.off + kn.len()) {
+        match self
+            .knots
+            .iter()
+            .position(|kn| kn.off <= i && i < kn.off + kn.len())
+        {
             Some(k) => format!("knot {k} variable {}", i - self.knots[k].off),
             None => format!("x[{i}]"),
         }
@@ -192,6 +196,7 @@ pub(crate) struct Kkt {
 impl Kkt {
     /// Analyse the pattern once: Hessian (upper triangle, `(hr, hc)`), Jacobian triplets with
     /// their row kinds, fixed variables.
+    #[allow(clippy::too_many_arguments)]
     fn new(
         n: usize,
         n_eq: usize,
@@ -219,10 +224,7 @@ impl Kkt {
                 continue;
             }
             match kinds[r] {
-                RowKind::Eq(e) => idx.push(Pair {
-                    row: c,
-                    col: n + e,
-                }),
+                RowKind::Eq(e) => idx.push(Pair { row: c, col: n + e }),
                 RowKind::Ineq(k) => ineq_rows[k].push(t),
                 RowKind::Skip => {}
             }
@@ -450,9 +452,12 @@ impl Bound {
 
 /// Largest `alpha` in (0, 1] with `v + alpha dv >= (1 - tau) v` (all `v > 0`).
 fn fraction_to_boundary(v: impl Iterator<Item = (f64, f64)>, tau: f64) -> f64 {
-    v.fold(1.0f64, |a, (vi, di)| {
-        if di < 0.0 { a.min(-tau * vi / di) } else { a }
-    })
+    v.fold(
+        1.0f64,
+        |a, (vi, di)| {
+            if di < 0.0 { a.min(-tau * vi / di) } else { a }
+        },
+    )
 }
 
 /// The problem data of one interior-point run that do not change between iterations.
@@ -922,8 +927,7 @@ pub(crate) fn run_nlp(
             } else {
                 GAMMA_THETA
             };
-        let in_filter =
-            |th: f64, ph: f64| filter.iter().any(|&(tf, pf)| th >= tf && ph >= pf);
+        let in_filter = |th: f64, ph: f64| filter.iter().any(|&(tf, pf)| th >= tf && ph >= pf);
         let acceptable = |alpha: f64, th: f64, ph: f64| -> (bool, bool) {
             if !th.is_finite() || !ph.is_finite() || th > theta_max || in_filter(th, ph) {
                 return (false, false);
@@ -1025,11 +1029,7 @@ pub(crate) fn run_nlp(
         let Some((wn, cn, alpha, ftype)) = accepted else {
             tracing::debug!(it, theta0, phi0, gphi_d, alpha_max, "line search failed");
             // no restoration phase: a stronger primal regularization next time, or stop
-            dw_floor = if dw == 0.0 {
-                DELTA_W_INIT
-            } else {
-                dw * 100.0
-            };
+            dw_floor = if dw == 0.0 { DELTA_W_INIT } else { dw * 100.0 };
             if dw_floor > 1e6 {
                 status = SolveStatus::Stalled;
                 break;
@@ -1151,10 +1151,7 @@ mod tests {
                     j.vals.push(2.0 * x[i]);
                 }
             }
-            vec![
-                x[0] * x[1] * x[2] * x[3],
-                x.iter().map(|v| v * v).sum(),
-            ]
+            vec![x[0] * x[1] * x[2] * x[3], x.iter().map(|v| v * v).sum()]
         }
         fn hessian_pattern(&self) -> (Vec<usize>, Vec<usize>) {
             let (mut r, mut c) = (Vec::new(), Vec::new());
@@ -1182,10 +1179,7 @@ mod tests {
                     let g1 = if i == j {
                         0.0
                     } else {
-                        (0..4)
-                            .filter(|&k| k != i && k != j)
-                            .map(|k| x[k])
-                            .product()
+                        (0..4).filter(|&k| k != i && k != j).map(|k| x[k]).product()
                     };
                     let g2 = if i == j { 2.0 } else { 0.0 };
                     of * f + y[0] * g1 + y[1] * g2
@@ -1209,9 +1203,17 @@ mod tests {
         for (a, b) in res.x.iter().zip(&want) {
             assert!((a - b).abs() < 1e-6, "{:?}", res.x);
         }
-        assert!((res.stats.cost - 17.014_017_3).abs() < 1e-6, "{}", res.stats.cost);
+        assert!(
+            (res.stats.cost - 17.014_017_3).abs() < 1e-6,
+            "{}",
+            res.stats.cost
+        );
         assert!(res.stats.violation_inf < 1e-8);
-        assert!(res.stats.iterations <= 20, "{} iterations", res.stats.iterations);
+        assert!(
+            res.stats.iterations <= 20,
+            "{} iterations",
+            res.stats.iterations
+        );
     }
 
     /// `x0 + x1 = 3` with `0 <= x <= 1`: no feasible point; a status (not `Converged`), the

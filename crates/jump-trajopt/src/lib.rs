@@ -25,8 +25,7 @@ pub use qp::QpBackend;
 pub use replay::{ReplayFeedback, ReplayReport, local_defects_rad, replay, replay_with_feedback};
 pub use settings::{
     Collocation, CostWeights, HessianApproximation, MinNormalForces, NlpMethod, PhaseDurations,
-    SqpSettings,
-    TrajoptSettings,
+    SqpSettings, TrajoptSettings,
 };
 pub use solution::{PlanarKnot, Solution, SqpProgress, solve, solve_with_progress};
 pub use sqp::{SolveStats, SolveStatus, SolveTiming};

@@ -3,8 +3,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::model::{NQ, NU, PlanarModel};
 use crate::interior;
+use crate::model::{NQ, NU, PlanarModel};
 use crate::settings::{NlpMethod, TrajoptSettings};
 use crate::sqp::{self, SolveStats, SolveStatus};
 use crate::transcription::{JumpGoal, Phase, Transcription};

@@ -325,22 +325,18 @@ impl PlanarModel {
         };
         // one body: arms (rotated lever vectors) with the cumulative column weights of lam and
         // qdd, their centripetal terms, mass and inertia
-        let body =
-            |arms: &[([T; 2], f64, f64, T)], m: f64, inertia: f64, wl: f64, wa: f64| -> T {
-                let mut jl = [T::from(lam[0]), T::from(lam[1])];
-                let mut acc = [
-                    T::from(qdd[0]),
-                    T::from(qdd[1] + GRAVITY_M_S2),
-                ];
-                for &(r, cl, ca, om2) in arms {
-                    // + cl perp(r), + ca perp(r) - om2 r
-                    jl[0] += r[1] * cl;
-                    jl[1] -= r[0] * cl;
-                    acc[0] += r[1] * ca - om2 * r[0];
-                    acc[1] -= r[0] * ca + om2 * r[1];
-                }
-                (jl[0] * acc[0] + jl[1] * acc[1]) * m + T::from(inertia * wl * wa)
-            };
+        let body = |arms: &[([T; 2], f64, f64, T)], m: f64, inertia: f64, wl: f64, wa: f64| -> T {
+            let mut jl = [T::from(lam[0]), T::from(lam[1])];
+            let mut acc = [T::from(qdd[0]), T::from(qdd[1] + GRAVITY_M_S2)];
+            for &(r, cl, ca, om2) in arms {
+                // + cl perp(r), + ca perp(r) - om2 r
+                jl[0] += r[1] * cl;
+                jl[1] -= r[0] * cl;
+                acc[0] += r[1] * ca - om2 * r[0];
+                acc[1] -= r[0] * ca + om2 * r[1];
+            }
+            (jl[0] * acc[0] + jl[1] * acc[1]) * m + T::from(inertia * wl * wa)
+        };
         let r0 = rot(fr.trunk, self.trunk_com_m);
         let wt = w2(fr.trunk);
         out += body(
@@ -368,7 +364,11 @@ impl PlanarModel {
             let rk = rot(fr.thigh[leg], [0.0, -self.thigh_length_m]);
             let r2 = rot(fr.calf[leg], self.calf_com_m);
             out += body(
-                &[(rh, lam[2], qdd[2], wt), (rk, l1, a1, wth), (r2, l2, a2, wc)],
+                &[
+                    (rh, lam[2], qdd[2], wt),
+                    (rk, l1, a1, wth),
+                    (r2, l2, a2, wc),
+                ],
                 self.calf_mass_kg,
                 self.calf_inertia_kg_m2,
                 l2,

@@ -836,7 +836,8 @@ mod tests {
             for (i, d) in kv.clearance.iter().enumerate() {
                 l += *d * y[rows.clearance + i];
             }
-            let want = l.v2.unwrap_generic(nalgebra::Const::<14>, nalgebra::Const::<14>);
+            let want =
+                l.v2.unwrap_generic(nalgebra::Const::<14>, nalgebra::Const::<14>);
             let got = tr.lagrangian_block(k, &x, &y, false) - tr.cost_block(k);
             for i in 0..2 * NQ {
                 for j in 0..2 * NQ {

@@ -1,0 +1,102 @@
+//! The NLP interior point (`sqp.method = "interior-point"`, experimental): settings, statuses on
+//! bad input, and (slow, ignored) a library jump converging cold:
+//! `cargo test --release -p jump-trajopt --test interior_point -- --ignored`.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use jump_trajopt::{Error, JumpGoal, NlpMethod, PlanarModel, SolveStatus, TrajoptSettings, solve};
+
+fn interior_point() -> TrajoptSettings {
+    let mut s = TrajoptSettings::default();
+    s.sqp.method = NlpMethod::InteriorPoint;
+    s
+}
+
+#[test]
+fn method_is_a_setting_and_checked() {
+    let s: TrajoptSettings =
+        serde_json::from_str(r#"{"sqp": {"method": "interior-point", "barrier_tol": 1e-7}}"#)
+            .unwrap();
+    assert_eq!(s.sqp.method, NlpMethod::InteriorPoint);
+    assert_eq!(s.sqp.barrier_tol, 1e-7);
+    assert_eq!(TrajoptSettings::default().sqp.method, NlpMethod::Sqp);
+    assert!(serde_json::from_str::<TrajoptSettings>(r#"{"sqp": {"method": "newton"}}"#).is_err());
+    let mut bad = interior_point();
+    bad.sqp.barrier_tol = 0.0;
+    let err = solve(
+        &PlanarModel::a1(),
+        &bad,
+        JumpGoal { x_m: 0.6, z_m: 0.0 },
+        None,
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            Error::InvalidSetting {
+                name: "sqp.barrier_tol",
+                ..
+            }
+        ),
+        "{err}"
+    );
+}
+
+#[test]
+fn iteration_limit_is_a_status_with_the_violation() {
+    let mut s = interior_point();
+    s.sqp.max_iterations = 2;
+    let sol = solve(
+        &PlanarModel::a1(),
+        &s,
+        JumpGoal { x_m: 0.6, z_m: 0.0 },
+        None,
+    )
+    .unwrap();
+    assert_eq!(sol.status, SolveStatus::MaxIterations);
+    assert_eq!(sol.stats.iterations, 2);
+    assert!(sol.stats.violation_inf > 1e-6 && sol.stats.violation_inf.is_finite());
+    // one factorization per iteration at least (inertia corrections add more)
+    assert!(sol.stats.qp_iterations >= 2, "{}", sol.stats.qp_iterations);
+}
+
+/// Far beyond the motors (as in `bad_input.rs`): a status, never a panic.
+#[test]
+fn unreachable_goal_is_reported_not_a_panic() {
+    let mut m = PlanarModel::a1();
+    m.joint_torque_limit_nm = 5.0;
+    let mut s = interior_point();
+    s.sqp.max_iterations = 4;
+    let sol = solve(&m, &s, JumpGoal { x_m: 1.2, z_m: 0.6 }, None).unwrap();
+    assert_ne!(sol.status, SolveStatus::Converged);
+    assert!(
+        sol.stats.violation_inf > 1e-3,
+        "{}",
+        sol.stats.violation_inf
+    );
+}
+
+/// The hardest library jump (the SQP stops at 150 iterations on it): converges cold, to the
+/// violation tolerance, in fewer than 100 iterations (59 measured).
+#[test]
+#[ignore = "slow in debug: cargo test --release -p jump-trajopt --test interior_point -- --ignored"]
+fn platform_jump_converges_cold() {
+    let sol = solve(
+        &PlanarModel::a1(),
+        &interior_point(),
+        JumpGoal { x_m: 0.7, z_m: 0.4 },
+        None,
+    )
+    .unwrap();
+    assert_eq!(sol.status, SolveStatus::Converged);
+    assert!(
+        sol.stats.violation_inf <= 1e-6,
+        "{}",
+        sol.stats.violation_inf
+    );
+    assert!(sol.stats.iterations < 100, "{}", sol.stats.iterations);
+    assert!(
+        (sol.stats.cost - 10.337).abs() < 0.01,
+        "cost {}",
+        sol.stats.cost
+    );
+}
