@@ -235,6 +235,183 @@ impl PlanarModel {
         RigidBodyTerms { mass, bias }
     }
 
+    /// `lam^T (M(q) qdd + h(q, qd) - sum_c J_c(q)^T f_c)` without forming `M` (the torque term is
+    /// linear and constant in `(q, qd)`, so it is left out): per body `m (J lam) . (J qdd + Jdot qd
+    /// + g e_z) + I (w . lam)(w . qdd)`. The scalar whose `(q, qd)` Hessian the NLP interior
+    /// point needs; with second-order dual numbers it costs a fifth of [`Self::dynamics_residual`].
+    pub(crate) fn dynamics_dot<T: DualNum<Primitive = f64> + Copy>(
+        &self,
+        q: &[T; NQ],
+        qd: &[T; NQ],
+        qdd: &[f64; NQ],
+        lam: &[f64; NQ],
+        forces: &[Option<[f64; 2]>; 2],
+    ) -> T {
+        let fr = self.frames(q, qd);
+        let mut out = T::from(0.0);
+        let mut body = |b: Body, m: f64, inertia: f64, com: [f64; 2], wcols: &[usize]| {
+            let pk = self.point(&fr, b, com);
+            let mut jl = [T::from(0.0); 2];
+            let mut acc = [pk.bias_acc[0], pk.bias_acc[1] + GRAVITY_M_S2];
+            for i in 0..NQ {
+                for r in 0..2 {
+                    jl[r] += pk.jac[r][i] * lam[i];
+                    acc[r] += pk.jac[r][i] * qdd[i];
+                }
+            }
+            out += (jl[0] * acc[0] + jl[1] * acc[1]) * m;
+            let wl: f64 = wcols.iter().map(|&c| lam[c]).sum();
+            let wa: f64 = wcols.iter().map(|&c| qdd[c]).sum();
+            out += T::from(inertia * wl * wa);
+        };
+        body(
+            Body::Trunk,
+            self.trunk_mass_kg,
+            self.trunk_inertia_kg_m2,
+            self.trunk_com_m,
+            &[2],
+        );
+        for leg in 0..2 {
+            let (jt, jc) = (3 + 2 * leg, 4 + 2 * leg);
+            body(
+                Body::Thigh(leg),
+                self.thigh_mass_kg,
+                self.thigh_inertia_kg_m2,
+                self.thigh_com_m,
+                &[2, jt],
+            );
+            body(
+                Body::Calf(leg),
+                self.calf_mass_kg,
+                self.calf_inertia_kg_m2,
+                self.calf_com_m,
+                &[2, jt, jc],
+            );
+        }
+        for (leg, f) in forces.iter().enumerate() {
+            if let Some(f) = f {
+                let jac = self.contact_jacobian(q, leg);
+                for i in 0..NQ {
+                    out -= (jac[0][i] * f[0] + jac[1][i] * f[1]) * lam[i];
+                }
+            }
+        }
+        out
+    }
+
+    /// The `(q, qd)`-dependent part of a knot's Lagrangian, lean: `lam^T (M qdd + h - sum_c
+    /// J_c^T f_c) + sum_c mu_c^T J_c qd` and the clearance points (hips, knees, feet), from the
+    /// lever arms of each body (`J w = [w_x, w_z] + perp(sum_c w_c arm_c)`) instead of full
+    /// 2 x 7 point Jacobians: with second-order dual numbers over 14 directions this moves a
+    /// fraction of the data [`Self::dynamics_dot`] plus [`Self::points`] and
+    /// [`Self::contact_jacobian`] do. `contact_mult[c]` is `Some(mu_c)` for a foot in contact.
+    pub(crate) fn lagrangian_terms<T: DualNum<Primitive = f64> + Copy>(
+        &self,
+        q: &[T; NQ],
+        qd: &[T; NQ],
+        qdd: &[f64; NQ],
+        lam: &[f64; NQ],
+        forces: &[Option<[f64; 2]>; 2],
+        contact_mult: &[Option<[f64; 2]>; 2],
+    ) -> (T, PointSet<T>) {
+        let fr = self.frames(q, qd);
+        let zero = T::from(0.0);
+        let w2 = |cs: (T, T, T)| cs.2 * cs.2;
+        let mut out = zero;
+        let mut pts = PointSet {
+            hip: [[zero; 2]; 2],
+            knee: [[zero; 2]; 2],
+            foot: [[zero; 2]; 2],
+        };
+        // one body: arms (rotated lever vectors) with the cumulative column weights of lam and
+        // qdd, their centripetal terms, mass and inertia
+        let body = |arms: &[([T; 2], f64, f64, T)], m: f64, inertia: f64, wl: f64, wa: f64| -> T {
+            let mut jl = [T::from(lam[0]), T::from(lam[1])];
+            let mut acc = [T::from(qdd[0]), T::from(qdd[1] + GRAVITY_M_S2)];
+            for &(r, cl, ca, om2) in arms {
+                // + cl perp(r), + ca perp(r) - om2 r
+                jl[0] += r[1] * cl;
+                jl[1] -= r[0] * cl;
+                acc[0] += r[1] * ca - om2 * r[0];
+                acc[1] -= r[0] * ca + om2 * r[1];
+            }
+            (jl[0] * acc[0] + jl[1] * acc[1]) * m + T::from(inertia * wl * wa)
+        };
+        let r0 = rot(fr.trunk, self.trunk_com_m);
+        let wt = w2(fr.trunk);
+        out += body(
+            &[(r0, lam[2], qdd[2], wt)],
+            self.trunk_mass_kg,
+            self.trunk_inertia_kg_m2,
+            lam[2],
+            qdd[2],
+        );
+        for leg in 0..2 {
+            let (jt, jc) = (3 + 2 * leg, 4 + 2 * leg);
+            let (l1, a1) = (lam[2] + lam[jt], qdd[2] + qdd[jt]);
+            let (l2, a2) = (l1 + lam[jc], a1 + qdd[jc]);
+            let rh = rot(fr.trunk, self.hip_m(leg));
+            let wth = w2(fr.thigh[leg]);
+            let wc = w2(fr.calf[leg]);
+            let r1 = rot(fr.thigh[leg], self.thigh_com_m);
+            out += body(
+                &[(rh, lam[2], qdd[2], wt), (r1, l1, a1, wth)],
+                self.thigh_mass_kg,
+                self.thigh_inertia_kg_m2,
+                l1,
+                a1,
+            );
+            let rk = rot(fr.thigh[leg], [0.0, -self.thigh_length_m]);
+            let r2 = rot(fr.calf[leg], self.calf_com_m);
+            out += body(
+                &[
+                    (rh, lam[2], qdd[2], wt),
+                    (rk, l1, a1, wth),
+                    (r2, l2, a2, wc),
+                ],
+                self.calf_mass_kg,
+                self.calf_inertia_kg_m2,
+                l2,
+                a2,
+            );
+            let rf = rot(fr.calf[leg], [0.0, -self.calf_length_m]);
+            let hip = add(fr.base, rh);
+            let knee = add(hip, rk);
+            pts.hip[leg] = hip;
+            pts.knee[leg] = knee;
+            pts.foot[leg] = add(knee, rf);
+            // J_c w for a weight vector w (f64 or dual): [w0, w1] + perp(w2 rh + (w2 + wjt) rk
+            // + (w2 + wjt + wjc) rf), the rolling term -r (w2 + wjt + wjc) on the x-row
+            let roll = if self.rolling_feet {
+                self.foot_radius_m
+            } else {
+                0.0
+            };
+            if let Some(f) = forces[leg] {
+                let s = [lam[2], l1, l2];
+                let mut jx = T::from(lam[0] - roll * l2);
+                let mut jz = T::from(lam[1]);
+                for (r, c) in [(rh, s[0]), (rk, s[1]), (rf, s[2])] {
+                    jx += r[1] * c;
+                    jz -= r[0] * c;
+                }
+                out -= jx * f[0] + jz * f[1];
+            }
+            if let Some(mu) = contact_mult[leg] {
+                let v1 = qd[2] + qd[jt];
+                let v2 = v1 + qd[jc];
+                let mut jx = qd[0] - v2 * roll;
+                let mut jz = qd[1];
+                for (r, c) in [(rh, qd[2]), (rk, v1), (rf, v2)] {
+                    jx += r[1] * c;
+                    jz -= r[0] * c;
+                }
+                out += jx * mu[0] + jz * mu[1];
+            }
+        }
+        (out, pts)
+    }
+
     /// World position (x, z) of foot `leg` (0 front, 1 rear): the foot-sphere centre.
     pub fn foot_position<T: DualNum<Primitive = f64> + Copy>(
         &self,
@@ -377,6 +554,22 @@ mod tests {
 
     fn model() -> PlanarModel {
         PlanarModel::a1()
+    }
+
+    /// `dynamics_dot` equals `lam^T dynamics_residual` up to the torque term.
+    #[test]
+    fn dynamics_dot_matches_the_residual() {
+        let m = model();
+        let q = [0.1, 0.2, 0.3, 1.0, -2.0, 0.9, -1.7];
+        let qd = [0.5, -0.3, 1.2, 2.0, -3.0, 1.5, 0.7];
+        let qdd = [3.0, -9.0, 20.0, -40.0, 15.0, 7.0, -12.0];
+        let lam = [0.3, -1.1, 0.7, 0.2, -0.4, 1.3, 0.9];
+        let tau = [0.0; NU];
+        let forces = [Some([10.0, 80.0]), Some([-5.0, 60.0])];
+        let r = m.dynamics_residual(&q, &qd, &qdd, &tau, &forces);
+        let want: f64 = r.iter().zip(&lam).map(|(a, b)| a * b).sum();
+        let got: f64 = m.dynamics_dot(&q, &qd, &qdd, &lam, &forces);
+        assert_relative_eq!(got, want, max_relative = 1e-12);
     }
 
     fn sample_q(k: f64) -> [f64; NQ] {
