@@ -73,7 +73,7 @@ fn main() {
     );
     for k in k0..k1 {
         let st = sim.state();
-        if (k - k0) % every == 0 {
+        if (k - k0).is_multiple_of(every) {
             let (_, pitch, _) = st.base_quat.euler_angles();
             let pl = f.trunk[k];
             let rr = a1_model::Leg::RearRight.index();
