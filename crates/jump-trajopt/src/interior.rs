@@ -33,12 +33,10 @@
 
 use std::time::Instant;
 
-use faer::Side;
-use faer::sparse::linalg::cholesky::{SymmetricOrdering, factorize_symbolic_cholesky};
-use faer::sparse::{Pair, SymbolicSparseColMat};
+use faer::sparse::Pair;
 
 use crate::error::{Error, Result};
-use crate::qp::ldl::Ldl;
+use crate::qp::ldl::{Ldl, OrderedPattern};
 use crate::settings::SqpSettings;
 use crate::sqp::{SolveStats, SolveStatus, SolveTiming, SqpResult, violation};
 use crate::transcription::Transcription;
@@ -243,40 +241,11 @@ impl Kkt {
         for i in 0..dim {
             idx.push(Pair { row: i, col: i });
         }
-        let (sym0, _) = SymbolicSparseColMat::try_new_from_indices(dim, dim, &idx)
-            .map_err(|e| setup(format!("KKT pattern: {e:?}")))?;
-        let amd = factorize_symbolic_cholesky(
-            sym0.as_ref(),
-            Side::Upper,
-            SymmetricOrdering::Amd,
-            Default::default(),
-        )
-        .map_err(|e| setup(format!("AMD ordering: {e:?}")))?;
-        let (perm_fwd, perm_inv) = match amd.perm() {
-            Some(pm) => {
-                let (f, i) = pm.arrays();
-                (f.to_vec(), i.to_vec())
-            }
-            None => ((0..dim).collect(), (0..dim).collect()),
-        };
-        let up = |i: usize, j: usize| {
-            let (a, b) = (perm_inv[i], perm_inv[j]);
-            Pair {
-                row: a.min(b),
-                col: a.max(b),
-            }
-        };
-        let pidx: Vec<Pair<usize, usize>> = idx.iter().map(|p| up(p.row, p.col)).collect();
-        let (sym, _) = SymbolicSparseColMat::try_new_from_indices(dim, dim, &pidx)
-            .map_err(|e| setup(format!("KKT pattern: {e:?}")))?;
-        let col_ptr = sym.col_ptr().to_vec();
-        let row_idx = sym.row_idx().to_vec();
+        let pattern = OrderedPattern::new(dim, &idx)?;
         let pos = |i: usize, j: usize| -> Result<usize> {
-            let p = up(i, j);
-            let rows = &row_idx[col_ptr[p.col]..col_ptr[p.col + 1]];
-            rows.binary_search(&p.row)
-                .map(|k| col_ptr[p.col] + k)
-                .map_err(|_| setup(format!("KKT entry ({i}, {j}) missing")))
+            pattern
+                .slot(i, j)
+                .ok_or_else(|| setup(format!("KKT entry ({i}, {j}) missing")))
         };
         let mut h_pos = Vec::with_capacity(hr.len());
         for (&i, &j) in hr.iter().zip(hc) {
@@ -304,6 +273,11 @@ impl Kkt {
             }
         }
         let diag_pos = (0..dim).map(|i| pos(i, i)).collect::<Result<Vec<_>>>()?;
+        let col_ptr = pattern.symbolic.col_ptr().to_vec();
+        let row_idx = pattern.symbolic.row_idx().to_vec();
+        let OrderedPattern {
+            perm_fwd, perm_inv, ..
+        } = pattern;
         let ldl = Ldl::new(&col_ptr, &row_idx);
         tracing::debug!(
             dim,

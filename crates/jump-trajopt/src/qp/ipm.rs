@@ -26,11 +26,9 @@
 //! equalities: the SQP then falls back to its elastic QP); iteration limit; numerical failure.
 //! It never loops beyond `max_iter`.
 
-use faer::Side;
-use faer::sparse::linalg::cholesky::{SymmetricOrdering, factorize_symbolic_cholesky};
 use faer::sparse::{Pair, SymbolicSparseColMat};
 
-use super::ldl::Ldl;
+use super::ldl::{Ldl, OrderedPattern};
 use crate::error::{Error, Result};
 
 /// Tolerances and limits of [`Ipm`].
@@ -228,44 +226,16 @@ impl Ipm {
         let dim = n + nz;
         // fill-reducing order (AMD) once; the KKT is then stored in that order, so the numeric
         // factorizations and solves need no permutation
-        let (sym0, _) = SymbolicSparseColMat::try_new_from_indices(dim, dim, &idx)
-            .map_err(|e| setup(format!("KKT pattern: {e:?}")))?;
-        let amd = factorize_symbolic_cholesky(
-            sym0.as_ref(),
-            Side::Upper,
-            SymmetricOrdering::Amd,
-            Default::default(),
-        )
-        .map_err(|e| setup(format!("AMD ordering: {e:?}")))?;
-        let (perm_fwd, perm_inv) = match amd.perm() {
-            Some(pm) => {
-                let (f, i) = pm.arrays();
-                (f.to_vec(), i.to_vec())
-            }
-            None => ((0..dim).collect(), (0..dim).collect()),
-        };
-        let up = |i: usize, j: usize| {
-            let (a, b) = (perm_inv[i], perm_inv[j]);
-            Pair {
-                row: a.min(b),
-                col: a.max(b),
-            }
-        };
-        let pidx: Vec<Pair<usize, usize>> = idx.iter().map(|pr| up(pr.row, pr.col)).collect();
-        let (kkt_symbolic, _) = SymbolicSparseColMat::try_new_from_indices(dim, dim, &pidx)
-            .map_err(|e| setup(format!("KKT pattern: {e:?}")))?;
-        let col_ptr = kkt_symbolic.col_ptr().to_vec();
-        let row_idx = kkt_symbolic.row_idx().to_vec();
-        let pos = |i: usize, j: usize| -> usize {
-            let pr = up(i, j);
-            let rows = &row_idx[col_ptr[pr.col]..col_ptr[pr.col + 1]];
-            // present by construction
-            col_ptr[pr.col] + rows.binary_search(&pr.row).unwrap_or(0)
+        let pattern = OrderedPattern::new(dim, &idx)?;
+        let pos = |i: usize, j: usize| -> Result<usize> {
+            pattern
+                .slot(i, j)
+                .ok_or_else(|| setup(format!("KKT entry ({i}, {j}) missing")))
         };
         let mut p_pos = Vec::with_capacity(p_row_idx.len());
         for j in 0..n {
             for k in p_col_ptr[j]..p_col_ptr[j + 1] {
-                p_pos.push(pos(p_row_idx[k], j));
+                p_pos.push(pos(p_row_idx[k], j)?);
             }
         }
         let mut a_pos = vec![usize::MAX; a_row_idx.len()];
@@ -273,7 +243,7 @@ impl Ipm {
             for k in a_col_ptr[j]..a_col_ptr[j + 1] {
                 let r = a_row_idx[k];
                 if r < nz {
-                    a_pos[k] = pos(j, n + r);
+                    a_pos[k] = pos(j, n + r)?;
                 }
             }
         }
@@ -285,12 +255,17 @@ impl Ipm {
                         row: r,
                         a: ka,
                         b: kb,
-                        pos: pos(ca, cb),
+                        pos: pos(ca, cb)?,
                     });
                 }
             }
         }
-        let diag_pos = (0..dim).map(|i| pos(i, i)).collect();
+        let diag_pos = (0..dim).map(|i| pos(i, i)).collect::<Result<Vec<_>>>()?;
+        let OrderedPattern {
+            symbolic: kkt_symbolic,
+            perm_fwd,
+            perm_inv,
+        } = pattern;
         let ldl = Ldl::new(kkt_symbolic.col_ptr(), kkt_symbolic.row_idx());
         tracing::debug!(
             dim,

@@ -228,6 +228,78 @@ impl Ldl {
     }
 }
 
+/// A symmetric KKT pattern stored in a fill-reducing (AMD) order, as both interior-point
+/// solvers use it: the upper triangle of the permuted matrix, column-compressed, so numeric
+/// factorizations and solves need no permutation.
+pub(crate) struct OrderedPattern {
+    /// The permuted upper-triangular pattern.
+    pub(crate) symbolic: faer::sparse::SymbolicSparseColMat<usize>,
+    /// Position `k` holds original unknown `perm_fwd[k]`.
+    pub(crate) perm_fwd: Vec<usize>,
+    /// Original unknown `i` sits at position `perm_inv[i]`.
+    pub(crate) perm_inv: Vec<usize>,
+}
+
+impl OrderedPattern {
+    /// Orders the `dim x dim` pattern of `entries` (original indices, upper triangle, the
+    /// diagonal included) once with AMD.
+    ///
+    /// # Errors
+    /// [`crate::Error::QpSetup`] if faer rejects the pattern.
+    pub(crate) fn new(
+        dim: usize,
+        entries: &[faer::sparse::Pair<usize, usize>],
+    ) -> crate::error::Result<Self> {
+        use faer::sparse::linalg::cholesky::{SymmetricOrdering, factorize_symbolic_cholesky};
+        use faer::sparse::{Pair, SymbolicSparseColMat};
+        let setup = |reason: String| crate::error::Error::QpSetup { reason };
+        let (sym0, _) = SymbolicSparseColMat::try_new_from_indices(dim, dim, entries)
+            .map_err(|e| setup(format!("KKT pattern: {e:?}")))?;
+        let amd = factorize_symbolic_cholesky(
+            sym0.as_ref(),
+            faer::Side::Upper,
+            SymmetricOrdering::Amd,
+            Default::default(),
+        )
+        .map_err(|e| setup(format!("AMD ordering: {e:?}")))?;
+        let (perm_fwd, perm_inv): (Vec<usize>, Vec<usize>) = match amd.perm() {
+            Some(pm) => {
+                let (f, i) = pm.arrays();
+                (f.to_vec(), i.to_vec())
+            }
+            None => ((0..dim).collect(), (0..dim).collect()),
+        };
+        let permuted: Vec<Pair<usize, usize>> = entries
+            .iter()
+            .map(|p| upper(&perm_inv, p.row, p.col))
+            .collect();
+        let (symbolic, _) = SymbolicSparseColMat::try_new_from_indices(dim, dim, &permuted)
+            .map_err(|e| setup(format!("KKT pattern: {e:?}")))?;
+        Ok(Self {
+            symbolic,
+            perm_fwd,
+            perm_inv,
+        })
+    }
+
+    /// Storage slot of the original entry `(i, j)` (either order), if the pattern has it.
+    pub(crate) fn slot(&self, i: usize, j: usize) -> Option<usize> {
+        let p = upper(&self.perm_inv, i, j);
+        let col_ptr = self.symbolic.col_ptr();
+        let rows = &self.symbolic.row_idx()[col_ptr[p.col]..col_ptr[p.col + 1]];
+        rows.binary_search(&p.row).ok().map(|k| col_ptr[p.col] + k)
+    }
+}
+
+/// `(i, j)` in the permuted order, in the upper triangle.
+fn upper(perm_inv: &[usize], i: usize, j: usize) -> faer::sparse::Pair<usize, usize> {
+    let (a, b) = (perm_inv[i], perm_inv[j]);
+    faer::sparse::Pair {
+        row: a.min(b),
+        col: a.max(b),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
