@@ -394,6 +394,24 @@ fn add_meta(log: &mut MeasuredLog, settings: &RecordSettings, effects: &Effects)
     );
 }
 
+/// [`add_meta`] plus what a jump log adds: the trajectory and the controller's limit mode.
+fn add_jump_meta(
+    log: &mut MeasuredLog,
+    settings: &RecordSettings,
+    effects: &Effects,
+    reference: &JumpReference,
+) {
+    add_meta(log, settings, effects);
+    log.meta.insert("trajectory".into(), reference.name.clone());
+    log.meta.insert(
+        "controller_limit_mode".into(),
+        serde_json::to_string(&settings.jump.controller.limit_mode)
+            .unwrap_or_default()
+            .trim_matches('"')
+            .to_owned(),
+    );
+}
+
 /// Records a log of `settings.protocol` (`stand`, `sweep` or `mixed`) on the A1 with the
 /// hidden `effects`. For `jump` use [`record_jump`].
 ///
@@ -552,16 +570,8 @@ pub fn record_jump_on(
         let mut log = MeasuredLog::concat(logs);
         // One set of metadata for the whole log (concat keeps every part's, prefixed).
         log.meta.clear();
-        add_meta(&mut log, settings, plant.effects());
-        log.meta.insert("trajectory".into(), reference.name.clone());
+        add_jump_meta(&mut log, settings, plant.effects(), reference);
         log.meta.insert("jumps".into(), j.jumps.to_string());
-        log.meta.insert(
-            "controller_limit_mode".into(),
-            serde_json::to_string(&j.controller.limit_mode)
-                .unwrap_or_default()
-                .trim_matches('"')
-                .to_owned(),
-        );
         return Ok(log);
     }
     let robot = plant.scene().robot().clone();
@@ -618,14 +628,6 @@ pub fn record_jump_on(
         Ok(out.map_err(ctl_err)?.torque_nm)
     };
     let mut log = run(settings, &mut sim, settle, ticks, &mut control)?;
-    add_meta(&mut log, settings, plant.effects());
-    log.meta.insert("trajectory".into(), reference.name.clone());
-    log.meta.insert(
-        "controller_limit_mode".into(),
-        serde_json::to_string(&j.controller.limit_mode)
-            .unwrap_or_default()
-            .trim_matches('"')
-            .to_owned(),
-    );
+    add_jump_meta(&mut log, settings, plant.effects(), reference);
     Ok(log)
 }
