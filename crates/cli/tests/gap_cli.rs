@@ -147,6 +147,12 @@ fn record_jump_needs_a_trajectory_and_writes_the_chosen_rate_and_columns() {
     let header = text.lines().find(|l| l.starts_with("time_s")).unwrap();
     assert!(!header.contains("contact_"), "{header}");
     assert!(text.contains("# protocol=jump"), "{}", &text[..300]);
+    assert!(
+        text.contains("# controller_limit_mode=voltage-and-power")
+            && text.contains("# trajectory=jump_x0.50_z0.00"),
+        "{}",
+        &text[..600]
+    );
     let rows: Vec<&str> = text
         .lines()
         .filter(|l| !l.starts_with('#'))
