@@ -236,6 +236,13 @@ pub struct TrajoptSettings {
     /// then leaves a few ms early or late, and the spike's angular impulse goes with it (0.3-0.45
     /// rad/s of pitch rate on the 0.7 m / 0.4 m jump, enough to flip it on landing).
     pub liftoff_unload_n_per_s: Option<f64>,
+    /// Bound on how fast each A1 motor's torque may change, N m/s (`None`: no bound). Linear rows
+    /// `|tau_{k+1} - tau_k| <= 2 * rate * (t_{k+1} - t_k)` between neighbouring knots (the planar
+    /// joint torque is two motors' worth), through the Hermite-Simpson midpoints and across the
+    /// phase switches (where the torque is continuous). Without it the optimum may end a push
+    /// with the torque swinging across its whole range in the last interval while the foot is
+    /// still down, which a tracked robot cannot follow (see the crate README).
+    pub torque_rate_limit_nm_per_s: Option<f64>,
     /// The landing platform starts this far behind the rear foot's landing point, m.
     pub platform_margin_m: f64,
     /// Width of the smoothed platform edge (tanh profile), m.
@@ -275,6 +282,7 @@ impl Default for TrajoptSettings {
             swing_foot_tolerance_m: 0.001,
             pin_liftoff: false,
             liftoff_unload_n_per_s: None,
+            torque_rate_limit_nm_per_s: None,
             platform_margin_m: 0.1,
             platform_edge_width_m: 0.01,
             pitch_bound_deg: Some(45.0),
@@ -372,6 +380,14 @@ impl TrajoptSettings {
                 r,
                 r > 0.0,
                 "must be > 0 N/s (or absent for no bound)",
+            )?;
+        }
+        if let Some(r) = self.torque_rate_limit_nm_per_s {
+            check(
+                "torque_rate_limit_nm_per_s",
+                r,
+                r > 0.0,
+                "must be > 0 N m/s (or absent for no bound)",
             )?;
         }
         let w = self.platform_edge_width_m;
@@ -494,6 +510,26 @@ mod tests {
             );
         }
         s.liftoff_unload_n_per_s = Some(20_000.0);
+        assert!(s.validate().is_ok());
+    }
+
+    #[test]
+    fn torque_rate_limit_must_be_positive() {
+        let mut s = TrajoptSettings::default();
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            s.torque_rate_limit_nm_per_s = Some(bad);
+            assert!(
+                matches!(
+                    s.validate(),
+                    Err(Error::InvalidSetting {
+                        name: "torque_rate_limit_nm_per_s",
+                        ..
+                    })
+                ),
+                "{bad}"
+            );
+        }
+        s.torque_rate_limit_nm_per_s = Some(2500.0);
         assert!(s.validate().is_ok());
     }
 

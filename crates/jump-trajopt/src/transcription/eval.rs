@@ -397,6 +397,22 @@ impl Transcription {
                 }
             }
         }
+        // torque rate between neighbouring knots (linear); the switch copies share one time
+        if let Some(rate) = self.settings.torque_rate_limit_nm_per_s {
+            for k in 0..kn.len() - 1 {
+                let (k0, k1) = (&kn[k], &kn[k + 1]);
+                let span = 2.0 * rate * (k1.t_s - k0.t_s);
+                if k0.phase != k1.phase || span <= 0.0 {
+                    continue;
+                }
+                for j in 0..NU {
+                    let (a, b) = (k0.tau() + j, k1.tau() + j);
+                    let r = sink.row(x[b] - x[a], -span, span);
+                    sink.entry(r, b, 1.0);
+                    sink.entry(r, a, -1.0);
+                }
+            }
+        }
         (sink.c, sink.lo, sink.up, all_rows)
     }
 
@@ -684,8 +700,10 @@ mod tests {
     use crate::transcription::JumpGoal;
 
     fn problem(power: bool) -> Transcription {
+        // the torque-rate rows ride along so the Jacobian test covers them
         let s = TrajoptSettings {
             power_limit: power,
+            torque_rate_limit_nm_per_s: power.then_some(2000.0),
             ..TrajoptSettings::default()
         };
         Transcription::new(&PlanarModel::a1(), &s, JumpGoal { x_m: 0.6, z_m: 0.2 }).unwrap()
@@ -711,6 +729,40 @@ mod tests {
         let c = tr.constraints(&tr.cold_guess(), None);
         assert_eq!(c.len(), tr.m());
         assert!(tr.c_lo.iter().zip(&tr.c_up).all(|(l, u)| l <= u));
+    }
+
+    /// One two-sided row per joint and pair of neighbouring knots of a phase (grid knot to
+    /// midpoint to grid knot), none between the two copies of a switch knot; each reads
+    /// `tau_{k+1} - tau_k` against `2 * rate * (t_{k+1} - t_k)`.
+    #[test]
+    fn torque_rate_rows_bound_neighbouring_torques() {
+        let rate = 2000.0;
+        let with = problem(true);
+        let without = Transcription::new(
+            &PlanarModel::a1(),
+            &TrajoptSettings::default(),
+            JumpGoal { x_m: 0.6, z_m: 0.2 },
+        )
+        .unwrap();
+        // 50 + 30 + 40 intervals on the 10 ms grid, each split at its midpoint
+        let pairs = 2 * (50 + 30 + 40);
+        assert_eq!(with.m(), without.m() + pairs * NU);
+        let mut x = with.cold_guess();
+        let k = 30; // a grid knot of the double-contact phase, its midpoint follows
+        assert!(!with.knots[k].mid && with.knots[k + 1].mid);
+        x[with.knots[k].tau() + 2] = 15.0;
+        x[with.knots[k + 1].tau() + 2] = -10.0;
+        let c = with.constraints(&x, None);
+        let first = with.m() - pairs * NU;
+        let hit: Vec<usize> = (first..with.m())
+            .filter(|&r| (c[r] + 25.0).abs() < 1e-12)
+            .collect();
+        assert_eq!(hit.len(), 1, "one row reads the -25 N m step");
+        let span = 2.0 * rate * 0.005;
+        assert!((with.c_up[hit[0]] - span).abs() < 1e-9);
+        assert!((with.c_lo[hit[0]] + span).abs() < 1e-9);
+        // 2 * 2000 N m/s over the 5 ms to the midpoint: 20 N m, so the step violates it
+        assert!(c[hit[0]] < with.c_lo[hit[0]]);
     }
 
     /// Every Jacobian entry against central differences of the constraint values.
