@@ -79,6 +79,10 @@ pub struct PlanarParams {
     pub thigh_limits_rad: [f64; 2],
     /// Calf angle limits [lower, upper], rad.
     pub calf_limits_rad: [f64; 2],
+    /// Mean over the 4 legs of the foot-sphere centre's lateral distance from its hip
+    /// abduction axis at hip angle 0 (thigh + calf + foot y offsets), m: the lever of the ground
+    /// force about the hip motor, which the planar model has no joint for.
+    pub foot_lateral_offset_m: f64,
 }
 
 /// Which planar body a URDF link is lumped into.
@@ -166,6 +170,11 @@ pub(crate) fn derive(
         [p.x, p.z]
     };
     let sagittal = |v: &Vector3<f64>| v.x.hypot(v.z);
+    let foot_lateral_offset_m = legs
+        .iter()
+        .map(|l| (l.thigh_origin_m.y + l.calf_origin_m.y + l.foot_centre_m.y).abs())
+        .sum::<f64>()
+        / NUM_LEGS as f64;
     let thigh_length_m =
         legs.iter().map(|l| sagittal(&l.calf_origin_m)).sum::<f64>() / NUM_LEGS as f64;
     let calf_length_m =
@@ -217,6 +226,7 @@ pub(crate) fn derive(
         joint_speed_limit_rad_s: speed,
         thigh_limits_rad: limits(JointKind::Thigh),
         calf_limits_rad: limits(JointKind::Calf),
+        foot_lateral_offset_m,
     };
 
     // Exactness: segments straight down, left/right mirror images in x-z, equal lengths, and

@@ -133,6 +133,8 @@ fn planar_params_match_hand_computation() {
     assert_relative_eq!(p.trunk_inertia_kg_m2, iyy, epsilon = 1e-14);
 
     assert_relative_eq!(p.hip_front_m[0], 0.1805, epsilon = 1e-15);
+    // thigh joint 0.0838 m beside the hip axis, calf and foot in the thigh's plane
+    assert_relative_eq!(p.foot_lateral_offset_m, 0.0838, epsilon = 1e-15);
     assert_relative_eq!(p.hip_front_m[1], 0.0, epsilon = 1e-15);
     assert_relative_eq!(p.hip_rear_m[0], -0.1805, epsilon = 1e-15);
     assert_relative_eq!(p.hip_rear_m[1], 0.0, epsilon = 1e-15);

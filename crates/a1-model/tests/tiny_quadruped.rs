@@ -181,6 +181,8 @@ fn planar_params_follow_the_fixture_and_report_inexactness() {
     assert_relative_eq!(p.hip_rear_m[0], -0.24, epsilon = 1e-15);
     assert_relative_eq!(p.hip_front_m[1], 0.005, epsilon = 1e-15);
     assert_relative_eq!(p.thigh_length_m, 0.25, epsilon = 1e-15);
+    // thigh joints 0.06 m beside the hip axes; shank and toe in the thigh's plane
+    assert_relative_eq!(p.foot_lateral_offset_m, 0.06, epsilon = 1e-15);
     let f = foot_centre();
     assert_relative_eq!(p.calf_length_m, f.x.hypot(f.z), epsilon = 1e-15);
     assert_relative_eq!(p.thigh_mass_kg, 1.6, epsilon = 1e-12);

@@ -253,7 +253,11 @@ pub struct TrajoptSettings {
     pub speed_limit: bool,
     /// Enforce the motor voltage constraint |alpha tau + beta qd| <= V_bat on every motor.
     pub voltage_limit: bool,
-    /// Enforce the total battery power <= P_bat (nonlinear; beyond the paper).
+    /// Enforce the total battery power <= P_bat (nonlinear; beyond the paper). The total is the
+    /// eight thigh and calf motors plus the winding loss of the hip abduction motors of the feet
+    /// in contact, which hold the ground force's moment about their axes (the torque the
+    /// trajectory file feeds forward; 30-65 W at push-off on the 0.7 m / 0.4 m jump): the
+    /// controller's power limit counts all twelve motors.
     pub power_limit: bool,
     /// Thigh and calf angles of both legs in the initial crouch, rad (DRCL jump start pose).
     pub initial_joints_rad: [f64; 2],

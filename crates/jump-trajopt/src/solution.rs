@@ -178,6 +178,9 @@ fn unpack(tr: &Transcription, x: &[f64], status: SolveStatus, stats: SolveStats)
                 peak_voltage_v = peak_voltage_v.max(v.abs());
                 p += 2.0 * tr.motor.power_w(0.5 * tau_nm[j], qd[3 + j]);
             }
+            for f in force_n.iter().flatten() {
+                p += tr.hip_loss(q[2], *f).value_w;
+            }
             peak_power_w = peak_power_w.max(p);
             for leg in 0..2 {
                 if kn.force[leg].is_some() {

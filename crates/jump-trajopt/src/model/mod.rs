@@ -59,6 +59,10 @@ pub struct PlanarModel {
     pub thigh_limits_rad: [f64; 2],
     /// Calf joint limits (lower, upper), rad.
     pub calf_limits_rad: [f64; 2],
+    /// Lateral distance of each foot from its hip abduction axis, m (0.0838 on the A1). The
+    /// ground force's moment about that axis is held by the hip motors, whose winding loss the
+    /// battery-power constraint counts (see [`crate::TrajoptSettings::power_limit`]).
+    pub foot_lateral_offset_m: f64,
     /// How a foot in contact touches the ground. `true` (the default): the foot is the sphere of
     /// radius [`Self::foot_radius_m`], the contact force acts at its lowest point and the sphere
     /// rolls without slipping, so its centre moves `r` per radian of calf rotation, as the A1's
@@ -101,6 +105,7 @@ impl PlanarModel {
             joint_speed_limit_rad_s: p.joint_speed_limit_rad_s,
             thigh_limits_rad: p.thigh_limits_rad,
             calf_limits_rad: p.calf_limits_rad,
+            foot_lateral_offset_m: p.foot_lateral_offset_m,
             rolling_feet: true,
         }
     }
@@ -182,6 +187,7 @@ fn a1_facts() -> PlanarModel {
         joint_speed_limit_rad_s: 21.0,
         thigh_limits_rad: [-std::f64::consts::FRAC_PI_3, 4.18879],
         calf_limits_rad: [-2.69653, -0.916298],
+        foot_lateral_offset_m: 0.0838,
         rolling_feet: true,
     }
 }
@@ -205,5 +211,6 @@ mod tests {
         assert!(close(u.hip_front_m[0], f.hip_front_m[0], 0.02));
         assert!(close(u.joint_torque_limit_nm, 67.0, 1e-9));
         assert!(close(u.trunk_inertia_kg_m2, f.trunk_inertia_kg_m2, 0.1));
+        assert!((u.foot_lateral_offset_m - f.foot_lateral_offset_m).abs() < 1e-12);
     }
 }

@@ -57,6 +57,14 @@ struct KnotValues<T> {
     clearance: Vec<T>,
 }
 
+/// [`Transcription::hip_loss`]: W, and its derivatives in (pitch, f_x, f_z).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct HipLoss {
+    pub(crate) value_w: f64,
+    pub(crate) grad: [f64; 3],
+    pub(crate) hess: [[f64; 3]; 3],
+}
+
 impl Transcription {
     /// Fill the row bounds and the row indices of each knot (called once at construction).
     pub(crate) fn build_rows(&mut self) {
@@ -326,11 +334,24 @@ impl Transcription {
                     let pg = self.motor.power_gradient(0.5 * t, w);
                     *g = [pg[0], 2.0 * pg[1]];
                 }
+                let mut hips = [None; 2];
+                for leg in 0..2 {
+                    if let Some(f) = knot.force[leg] {
+                        let h = self.hip_loss(q[2], [x[f], x[f + 1]]);
+                        p += h.value_w;
+                        hips[leg] = Some((f, h));
+                    }
+                }
                 sink.row(p, f64::NEG_INFINITY, self.motor.battery_power_w());
                 rows.power = Some(r);
                 for (j, g) in grads.iter().enumerate() {
                     sink.entry(r, knot.tau() + j, g[0]);
                     sink.entry(r, knot.v() + 3 + j, g[1]);
+                }
+                for (f, h) in hips.into_iter().flatten() {
+                    sink.entry(r, knot.q() + 2, h.grad[0]);
+                    sink.entry(r, f, h.grad[1]);
+                    sink.entry(r, f + 1, h.grad[2]);
                 }
             }
             all_rows.push(rows);
@@ -652,8 +673,49 @@ impl Transcription {
                     hb[(iw, it)] += pi * ptw;
                     hb[(iw, iw)] += pi * pww;
                 }
+                for leg in 0..2 {
+                    if let Some(f) = knot.force[leg] {
+                        let h = self.hip_loss(q[2], [x[f], x[f + 1]]);
+                        let idx = [2, f - knot.off, f + 1 - knot.off];
+                        for a in 0..3 {
+                            for b in 0..3 {
+                                hb[(idx[a], idx[b])] += pi * h.hess[a][b];
+                            }
+                        }
+                    }
+                }
             }
             hb + self.cost_block(k)
+        }
+    }
+
+    /// Winding loss of the two hip abduction motors of a planar foot in contact, with its
+    /// gradient and Hessian in (pitch, f_x, f_z). The planar model has no hip joint, but each
+    /// foot sits `d` = [`PlanarModel::foot_lateral_offset_m`] beside its hip axis, so the hip
+    /// holds `d` times the leg's share (half) of the pair force's trunk-z component
+    /// `u = sin(pitch) f_x + cos(pitch) f_z` (the torque `JumpTrajectory` feeds forward). At zero
+    /// hip speed a motor draws only `P(tau, 0)`, quadratic in `tau`, so the pair draws
+    /// `k u^2` with `k = 2 P(d / 2, 0)`.
+    ///
+    /// [`PlanarModel::foot_lateral_offset_m`]: crate::PlanarModel::foot_lateral_offset_m
+    pub(crate) fn hip_loss(&self, pitch: f64, force: [f64; 2]) -> HipLoss {
+        let k = 2.0 * self.motor.power_w(0.5 * self.model.foot_lateral_offset_m, 0.0);
+        let (s, c) = pitch.sin_cos();
+        let [fx, fz] = force;
+        let u = s * fx + c * fz;
+        let w = c * fx - s * fz; // du/dpitch
+        HipLoss {
+            value_w: k * u * u,
+            grad: [2.0 * k * u * w, 2.0 * k * u * s, 2.0 * k * u * c],
+            hess: [
+                [
+                    2.0 * k * (w * w - u * u),
+                    2.0 * k * (w * s + u * c),
+                    2.0 * k * (w * c - u * s),
+                ],
+                [2.0 * k * (w * s + u * c), 2.0 * k * s * s, 2.0 * k * s * c],
+                [2.0 * k * (w * c - u * s), 2.0 * k * s * c, 2.0 * k * c * c],
+            ],
         }
     }
 
@@ -763,6 +825,27 @@ mod tests {
         assert!((with.c_lo[hit[0]] + span).abs() < 1e-9);
         // 2 * 2000 N m/s over the 5 ms to the midpoint: 20 N m, so the step violates it
         assert!(c[hit[0]] < with.c_lo[hit[0]]);
+    }
+
+    /// The hip loss is the winding loss of two motors that hold the moment of their leg's half
+    /// of the pair force about the hip axis, computed here as a cross product in the trunk frame.
+    #[test]
+    fn hip_loss_is_two_motors_holding_the_force_moment() {
+        let tr = problem(true);
+        let d = tr.model.foot_lateral_offset_m;
+        assert!((d - 0.0838).abs() < 1e-12);
+        for (pitch, fx, fz) in [(0.0, 0.0, 150.0), (-0.7, 60.0, 180.0), (0.4, -30.0, 90.0)] {
+            let world_from_trunk = nalgebra::Rotation3::from_euler_angles(0.0, pitch, 0.0);
+            let f_leg = world_from_trunk.transpose()
+                * nalgebra::Vector3::new(0.5 * fx, 0.0, 0.5 * fz);
+            let moment = nalgebra::Vector3::new(0.0, d, 0.0).cross(&f_leg).x;
+            let want = 2.0 * tr.motor.power_w(moment, 0.0);
+            let got = tr.hip_loss(pitch, [fx, fz]).value_w;
+            assert!((got - want).abs() < 1e-9 * want, "{got} vs {want}");
+        }
+        // 150 N on one pair: 6.3 N m and 5.9 A per hip, 12.2 W each (R = 0.348 Ohm)
+        let w = tr.hip_loss(0.0, [0.0, 150.0]).value_w;
+        assert!((24.0..24.8).contains(&w), "{w}");
     }
 
     /// Every Jacobian entry against central differences of the constraint values.
