@@ -699,7 +699,10 @@ impl Transcription {
     ///
     /// [`PlanarModel::foot_lateral_offset_m`]: crate::PlanarModel::foot_lateral_offset_m
     pub(crate) fn hip_loss(&self, pitch: f64, force: [f64; 2]) -> HipLoss {
-        let k = 2.0 * self.motor.power_w(0.5 * self.model.foot_lateral_offset_m, 0.0);
+        let k = 2.0
+            * self
+                .motor
+                .power_w(0.5 * self.model.foot_lateral_offset_m, 0.0);
         let (s, c) = pitch.sin_cos();
         let [fx, fz] = force;
         let u = s * fx + c * fz;
@@ -836,8 +839,8 @@ mod tests {
         assert!((d - 0.0838).abs() < 1e-12);
         for (pitch, fx, fz) in [(0.0, 0.0, 150.0), (-0.7, 60.0, 180.0), (0.4, -30.0, 90.0)] {
             let world_from_trunk = nalgebra::Rotation3::from_euler_angles(0.0, pitch, 0.0);
-            let f_leg = world_from_trunk.transpose()
-                * nalgebra::Vector3::new(0.5 * fx, 0.0, 0.5 * fz);
+            let f_leg =
+                world_from_trunk.transpose() * nalgebra::Vector3::new(0.5 * fx, 0.0, 0.5 * fz);
             let moment = nalgebra::Vector3::new(0.0, d, 0.0).cross(&f_leg).x;
             let want = 2.0 * tr.motor.power_w(moment, 0.0);
             let got = tr.hip_loss(pitch, [fx, fz]).value_w;
