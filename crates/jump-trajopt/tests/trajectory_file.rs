@@ -155,3 +155,40 @@ fn save_load_round_trip_and_loader_errors() {
     let err = JumpTrajectory::load(dir.path().join("missing.json")).unwrap_err();
     assert!(matches!(err, Error::Io { .. }));
 }
+
+/// The committed library keeps all twelve motors, hips included, within the battery power at
+/// every 10 ms knot, as the controller's power stage counts them (the session-5 files, whose
+/// optimizer counted only the eight thigh and calf motors, drew up to 1343 W at the knots of
+/// (0.7, 0.4)). Between knots the 1 ms file interpolates, which may exceed it by a few watts.
+#[test]
+fn library_files_keep_twelve_motors_within_the_battery_power_at_the_knots() {
+    let motor = motor_limits::MotorModel::new(motor_limits::MotorParams::a1()).unwrap();
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/trajectories");
+    let mut files = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().and_then(|e| e.to_str()) != Some("json") {
+            continue;
+        }
+        let t = JumpTrajectory::load(&path).unwrap();
+        let mut peak = 0.0f64;
+        for (tau, qd) in t.coarse.tau_nm.iter().zip(&t.coarse.qd_rad_s) {
+            let p: f64 = (0..12).map(|j| motor.power_w(tau[j], qd[j])).sum();
+            peak = peak.max(p);
+        }
+        let limit = motor.battery_power_w();
+        assert!(
+            peak <= limit + 1e-3,
+            "{}: {peak} W > {limit} W",
+            path.display()
+        );
+        assert!(
+            peak <= t.peak_power_w + 1e-3,
+            "{}: {peak} W above the file's peak {} W",
+            path.display(),
+            t.peak_power_w
+        );
+        files += 1;
+    }
+    assert_eq!(files, 13);
+}
