@@ -36,6 +36,33 @@ pub fn library_goals() -> Vec<JumpGoal> {
         .collect()
 }
 
+/// Power the highest library jump leaves to the tracking controller's feedback, W (see
+/// [`library_settings`]).
+pub const HIGH_JUMP_POWER_HEADROOM_W: f64 = 100.0;
+
+/// The settings one library goal is solved with: `base`, except for the highest jump,
+/// (0.7, 0.4), which gets a 0.4 s rear-leg push (0.1 s longer), plans 100 W below the battery's
+/// power limit ([`HIGH_JUMP_POWER_HEADROOM_W`]), bounds each motor's torque rate at 2500 N m/s
+/// and unloads each foot at 20 kN/s towards its lift-off (the last two only where `base` leaves
+/// them unset).
+///
+/// Why: on the default settings that plan uses the whole 1290 W through the push, so the
+/// tracked robot's feedback is cut by the controller's power stage, which scales every torque;
+/// its trunk falls behind the plan, and the error, 0.03 rad at take-off, grows to about 0.15 rad
+/// by touchdown and flips it over on the platform. With these four changes it lands in MuJoCo
+/// with both gain sets (crate and `assets/trajectories/README.md`). Every other goal gets `base`
+/// unchanged.
+pub fn library_settings(base: &TrajoptSettings, goal: JumpGoal) -> TrajoptSettings {
+    let mut s = base.clone();
+    if (goal.x_m - 0.7).abs() < 1e-9 && (goal.z_m - 0.4).abs() < 1e-9 {
+        s.phases.rear_contact_s = 0.4;
+        s.motor.battery_power_w = base.motor.battery_power_w - HIGH_JUMP_POWER_HEADROOM_W;
+        s.torque_rate_limit_nm_per_s = base.torque_rate_limit_nm_per_s.or(Some(2500.0));
+        s.liftoff_unload_n_per_s = base.liftoff_unload_n_per_s.or(Some(20_000.0));
+    }
+    s
+}
+
 /// Progress of a library solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum LibraryProgress {
@@ -66,9 +93,9 @@ pub enum LibraryProgress {
     },
 }
 
-/// Solve every goal in order. With `warm_start`, each jump starts from the previous solution
-/// (shifted to the new goal) when that one is feasible (violation <= 1e-4), else from the cold
-/// guess.
+/// Solve every goal in order, each with [`library_settings`]`(settings, goal)`. With
+/// `warm_start`, each jump starts from the previous solution (shifted to the new goal) when that
+/// one is feasible (violation <= 1e-4) and on the same time grid, else from the cold guess.
 ///
 /// # Errors
 /// As [`crate::solve`] (bad settings or goals). Non-converged jumps are returned with their status.
@@ -80,15 +107,17 @@ pub fn solve_library(
     progress: &mut dyn FnMut(LibraryProgress),
 ) -> Result<Vec<Solution>> {
     let mut out: Vec<Solution> = Vec::with_capacity(goals.len());
+    let mut previous: Option<TrajoptSettings> = None;
     let total = goals.len();
     for (index, &goal) in goals.iter().enumerate() {
         progress(LibraryProgress::Started { index, total, goal });
+        let goal_settings = library_settings(settings, goal);
         let ws = if warm_start {
-            out.last().filter(|s| s.stats.violation_inf <= 1e-4)
+            usable_warm_start(previous.as_ref(), out.last(), &goal_settings)
         } else {
             None
         };
-        let sol = solve_with_progress(model, settings, goal, ws, &mut |p| {
+        let sol = solve_with_progress(model, &goal_settings, goal, ws, &mut |p| {
             progress(LibraryProgress::Iteration {
                 index,
                 iteration: p.iteration,
@@ -96,9 +125,23 @@ pub fn solve_library(
             });
         })?;
         out.push(sol);
+        previous = Some(goal_settings);
         progress(LibraryProgress::Finished { index, total });
     }
     Ok(out)
+}
+
+/// The previous solution (solved with `previous`) as the warm start of a jump solved with
+/// `next`, if it is feasible (violation <= 1e-4) and on the same time grid.
+fn usable_warm_start<'a>(
+    previous: Option<&TrajoptSettings>,
+    last: Option<&'a Solution>,
+    next: &TrajoptSettings,
+) -> Option<&'a Solution> {
+    let same_grid = previous.is_some_and(|p| {
+        p.phases == next.phases && p.dt_s == next.dt_s && p.collocation == next.collocation
+    });
+    last.filter(|s| same_grid && s.stats.violation_inf <= 1e-4)
 }
 
 /// File name of a jump in the library directory: `jump_x0.60_z0.20.json`.
@@ -126,4 +169,59 @@ pub fn save_library(
         paths.push(path);
     }
     Ok(paths)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_the_highest_jump_gets_its_own_settings() {
+        let base = TrajoptSettings::default();
+        for goal in library_goals() {
+            let s = library_settings(&base, goal);
+            assert!(s.validate().is_ok());
+            if goal.z_m < 0.35 {
+                assert_eq!(s, base, "{goal:?}");
+                continue;
+            }
+            assert_eq!(s.phases.rear_contact_s, 0.4);
+            assert_eq!(s.phases.double_contact_s, base.phases.double_contact_s);
+            assert_eq!(s.motor.battery_power_w, 1190.0);
+            assert_eq!(s.torque_rate_limit_nm_per_s, Some(2500.0));
+            assert_eq!(s.liftoff_unload_n_per_s, Some(20_000.0));
+        }
+        // settings the caller chose are kept
+        let mine = TrajoptSettings {
+            torque_rate_limit_nm_per_s: Some(4000.0),
+            ..TrajoptSettings::default()
+        };
+        let s = library_settings(&mine, JumpGoal { x_m: 0.7, z_m: 0.4 });
+        assert_eq!(s.torque_rate_limit_nm_per_s, Some(4000.0));
+    }
+
+    /// A warm start across a change of the time grid does not fit (`WarmStartMismatch`): the
+    /// library starts such a jump cold instead.
+    #[test]
+    fn a_warm_start_on_another_grid_is_not_used() {
+        let mut s = TrajoptSettings::default();
+        s.sqp.max_iterations = 1;
+        let model = PlanarModel::a1();
+        let (g3, g4) = (
+            JumpGoal { x_m: 0.7, z_m: 0.3 },
+            JumpGoal { x_m: 0.7, z_m: 0.4 },
+        );
+        let mut sol = crate::solve(&model, &s, g3, None).unwrap();
+        sol.stats.violation_inf = 0.0; // as if converged
+        let (s3, s4) = (library_settings(&s, g3), library_settings(&s, g4));
+        assert!(usable_warm_start(Some(&s3), Some(&sol), &s3).is_some());
+        assert!(usable_warm_start(Some(&s3), Some(&sol), &s4).is_none());
+        assert!(usable_warm_start(None, Some(&sol), &s3).is_none());
+        assert!(matches!(
+            crate::solve(&model, &s4, g4, Some(&sol)),
+            Err(crate::Error::WarmStartMismatch { .. })
+        ));
+        sol.stats.violation_inf = 1e-3;
+        assert!(usable_warm_start(Some(&s3), Some(&sol), &s3).is_none());
+    }
 }
