@@ -200,12 +200,14 @@ fn the_committed_library_loads_and_unsolved_files_are_named() {
     let (refs, skipped) = jump_env::load_library_skipping(&robot, &dir, 1e-5).unwrap();
     assert_eq!(refs.len() + skipped.len(), 13, "{skipped:?}");
     for r in &refs {
-        assert_eq!(r.samples.len(), 1201, "{}", r.name);
-        assert!(
-            r.flight_start_index > 700 && r.flight_start_index < 900,
-            "{}",
-            r.name
-        );
+        // 1.2 s at 1 ms; the highest jump has a 0.1 s longer push (jump_trajopt::library_settings)
+        let (len, flight) = if r.name == "jump_x0.70_z0.40" {
+            (1301, 800..1000)
+        } else {
+            (1201, 700..900)
+        };
+        assert_eq!(r.samples.len(), len, "{}", r.name);
+        assert!(flight.contains(&r.flight_start_index), "{}", r.name);
     }
     // The strict loader fails on the first unsolved file, naming it.
     if let Some(first) = skipped.first() {
