@@ -6,8 +6,8 @@ use std::path::PathBuf;
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use jump_trajopt::{
-    JumpGoal, LibraryProgress, PlanarModel, Solution, TrajoptSettings, library_goals, save_library,
-    solve_library,
+    JumpGoal, LibraryProgress, PlanarModel, Solution, TrajoptSettings, library_goals,
+    library_settings, save_library, solve_library,
 };
 
 /// Arguments of `jumpctl trajopt`.
@@ -57,6 +57,23 @@ pub(crate) fn run(args: &TrajoptArgs) -> anyhow::Result<()> {
         }],
         (false, None) => bail!("give --all or --x <m> [--z <m>]"),
     };
+    let bound = |b: Option<f64>| b.map_or("off".to_string(), |v| format!("{v}"));
+    for goal in &goals {
+        let own = library_settings(&settings, *goal);
+        if own != settings {
+            eprintln!(
+                "note: x {:.2} m, z {:.2} m is solved with its own library settings (rear-leg push \
+                 {} s, planned power {} W, torque rate {} N m/s, unloading {} N/s; see \
+                 jump_trajopt::library_settings)",
+                goal.x_m,
+                goal.z_m,
+                own.phases.rear_contact_s,
+                own.motor.battery_power_w,
+                bound(own.torque_rate_limit_nm_per_s),
+                bound(own.liftoff_unload_n_per_s)
+            );
+        }
+    }
     let robot = a1_model::Robot::a1();
     let model = PlanarModel::from_params(&robot.planar_params());
     let bar = ProgressBar::new(goals.len() as u64);
