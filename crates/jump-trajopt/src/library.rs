@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use crate::error::Result;
 use crate::model::PlanarModel;
-use crate::settings::TrajoptSettings;
+use crate::settings::{NlpMethod, TrajoptSettings};
 use crate::solution::{Solution, solve_with_progress};
 use crate::trajectory::JumpTrajectory;
 use crate::transcription::JumpGoal;
@@ -40,7 +40,7 @@ pub fn library_goals() -> Vec<JumpGoal> {
 /// [`library_settings`]).
 pub const HIGH_JUMP_POWER_HEADROOM_W: f64 = 100.0;
 
-/// The settings one library goal is solved with: `base`, except for the highest jump,
+/// The settings one library goal is solved with: `base`, except for two. The highest jump,
 /// (0.7, 0.4), which gets a 0.4 s rear-leg push (0.1 s longer), plans 100 W below the battery's
 /// power limit ([`HIGH_JUMP_POWER_HEADROOM_W`]), bounds each motor's torque rate at 2500 N m/s
 /// and unloads each foot at 20 kN/s towards its lift-off (the last two only where `base` leaves
@@ -50,11 +50,19 @@ pub const HIGH_JUMP_POWER_HEADROOM_W: f64 = 100.0;
 /// tracked robot's feedback is cut by the controller's power stage, which scales every torque;
 /// its trunk falls behind the plan, and the error, 0.03 rad at take-off, grows to about 0.15 rad
 /// by touchdown and flips it over on the platform. With these four changes it lands in MuJoCo
-/// with both gain sets (crate and `assets/trajectories/README.md`). Every other goal gets `base`
-/// unchanged.
+/// with both gain sets (crate and `assets/trajectories/README.md`).
+///
+/// And (0.7, 0.3) is solved by the NLP interior point ([`NlpMethod::InteriorPoint`]): since the
+/// optimizer counts the hip motors' power the SQP stalls on it at a violation of 1.2e-6 (300
+/// iterations, warm) to 8.4e-5 (cold), while the interior point converges cold to 1.1e-8 in 49
+/// iterations, and that plan also lands in MuJoCo with the low gains (the SQP's does not).
 pub fn library_settings(base: &TrajoptSettings, goal: JumpGoal) -> TrajoptSettings {
     let mut s = base.clone();
-    if (goal.x_m - 0.7).abs() < 1e-9 && (goal.z_m - 0.4).abs() < 1e-9 {
+    let is = |x: f64, z: f64| (goal.x_m - x).abs() < 1e-9 && (goal.z_m - z).abs() < 1e-9;
+    if is(0.7, 0.3) {
+        s.sqp.method = NlpMethod::InteriorPoint;
+    }
+    if is(0.7, 0.4) {
         s.phases.rear_contact_s = 0.4;
         s.motor.battery_power_w = base.motor.battery_power_w - HIGH_JUMP_POWER_HEADROOM_W;
         s.torque_rate_limit_nm_per_s = base.torque_rate_limit_nm_per_s.or(Some(2500.0));
@@ -95,7 +103,8 @@ pub enum LibraryProgress {
 
 /// Solve every goal in order, each with [`library_settings`]`(settings, goal)`. With
 /// `warm_start`, each jump starts from the previous solution (shifted to the new goal) when that
-/// one is feasible (violation <= 1e-4) and on the same time grid, else from the cold guess.
+/// one is feasible (violation <= 1e-4), on the same time grid and solved by the same method,
+/// else from the cold guess.
 ///
 /// # Errors
 /// As [`crate::solve`] (bad settings or goals). Non-converged jumps are returned with their status.
@@ -132,14 +141,18 @@ pub fn solve_library(
 }
 
 /// The previous solution (solved with `previous`) as the warm start of a jump solved with
-/// `next`, if it is feasible (violation <= 1e-4) and on the same time grid.
+/// `next`, if it is feasible (violation <= 1e-4), on the same time grid and for the same method
+/// (a jump that changes the method starts cold, so the library does not depend on its order).
 fn usable_warm_start<'a>(
     previous: Option<&TrajoptSettings>,
     last: Option<&'a Solution>,
     next: &TrajoptSettings,
 ) -> Option<&'a Solution> {
     let same_grid = previous.is_some_and(|p| {
-        p.phases == next.phases && p.dt_s == next.dt_s && p.collocation == next.collocation
+        p.phases == next.phases
+            && p.dt_s == next.dt_s
+            && p.collocation == next.collocation
+            && p.sqp.method == next.sqp.method
     });
     last.filter(|s| same_grid && s.stats.violation_inf <= 1e-4)
 }
@@ -176,11 +189,17 @@ mod tests {
     use super::*;
 
     #[test]
-    fn only_the_highest_jump_gets_its_own_settings() {
+    fn only_two_jumps_get_their_own_settings() {
         let base = TrajoptSettings::default();
         for goal in library_goals() {
             let s = library_settings(&base, goal);
             assert!(s.validate().is_ok());
+            if (goal.x_m, goal.z_m) == (0.7, 0.3) {
+                let mut want = base.clone();
+                want.sqp.method = NlpMethod::InteriorPoint;
+                assert_eq!(s, want);
+                continue;
+            }
             if goal.z_m < 0.35 {
                 assert_eq!(s, base, "{goal:?}");
                 continue;
@@ -190,6 +209,7 @@ mod tests {
             assert_eq!(s.motor.battery_power_w, 1190.0);
             assert_eq!(s.torque_rate_limit_nm_per_s, Some(2500.0));
             assert_eq!(s.liftoff_unload_n_per_s, Some(20_000.0));
+            assert_eq!(s.sqp.method, NlpMethod::Sqp);
         }
         // settings the caller chose are kept
         let mine = TrajoptSettings {
@@ -221,7 +241,11 @@ mod tests {
             crate::solve(&model, &s4, g4, Some(&sol)),
             Err(crate::Error::WarmStartMismatch { .. })
         ));
+        // (0.7, 0.3) changes the method: not from its SQP neighbour either
+        let s2 = library_settings(&s, JumpGoal { x_m: 0.7, z_m: 0.2 });
+        assert!(usable_warm_start(Some(&s2), Some(&sol), &s2).is_some());
+        assert!(usable_warm_start(Some(&s2), Some(&sol), &s3).is_none());
         sol.stats.violation_inf = 1e-3;
-        assert!(usable_warm_start(Some(&s3), Some(&sol), &s3).is_none());
+        assert!(usable_warm_start(Some(&s2), Some(&sol), &s2).is_none());
     }
 }

@@ -62,11 +62,12 @@ pub(crate) fn run(args: &TrajoptArgs) -> anyhow::Result<()> {
         let own = library_settings(&settings, *goal);
         if own != settings {
             eprintln!(
-                "note: x {:.2} m, z {:.2} m is solved with its own library settings (rear-leg push \
-                 {} s, planned power {} W, torque rate {} N m/s, unloading {} N/s; see \
-                 jump_trajopt::library_settings)",
+                "note: x {:.2} m, z {:.2} m is solved with its own library settings (method {:?}, \
+                 rear-leg push {} s, planned power {} W, torque rate {} N m/s, unloading {} N/s; \
+                 see jump_trajopt::library_settings)",
                 goal.x_m,
                 goal.z_m,
+                own.sqp.method,
                 own.phases.rear_contact_s,
                 own.motor.battery_power_w,
                 bound(own.torque_rate_limit_nm_per_s),
