@@ -86,6 +86,8 @@ struct Episode {
     unstable_at_start: bool,
     /// Commanded torques, newest first (only with a plant delay).
     delay_line: std::collections::VecDeque<[f64; NUM_JOINTS]>,
+    /// The previous policy step's offsets (m), where a ramp starts.
+    last_offsets_m: [f64; ACTION_DIM],
 }
 
 /// The jump MDP. Implements [`sac::Env`].
@@ -353,6 +355,7 @@ impl JumpEnv {
             trace,
             unstable_at_start,
             delay_line: std::collections::VecDeque::new(),
+            last_offsets_m: [0.0; ACTION_DIM],
         });
         Ok(self.observation())
     }
@@ -392,7 +395,9 @@ impl JumpEnv {
         let bound = self.settings.controller.max_offset_m;
         let offsets_m: [f64; ACTION_DIM] =
             std::array::from_fn(|i| action[i].clamp(-1.0, 1.0) * bound);
-        let offsets = FootOffsets::from_action(&offsets_m);
+        let ramp = self.settings.ramp_offsets;
+        let last_offsets_m = e.last_offsets_m;
+        e.last_offsets_m = offsets_m;
         let r_len;
         let flight_start;
         {
@@ -401,13 +406,22 @@ impl JumpEnv {
             flight_start = r.flight_start_index;
         }
         let mut unstable = e.unstable_at_start;
-        for _ in 0..self.settings.physics_steps_per_action {
+        let n = self.settings.physics_steps_per_action;
+        for j in 0..n {
             if unstable {
                 break;
             }
             if e.k >= flight_start {
                 break;
             }
+            let offsets = if ramp {
+                let f = (j + 1) as f64 / n as f64;
+                FootOffsets::from_action(&std::array::from_fn(|i| {
+                    last_offsets_m[i] + f * (offsets_m[i] - last_offsets_m[i])
+                }))
+            } else {
+                FootOffsets::from_action(&offsets_m)
+            };
             let sample = self.references[e.reference].samples[e.k];
             if self
                 .control_step(&mut e, &sample, Some(&offsets), Phase::Contact, false)?

@@ -119,6 +119,11 @@ pub struct EnvSettings {
     pub pre_settle_s: f64,
     /// Physics steps per policy step: 20 at 1 kHz is the paper's 50 Hz.
     pub physics_steps_per_action: usize,
+    /// `false` (default, the paper's zero-order hold): each policy step's offsets act unchanged
+    /// for its `physics_steps_per_action` ticks. `true`: they ramp linearly at 1 kHz from the
+    /// previous step's offsets (zero at the first step) to the new ones over the step, so the
+    /// foot targets, and with the joint gains the torques, have no 50 Hz jumps.
+    pub ramp_offsets: bool,
     /// Terminal reward weight `w` (paper: 100).
     pub reward_weight: f64,
     /// Success definition.
@@ -136,6 +141,7 @@ impl Default for EnvSettings {
             plant_actuation: PlantActuation::default(),
             pre_settle_s: 0.3,
             physics_steps_per_action: 20,
+            ramp_offsets: false,
             reward_weight: 100.0,
             success: SuccessCriteria::default(),
         }

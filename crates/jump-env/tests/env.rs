@@ -343,3 +343,41 @@ fn plant_actuation_delays_and_scales_the_applied_torque() {
     let err = JumpEnv::new(bad, refs.clone()).unwrap_err().to_string();
     assert!(err.contains("plant_actuation.delay_s"), "{err}");
 }
+
+#[test]
+fn ramped_offsets_go_linearly_from_the_last_step_and_held_ones_jump() {
+    let offsets_of = |ramp: bool| {
+        let settings = EnvSettings {
+            ramp_offsets: ramp,
+            ..EnvSettings::default()
+        };
+        let bound = settings.controller.max_offset_m;
+        let n = settings.physics_steps_per_action;
+        let mut env = hold_env(settings, 1.0);
+        env.set_record_trace(true);
+        env.reset(3).unwrap();
+        env.step(&[1.0; ACTION_DIM]).unwrap();
+        env.step(&[0.0; ACTION_DIM]).unwrap();
+        loop {
+            if env.step(&[0.0; ACTION_DIM]).unwrap().terminated {
+                break;
+            }
+        }
+        let trace = env.last_trace().unwrap();
+        // FR z of the first two policy steps, in units of the bound.
+        let fr_z: Vec<f64> = trace.rows[..2 * n]
+            .iter()
+            .map(|r| r.offsets_m[2] / bound)
+            .collect();
+        (fr_z, n)
+    };
+    let (ramped, n) = offsets_of(true);
+    for j in 0..n {
+        let up = (j + 1) as f64 / n as f64;
+        assert!((ramped[j] - up).abs() < 1e-12, "tick {j}: {}", ramped[j]);
+        assert!((ramped[n + j] - (1.0 - up)).abs() < 1e-12, "tick {}", n + j);
+    }
+    let (held, _) = offsets_of(false);
+    assert!(held[..n].iter().all(|&o| o == 1.0), "{held:?}");
+    assert!(held[n..].iter().all(|&o| o == 0.0), "{held:?}");
+}

@@ -6,7 +6,7 @@ use std::path::Path;
 use faer::Par;
 use serde::{Deserialize, Serialize};
 
-use crate::adam::AdamConfig;
+use crate::adam::{Adam, AdamConfig};
 use crate::checkpoint::{self, ArrayRef, Reader};
 use crate::learner::{Batch, Learner, UpdateConfig, UpdateStats};
 use crate::mlp::MlpCache;
@@ -98,7 +98,7 @@ impl Agent {
             });
         }
         let mut init_rng = Rng::derived(seed, 1);
-        let learner = Learner::new(
+        let mut learner = Learner::new(
             obs_dim,
             act_dim,
             &settings.hidden_sizes,
@@ -108,6 +108,13 @@ impl Agent {
             update_config(settings, act_dim),
             &mut init_rng,
         );
+        if let Some(lr) = settings.actor_learning_rate {
+            let n = learner.actor.params().len();
+            learner.adam_actor = Adam::new(AdamConfig::with_learning_rate(lr), n);
+        }
+        if let Some(log_std) = settings.initial_log_std {
+            learner.init_actor_head(crate::settings::HEAD_INIT_SCALE, log_std);
+        }
         Ok(Self {
             settings: settings.clone(),
             learner,

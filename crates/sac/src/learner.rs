@@ -169,6 +169,21 @@ impl<T: Scalar> Learner<T> {
         }
     }
 
+    /// Re-initialises the actor's output layer so that the policy starts near `N(0, exp(log_std))`
+    /// before the tanh for every observation: weights times `scale`, mean biases 0, log-std
+    /// biases `log_std` (see [`crate::SacSettings::initial_log_std`]). The optimizer state is
+    /// untouched (it is fresh when this is called from [`crate::Agent::new`]).
+    pub fn init_actor_head(&mut self, scale: f64, log_std: f64) {
+        let act_dim = self.act_dim;
+        let (w, b) = self.actor.output_layer_mut();
+        for v in w.iter_mut() {
+            *v = T::of(v.to_f64() * scale);
+        }
+        for (j, v) in b.iter_mut().enumerate() {
+            *v = T::of(if j < act_dim { 0.0 } else { log_std });
+        }
+    }
+
     /// Observation width.
     pub fn obs_dim(&self) -> usize {
         self.obs_dim

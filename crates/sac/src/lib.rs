@@ -31,7 +31,7 @@ pub use policy::Policy;
 pub use replay::{ObsScale, ReplayBuffer};
 pub use rng::Rng;
 pub use scalar::Scalar;
-pub use settings::{SacSettings, TrainSettings};
+pub use settings::{HEAD_INIT_SCALE, SacSettings, TrainSettings};
 pub use trainer::{
     CHECKPOINT_FILE, EpisodeRecord, EvalRecord, Observer, POLICY_FILE, Progress, TrainSummary,
     Trainer, episode_seed, eval_seed,

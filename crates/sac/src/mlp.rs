@@ -215,6 +215,14 @@ impl<T: Scalar> Mlp<T> {
         &mut self.params
     }
 
+    /// The output layer's parameters: its `n_in x n_out` weights (column-major, column `j` feeds
+    /// output `j`) and its `n_out` biases.
+    pub fn output_layer_mut(&mut self) -> (&mut [T], &mut [T]) {
+        let w = &self.sizes[self.sizes.len() - 2..];
+        let start = self.params.len() - (w[0] * w[1] + w[1]);
+        self.params[start..].split_at_mut(w[0] * w[1])
+    }
+
     /// Multiply-adds of one forward pass over `batch` samples (matrix products only).
     pub fn forward_macs(&self, batch: usize) -> u64 {
         self.sizes

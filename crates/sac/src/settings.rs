@@ -15,14 +15,31 @@ pub struct SacSettings {
     pub hidden_sizes: Vec<usize>,
     /// Hidden nonlinearity.
     pub activation: Activation,
-    /// Adam learning rate (all networks and alpha).
+    /// Adam learning rate (the critics and alpha, and the actor unless `actor_learning_rate`).
     pub learning_rate: f64,
+    /// The actor's own Adam learning rate; `None` (default) uses `learning_rate`. Adam moves every
+    /// weight by about the learning rate per update whatever the gradient's size, so while the
+    /// critics are still poor a smaller actor rate keeps a residual policy near its start.
+    pub actor_learning_rate: Option<f64>,
     /// Discount factor.
     pub gamma: f64,
     /// Replay capacity in transitions.
     pub buffer_size: usize,
-    /// Environment steps with uniformly random actions before learning starts.
+    /// Environment steps before learning starts; their actions are uniformly random, or drawn
+    /// from the initial policy when `random_initial_actions` is false.
     pub learning_starts: u64,
+    /// Draw the first `learning_starts` actions uniformly from `[-1, 1]` (Stable-Baselines3's
+    /// choice, the default). With `false` they come from the initial policy, which with
+    /// `initial_log_std` set explores around the zero action instead of the whole range.
+    pub random_initial_actions: bool,
+    /// `None` (default): the actor's output layer is initialised like the others (PyTorch's
+    /// `nn.Linear`), so the initial policy's mean actions depend on the observation and spread
+    /// over the range. `Some(s)`: its weights are scaled by [`HEAD_INIT_SCALE`] and its biases set
+    /// to 0 (means) and `s` (log-std), so the initial policy is close to `N(0, exp(s))` before the
+    /// tanh for every observation. For a residual policy, whose zero action is a working
+    /// controller (jump-env's foot offsets), training then starts from that controller rather
+    /// than from random offsets.
+    pub initial_log_std: Option<f64>,
     /// Mini-batch size.
     pub batch_size: usize,
     /// Target smoothing coefficient.
@@ -58,9 +75,12 @@ impl Default for SacSettings {
             hidden_sizes: vec![512, 512],
             activation: Activation::Tanh,
             learning_rate: 3e-4,
+            actor_learning_rate: None,
             gamma: 0.99,
             buffer_size: 1_000_000,
             learning_starts: 1000,
+            random_initial_actions: true,
+            initial_log_std: None,
             batch_size: 64,
             tau: 0.005,
             target_update_interval: 1,
@@ -77,6 +97,11 @@ impl Default for SacSettings {
         }
     }
 }
+
+/// Factor on the actor's output-layer weights when [`SacSettings::initial_log_std`] is set:
+/// small enough that the initial means are near zero for normalized observations, not zero so
+/// that the first gradients reach the hidden layers.
+pub const HEAD_INIT_SCALE: f64 = 0.01;
 
 fn invalid(name: &'static str, reason: impl Into<String>) -> Error {
     Error::InvalidSetting {
@@ -115,8 +140,22 @@ impl SacSettings {
             }
         };
         pos("learning_rate", self.learning_rate)?;
+        if let Some(lr) = self.actor_learning_rate {
+            pos("actor_learning_rate", lr)?;
+        }
         pos("initial_alpha", self.initial_alpha)?;
         pos("obs_clip", self.obs_clip)?;
+        if let Some(s) = self.initial_log_std
+            && !(s.is_finite() && (self.log_std_min..=self.log_std_max).contains(&s))
+        {
+            return Err(invalid(
+                "initial_log_std",
+                format!(
+                    "{s} must be finite and within [log_std_min, log_std_max] = [{}, {}]",
+                    self.log_std_min, self.log_std_max
+                ),
+            ));
+        }
         if !(0.0..=1.0).contains(&self.gamma) {
             return Err(invalid("gamma", "must be in [0, 1]"));
         }

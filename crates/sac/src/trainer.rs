@@ -543,7 +543,7 @@ impl<E: Env> Trainer<E> {
         let Some(ep) = self.episode.as_mut() else {
             return Ok(());
         };
-        let action = if self.state.env_steps < sac.learning_starts {
+        let action = if self.state.env_steps < sac.learning_starts && sac.random_initial_actions {
             self.agent.random_action()
         } else {
             self.agent.act(&ep.obs, false)?

@@ -351,3 +351,97 @@ fn terminated_is_stored_and_truncated_is_not() {
         assert_eq!(batch.not_done[i], if fell { 0.0 } else { 1.0 });
     }
 }
+
+/// Standard deviation of the values in `xs`.
+fn std_dev(xs: &[f64]) -> f64 {
+    let m = xs.iter().sum::<f64>() / xs.len() as f64;
+    (xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / xs.len() as f64).sqrt()
+}
+
+#[test]
+fn initial_log_std_starts_the_policy_near_zero_with_that_spread() {
+    let obs_dim = 20;
+    let act_dim = 3;
+    let mut rng = Rng::new(7);
+    let observations: Vec<Vec<f64>> = (0..200)
+        .map(|_| (0..obs_dim).map(|_| rng.uniform_in(-3.0, 3.0)).collect())
+        .collect();
+    let stats = |settings: &SacSettings| {
+        let mut agent = Agent::new(settings, obs_dim, act_dim, 3).unwrap();
+        let mut means = Vec::new();
+        let mut samples = Vec::new();
+        for o in &observations {
+            means.extend(agent.act(o, true).unwrap());
+            samples.extend(agent.act(o, false).unwrap());
+        }
+        let largest_mean = means.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        (largest_mean, std_dev(&samples))
+    };
+    let default = stats(&small(1));
+    let log_std = -1.5;
+    let near_zero = stats(&SacSettings {
+        initial_log_std: Some(log_std),
+        ..small(1)
+    });
+    // PyTorch's initialisation gives observation-dependent means across the range...
+    assert!(
+        default.0 > 0.3,
+        "default init: largest |mean| {}",
+        default.0
+    );
+    // ...the residual initialisation means near zero and a spread of tanh(N(0, e^-1.5)).
+    assert!(near_zero.0 < 0.05, "largest |mean| {}", near_zero.0);
+    let expected = f64::exp(log_std); // tanh is nearly linear at this spread
+    assert!(
+        (near_zero.1 - expected).abs() < 0.2 * expected,
+        "spread {} vs {expected}",
+        near_zero.1
+    );
+    let bad = SacSettings {
+        initial_log_std: Some(5.0),
+        ..small(1)
+    };
+    let err = Agent::new(&bad, obs_dim, act_dim, 3)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("initial_log_std"), "{err}");
+}
+
+/// Largest change of any parameter between `a` and `b`.
+fn largest_step(a: &[f32], b: &[f32]) -> f64 {
+    a.iter()
+        .zip(b)
+        .fold(0.0f64, |m, (x, y)| m.max(f64::from((x - y).abs())))
+}
+
+#[test]
+fn actor_learning_rate_sets_the_actor_step_only() {
+    let buf = filled_buffer(40, 6, 500);
+    let step_sizes = |settings: &SacSettings| {
+        let mut agent = Agent::new(settings, 40, 6, 5).unwrap();
+        let actor = agent.learner().actor.params().to_vec();
+        let critic = agent.learner().critics[0].params().to_vec();
+        agent.update(&buf).unwrap();
+        let l = agent.learner();
+        (
+            largest_step(&actor, l.actor.params()),
+            largest_step(&critic, l.critics[0].params()),
+        )
+    };
+    // Adam's first step moves each parameter by at most (about) the learning rate.
+    let shared = step_sizes(&small(1));
+    let own = step_sizes(&SacSettings {
+        actor_learning_rate: Some(3e-5),
+        ..small(1)
+    });
+    let lr = small(1).learning_rate;
+    assert!(shared.0 > 0.5 * lr && shared.0 < 1.1 * lr, "{shared:?}");
+    assert!(own.0 > 0.5 * 3e-5 && own.0 < 1.1 * 3e-5, "{own:?}");
+    assert!(own.1 > 0.5 * lr && own.1 < 1.1 * lr, "{own:?}");
+    let bad = SacSettings {
+        actor_learning_rate: Some(-1.0),
+        ..small(1)
+    };
+    let err = Agent::new(&bad, 40, 6, 5).unwrap_err().to_string();
+    assert!(err.contains("actor_learning_rate"), "{err}");
+}
