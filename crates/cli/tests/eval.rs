@@ -138,3 +138,105 @@ fn a_model_overlay_changes_the_simulated_robot_and_unsupported_effects_are_named
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(rewards(&d2), rewards(&out));
 }
+
+/// Largest |foot offset| in a trace file (m).
+fn largest_offset(trace_csv: &Path) -> f64 {
+    let text = std::fs::read_to_string(trace_csv).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let cols: Vec<usize> = (0..header.len())
+        .filter(|&i| header[i].starts_with("offset_"))
+        .collect();
+    assert_eq!(cols.len(), 12, "{header:?}");
+    let mut m: f64 = 0.0;
+    for l in lines {
+        let v: Vec<&str> = l.split(',').collect();
+        for &c in &cols {
+            m = m.max(v[c].parse::<f64>().unwrap().abs());
+        }
+    }
+    m
+}
+
+#[test]
+fn a_run_is_evaluated_on_its_own_environment() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("tiny.toml");
+    // Two episodes, no learning: the policy is the initial one, whose offsets spread over the
+    // whole (here 1 cm) bound.
+    std::fs::write(
+        &cfg,
+        "seed = 1\nenv = \"jump\"\n[jump]\nnoise = \"blocks-5cm\"\n[jump.env]\nramp_offsets = true\n\
+         [jump.env.controller]\nmax_offset_m = 0.01\n[sac]\nhidden_sizes = [16, 16]\n\
+         [train]\ntotal_steps = 60\neval_every_steps = 0\ncheckpoint_every_steps = 1000\n",
+    )
+    .unwrap();
+    let run = dir.path().join("run");
+    let o = jumpctl()
+        .args(["train", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&run)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = dir.path().join("e");
+    let o = jumpctl()
+        .args(["eval", "--run"])
+        .arg(&run)
+        .args(["--reference", "jump_x0.60_z0.00", "--episodes", "1"])
+        .args(["--threads", "1", "--traces", "1", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("noise blocks-5cm"), "{stdout}");
+    let m = largest_offset(&out.join("traces/episode_0.csv"));
+    assert!(
+        m > 0.0 && m <= 0.01 + 1e-12,
+        "largest offset {m} m, bound 0.01 m"
+    );
+    // The same as the policy file with the run's environment given by hand: --env-settings now
+    // keeps the file's controller fields other than the gains and limits (the offset bound
+    // was lost before) ...
+    let policy = run.join("policy.sacp");
+    let by_hand = |env_toml: &str, name: &str| {
+        let env = dir.path().join(format!("{name}.toml"));
+        std::fs::write(&env, env_toml).unwrap();
+        let o = dir.path().join(name);
+        let st = eval(
+            &o,
+            &[
+                "--policy",
+                policy.to_str().unwrap(),
+                "--env-settings",
+                env.to_str().unwrap(),
+                "--noise",
+                "blocks-5cm",
+            ],
+        );
+        assert!(
+            st.status.success(),
+            "{}",
+            String::from_utf8_lossy(&st.stderr)
+        );
+        rewards(&o)[0]
+    };
+    let own = by_hand(
+        "ramp_offsets = true\n[controller]\nmax_offset_m = 0.01\n",
+        "same",
+    );
+    assert_eq!(own, rewards(&out)[0]);
+    // ... and without the run's bound and ramp the episode is another one.
+    let other = by_hand("ramp_offsets = false\n", "default");
+    assert_ne!(other, own);
+    // --run and --policy are exclusive.
+    let o = jumpctl()
+        .args(["eval", "--run"])
+        .arg(&run)
+        .args(["--policy", "feedforward"])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+}

@@ -28,14 +28,20 @@ pub(crate) enum Gains {
 #[derive(clap::Args, Debug)]
 pub(crate) struct EvalArgs {
     /// `feedforward` for the baseline, or the path of an exported policy (`policy.sacp`).
-    #[arg(long, default_value = "feedforward")]
+    #[arg(long, default_value = "feedforward", conflicts_with = "run")]
     policy: String,
-    /// Noise preset: ideal, blocks-5cm, blocks-10cm, front-block-6cm.
-    #[arg(long, default_value = "ideal")]
-    noise: String,
-    /// Joint gains.
-    #[arg(long, value_enum, default_value_t = Gains::High)]
-    gains: Gains,
+    /// A training run folder (`jumpctl train --out`): its `policy.sacp` on the environment of
+    /// its resolved `config.toml` (offset bound, ramping, scene, ...), and, unless given here,
+    /// its noise, gains and trajectory folder. The limit flags still come from here.
+    #[arg(long, conflicts_with = "env_settings")]
+    run: Option<PathBuf>,
+    /// Noise preset: ideal, blocks-5cm, blocks-10cm, front-block-6cm [default: ideal, or the
+    /// run's].
+    #[arg(long)]
+    noise: Option<String>,
+    /// Joint gains [default: high, or the run's].
+    #[arg(long, value_enum)]
+    gains: Option<Gains>,
     /// Motor limits of the controller: saturate, voltage, voltage-and-power.
     #[arg(long, default_value = "voltage-and-power")]
     limits: String,
@@ -51,9 +57,9 @@ pub(crate) struct EvalArgs {
     /// Worker threads.
     #[arg(long, default_value_t = 2)]
     threads: usize,
-    /// Folder of trajectory files.
-    #[arg(long, default_value = "assets/trajectories")]
-    trajectories: PathBuf,
+    /// Folder of trajectory files [default: assets/trajectories, or the run's].
+    #[arg(long)]
+    trajectories: Option<PathBuf>,
     /// Track non-converged trajectories whose constraint violation (max norm) is at most this.
     #[arg(long, default_value_t = jump_env::MAX_ACCEPTED_VIOLATION)]
     max_violation: f64,
@@ -88,17 +94,59 @@ fn parse_mode(s: &str) -> anyhow::Result<LimitMode> {
         .with_context(|| format!("unknown limit mode '{s}' (saturate, voltage, voltage-and-power)"))
 }
 
-pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
-    let noise: NoisePreset = args.noise.parse()?;
-    let mut controller = match args.gains {
-        Gains::High => ControllerSettings::high_gains(),
-        Gains::Low => ControllerSettings::low_gains(),
+/// What `--run` brings: the run's environment, noise name, gains and trajectory folder.
+struct RunDefaults {
+    env: EnvSettings,
+    noise: Option<String>,
+    gains: Option<Gains>,
+    trajectories: PathBuf,
+}
+
+fn run_defaults(dir: &std::path::Path) -> anyhow::Result<RunDefaults> {
+    let path = dir.join("config.toml");
+    let cfg = crate::commands::train::load_config(&path)
+        .with_context(|| format!("--run {}: reading the run's config", dir.display()))?;
+    let env = crate::commands::train::jump_env_settings(&cfg)
+        .with_context(|| format!("--run {}: the run's environment", path.display()))?;
+    let gains = match cfg.jump.gains.as_deref() {
+        Some("low") => Some(Gains::Low),
+        Some(_) => Some(Gains::High),
+        None => None,
     };
-    controller.limit_mode = parse_mode(&args.limits)?;
+    Ok(RunDefaults {
+        env,
+        noise: cfg.jump.noise.clone(),
+        gains,
+        trajectories: cfg.jump.trajectories.clone(),
+    })
+}
+
+pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
+    let from_run = args.run.as_deref().map(run_defaults).transpose()?;
+    let noise_name = args
+        .noise
+        .clone()
+        .or_else(|| from_run.as_ref().and_then(|r| r.noise.clone()))
+        .unwrap_or_else(|| "ideal".into());
+    let noise: NoisePreset = noise_name.parse()?;
+    let gains = args
+        .gains
+        .or_else(|| from_run.as_ref().and_then(|r| r.gains))
+        .unwrap_or(Gains::High);
+    let trajectories = args
+        .trajectories
+        .clone()
+        .or_else(|| from_run.as_ref().map(|r| r.trajectories.clone()))
+        .unwrap_or_else(|| PathBuf::from("assets/trajectories"));
+    let policy_path = match &args.run {
+        Some(dir) => dir.join(sac::POLICY_FILE).to_string_lossy().into_owned(),
+        None => args.policy.clone(),
+    };
     let plant_limits = args.plant_limits.as_deref().map(parse_mode).transpose()?;
-    let base = match &args.env_settings {
-        None => EnvSettings::default(),
-        Some(p) => {
+    let base = match (&args.env_settings, from_run) {
+        (_, Some(r)) => r.env,
+        (None, None) => EnvSettings::default(),
+        (Some(p), None) => {
             let text = std::fs::read_to_string(p)
                 .with_context(|| format!("reading --env-settings {}", p.display()))?;
             toml::from_str::<EnvSettings>(&text).with_context(|| {
@@ -106,7 +154,14 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
             })?
         }
     };
-    controller.motor = base.controller.motor;
+    // The gains and the limit mode come from the flags; everything else of the controller
+    // (offset bound, Cartesian gains, motor constants) from the base settings.
+    let mut controller = base.controller;
+    controller.joint = match gains {
+        Gains::High => ControllerSettings::high_gains().joint,
+        Gains::Low => ControllerSettings::low_gains().joint,
+    };
+    controller.limit_mode = parse_mode(&args.limits)?;
     let settings = EnvSettings {
         controller,
         noise: noise.settings(),
@@ -119,11 +174,11 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     };
     settings.validate()?;
     let robot = a1_model::Robot::a1();
-    let (refs, skipped) = load_library_skipping(&robot, &args.trajectories, args.max_violation)
+    let (refs, skipped) = load_library_skipping(&robot, &trajectories, args.max_violation)
         .with_context(|| {
             format!(
                 "loading the jump library from {} (run `jumpctl trajopt --all`)",
-                args.trajectories.display()
+                trajectories.display()
             )
         })?;
     for s in &skipped {
@@ -137,7 +192,7 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
             if !known.contains(want) {
                 anyhow::bail!(
                     "--reference {want}: not in {} (known: {})",
-                    args.trajectories.display(),
+                    trajectories.display(),
                     known.join(", ")
                 );
             }
@@ -147,11 +202,11 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
             .collect()
     };
     let policy;
-    let source: &dyn ActionSource = if args.policy == "feedforward" {
+    let source: &dyn ActionSource = if policy_path == "feedforward" {
         &FeedForward
     } else {
-        policy = sac::Policy::load(std::path::Path::new(&args.policy))
-            .with_context(|| format!("loading the policy {}", args.policy))?;
+        policy = sac::Policy::load(std::path::Path::new(&policy_path))
+            .with_context(|| format!("loading the policy {policy_path}"))?;
         &policy
     };
     let bar = ProgressBar::new(args.episodes as u64);
@@ -172,9 +227,9 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     let s = EvalSummary::of(&reports);
     println!(
         "policy {} | noise {} | gains {:?} | limits {} | plant {} | {} episodes over {} jumps, seeds {}..{}",
-        args.policy,
+        policy_path,
         noise.name(),
-        args.gains,
+        gains,
         args.limits,
         args.plant_limits.as_deref().unwrap_or("ideal motors"),
         s.episodes,
@@ -204,9 +259,9 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         PathBuf::from(
             format!(
                 "runs/eval-{}-{}-{:?}-seed{}",
-                args.policy.replace('/', "_"),
+                policy_path.replace('/', "_"),
                 noise.name(),
-                args.gains,
+                gains,
                 args.seed
             )
             .to_lowercase(),
@@ -258,7 +313,7 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
                 anyhow::bail!("episode {k}: the traced re-run differs from the evaluation");
             }
             let mut trace = trace.clone();
-            trace.meta.policy = args.policy.clone();
+            trace.meta.policy = policy_path.clone();
             trace.write(&dir, k)?;
         }
         println!(

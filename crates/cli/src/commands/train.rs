@@ -137,8 +137,10 @@ pub(crate) fn run(args: &TrainArgs) -> anyhow::Result<()> {
     }
 }
 
+/// The environment settings of a jump run: `[jump.env]` with the `noise`, `gains` and
+/// `model_overlay` of `[jump]` applied (what `jumpctl train` builds, and `jumpctl eval --run`).
 #[cfg(feature = "mujoco")]
-fn train_jump(cfg: &TrainConfig, out: &Path, resume: bool) -> anyhow::Result<()> {
+pub(crate) fn jump_env_settings(cfg: &TrainConfig) -> anyhow::Result<jump_env::EnvSettings> {
     let mut settings: jump_env::EnvSettings = serde_json::from_value(cfg.jump.env.clone())
         .context("[jump.env]: not valid environment settings")?;
     if let Some(n) = &cfg.jump.noise {
@@ -157,6 +159,12 @@ fn train_jump(cfg: &TrainConfig, out: &Path, resume: bool) -> anyhow::Result<()>
     if let Some(p) = &cfg.jump.model_overlay {
         settings = crate::commands::overlay::apply(&settings, p, cfg.jump.partial_overlay)?;
     }
+    Ok(settings)
+}
+
+#[cfg(feature = "mujoco")]
+fn train_jump(cfg: &TrainConfig, out: &Path, resume: bool) -> anyhow::Result<()> {
+    let settings = jump_env_settings(cfg)?;
     let robot = a1_model::Robot::a1();
     let (refs, skipped) =
         jump_env::load_library_skipping(&robot, &cfg.jump.trajectories, cfg.jump.max_violation)
