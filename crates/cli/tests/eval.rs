@@ -167,7 +167,7 @@ fn a_run_is_evaluated_on_its_own_environment() {
     std::fs::write(
         &cfg,
         "seed = 1\nenv = \"jump\"\n[jump]\nnoise = \"blocks-5cm\"\n[jump.env]\nramp_offsets = true\n\
-         [jump.env.controller]\nmax_offset_m = 0.01\n[sac]\nhidden_sizes = [16, 16]\n\
+         [jump.env.controller]\nmax_offset_m = 0.01\nlimit_mode = \"voltage\"\n[sac]\nhidden_sizes = [16, 16]\n\
          [train]\ntotal_steps = 60\neval_every_steps = 0\ncheckpoint_every_steps = 1000\n",
     )
     .unwrap();
@@ -192,6 +192,7 @@ fn a_run_is_evaluated_on_its_own_environment() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("noise blocks-5cm"), "{stdout}");
+    assert!(stdout.contains("limits voltage |"), "{stdout}");
     let m = largest_offset(&out.join("traces/episode_0.csv"));
     assert!(
         m > 0.0 && m <= 0.01 + 1e-12,
@@ -214,6 +215,8 @@ fn a_run_is_evaluated_on_its_own_environment() {
                 env.to_str().unwrap(),
                 "--noise",
                 "blocks-5cm",
+                "--limits",
+                "voltage",
             ],
         );
         assert!(

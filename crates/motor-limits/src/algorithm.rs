@@ -79,6 +79,18 @@ pub enum LimitMode {
     VoltageAndPower,
 }
 
+impl LimitMode {
+    /// The name used in configs and on the command line (`saturate`, `voltage`,
+    /// `voltage-and-power`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Saturate => "saturate",
+            Self::Voltage => "voltage",
+            Self::VoltageAndPower => "voltage-and-power",
+        }
+    }
+}
+
 /// What [`MotorModel::apply`] did, for logging and plots.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LimitReport {

@@ -311,3 +311,15 @@ fn huge_finite_inputs_stay_finite() {
     );
     assert!(r.is_ok());
 }
+
+#[test]
+fn limit_mode_names_are_the_config_spelling() {
+    for mode in [
+        LimitMode::Saturate,
+        LimitMode::Voltage,
+        LimitMode::VoltageAndPower,
+    ] {
+        let parsed: LimitMode = toml::Value::String(mode.name().into()).try_into().unwrap();
+        assert_eq!(parsed, mode);
+    }
+}

@@ -32,7 +32,8 @@ pub(crate) struct EvalArgs {
     policy: String,
     /// A training run folder (`jumpctl train --out`): its `policy.sacp` on the environment of
     /// its resolved `config.toml` (offset bound, ramping, scene, ...), and, unless given here,
-    /// its noise, gains and trajectory folder. The limit flags still come from here.
+    /// its noise, gains, controller limit mode and trajectory folder. The plant limits still
+    /// come from `--plant-limits`.
     #[arg(long, conflicts_with = "env_settings")]
     run: Option<PathBuf>,
     /// Noise preset: ideal, blocks-5cm, blocks-10cm, front-block-6cm [default: ideal, or the
@@ -42,9 +43,10 @@ pub(crate) struct EvalArgs {
     /// Joint gains [default: high, or the run's].
     #[arg(long, value_enum)]
     gains: Option<Gains>,
-    /// Motor limits of the controller: saturate, voltage, voltage-and-power.
-    #[arg(long, default_value = "voltage-and-power")]
-    limits: String,
+    /// Motor limits of the controller: saturate, voltage, voltage-and-power [default:
+    /// voltage-and-power, or the run's].
+    #[arg(long)]
+    limits: Option<String>,
     /// Make the simulated motors obey these limits as physics (e.g. voltage-and-power).
     #[arg(long)]
     plant_limits: Option<String>,
@@ -161,7 +163,11 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         Gains::High => ControllerSettings::high_gains().joint,
         Gains::Low => ControllerSettings::low_gains().joint,
     };
-    controller.limit_mode = parse_mode(&args.limits)?;
+    if let Some(l) = &args.limits {
+        controller.limit_mode = parse_mode(l)?;
+    } else if args.run.is_none() {
+        controller.limit_mode = LimitMode::VoltageAndPower;
+    }
     let settings = EnvSettings {
         controller,
         noise: noise.settings(),
@@ -230,7 +236,7 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         policy_path,
         noise.name(),
         gains,
-        args.limits,
+        controller.limit_mode.name(),
         args.plant_limits.as_deref().unwrap_or("ideal motors"),
         s.episodes,
         refs.len(),

@@ -1,1 +1,0 @@
-jumpctl plot training --run runs/results-flat06-b10-seed0 --label learned --metric eval --baseline feed-forward=runs/results/eval-ff-flat06-blocks-10cm-high --title 'Deterministic evaluations while training' --out docs/results/training-flat06-b10-eval.png

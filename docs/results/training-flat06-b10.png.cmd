@@ -1,1 +1,0 @@
-jumpctl plot training --run runs/results-flat06-b10-seed0 --label learned --baseline feed-forward=runs/results/eval-ff-flat06-blocks-10cm-high --title 'SAC on jump (0.6, 0) under 0-10 cm blocks, high gains' --out docs/results/training-flat06-b10.png
