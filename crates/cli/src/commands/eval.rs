@@ -131,6 +131,8 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         .or_else(|| from_run.as_ref().and_then(|r| r.noise.clone()))
         .unwrap_or_else(|| "ideal".into());
     let noise: NoisePreset = noise_name.parse()?;
+    // A run without `gains` in [jump] keeps the joint gains of its own [jump.env.controller].
+    let run_keeps_its_gains = from_run.as_ref().is_some_and(|r| r.gains.is_none());
     let gains = args
         .gains
         .or_else(|| from_run.as_ref().and_then(|r| r.gains))
@@ -159,15 +161,24 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     // The gains and the limit mode come from the flags; everything else of the controller
     // (offset bound, Cartesian gains, motor constants) from the base settings.
     let mut controller = base.controller;
-    controller.joint = match gains {
-        Gains::High => ControllerSettings::high_gains().joint,
-        Gains::Low => ControllerSettings::low_gains().joint,
-    };
+    if args.gains.is_some() || !run_keeps_its_gains {
+        controller.joint = match gains {
+            Gains::High => ControllerSettings::high_gains().joint,
+            Gains::Low => ControllerSettings::low_gains().joint,
+        };
+    }
     if let Some(l) = &args.limits {
         controller.limit_mode = parse_mode(l)?;
     } else if args.run.is_none() {
         controller.limit_mode = LimitMode::VoltageAndPower;
     }
+    let gains_label = if controller.joint == ControllerSettings::high_gains().joint {
+        "High".to_owned()
+    } else if controller.joint == ControllerSettings::low_gains().joint {
+        "Low".to_owned()
+    } else {
+        format!("{:?}", controller.joint)
+    };
     let settings = EnvSettings {
         controller,
         noise: noise.settings(),
@@ -232,10 +243,10 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let s = EvalSummary::of(&reports);
     println!(
-        "policy {} | noise {} | gains {:?} | limits {} | plant {} | {} episodes over {} jumps, seeds {}..{}",
+        "policy {} | noise {} | gains {} | limits {} | plant {} | {} episodes over {} jumps, seeds {}..{}",
         policy_path,
         noise.name(),
-        gains,
+        gains_label,
         controller.limit_mode.name(),
         args.plant_limits.as_deref().unwrap_or("ideal motors"),
         s.episodes,

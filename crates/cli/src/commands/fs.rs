@@ -37,7 +37,7 @@ pub(crate) fn git_revision() -> Option<String> {
     };
     let head = git(&["rev-parse", "HEAD"])?;
     // Tracked files changed since that commit: the run did not come from `head` alone.
-    let dirty = git(&["status", "--porcelain", "--untracked-files=no"])
-        .is_some_and(|s| !s.is_empty());
+    let dirty =
+        git(&["status", "--porcelain", "--untracked-files=no"]).is_some_and(|s| !s.is_empty());
     Some(if dirty { format!("{head}-dirty") } else { head })
 }
