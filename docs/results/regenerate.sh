@@ -28,8 +28,9 @@ mkdir -p $L
 for f in $(git ls-tree --name-only $REV assets/trajectories/ | grep '\.json$'); do
   git show $REV:$f > $L/$(basename $f)
 done
-# Steps each seed's one-hour run reached (its last checkpoint before the hour was up).
-STEPS_1H="0:230000 1:235000 2:230000"
+# Steps each seed's one-hour run reached: its last checkpoint before the hour was up (training
+# stops at exactly total_steps, so these reproduce those checkpoints).
+STEPS_1H="0:230035 1:235015 2:230020"
 B=$R/b10-1h
 if [ -z "${SKIP_EVAL:-}" ]; then
 
