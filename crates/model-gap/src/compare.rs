@@ -121,6 +121,15 @@ pub struct CompareSettings {
     pub max_sim_timestep_s: f64,
     /// Worker threads (windows are simulated in parallel).
     pub threads: usize,
+    /// How far before a window (s) its noise-only simulations start the "true" trajectory
+    /// (see [`Prepared::noise_window_costs`]). With a lead of at least the smoothing half-width,
+    /// the truth has settled into a physically consistent state (feet at their contact
+    /// equilibrium) by the window's start, and the start of the compared run is made exactly as
+    /// the log's: noisy rows around the start, the same smoother and its raw-row rule. The
+    /// floor then includes the smoother's bias at impacts and the transient an inconsistent
+    /// start excites. 0 starts the truth at the window's smoothed start and perturbs the
+    /// compared run by the smoother's residual noise (cheaper, but it misses both).
+    pub noise_floor_lead_s: f64,
 }
 
 impl Default for CompareSettings {
@@ -134,6 +143,7 @@ impl Default for CompareSettings {
             max_windows: 120,
             max_sim_timestep_s: 0.001,
             threads: 2,
+            noise_floor_lead_s: 0.0,
         }
     }
 }
@@ -176,6 +186,8 @@ pub struct Window {
     /// `smoothed_state`): their start carries the full sensor noise, not the smoother's
     /// reduced noise, and the noise-only simulations perturb them accordingly.
     pub raw_start: [bool; NUM_CHANNELS],
+    /// First row of the window's contiguous log segment (no time gap between it and `start`).
+    pub segment_start: usize,
 }
 
 /// The log prepared for comparison: windows, channel scales.
@@ -237,6 +249,12 @@ impl WindowResidual {
 
 /// Normalized residual used for the rest of a window after an instability.
 const UNSTABLE_PENALTY: f64 = 1.0e3;
+
+/// Rows of commands kept before a window for the delay line: the largest delay of the library
+/// (30 ms) plus margin.
+fn command_history_rows(dt_s: f64) -> usize {
+    ((0.04 / dt_s).ceil() as usize).max(2)
+}
 
 /// Weights of the quadratic Savitzky-Golay smoother (value at the centre) over `2m+1` points.
 fn sg_weights(m: usize) -> Vec<f64> {
@@ -438,6 +456,8 @@ impl Prepared {
             && ok(settings.sample_interval_s)
             && settings.smoothing_half_width_s.is_finite()
             && settings.smoothing_half_width_s >= 0.0
+            && settings.noise_floor_lead_s.is_finite()
+            && settings.noise_floor_lead_s >= 0.0
             && ok(settings.max_sim_timestep_s)
             && settings.holdout_every >= 2
             && settings.max_windows >= 2)
@@ -445,7 +465,8 @@ impl Prepared {
             return Err(Error::InvalidSetting {
                 field: "compare",
                 reason: "window_s, sample_interval_s, max_sim_timestep_s > 0, \
-                         smoothing_half_width_s >= 0, holdout_every >= 2, max_windows >= 2 required"
+                         smoothing_half_width_s >= 0, noise_floor_lead_s >= 0, holdout_every >= 2, \
+                         max_windows >= 2 required"
                     .into(),
             });
         }
@@ -461,9 +482,7 @@ impl Prepared {
         let sample_every = ((settings.sample_interval_s / dt).round() as usize).max(1);
         let m = ((settings.smoothing_half_width_s / dt).round() as usize).max(2);
         let steps = ((settings.window_s / dt).round() as usize).max(2);
-        // Commands kept before a window for the delay line: the largest delay of the library
-        // (30 ms) plus margin.
-        let history = ((0.04 / dt).ceil() as usize).max(2);
+        let history = command_history_rows(dt);
         let s = &log.samples;
         // Contiguous segments (no gap above 1.5 dt).
         let mut starts = Vec::new();
@@ -504,6 +523,7 @@ impl Prepared {
                         .map(|k| s[k].tau_cmd_nm)
                         .collect(),
                     raw_start,
+                    segment_start: seg_start,
                 }
             })
             .collect();
@@ -666,6 +686,31 @@ fn residual(
     r
 }
 
+/// A log row measured from a simulated state with white sensor noise of `sigma` per channel
+/// (the orientation by a small rotation about a random axis).
+fn noisy_sample(
+    st: &sim_mujoco::RobotState,
+    time_s: f64,
+    sigma: &[f64; NUM_CHANNELS],
+    g: &mut impl FnMut(f64) -> f64,
+) -> Sample {
+    let mut c = state_channels(st);
+    for (i, v) in c.iter_mut().enumerate() {
+        if !(27..30).contains(&i) {
+            *v += g(sigma[i]);
+        }
+    }
+    let dq = Vector3::new(g(sigma[27]), g(sigma[28]), g(sigma[29]));
+    let q = st.base_quat * UnitQuaternion::from_scaled_axis(dq);
+    let mut out = Sample::at_rest(time_s, [c[24], c[25], c[26]], [0.0; NUM_JOINTS]);
+    out.q_rad.copy_from_slice(&c[..12]);
+    out.qd_rad_s.copy_from_slice(&c[12..24]);
+    out.base_lin_vel_m_s.copy_from_slice(&c[30..33]);
+    out.base_ang_vel_rad_s.copy_from_slice(&c[33..36]);
+    out.base_quat_wxyz = [q.w, q.i, q.j, q.k];
+    out
+}
+
 fn state_channels(st: &sim_mujoco::RobotState) -> [f64; NUM_CHANNELS] {
     let mut c = [0.0; NUM_CHANNELS];
     c[..12].copy_from_slice(&st.q);
@@ -790,6 +835,12 @@ impl Prepared {
         let sg_var =
             3.0 * (3.0 * m * m + 3.0 * m - 1.0) / ((2.0 * m + 1.0) * (4.0 * m * m + 4.0 * m - 3.0));
         let sg_sd = sg_var.sqrt();
+        let lead = if self.settings.noise_floor_lead_s > 0.0 {
+            ((self.settings.noise_floor_lead_s / self.dt_s).round() as usize).max(m as usize)
+        } else {
+            0
+        };
+        let history = command_history_rows(self.dt_s);
         let run = |wi: usize| -> Result<Vec<[f64; NUM_CHANNELS]>> {
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ (wi as u64 * 7919));
             let mut g = |s: f64| -> f64 {
@@ -799,6 +850,57 @@ impl Prepared {
             let w = &self.windows[wi];
             let s = &self.log.samples;
             let n = &self.noise_sigma;
+            let hw = self.smoothing_half_width;
+            // The truth starts `lead` rows early, from the smoothed state there, if the
+            // segment has the rows for it (else the cheaper scheme below).
+            let t0 = w
+                .start
+                .checked_sub(lead)
+                .filter(|&t0| lead >= hw && t0 >= w.segment_start + hw && t0 + hw < s.len());
+            if let Some(t0) = t0 {
+                let (truth_init, _) = smoothed_state(s, t0, hw, n);
+                let past: Vec<[f64; NUM_JOINTS]> = (t0.saturating_sub(history).max(w.segment_start)
+                    ..t0)
+                    .map(|k| s[k].tau_cmd_nm)
+                    .collect();
+                let mut a = plant.sim()?;
+                a.reset(&truth_init, &past)?;
+                // Noisy rows of the truth, from row t0 to the window's end.
+                let mut rows = Vec::with_capacity(lead + w.steps + 1);
+                rows.push(noisy_sample(a.state(), s[t0].time_s, n, &mut g));
+                let mut ticks = 0;
+                for k in t0..w.start + w.steps {
+                    if a.tick(&s[k].tau_cmd_nm).is_err() {
+                        break;
+                    }
+                    ticks += 1;
+                    rows.push(noisy_sample(a.state(), s[k + 1].time_s, n, &mut g));
+                }
+                let at = w.start - t0;
+                if ticks >= lead + hw {
+                    let (init, _) = smoothed_state(&rows, at, hw, n);
+                    let mut b = plant.sim()?;
+                    b.reset(&init, &w.past_commands)?;
+                    let mut out = Vec::with_capacity(w.steps / self.sample_every + 1);
+                    for k in 0..w.steps.min(ticks - lead) {
+                        if b.tick(&s[w.start + k].tau_cmd_nm).is_err() {
+                            break;
+                        }
+                        if (k + 1) % self.sample_every != 0 {
+                            continue;
+                        }
+                        let meas = &rows[at + k + 1];
+                        out.push(residual(
+                            b.state(),
+                            &channels(meas),
+                            &quat(meas),
+                            &self.scale,
+                        ));
+                    }
+                    return Ok(out);
+                }
+                // The truth itself went unstable before the window: the cheaper scheme.
+            }
             let mut a = plant.sim()?;
             a.reset(&w.init, &w.past_commands)?;
             let mut init = w.init.clone();

@@ -57,6 +57,11 @@ pub struct LocalizedTest {
     pub excess_held_out: f64,
     /// Sum of the noise means of all windows.
     pub noise_total: f64,
+    /// Standard deviation of the held-out windows' summed noise-only cost (each window's
+    /// variance 2 mean^2 / dof): how much the held-out cost of a perfect model varies with the
+    /// noise alone.
+    #[serde(default)]
+    pub held_out_noise_sd: f64,
 }
 
 impl LocalizedTest {
@@ -133,6 +138,11 @@ pub fn localized_test(
         excess: 0.0,
         excess_held_out: 0.0,
         noise_total: mean.iter().sum(),
+        held_out_noise_sd: (0..n)
+            .filter(|&i| held_out[i])
+            .map(|i| 2.0 * mean[i] * mean[i] / k[i])
+            .sum::<f64>()
+            .sqrt(),
     };
     for i in 0..n {
         let threshold = f_quantile(k[i], reps * k[i], 1.0 - tail);

@@ -112,11 +112,21 @@ fn power_20_percent_below_what_the_controller_believes() {
     common::assert_nothing_or_right_name(&a, EffectKind::PowerLimit, 1032.0);
 }
 
-/// Jumps with sensor noise only (1 kHz): nothing is named.
+/// Jumps with sensor noise only (1 kHz): nothing is named. Seeds 3 and 4 named foot friction
+/// (0.845, 0.781) before `GapSettings::min_gain_over_noise_sd`; seeds 6 and 10 reported an
+/// "unexplained residual" from two landing-hold windows before `min_localized_excess` 0.5.
+/// Measured in session 8 on seeds 3-12 of the 0.5 m jump: 9 of 10 say nothing, seed 9 still
+/// reports an unexplained residual (see the README), none names an effect.
 #[test]
 #[ignore = "slow: run with --ignored (see the file's doc)"]
 fn noise_only_jumps_report_no_significant_effect() {
-    for (trajectory, seed) in [("jump_x0.50_z0.00", 3), ("jump_x0.60_z0.00", 41)] {
+    for (trajectory, seed) in [
+        ("jump_x0.50_z0.00", 3),
+        ("jump_x0.50_z0.00", 4),
+        ("jump_x0.50_z0.00", 6),
+        ("jump_x0.50_z0.00", 10),
+        ("jump_x0.60_z0.00", 41),
+    ] {
         let a = common::run_jump(trajectory, "", &settings(seed, LimitMode::Saturate));
         assert_eq!(
             a.outcome,
@@ -172,9 +182,9 @@ fn sagging_battery_19_volts_on_three_jumps() {
 }
 
 /// A supply limited to 1000 W (the A1's battery gives 1290 W; the controller believes that),
-/// on a log of three 0.8 m jumps: the criteria in full. **Fails** (session 5): the
-/// limit changes the push-off too little (gap 1.78x the noise floor, no window significant on
-/// its own, the fitted 932 W removes 25 % of the gap); kept as the open must-hold.
+/// on a log of three 0.8 m jumps: the criteria in full. Failed in session 5 (gap 1.78x
+/// the noise floor on that library); passes on the session-6 library (session 8: the gap is
+/// 21x the floor, fitted 988 W, 98.4 % of the held-out gap removed).
 #[test]
 #[ignore = "slow: run with --ignored (see the file's doc)"]
 fn supply_limited_to_1000_watts_on_three_jumps() {

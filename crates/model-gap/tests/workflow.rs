@@ -139,3 +139,45 @@ fn ten_seconds_at_1_khz_with_the_full_library_take_under_two_minutes() {
     assert!(named.contains(&EffectKind::JointFriction), "{named:?}");
     assert!(named.contains(&EffectKind::Payload), "{named:?}");
 }
+
+/// The opt-in noise floor that starts the "true" trajectory before each window and rebuilds the
+/// start state with the log's own smoother (`compare.noise_floor_lead_s`): on a smooth
+/// noise-only sweep it estimates the same floor as the default scheme, to within a factor of
+/// two, and a negative lead is refused by name.
+#[test]
+fn the_lead_noise_floor_agrees_with_the_default_on_a_smooth_sweep() {
+    let log = model_gap::record(
+        &model_gap::RecordSettings {
+            duration_s: 1.5,
+            seed: 4,
+            ..Default::default()
+        },
+        &Effects::nominal(),
+    )
+    .unwrap();
+    let scene = sim_mujoco::SceneSettings::default();
+    let floor = |lead: f64| {
+        let settings = model_gap::compare::CompareSettings {
+            noise_floor_lead_s: lead,
+            ..Default::default()
+        };
+        let prep = model_gap::compare::Prepared::new(&log, &settings).unwrap();
+        let plant = prep.plant(&scene, &Effects::nominal()).unwrap();
+        prep.noise_floor_cost(&plant, 9).unwrap()
+    };
+    let (default, lead) = (floor(0.0), floor(0.03));
+    assert!(default > 0.0 && lead.is_finite());
+    let ratio = lead / default;
+    assert!(
+        (0.5..2.0).contains(&ratio),
+        "lead {lead} vs default {default}"
+    );
+    let bad = model_gap::compare::CompareSettings {
+        noise_floor_lead_s: -0.01,
+        ..Default::default()
+    };
+    let err = model_gap::compare::Prepared::new(&log, &bad)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("noise_floor_lead_s"), "{err}");
+}
