@@ -12,13 +12,17 @@ use crate::noise::NoiseSettings;
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct LandingSettings {
-    /// Stiffness (N m/rad). Default 200; the lab's code uses 5.
+    /// Stiffness (N m/rad). Default 100; the lab's code uses 5.
     pub kp_nm_per_rad: f64,
-    /// Damping (N m s/rad). Default 10; the lab's code uses 1. Chosen with the 13-jump library
-    /// under ideal conditions (jump-env's README): the earlier 100 / 2 let the robot bounce
-    /// off the stiff floor (a few cm of travel per bounce); 100/5, 150/8, 200/10 and 300/10
-    /// gave library means without (0.7, 0.4) of 92.4, 93.5, 94.2 and 90.3, the lab's 5 / 1
-    /// lets the platform landings sag (25-40).
+    /// Damping (N m s/rad). Default 4; the lab's code uses 1. The damping is applied
+    /// explicitly at the 1 kHz control rate, so it must stay below about 2 I / dt for the
+    /// lightest joint inertia I it acts on: an unloaded calf in the air. Session 6's 200 / 10
+    /// broke that: the rear calves oscillated at 500 Hz through the whole hold (447 zigzags of
+    /// more than 1 rad/s in 501 ticks after a 0.5 m jump, ±40 N m) and the feet skittered
+    /// 3-7 cm over the ground. Kd 4 leaves one. With Kd at most 5 the stiffness must stay low
+    /// for the body's bounce to be damped; over the 13-jump library (ideal, one episode each,
+    /// high gains) 100 / 4 landed 12 within 5 cm (200 / 10: 10; 200 / 4: 5; 120 / 5: 11;
+    /// 80 / 3: 12), mean reward 91.4 (200 / 10: 93.0). See jump-env's README.
     pub kd_nm_s_per_rad: f64,
     /// How long the landing controller holds the robot before the reward is taken (s).
     pub settle_s: f64,
@@ -27,8 +31,8 @@ pub struct LandingSettings {
 impl Default for LandingSettings {
     fn default() -> Self {
         Self {
-            kp_nm_per_rad: 200.0,
-            kd_nm_s_per_rad: 10.0,
+            kp_nm_per_rad: 100.0,
+            kd_nm_s_per_rad: 4.0,
             settle_s: 0.5,
         }
     }

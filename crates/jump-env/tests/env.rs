@@ -40,7 +40,7 @@ fn the_controller_holds_the_standing_pose() {
     let report = env.last_report().unwrap().clone();
     assert_eq!(steps, 50, "1 s of contact at 50 Hz");
     assert!(!report.unstable);
-    // The reward is taken after the landing controller (Kp 200) has held the pose for 0.5 s:
+    // The reward is taken after the landing controller (Kp 100) has held the pose for 0.5 s:
     // the trunk sags about 1.5 cm under its weight below the kinematic standing height.
     assert!(report.landing_error_m < 0.02, "{report:?}");
     assert!(report.success, "{report:?}");
@@ -293,6 +293,54 @@ fn a_trace_records_every_tick_with_its_phase_and_limits() {
             .unwrap();
     assert_eq!(meta.limits.battery_voltage_v, 21.5);
     assert_eq!(meta.reference, trace.meta.reference);
+}
+
+/// The landing hold's explicit joint damping is stable at the 1 kHz control rate: no joint speed
+/// zigzags tick by tick (each step more than 1 rad/s, the sign alternating) through the hold.
+/// With session 6's 200 / 10 the rear calves did so on 447 of the 501 ticks after this jump.
+#[test]
+fn the_landing_hold_does_not_oscillate_at_the_control_rate() {
+    let file = std::path::Path::new("../../assets/trajectories/jump_x0.50_z0.00.json");
+    let count = |landing: jump_env::LandingSettings| {
+        let settings = EnvSettings {
+            landing,
+            ..EnvSettings::default()
+        };
+        let refs = jump_env::load_library(&Robot::a1(), file, 1e-5).unwrap();
+        let mut env = JumpEnv::new(settings, refs).unwrap();
+        env.set_record_trace(true);
+        jump_env::run_episode(&mut env, &jump_env::FeedForward, 0).unwrap();
+        let trace = env.last_trace().unwrap();
+        let hold: Vec<_> = trace
+            .rows
+            .iter()
+            .filter(|r| r.phase == jump_env::TracePhase::Landing)
+            .collect();
+        assert!(hold.len() > 400, "{} landing ticks", hold.len());
+        let mut zigzags = 0;
+        for w in hold.windows(3) {
+            for j in 0..12 {
+                let a = w[1].qdot_rad_s[j] - w[0].qdot_rad_s[j];
+                let b = w[2].qdot_rad_s[j] - w[1].qdot_rad_s[j];
+                if a * b < 0.0 && a.abs() > 1.0 && b.abs() > 1.0 {
+                    zigzags += 1;
+                }
+            }
+        }
+        zigzags
+    };
+    let default = count(jump_env::LandingSettings::default());
+    assert!(
+        default <= 10,
+        "{default} zigzags with the default landing gains"
+    );
+    // The check can fail: the old gains oscillate.
+    let old = count(jump_env::LandingSettings {
+        kp_nm_per_rad: 200.0,
+        kd_nm_s_per_rad: 10.0,
+        ..jump_env::LandingSettings::default()
+    });
+    assert!(old > 200, "{old} zigzags with 200 / 10");
 }
 
 #[test]

@@ -37,10 +37,6 @@ pub struct GapSettings {
     pub localized_alpha: f64,
     /// The significant windows' excess over their noise floors must also amount to this
     /// fraction of the noise floor of all windows (a size bar next to the statistical one).
-    /// 0.5 since session 8 (was 0.1): on noise-only jumps two landing-hold windows at 4-6x
-    /// their floors (the start-state smoother's bias there, not an effect) made up 0.2 of it
-    /// and were reported as an unexplained residual; a real localized fault (a voltage limit
-    /// binding in one push-off, 200x its floor) is far above either bar.
     pub min_localized_excess: f64,
     /// At least this many windows must be significant: a single one is most often a chaotic
     /// contact event whose noise-only cost is heavier-tailed than the test's model (measured: a
@@ -71,9 +67,12 @@ pub struct GapSettings {
     pub min_gain_over_noise: f64,
     /// Below the global bar, the first effect's held-out gain must also exceed the nuisance by
     /// this many standard deviations of the held-out noise-only cost
-    /// ([`LocalizedTest::held_out_noise_sd`]). The best of the library, picked by its held-out
-    /// cost, gains something by luck alone; on noise-only jumps that luck reached 0.85-1.04
-    /// standard deviations (measured, 8 seeds: foot friction was named twice without this bar).
+    /// ([`LocalizedTest::held_out_noise_sd`]): the best of the library, picked by its held-out
+    /// cost, gains something by luck alone. Default 0 (off). Measured in session 8: with
+    /// jump-env's old oscillating landing hold, foot friction fitted to noise-only jumps gained
+    /// 0.85-1.04 of them and was named; with the stable hold noise-only jumps gain nothing,
+    /// while the realistic 1000 W power limit gains 0.56-0.90 beyond the nuisance, so a bar of
+    /// 1-2 would now only hide it.
     pub min_gain_over_noise_sd: f64,
     /// No further effect is tried once the held-out cost is below this multiple of the floor.
     pub stop_below_noise_ratio: f64,
@@ -105,7 +104,7 @@ impl Default for GapSettings {
             max_effects: 2,
             min_gap_over_noise: 3.0,
             localized_alpha: 0.01,
-            min_localized_excess: 0.5,
+            min_localized_excess: 0.1,
             min_significant_windows: 2,
             min_explained_fraction: 0.5,
             in_sample_min_ratio: 30.0,
@@ -114,7 +113,7 @@ impl Default for GapSettings {
             in_sample_max_held_out_loss: 0.05,
             min_gain_per_parameter: 0.5,
             min_gain_over_noise: 0.5,
-            min_gain_over_noise_sd: 2.0,
+            min_gain_over_noise_sd: 0.0,
             stop_below_noise_ratio: 1.5,
             max_final_over_noise: 6.0,
             noise_floor_realizations: 4,

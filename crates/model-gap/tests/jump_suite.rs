@@ -112,11 +112,11 @@ fn power_20_percent_below_what_the_controller_believes() {
     common::assert_nothing_or_right_name(&a, EffectKind::PowerLimit, 1032.0);
 }
 
-/// Jumps with sensor noise only (1 kHz): nothing is named. Seeds 3 and 4 named foot friction
-/// (0.845, 0.781) before `GapSettings::min_gain_over_noise_sd`; seeds 6 and 10 reported an
-/// "unexplained residual" from two landing-hold windows before `min_localized_excess` 0.5.
-/// Measured in session 8 on seeds 3-12 of the 0.5 m jump: 9 of 10 say nothing, seed 9 still
-/// reports an unexplained residual (see the README), none names an effect.
+/// Jumps with sensor noise only (1 kHz): nothing is named. With session 6's landing hold
+/// (jump-env's PD 200 / 10, which oscillated at 500 Hz) seeds 3 and 4 named foot friction
+/// (0.845, 0.781) and seeds 6, 9 and 10 reported an unexplained residual. With the stable hold
+/// (100 / 4, session 8) seeds 3-12 of the 0.5 m jump all say nothing (best candidate's held-out
+/// gain 0-81 against a nuisance of 0-1256).
 #[test]
 #[ignore = "slow: run with --ignored (see the file's doc)"]
 fn noise_only_jumps_report_no_significant_effect() {
@@ -182,9 +182,12 @@ fn sagging_battery_19_volts_on_three_jumps() {
 }
 
 /// A supply limited to 1000 W (the A1's battery gives 1290 W; the controller believes that),
-/// on a log of three 0.8 m jumps: the criteria in full. Failed in session 5 (gap 1.78x
-/// the noise floor on that library); passes on the session-6 library (session 8: the gap is
-/// 21x the floor, fitted 988 W, 98.4 % of the held-out gap removed).
+/// on a log of three 0.8 m jumps: the criteria in full. **Fails** the 70 % part
+/// (session 8): power-limit is named first at 1008.0 W (CI 965-1051), but the held-out gap
+/// above the noise floor shrinks by 50.9 % only; 68.3 % of the part above the nuisance that
+/// noise-only jumps show too (nominal 1.2-1.8x the floor with nothing hidden). With session 6's
+/// oscillating landing hold it passed (988 W, 98.4 %): the oscillation drew power, so the limit
+/// clipped it in every landing window. Kept as the open must-hold.
 #[test]
 #[ignore = "slow: run with --ignored (see the file's doc)"]
 fn supply_limited_to_1000_watts_on_three_jumps() {
