@@ -158,6 +158,57 @@ fn largest_offset(trace_csv: &Path) -> f64 {
     m
 }
 
+/// A run whose config names no `gains` but sets its own joint gains in
+/// `[jump.env.controller.joint]` is evaluated with those gains (the label prints them), and
+/// `--gains` still overrides them.
+#[test]
+fn a_run_keeps_its_own_joint_gains_unless_told_otherwise() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("own-gains.toml");
+    std::fs::write(
+        &cfg,
+        "seed = 2\nenv = \"jump\"\n[jump]\nnoise = \"ideal\"\n\
+         [jump.env.controller.joint]\nkp_nm_per_rad = 200.0\nkd_nm_s_per_rad = 2.5\n\
+         [sac]\nhidden_sizes = [16, 16]\n\
+         [train]\ntotal_steps = 30\neval_every_steps = 0\ncheckpoint_every_steps = 1000\n",
+    )
+    .unwrap();
+    let run = dir.path().join("run");
+    let o = jumpctl()
+        .args(["train", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&run)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let eval_run = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let o = jumpctl()
+            .args(["eval", "--run"])
+            .arg(&run)
+            .args(["--reference", "jump_x0.60_z0.00", "--episodes", "1"])
+            .args(["--threads", "1", "--out"])
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        (
+            String::from_utf8_lossy(&o.stdout).into_owned(),
+            rewards(&out)[0],
+        )
+    };
+    let (own, own_reward) = eval_run("own", &[]);
+    assert!(
+        own.contains("kp_nm_per_rad: 200.0") && own.contains("kd_nm_s_per_rad: 2.5"),
+        "{own}"
+    );
+    let (low, low_reward) = eval_run("low", &["--gains", "low"]);
+    assert!(low.contains("gains Low"), "{low}");
+    assert_ne!(own_reward, low_reward);
+}
+
 #[test]
 fn a_run_is_evaluated_on_its_own_environment() {
     let dir = tempfile::tempdir().unwrap();
