@@ -122,7 +122,11 @@ impl Nlp for Transcription {
         Transcription::hessian_pattern(self)
     }
     fn hessian_values(&self, x: &[f64], y: &[f64], obj_factor: f64) -> Vec<f64> {
+        use rayon::prelude::*;
+        // The knots' blocks are independent (each its own dual-number evaluation): in parallel,
+        // collected in knot order, so the values are the same on any number of threads.
         let blocks: Vec<nalgebra::DMatrix<f64>> = (0..self.knots.len())
+            .into_par_iter()
             .map(|k| self.lagrangian_block(k, x, y, true) + self.cost_block(k) * (obj_factor - 1.0))
             .collect();
         self.values_from_blocks(&blocks)

@@ -508,37 +508,42 @@ impl Transcription {
         reg: f64,
         mode: HessianApproximation,
     ) -> Vec<DMatrix<f64>> {
-        let mut out = Vec::with_capacity(self.knots.len());
-        for (k, knot) in self.knots.iter().enumerate() {
-            let nl = knot.len();
-            let hb = match mode {
-                HessianApproximation::ProjectedLagrangian => {
-                    project_psd(self.lagrangian_block(k, x, y, true), reg)
-                }
-                HessianApproximation::ProjectedStates | HessianApproximation::PartitionedBfgs => {
-                    // project the (q, qd) block alone; the cost Hessian is diagonal and PSD
-                    let full = self.lagrangian_block(k, x, y, false);
-                    let mut hb = self.cost_block(k);
-                    let qv = project_psd(full.view((0, 0), (2 * NQ, 2 * NQ)).into_owned(), 0.0);
-                    let cost_qv = hb.view((0, 0), (2 * NQ, 2 * NQ)).into_owned();
-                    hb.view_mut((0, 0), (2 * NQ, 2 * NQ))
-                        .copy_from(&(qv + cost_qv));
-                    for i in 0..nl {
-                        hb[(i, i)] += reg;
+        use rayon::prelude::*;
+        // Independent per knot: in parallel, collected in knot order (the same values on any
+        // number of threads).
+        self.knots
+            .par_iter()
+            .enumerate()
+            .map(|(k, knot)| {
+                let nl = knot.len();
+                match mode {
+                    HessianApproximation::ProjectedLagrangian => {
+                        project_psd(self.lagrangian_block(k, x, y, true), reg)
                     }
-                    hb
-                }
-                HessianApproximation::CostOnly => {
-                    let mut hb = self.cost_block(k);
-                    for i in 0..nl {
-                        hb[(i, i)] += reg;
+                    HessianApproximation::ProjectedStates
+                    | HessianApproximation::PartitionedBfgs => {
+                        // project the (q, qd) block alone; the cost Hessian is diagonal and PSD
+                        let full = self.lagrangian_block(k, x, y, false);
+                        let mut hb = self.cost_block(k);
+                        let qv = project_psd(full.view((0, 0), (2 * NQ, 2 * NQ)).into_owned(), 0.0);
+                        let cost_qv = hb.view((0, 0), (2 * NQ, 2 * NQ)).into_owned();
+                        hb.view_mut((0, 0), (2 * NQ, 2 * NQ))
+                            .copy_from(&(qv + cost_qv));
+                        for i in 0..nl {
+                            hb[(i, i)] += reg;
+                        }
+                        hb
                     }
-                    hb
+                    HessianApproximation::CostOnly => {
+                        let mut hb = self.cost_block(k);
+                        for i in 0..nl {
+                            hb[(i, i)] += reg;
+                        }
+                        hb
+                    }
                 }
-            };
-            out.push(hb);
-        }
-        out
+            })
+            .collect()
     }
 
     /// Upper triangles of the knot blocks in [`Self::hessian_pattern`] order.
