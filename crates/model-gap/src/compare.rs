@@ -369,7 +369,10 @@ fn estimate_noise(samples: &[Sample]) -> [f64; NUM_CHANNELS] {
         .collect();
     for w in samples.windows(3) {
         let (a, b, c) = (channels(&w[0]), channels(&w[1]), channels(&w[2]));
-        for ch in 0..NUM_CHANNELS {
+        // `channels` holds the orientation as zeros (27..30); it is estimated below. (Until
+        // session 8 those zeros were pushed too: half of each orientation list was 0, and the
+        // median, i.e. the estimate, came out near 1e-7 rad instead of the sensor's 1e-3.)
+        for ch in (0..NUM_CHANNELS).filter(|c| !(27..30).contains(c)) {
             d2[ch].push((a[ch] - 2.0 * b[ch] + c[ch]).abs());
         }
         // Orientation: rotation between neighbours, second difference of the rotation vector.
@@ -995,5 +998,35 @@ mod tests {
         let sigma = estimate_noise(&samples);
         assert!((sigma[3] - 0.01).abs() < 0.001, "{}", sigma[3]);
         assert!(sigma[4] < 1e-9);
+    }
+
+    /// White orientation noise (a small rotation about a random axis, 2e-3 rad per axis) on a
+    /// slowly turning trunk is estimated per axis within 10 %.
+    #[test]
+    fn noise_estimate_recovers_orientation_noise() {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, Normal};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
+        let n = Normal::new(0.0, 2.0e-3).unwrap();
+        let samples: Vec<Sample> = (0..4000)
+            .map(|k| {
+                let t = k as f64 * 0.001;
+                let mut s = Sample::at_rest(t, [0.0, 0.0, 0.27], [0.0; NUM_JOINTS]);
+                let truth = UnitQuaternion::from_euler_angles(0.1 * t.sin(), 0.3 * t, 0.0);
+                let d = Vector3::new(n.sample(&mut rng), n.sample(&mut rng), n.sample(&mut rng));
+                let q = truth * UnitQuaternion::from_scaled_axis(d);
+                s.base_quat_wxyz = [q.w, q.i, q.j, q.k];
+                s
+            })
+            .collect();
+        let sigma = estimate_noise(&samples);
+        for c in 27..30 {
+            assert!(
+                (sigma[c] - 2.0e-3).abs() < 2.0e-4,
+                "axis {}: {}",
+                c - 27,
+                sigma[c]
+            );
+        }
     }
 }

@@ -183,9 +183,9 @@ fn sagging_battery_19_volts_on_three_jumps() {
 
 /// A supply limited to 1000 W (the A1's battery gives 1290 W; the controller believes that),
 /// on a log of three 0.8 m jumps: the criteria in full. **Fails** the 70 % part
-/// (session 8): power-limit is named first at 1008.0 W (CI 965-1051), but the held-out gap
-/// above the noise floor shrinks by 50.9 % only; 68.3 % of the part above the nuisance that
-/// noise-only jumps show too (nominal 1.2-1.8x the floor with nothing hidden). With session 6's
+/// (session 8): power-limit is named first at 1008.0 W (CI 976-1040), but the held-out gap
+/// above the noise floor shrinks by 51.0 % only: noise-only jumps show a nuisance too (nominal
+/// 1.2-1.7x the floor with nothing hidden). With session 6's
 /// oscillating landing hold it passed (988 W, 98.4 %): the oscillation drew power, so the limit
 /// clipped it in every landing window. Kept as the open must-hold.
 #[test]
