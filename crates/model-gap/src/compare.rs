@@ -1020,13 +1020,8 @@ mod tests {
             })
             .collect();
         let sigma = estimate_noise(&samples);
-        for c in 27..30 {
-            assert!(
-                (sigma[c] - 2.0e-3).abs() < 2.0e-4,
-                "axis {}: {}",
-                c - 27,
-                sigma[c]
-            );
+        for (axis, s) in sigma[27..30].iter().enumerate() {
+            assert!((s - 2.0e-3).abs() < 2.0e-4, "axis {axis}: {s}");
         }
     }
 }
