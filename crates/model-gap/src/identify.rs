@@ -68,11 +68,10 @@ pub struct GapSettings {
     /// Below the global bar, the first effect's held-out gain must also exceed the nuisance by
     /// this many standard deviations of the held-out noise-only cost
     /// ([`LocalizedTest::held_out_noise_sd`]): the best of the library, picked by its held-out
-    /// cost, gains something by luck alone. Default 0 (off). Measured in session 8: with
-    /// jump-env's old oscillating landing hold, foot friction fitted to noise-only jumps gained
-    /// 0.85-1.04 of them and was named; with the stable hold noise-only jumps gain nothing,
-    /// while the realistic 1000 W power limit gains 0.56-0.90 beyond the nuisance, so a bar of
-    /// 1-2 would now only hide it.
+    /// cost, gains something by luck alone. Default 2. Measured in session 8 without it: foot
+    /// friction was named on noise-only jumps (jump-env's old oscillating landing hold) at
+    /// 0.85-1.04 of them, and motor strength 0.995 on a damped sweep already corrected for its
+    /// damping (`jumpctl gap --model-overlay`) at 1.19.
     pub min_gain_over_noise_sd: f64,
     /// No further effect is tried once the held-out cost is below this multiple of the floor.
     pub stop_below_noise_ratio: f64,
@@ -113,7 +112,7 @@ impl Default for GapSettings {
             in_sample_max_held_out_loss: 0.05,
             min_gain_per_parameter: 0.5,
             min_gain_over_noise: 0.5,
-            min_gain_over_noise_sd: 0.0,
+            min_gain_over_noise_sd: 2.0,
             stop_below_noise_ratio: 1.5,
             max_final_over_noise: 6.0,
             noise_floor_realizations: 4,

@@ -90,7 +90,7 @@ fn power_20_percent_below_on_one_jump() {
 }
 
 /// The same on two jumps, started 50 ms apart relative to the window grid. Either nothing or
-/// the power limit (within 20 %) is named (see the README for the measured outcome).
+/// the power limit (within 20 %) is named (session 8: nothing; 1035 W without the gain bar).
 #[test]
 #[ignore = "slow: run with --ignored (see the file's doc)"]
 fn power_20_percent_below_what_the_controller_believes() {
@@ -182,12 +182,13 @@ fn sagging_battery_19_volts_on_three_jumps() {
 }
 
 /// A supply limited to 1000 W (the A1's battery gives 1290 W; the controller believes that),
-/// on a log of three 0.8 m jumps: the issue's criteria in full. **Fails** the 70 % part
-/// (session 8): power-limit is named first at 1008.0 W (CI 976-1040), but the held-out gap
-/// above the noise floor shrinks by 51.0 % only: noise-only jumps show a nuisance too (nominal
-/// 1.2-1.7x the floor with nothing hidden). With session 6's
-/// oscillating landing hold it passed (988 W, 98.4 %): the oscillation drew power, so the limit
-/// clipped it in every landing window. Kept as the open must-hold.
+/// on a log of three 0.8 m jumps: the issue's criteria in full. **Fails** (session 8): the gap
+/// is 1.47x the noise floor and the best candidate, power-limit at 1008.0 W, gains less than
+/// `GapSettings::min_gain_over_noise_sd` standard deviations: "no significant effect". Named
+/// without that bar it removes 51.0 % of the held-out gap (the issue asks 70 %): noise-only jumps
+/// show a nuisance too (0.9-1.7x the floor with nothing hidden). With session 6's oscillating
+/// landing hold it passed (988 W, 98.4 %): the oscillation drew power, so the limit clipped it in
+/// every landing window. Kept as the open must-hold.
 #[test]
 #[ignore = "slow: run with --ignored (see the file's doc)"]
 fn supply_limited_to_1000_watts_on_three_jumps() {
