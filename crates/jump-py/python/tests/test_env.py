@@ -64,7 +64,7 @@ def test_settings_presets_and_modes_reach_the_rust_env():
     assert s["noise"]["max_block_height_m"] == 0.10
     assert s["controller"]["limit_mode"] == "saturate"
     assert s["plant_limits"] == "voltage"
-    assert s["landing"]["settle_s"] == 0.1 and s["landing"]["kp_nm_per_rad"] == 200.0
+    assert s["landing"]["settle_s"] == 0.1 and s["landing"]["kp_nm_per_rad"] == 100.0
     assert s["reward_weight"] == 50.0
     env.reset(seed=0)
     done = False
