@@ -30,6 +30,19 @@ fn eval(out: &Path, extra: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
+/// Trains the run of `config` into `run` (a tiny one: the tests' configs set a few steps).
+fn train(config: &Path, run: &Path) -> std::path::PathBuf {
+    let o = jumpctl()
+        .args(["train", "--config"])
+        .arg(config)
+        .arg("--out")
+        .arg(run)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    run.to_path_buf()
+}
+
 fn rewards(out: &Path) -> Vec<f64> {
     let text = std::fs::read_to_string(out.join("episodes.csv")).unwrap();
     text.lines()
@@ -173,15 +186,7 @@ fn a_run_keeps_its_own_joint_gains_unless_told_otherwise() {
          [train]\ntotal_steps = 30\neval_every_steps = 0\ncheckpoint_every_steps = 1000\n",
     )
     .unwrap();
-    let run = dir.path().join("run");
-    let o = jumpctl()
-        .args(["train", "--config"])
-        .arg(&cfg)
-        .arg("--out")
-        .arg(&run)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let run = train(&cfg, &dir.path().join("run"));
     let eval_run = |name: &str, extra: &[&str]| {
         let out = dir.path().join(name);
         let o = jumpctl()
@@ -222,15 +227,7 @@ fn a_run_is_evaluated_on_its_own_environment() {
          [train]\ntotal_steps = 60\neval_every_steps = 0\ncheckpoint_every_steps = 1000\n",
     )
     .unwrap();
-    let run = dir.path().join("run");
-    let o = jumpctl()
-        .args(["train", "--config"])
-        .arg(&cfg)
-        .arg("--out")
-        .arg(&run)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let run = train(&cfg, &dir.path().join("run"));
     let out = dir.path().join("e");
     let o = jumpctl()
         .args(["eval", "--run"])

@@ -689,14 +689,13 @@ fn residual(
     r
 }
 
-/// A log row measured from a simulated state with white sensor noise of `sigma` per channel
-/// (the orientation by a small rotation about a random axis).
-fn noisy_sample(
+/// The channels and orientation of a simulated state measured with white sensor noise of
+/// `sigma` per channel (the orientation by a small rotation about a random axis).
+fn noisy_measurement(
     st: &sim_mujoco::RobotState,
-    time_s: f64,
     sigma: &[f64; NUM_CHANNELS],
     g: &mut impl FnMut(f64) -> f64,
-) -> Sample {
+) -> ([f64; NUM_CHANNELS], UnitQuaternion<f64>) {
     let mut c = state_channels(st);
     for (i, v) in c.iter_mut().enumerate() {
         if !(27..30).contains(&i) {
@@ -704,7 +703,17 @@ fn noisy_sample(
         }
     }
     let dq = Vector3::new(g(sigma[27]), g(sigma[28]), g(sigma[29]));
-    let q = st.base_quat * UnitQuaternion::from_scaled_axis(dq);
+    (c, st.base_quat * UnitQuaternion::from_scaled_axis(dq))
+}
+
+/// [`noisy_measurement`] as a log row at `time_s`.
+fn noisy_sample(
+    st: &sim_mujoco::RobotState,
+    time_s: f64,
+    sigma: &[f64; NUM_CHANNELS],
+    g: &mut impl FnMut(f64) -> f64,
+) -> Sample {
+    let (c, q) = noisy_measurement(st, sigma, g);
     let mut out = Sample::at_rest(time_s, [c[24], c[25], c[26]], [0.0; NUM_JOINTS]);
     out.q_rad.copy_from_slice(&c[..12]);
     out.qd_rad_s.copy_from_slice(&c[12..24]);
@@ -933,14 +942,7 @@ impl Prepared {
                 if (k + 1) % self.sample_every != 0 {
                     continue;
                 }
-                let mut mc = state_channels(a.state());
-                for (c, v) in mc.iter_mut().enumerate() {
-                    if !(27..30).contains(&c) {
-                        *v += g(n[c]);
-                    }
-                }
-                let dq = Vector3::new(g(n[27]), g(n[28]), g(n[29]));
-                let mq = a.state().base_quat * UnitQuaternion::from_scaled_axis(dq);
+                let (mc, mq) = noisy_measurement(a.state(), n, &mut g);
                 out.push(residual(b.state(), &mc, &mq, &self.scale));
             }
             Ok(out)
