@@ -17,8 +17,8 @@ mod transcription;
 
 pub use error::{Error, Result};
 pub use library::{
-    HIGH_JUMP_POWER_HEADROOM_W, LIBRARY_GOALS, LibraryProgress, library_goals, library_settings,
-    save_library, solve_library, trajectory_file_name,
+    HIGH_JUMP_POWER_HEADROOM_W, LIBRARY_GOALS, LIFTOFF_UNLOAD_N_PER_S, LibraryProgress,
+    library_goals, library_settings, save_library, solve_library, trajectory_file_name,
 };
 pub use model::{FOOT_FRONT, FOOT_REAR, NQ, NU, PlanarModel, PointSet, RigidBodyTerms};
 pub use qp::QpBackend;

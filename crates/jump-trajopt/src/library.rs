@@ -40,7 +40,11 @@ pub fn library_goals() -> Vec<JumpGoal> {
 /// [`library_settings`]).
 pub const HIGH_JUMP_POWER_HEADROOM_W: f64 = 100.0;
 
-/// The settings one library goal is solved with: `base`, except for two. The highest jump,
+/// Unloading rate before lift-off of the library jumps that need it, N/s (see
+/// [`library_settings`]; 10 kN/s is infeasible on (0.7, 0.4)).
+pub const LIFTOFF_UNLOAD_N_PER_S: f64 = 20_000.0;
+
+/// The settings one library goal is solved with: `base`, except for four. The highest jump,
 /// (0.7, 0.4), which gets a 0.4 s rear-leg push (0.1 s longer), plans 100 W below the battery's
 /// power limit ([`HIGH_JUMP_POWER_HEADROOM_W`]), bounds each motor's torque rate at 2500 N m/s
 /// and unloads each foot at 20 kN/s towards its lift-off (the last two only where `base` leaves
@@ -56,17 +60,33 @@ pub const HIGH_JUMP_POWER_HEADROOM_W: f64 = 100.0;
 /// optimizer counts the hip motors' power the SQP stalls on it at a violation of 1.2e-6 (300
 /// iterations, warm) to 8.4e-5 (cold), while the interior point converges cold to 1.1e-8 in 49
 /// iterations, and that plan also lands in MuJoCo with the low gains (the SQP's does not).
+///
+/// (0.6, 0.3) and (0.8, 0.2) unload each foot at [`LIFTOFF_UNLOAD_N_PER_S`] towards its lift-off
+/// (where `base` leaves it unset). The default (0.6, 0.3) plan ends the rear-leg push at about
+/// 120 N per A1 foot and cuts it to zero at the flight knot; MuJoCo's compliant foot cannot let
+/// go at once (the rear feet stay loaded 3 ms into the planned flight, 110 N falling to 30 N),
+/// and that impulse behind the centre of mass pitches the trunk nose-down: started at the plan's
+/// own take-off state, it lands 0.08 rad more nose-down than planned on the ground, and within
+/// 0.008 rad when lifted 2 m into the air (`jump-env`'s `segment_check`). The default (0.8, 0.2)
+/// plan's rear feet chatter (lose and regain contact every few ms) in the last 35 ms of the
+/// push. Unloaded, in MuJoCo under ideal conditions with high gains, (0.6, 0.3) lands within
+/// 4.2 cm instead of 7.8 cm, and (0.8, 0.2) within 3.2 cm pitched 7.1 instead of 11.3 degrees
+/// (with low gains 2.7 cm instead of 20 cm); costs +6 % and +5 % (session 9,
+/// `assets/trajectories/README.md`).
 pub fn library_settings(base: &TrajoptSettings, goal: JumpGoal) -> TrajoptSettings {
     let mut s = base.clone();
     let is = |x: f64, z: f64| (goal.x_m - x).abs() < 1e-9 && (goal.z_m - z).abs() < 1e-9;
     if is(0.7, 0.3) {
         s.sqp.method = NlpMethod::InteriorPoint;
     }
+    if is(0.6, 0.3) || is(0.8, 0.2) {
+        s.liftoff_unload_n_per_s = base.liftoff_unload_n_per_s.or(Some(LIFTOFF_UNLOAD_N_PER_S));
+    }
     if is(0.7, 0.4) {
         s.phases.rear_contact_s = 0.4;
         s.motor.battery_power_w = base.motor.battery_power_w - HIGH_JUMP_POWER_HEADROOM_W;
         s.torque_rate_limit_nm_per_s = base.torque_rate_limit_nm_per_s.or(Some(2500.0));
-        s.liftoff_unload_n_per_s = base.liftoff_unload_n_per_s.or(Some(20_000.0));
+        s.liftoff_unload_n_per_s = base.liftoff_unload_n_per_s.or(Some(LIFTOFF_UNLOAD_N_PER_S));
     }
     s
 }
@@ -189,7 +209,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn only_two_jumps_get_their_own_settings() {
+    fn only_four_jumps_get_their_own_settings() {
         let base = TrajoptSettings::default();
         for goal in library_goals() {
             let s = library_settings(&base, goal);
@@ -198,6 +218,12 @@ mod tests {
                 let mut want = base.clone();
                 want.sqp.method = NlpMethod::InteriorPoint;
                 assert_eq!(s, want);
+                continue;
+            }
+            if [(0.6, 0.3), (0.8, 0.2)].contains(&(goal.x_m, goal.z_m)) {
+                let mut want = base.clone();
+                want.liftoff_unload_n_per_s = Some(LIFTOFF_UNLOAD_N_PER_S);
+                assert_eq!(s, want, "{goal:?}");
                 continue;
             }
             if goal.z_m < 0.35 {

@@ -1,0 +1,50 @@
+//! Issue 4's tracking must-hold on the committed library: under ideal conditions (flat ground,
+//! nominal masses, the paper's high joint gains, the controller's voltage-and-power limits),
+//! the feed-forward tracking controller lands every one of the 13 jumps within 5 cm of its goal
+//! and within 10 degrees of upright (`EpisodeReport::success`), after the landing hold. Ideal
+//! episodes are deterministic, so one episode per jump decides it.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::print_stdout)]
+
+use a1_model::Robot;
+use jump_env::{EnvSettings, FeedForward, NoisePreset};
+
+#[test]
+fn every_library_jump_lands_within_5_cm_and_upright_under_ideal_conditions() {
+    let robot = Robot::a1();
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/trajectories");
+    let library = jump_env::load_library(&robot, &dir, jump_env::MAX_ACCEPTED_VIOLATION).unwrap();
+    assert_eq!(library.len(), 13);
+    let settings = EnvSettings {
+        noise: NoisePreset::Ideal.settings(),
+        ..EnvSettings::default()
+    };
+    let mut failures = Vec::new();
+    for r in &library {
+        let report = jump_env::evaluate(
+            &settings,
+            std::slice::from_ref(r),
+            &FeedForward,
+            1,
+            0,
+            1,
+            &|_| {},
+        )
+        .unwrap()
+        .remove(0);
+        println!(
+            "{}: landing error {:.3} m, pitch {:.1} deg, roll {:.1} deg, reward {:.1}",
+            r.name,
+            report.landing_error_m,
+            report.final_pitch_deg,
+            report.final_roll_deg,
+            report.reward
+        );
+        if !report.success {
+            failures.push(format!(
+                "{} ({:.3} m, pitch {:.1} deg)",
+                r.name, report.landing_error_m, report.final_pitch_deg
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "not landed: {failures:?}");
+}
