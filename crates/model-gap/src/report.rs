@@ -212,13 +212,23 @@ pub fn write_report(
                  really misses something, but no effect of the library explains it{}. No effect is \
                  named and the overlay is the nominal model. See \"Where the gap lives\" for where it is.\n",
                 ratio,
-                best.map(|b| format!(
-                    " (the best single candidate, {}, removes {} of the gap above noise but leaves \
-                     {:.1}x the noise floor; a named effect must remove at least 50 % and end below 6x)",
-                    b.kind,
-                    pct(b.explained_fraction),
-                    b.held_out_cost / a.noise_floor_cost.max(1e-300)
-                ))
+                best.map(|b| {
+                    let floor = a.noise_floor_cost.max(1e-300);
+                    let start = a.rounds.first().map_or(a.nominal_held_out_cost, |r| r.start_held_out_cost);
+                    format!(
+                        " (the best single candidate, {}, removes {} of the gap above noise and leaves \
+                         {:.1}x the noise floor; it gains {:.2}x the floor on the held-out windows \
+                         against a nuisance of {:.2}x and a noise-only spread (1 SD) of {:.2}x. With \
+                         the default `GapSettings` a named effect must remove at least 50 %, end below \
+                         6x the floor and, below the global bar, gain more than the nuisance plus 2 SD)",
+                        b.kind,
+                        pct(b.explained_fraction),
+                        b.held_out_cost / floor,
+                        (start - b.held_out_cost) / floor,
+                        a.nuisance_cost / floor,
+                        a.localized.held_out_noise_sd / floor,
+                    )
+                })
                 .unwrap_or_default()
             );
         }
