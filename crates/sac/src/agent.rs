@@ -27,6 +27,8 @@ pub struct Agent {
     updates: u64,
     pool: Option<rayon::ThreadPool>,
     act_cache: MlpCache<f32>,
+    /// The episode's exploration noise when `settings.episode_noise` (see `begin_episode`).
+    held_eps: Option<Vec<f32>>,
 }
 
 impl std::fmt::Debug for Agent {
@@ -127,7 +129,19 @@ impl Agent {
             updates: 0,
             pool: pool(settings.threads)?,
             act_cache: MlpCache::new(),
+            held_eps: None,
         })
+    }
+
+    /// Marks the start of an episode: with [`SacSettings::episode_noise`] it draws the episode's
+    /// exploration noise from the agent's random stream (used by every non-deterministic
+    /// [`Agent::act`] until the next call); otherwise it does nothing.
+    pub fn begin_episode(&mut self) {
+        self.held_eps = self.settings.episode_noise.then(|| {
+            let mut eps = vec![0.0f32; self.act_dim()];
+            self.rng.fill_normal(&mut eps);
+            eps
+        });
     }
 
     /// Settings the agent was built with.
@@ -185,7 +199,8 @@ impl Agent {
     }
 
     /// Action for `obs`: `tanh(mean)` if `deterministic`, else a sample of the squashed Gaussian
-    /// (drawing from the agent's random stream). Components lie in `[-1, 1]`.
+    /// (drawing from the agent's random stream, or with the episode's held noise, see
+    /// [`Agent::begin_episode`]). Components lie in `[-1, 1]`.
     ///
     /// # Errors
     /// [`Error::LengthMismatch`] for a wrongly sized observation.
@@ -205,8 +220,14 @@ impl Agent {
         if deterministic {
             squashed::deterministic(head, 1, &mut a);
         } else {
-            let mut eps = vec![0.0f32; ad];
-            self.rng.fill_normal(&mut eps);
+            let eps = match &self.held_eps {
+                Some(held) => held.clone(),
+                None => {
+                    let mut eps = vec![0.0f32; ad];
+                    self.rng.fill_normal(&mut eps);
+                    eps
+                }
+            };
             let mut lp = [0.0f32];
             squashed::sample(head, &eps, 1, self.learner.config.log_std, &mut a, &mut lp);
         }

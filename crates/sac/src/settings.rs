@@ -40,6 +40,15 @@ pub struct SacSettings {
     /// controller (jump-env's foot offsets), training then starts from that controller rather
     /// than from random offsets.
     pub initial_log_std: Option<f64>,
+    /// Hold the exploration noise for a whole episode: the standard-normal draw `eps` of the
+    /// squashed Gaussian `tanh(mean(s) + std(s) eps)` is drawn once at each episode start and
+    /// reused at every step, instead of afresh per step (default `false`, SAC's usual per-step
+    /// noise). Each action is still a sample of the policy at its state, so the updates are
+    /// unchanged; only the exploration is correlated in time, as in state-dependent exploration
+    /// (gSDE, Raffin et al. 2021) resampled per episode. For a residual policy whose useful
+    /// corrections are consistent over an episode (jump-env's foot offsets, where fresh offsets
+    /// every 20 ms mostly spoil the jump) it explores like a search over whole-episode offsets.
+    pub episode_noise: bool,
     /// Mini-batch size.
     pub batch_size: usize,
     /// Target smoothing coefficient.
@@ -81,6 +90,7 @@ impl Default for SacSettings {
             learning_starts: 1000,
             random_initial_actions: true,
             initial_log_std: None,
+            episode_noise: false,
             batch_size: 64,
             tau: 0.005,
             target_update_interval: 1,

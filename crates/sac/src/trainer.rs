@@ -526,6 +526,7 @@ impl<E: Env> Trainer<E> {
         if self.episode.is_none() {
             let seed = episode_seed(self.seed, self.state.episodes);
             let obs = self.env.reset(seed).map_err(Self::env_err)?;
+            self.agent.begin_episode();
             self.check_step(&Step {
                 obs: obs.clone(),
                 reward: 0.0,

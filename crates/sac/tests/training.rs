@@ -445,3 +445,48 @@ fn actor_learning_rate_sets_the_actor_step_only() {
     let err = Agent::new(&bad, 40, 6, 5).unwrap_err().to_string();
     assert!(err.contains("actor_learning_rate"), "{err}");
 }
+
+#[test]
+fn episode_noise_holds_one_draw_per_episode_and_keeps_the_marginal_spread() {
+    let (obs_dim, act_dim) = (20, 3);
+    let log_std = -1.5;
+    let settings = |episode_noise: bool| SacSettings {
+        initial_log_std: Some(log_std),
+        episode_noise,
+        ..small(1)
+    };
+    let obs: Vec<f64> = (0..obs_dim).map(|i| 0.1 * i as f64).collect();
+    // per-step noise (the default): two draws at the same state differ
+    let mut fresh = Agent::new(&settings(false), obs_dim, act_dim, 3).unwrap();
+    fresh.begin_episode();
+    let (a, b) = (
+        fresh.act(&obs, false).unwrap(),
+        fresh.act(&obs, false).unwrap(),
+    );
+    assert_ne!(a, b);
+    // held noise: the same draw through an episode, a new one at the next episode
+    let mut held = Agent::new(&settings(true), obs_dim, act_dim, 3).unwrap();
+    let mut firsts = Vec::new();
+    for _ in 0..300 {
+        held.begin_episode();
+        let a = held.act(&obs, false).unwrap();
+        assert_eq!(a, held.act(&obs, false).unwrap());
+        firsts.extend(a);
+    }
+    assert_ne!(firsts[..act_dim], firsts[act_dim..2 * act_dim]);
+    // each action is still a sample of the policy: spread tanh(N(0, e^-1.5)) across episodes
+    let expected = f64::exp(log_std);
+    let spread = std_dev(&firsts);
+    assert!(
+        (spread - expected).abs() < 0.2 * expected,
+        "spread {spread} vs {expected}"
+    );
+    // the deterministic action ignores the held noise
+    assert_eq!(
+        held.act(&obs, true).unwrap(),
+        Agent::new(&settings(false), obs_dim, act_dim, 3)
+            .unwrap()
+            .act(&obs, true)
+            .unwrap()
+    );
+}
