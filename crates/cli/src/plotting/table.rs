@@ -34,9 +34,22 @@ impl Table {
             bail!("{}: empty file (no header row)", path.display());
         };
         let header: Vec<String> = head.split(',').map(|s| s.trim().to_owned()).collect();
+        // A last line without its newline is a write that was cut off (a training run killed
+        // while appending to its log; `jumpctl train --resume` cuts it away too): it is left out
+        // with a warning if it is short. Any other short line is an error.
+        let cut_off = (!text.ends_with('\n')).then(|| text.lines().count());
         let mut rows = Vec::new();
         for (n, l) in lines {
             let fields: Vec<String> = l.split(',').map(|s| s.trim().to_owned()).collect();
+            if fields.len() < header.len() && Some(n) == cut_off {
+                eprintln!(
+                    "warning: {}: line {n}: left out, cut off without its newline ({} of {} fields)",
+                    path.display(),
+                    fields.len(),
+                    header.len()
+                );
+                continue;
+            }
             if fields.len() != header.len() {
                 bail!(
                     "{}: line {n}: {} fields, the header has {}",
@@ -165,6 +178,12 @@ mod tests {
         assert!(e.to_string().contains("missing column `c`"), "{e}");
         let e = t("a,b\n1\n").unwrap_err();
         assert_eq!(e.to_string(), "x.csv: line 2: 1 fields, the header has 2");
+        // a last line cut off without its newline (a killed writer) is left out...
+        let tab = t("a,b\n1,2\n3").unwrap();
+        assert_eq!(tab.numbers("a").unwrap(), vec![1.0]);
+        // ...but not a short line followed by others, nor a long last line
+        assert!(t("a,b\n3\n1,2").is_err());
+        assert!(t("a,b\n1,2\n3,4,5").is_err());
         assert!(t("").is_err());
         assert!(t("a,b\n").unwrap().require_rows().is_err());
     }
