@@ -1,1 +1,1 @@
-jumpctl plot training --group 'SAC bandit, seeds 0-1 (25 min)=runs/s9/bandit-seed0,runs/s9/bandit-seed1' --group 'SAC bandit, seed 2 (13 min)=runs/s9/bandit-seed2' --baseline feed-forward=runs/baseline/blocks-10cm-high --window 500 --out docs/results/training-b10-bandit.png
+jumpctl plot training --group 'SAC, one decision per episode (3 seeds)=runs/s9/bandit-seed0,runs/s9/bandit-seed1,runs/s9/bandit-seed2' --baseline feed-forward=runs/baseline/blocks-10cm-high --window 500 --out docs/results/training-b10-bandit.png
