@@ -25,6 +25,16 @@ pub struct RigidBodyTerms<T> {
     pub bias: [T; NQ],
 }
 
+/// Which shares of [`PlanarModel::lagrangian_terms`] to sum: the trunk body's and each leg's
+/// (thigh, calf, contact force and contact velocity terms).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct LagrangianParts {
+    /// The trunk body's inertial term.
+    pub(crate) trunk: bool,
+    /// Each leg's terms (front, rear).
+    pub(crate) legs: [bool; 2],
+}
+
 /// World (x, z) positions of the points that need ground clearance, per leg (front, rear).
 #[derive(Clone, Debug)]
 pub struct PointSet<T> {
@@ -305,6 +315,12 @@ impl PlanarModel {
     /// 2 x 7 point Jacobians: with second-order dual numbers over 14 directions this moves a
     /// fraction of the data [`Self::dynamics_dot`] plus [`Self::points`] and
     /// [`Self::contact_jacobian`] do. `contact_mult[c]` is `Some(mu_c)` for a foot in contact.
+    ///
+    /// `parts` selects the trunk's and each leg's share of the sum: the trunk's terms depend on
+    /// the trunk angle and rate only, and each leg's on those and its own two joints, so the
+    /// interior point's Hessian takes each share with second-order duals over just the
+    /// directions it depends on. The points of a leg left out stay zero.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn lagrangian_terms<T: DualNum<Primitive = f64> + Copy>(
         &self,
         q: &[T; NQ],
@@ -313,6 +329,7 @@ impl PlanarModel {
         lam: &[f64; NQ],
         forces: &[Option<[f64; 2]>; 2],
         contact_mult: &[Option<[f64; 2]>; 2],
+        parts: LagrangianParts,
     ) -> (T, PointSet<T>) {
         let fr = self.frames(q, qd);
         let zero = T::from(0.0);
@@ -337,16 +354,21 @@ impl PlanarModel {
             }
             (jl[0] * acc[0] + jl[1] * acc[1]) * m + T::from(inertia * wl * wa)
         };
-        let r0 = rot(fr.trunk, self.trunk_com_m);
         let wt = w2(fr.trunk);
-        out += body(
-            &[(r0, lam[2], qdd[2], wt)],
-            self.trunk_mass_kg,
-            self.trunk_inertia_kg_m2,
-            lam[2],
-            qdd[2],
-        );
+        if parts.trunk {
+            let r0 = rot(fr.trunk, self.trunk_com_m);
+            out += body(
+                &[(r0, lam[2], qdd[2], wt)],
+                self.trunk_mass_kg,
+                self.trunk_inertia_kg_m2,
+                lam[2],
+                qdd[2],
+            );
+        }
         for leg in 0..2 {
+            if !parts.legs[leg] {
+                continue;
+            }
             let (jt, jc) = (3 + 2 * leg, 4 + 2 * leg);
             let (l1, a1) = (lam[2] + lam[jt], qdd[2] + qdd[jt]);
             let (l2, a2) = (l1 + lam[jc], a1 + qdd[jc]);

@@ -13,6 +13,7 @@
 mod dynamics;
 
 pub(crate) use dynamics::GRAVITY_M_S2;
+pub(crate) use dynamics::LagrangianParts;
 pub use dynamics::{FOOT_FRONT, FOOT_REAR, NQ, NU, PointSet, RigidBodyTerms};
 
 use serde::{Deserialize, Serialize};

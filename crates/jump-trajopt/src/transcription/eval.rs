@@ -3,7 +3,7 @@
 use nalgebra::{DMatrix, SVector};
 use num_dual::{Dual2SVec64, DualNum, DualSVec64};
 
-use super::{KnotRows, PointKind, Transcription};
+use super::{ClearancePoint, KnotRows, PointKind, Transcription};
 use crate::model::{NQ, NU};
 use crate::settings::HessianApproximation;
 
@@ -173,21 +173,29 @@ impl Transcription {
         k: usize,
         pts: &crate::model::PointSet<T>,
     ) -> Vec<T> {
-        let s = &self.settings;
         self.knots[k]
             .clearance
             .iter()
-            .map(|cp| {
-                let p = match cp.kind {
-                    PointKind::Hip => pts.hip[cp.leg],
-                    PointKind::Knee => pts.knee[cp.leg],
-                    PointKind::Foot => pts.foot[cp.leg],
-                };
-                let step =
-                    ((p[0] - self.platform_edge_x_m) / s.platform_edge_width_m).tanh() * 0.5 + 0.5;
-                p[1] - step * self.goal.z_m - cp.min_height_m
-            })
+            .map(|cp| self.clearance_value(cp, pts))
             .collect()
+    }
+
+    /// One clearance row: the point's height over the ground or platform (a smooth step at the
+    /// platform edge) less its minimum.
+    fn clearance_value<T: DualNum<Primitive = f64> + Copy>(
+        &self,
+        cp: &ClearancePoint,
+        pts: &crate::model::PointSet<T>,
+    ) -> T {
+        let p = match cp.kind {
+            PointKind::Hip => pts.hip[cp.leg],
+            PointKind::Knee => pts.knee[cp.leg],
+            PointKind::Foot => pts.foot[cp.leg],
+        };
+        let step = ((p[0] - self.platform_edge_x_m) / self.settings.platform_edge_width_m).tanh()
+            * 0.5
+            + 0.5;
+        p[1] - step * self.goal.z_m - cp.min_height_m
     }
 
     fn rows_impl(
@@ -559,6 +567,85 @@ impl Transcription {
         vals
     }
 
+    /// Adds the `(q, qd)` block of `lam^T dyn + mu^T (J qd) + nu^T clearance` at a knot without
+    /// pinned feet to `hb`, share by share (see [`crate::model::LagrangianParts`]): none of it is
+    /// curved in the base position except the clearance rows in `x` (the platform edge), and
+    /// the trunk's and each leg's terms are curved only in the trunk angle and rate and that
+    /// leg's joints. So each leg's share takes second-order duals over 6 directions, the
+    /// clearance rows over 4, instead of all 14 (a 6 x 6 block holds 36 second derivatives
+    /// against 196).
+    #[allow(clippy::too_many_arguments)]
+    fn lean_state_hessian(
+        &self,
+        k: usize,
+        q: &[f64; NQ],
+        v: &[f64; NQ],
+        a: &[f64; NQ],
+        lam: &[f64; NQ],
+        forces: &[Option<[f64; 2]>; 2],
+        y: &[f64],
+        hb: &mut DMatrix<f64>,
+    ) {
+        use crate::model::LagrangianParts;
+        let knot = &self.knots[k];
+        let rows = &knot.rows;
+        let mult = rows.contact.map(|o| o.map(|r| [y[r], y[r + 1]]));
+        for leg in 0..2 {
+            let (jt, jc) = (3 + 2 * leg, 4 + 2 * leg);
+            let dirs = [2, jt, jc];
+            let seed = |vals: &[f64; NQ], off: usize| -> [Dual2SVec64<6>; NQ] {
+                std::array::from_fn(|i| match dirs.iter().position(|&d| d == i) {
+                    Some(p) => Dual2SVec64::from_re(vals[i]).derivative(off + p),
+                    None => Dual2SVec64::from_re(vals[i]),
+                })
+            };
+            let parts = LagrangianParts {
+                trunk: leg == 0,
+                legs: [leg == 0, leg == 1],
+            };
+            let (l, _) = self.model.lagrangian_terms(
+                &seed(q, 0),
+                &seed(v, 3),
+                a,
+                lam,
+                forces,
+                &mult,
+                parts,
+            );
+            let h = l.v2.unwrap_generic(nalgebra::Const::<6>, nalgebra::Const::<6>);
+            let idx = [2, jt, jc, NQ + 2, NQ + jt, NQ + jc];
+            for (r, &ir) in idx.iter().enumerate() {
+                for (c, &ic) in idx.iter().enumerate() {
+                    hb[(ir, ic)] += h[(r, c)];
+                }
+            }
+            // clearance rows of this leg's points: heights are linear in z, curved in x (the
+            // platform edge step), the trunk angle and the leg's joints
+            if knot.clearance.iter().all(|cp| cp.leg != leg) {
+                continue;
+            }
+            let cdirs = [0, 2, jt, jc];
+            let q4: [Dual2SVec64<4>; NQ] =
+                std::array::from_fn(|i| match cdirs.iter().position(|&d| d == i) {
+                    Some(p) => Dual2SVec64::from_re(q[i]).derivative(p),
+                    None => Dual2SVec64::from_re(q[i]),
+                });
+            let pts = self.model.points(&q4);
+            let mut lc = Dual2SVec64::<4>::from_re(0.0);
+            for (i, cp) in knot.clearance.iter().enumerate() {
+                if cp.leg == leg {
+                    lc += self.clearance_value(cp, &pts) * y[rows.clearance + i];
+                }
+            }
+            let h = lc.v2.unwrap_generic(nalgebra::Const::<4>, nalgebra::Const::<4>);
+            for (r, &ir) in cdirs.iter().enumerate() {
+                for (c, &ic) in cdirs.iter().enumerate() {
+                    hb[(ir, ic)] += h[(r, c)];
+                }
+            }
+        }
+    }
+
     /// The exact (unconvexified) Lagrangian Hessian block of knot `k` over its local variables.
     /// With `cross`, the bilinear (q, qdd) and (q, f) terms and the battery-power curvature are
     /// included; without, the block holds the (q, qd) second derivatives of the constraint rows
@@ -578,25 +665,16 @@ impl Transcription {
             let v: [f64; NQ] = std::array::from_fn(|i| x[knot.v() + i]);
             let rows = &knot.rows;
             let lam: [f64; NQ] = std::array::from_fn(|i| y[rows.dynamics + i]);
-            // (q, v) block of lam^T dyn + mu^T (J v) + nu^T clearance
-            let qd: [Dual2SVec64<14>; NQ] =
-                std::array::from_fn(|i| Dual2SVec64::from_re(q[i]).derivative(i));
-            let vd: [Dual2SVec64<14>; NQ] =
-                std::array::from_fn(|i| Dual2SVec64::from_re(v[i]).derivative(NQ + i));
             let a: [f64; NQ] = std::array::from_fn(|i| x[knot.a() + i]);
             let forces = knot.force.map(|o| o.map(|f| [x[f], x[f + 1]]));
-            let l = if rows.pin.iter().all(Option::is_none) {
-                // lean: lever arms instead of point Jacobians (see `lagrangian_terms`)
-                let mult = rows.contact.map(|o| o.map(|r| [y[r], y[r + 1]]));
-                let (l, pts) = self
-                    .model
-                    .lagrangian_terms(&qd, &vd, &a, &lam, &forces, &mult);
-                let mut l = l;
-                for (i, d) in self.clearance_values(k, &pts).iter().enumerate() {
-                    l += *d * y[rows.clearance + i];
-                }
-                l
+            if rows.pin.iter().all(Option::is_none) {
+                self.lean_state_hessian(k, &q, &v, &a, &lam, &forces, y, &mut hb);
             } else {
+                // (q, v) block of lam^T dyn + mu^T (J v) + nu^T clearance + pins
+                let qd: [Dual2SVec64<14>; NQ] =
+                    std::array::from_fn(|i| Dual2SVec64::from_re(q[i]).derivative(i));
+                let vd: [Dual2SVec64<14>; NQ] =
+                    std::array::from_fn(|i| Dual2SVec64::from_re(v[i]).derivative(NQ + i));
                 // the dynamics part through the cheaper scalar `lam^T (M a + h - J^T f)`
                 let kv = self.knot_values_impl(k, &qd, &vd, x, false);
                 let mut l = self.model.dynamics_dot(&qd, &vd, &a, &lam, &forces);
@@ -613,13 +691,12 @@ impl Transcription {
                 for (i, d) in kv.clearance.iter().enumerate() {
                     l += *d * y[rows.clearance + i];
                 }
-                l
-            };
-            let h2 =
-                l.v2.unwrap_generic(nalgebra::Const::<14>, nalgebra::Const::<14>);
-            for i in 0..2 * NQ {
-                for j in 0..2 * NQ {
-                    hb[(i, j)] += h2[(i, j)];
+                let h2 =
+                    l.v2.unwrap_generic(nalgebra::Const::<14>, nalgebra::Const::<14>);
+                for i in 0..2 * NQ {
+                    for j in 0..2 * NQ {
+                        hb[(i, j)] += h2[(i, j)];
+                    }
                 }
             }
             if !cross {
