@@ -519,6 +519,7 @@ impl PlanarModel {
 
     /// World positions of hips, knees and feet.
     pub fn points<T: DualNum<Primitive = f64> + Copy>(&self, q: &[T; NQ]) -> PointSet<T> {
+        // positions only (no point Jacobians): the chain base -> hip -> knee -> foot
         let fr = self.frames(q, &[T::from(0.0); NQ]);
         let mut out = PointSet {
             hip: [[T::from(0.0); 2]; 2],
@@ -526,11 +527,11 @@ impl PlanarModel {
             foot: [[T::from(0.0); 2]; 2],
         };
         for leg in 0..2 {
-            out.hip[leg] = self.point(&fr, Body::Thigh(leg), [0.0, 0.0]).pos;
-            out.knee[leg] = self.point(&fr, Body::Calf(leg), [0.0, 0.0]).pos;
-            out.foot[leg] = self
-                .point(&fr, Body::Calf(leg), [0.0, -self.calf_length_m])
-                .pos;
+            let hip = add(fr.base, rot(fr.trunk, self.hip_m(leg)));
+            let knee = add(hip, rot(fr.thigh[leg], [0.0, -self.thigh_length_m]));
+            out.hip[leg] = hip;
+            out.knee[leg] = knee;
+            out.foot[leg] = add(knee, rot(fr.calf[leg], [0.0, -self.calf_length_m]));
         }
         out
     }
@@ -546,12 +547,54 @@ impl PlanarModel {
         tau: &[T; NU],
         forces: &[Option<[T; 2]>; 2],
     ) -> [T; NQ] {
-        let rb = self.rigid_body_terms(q, qd);
-        let mut r = rb.bias;
-        for i in 0..NQ {
-            for j in 0..NQ {
-                r[i] += rb.mass[i][j] * qdd[j];
+        // per body `m J^T (J qdd + Jdot qd + g e_z) + I w (w . qdd)`, without forming `M`
+        // (`rigid_body_terms`' `M qdd + h`, a third of the dual-number work)
+        let fr = self.frames(q, qd);
+        let mut r = [T::from(0.0); NQ];
+        let mut body = |b: Body, m: f64, inertia: f64, com: [f64; 2], wcols: &[usize]| {
+            let pk = self.point(&fr, b, com);
+            let mut acc = [pk.bias_acc[0], pk.bias_acc[1] + GRAVITY_M_S2];
+            for i in 0..NQ {
+                for (a, row) in acc.iter_mut().zip(&pk.jac) {
+                    *a += row[i] * qdd[i];
+                }
             }
+            let (ax, az) = (acc[0] * m, acc[1] * m);
+            for i in 0..NQ {
+                r[i] += pk.jac[0][i] * ax + pk.jac[1][i] * az;
+            }
+            let mut wa = T::from(0.0);
+            for &c in wcols {
+                wa += qdd[c];
+            }
+            let wa = wa * inertia;
+            for &c in wcols {
+                r[c] += wa;
+            }
+        };
+        body(
+            Body::Trunk,
+            self.trunk_mass_kg,
+            self.trunk_inertia_kg_m2,
+            self.trunk_com_m,
+            &[2],
+        );
+        for leg in 0..2 {
+            let (jt, jc) = (3 + 2 * leg, 4 + 2 * leg);
+            body(
+                Body::Thigh(leg),
+                self.thigh_mass_kg,
+                self.thigh_inertia_kg_m2,
+                self.thigh_com_m,
+                &[2, jt],
+            );
+            body(
+                Body::Calf(leg),
+                self.calf_mass_kg,
+                self.calf_inertia_kg_m2,
+                self.calf_com_m,
+                &[2, jt, jc],
+            );
         }
         for j in 0..NU {
             r[3 + j] -= tau[j];
@@ -643,6 +686,27 @@ mod tests {
         let local = [m.hip_front_m[0] + rel[0], m.hip_front_m[1] + rel[1]];
         assert_relative_eq!(p[0], q[0] + c * local[0] + s * local[1], epsilon = 1e-12);
         assert_relative_eq!(p[1], q[1] - s * local[0] + c * local[1], epsilon = 1e-12);
+    }
+
+    /// The clearance points (positions only) are the hip, knee and foot of the body chain.
+    #[test]
+    fn points_are_the_body_chain_positions() {
+        let m = model();
+        for k in [0.3, 1.0, 2.2] {
+            let q = sample_q(k);
+            let pts = m.points(&q);
+            let fr = m.frames(&q, &[0.0; NQ]);
+            for leg in 0..2 {
+                let hip = m.point(&fr, Body::Thigh(leg), [0.0, 0.0]).pos;
+                let knee = m.point(&fr, Body::Calf(leg), [0.0, 0.0]).pos;
+                let foot = m.foot_position(&q, leg);
+                for i in 0..2 {
+                    assert_relative_eq!(pts.hip[leg][i], hip[i], epsilon = 1e-12);
+                    assert_relative_eq!(pts.knee[leg][i], knee[i], epsilon = 1e-12);
+                    assert_relative_eq!(pts.foot[leg][i], foot[i], epsilon = 1e-12);
+                }
+            }
+        }
     }
 
     #[test]
@@ -779,6 +843,36 @@ mod tests {
             let vm: [f64; NQ] = std::array::from_fn(|i| v[i] - dt * qdd[i]);
             let de = (energy(&m, &qp, &vp) - energy(&m, &qm, &vm)) / (2.0 * dt);
             assert!(de.abs() < 1e-5, "dE/dt = {de}");
+        }
+    }
+
+    /// The residual, summed body by body, is `M qdd + h - S tau - J^T f` of the mass matrix and
+    /// bias forces.
+    #[test]
+    fn residual_is_mass_matrix_times_acceleration_plus_bias() {
+        let m = model();
+        let a = [0.3, -1.0, 2.0, 5.0, -3.0, 1.0, 0.5];
+        let tau = [10.0, -5.0, 3.0, 8.0];
+        let f = [Some([20.0, 60.0]), Some([-5.0, 40.0])];
+        for k in 0..3 {
+            let (q, v) = (sample_q(k as f64), sample_v(k as f64));
+            let rb = m.rigid_body_terms(&q, &v);
+            let got = m.dynamics_residual(&q, &v, &a, &tau, &f);
+            for i in 0..NQ {
+                let mut want = rb.bias[i];
+                for j in 0..NQ {
+                    want += rb.mass[i][j] * a[j];
+                }
+                if i >= 3 {
+                    want -= tau[i - 3];
+                }
+                for (leg, fl) in f.iter().enumerate() {
+                    let jc = m.contact_jacobian(&q, leg);
+                    let fl = fl.unwrap_or([0.0; 2]);
+                    want -= jc[0][i] * fl[0] + jc[1][i] * fl[1];
+                }
+                assert_relative_eq!(got[i], want, epsilon = 1e-10, max_relative = 1e-12);
+            }
         }
     }
 

@@ -57,6 +57,14 @@ struct KnotValues<T> {
     clearance: Vec<T>,
 }
 
+/// One knot's nonlinear rows with their `(q, qd)` gradients, the mass matrix (the rows'
+/// `qdd` gradient) and the contact Jacobians of the feet in contact (their force gradients).
+struct KnotGradients {
+    values: KnotValues<DualSVec64<14>>,
+    mass: [[f64; NQ]; NQ],
+    contact_jacobian: [Option<[[f64; NQ]; 2]>; 2],
+}
+
 /// [`Transcription::hip_loss`]: W, and its derivatives in (pitch, f_x, f_z).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct HipLoss {
@@ -217,21 +225,46 @@ impl Transcription {
         let alpha = self.motor.alpha_v_per_nm();
         let beta = self.motor.beta_v_s_per_rad();
         let vbat = self.motor.battery_voltage_v();
+        // the knots' nonlinear rows with their (q, qd) gradients, in parallel (collected in knot
+        // order, so the numbers do not depend on the thread count)
+        let knot_grads: Vec<KnotGradients> = if want_jac {
+            use rayon::prelude::*;
+            (0..self.knots.len())
+                .into_par_iter()
+                .map(|k| {
+                    let knot = &self.knots[k];
+                    let q: [f64; NQ] = std::array::from_fn(|i| x[knot.q() + i]);
+                    let v: [f64; NQ] = std::array::from_fn(|i| x[knot.v() + i]);
+                    let qd: [DualSVec64<14>; NQ] =
+                        std::array::from_fn(|i| DualSVec64::from_re(q[i]).derivative(i));
+                    let vd: [DualSVec64<14>; NQ] =
+                        std::array::from_fn(|i| DualSVec64::from_re(v[i]).derivative(NQ + i));
+                    KnotGradients {
+                        values: self.knot_values(k, &qd, &vd, x),
+                        mass: self.model.rigid_body_terms(&q, &v).mass,
+                        contact_jacobian: std::array::from_fn(|leg| {
+                            knot.force[leg].map(|_| self.model.contact_jacobian(&q, leg))
+                        }),
+                    }
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         let mut all_rows = Vec::with_capacity(self.knots.len());
         for (k, knot) in self.knots.iter().enumerate() {
             let mut rows = KnotRows::default();
             let q: [f64; NQ] = std::array::from_fn(|i| x[knot.q() + i]);
             let v: [f64; NQ] = std::array::from_fn(|i| x[knot.v() + i]);
             if want_jac {
-                let qd: [DualSVec64<14>; NQ] =
-                    std::array::from_fn(|i| DualSVec64::from_re(q[i]).derivative(i));
-                let vd: [DualSVec64<14>; NQ] =
-                    std::array::from_fn(|i| DualSVec64::from_re(v[i]).derivative(NQ + i));
-                let kv = self.knot_values(k, &qd, &vd, x);
+                let KnotGradients {
+                    values: kv,
+                    mass,
+                    contact_jacobian,
+                } = &knot_grads[k];
                 let grad = |d: &DualSVec64<14>| -> SVector<f64, 14> {
                     d.eps.unwrap_generic(nalgebra::Const::<14>, nalgebra::U1)
                 };
-                let rb = self.model.rigid_body_terms(&q, &v);
                 // dynamics
                 rows.dynamics = sink.c.len();
                 for i in 0..NQ {
@@ -241,14 +274,13 @@ impl Transcription {
                         sink.entry(r, knot.q() + j, g[j]);
                     }
                     for j in 0..NQ {
-                        sink.entry(r, knot.a() + j, rb.mass[i][j]);
+                        sink.entry(r, knot.a() + j, mass[i][j]);
                     }
                     if i >= 3 {
                         sink.entry(r, knot.tau() + i - 3, -1.0);
                     }
                     for leg in 0..2 {
-                        if let Some(f) = knot.force[leg] {
-                            let jc = self.model.contact_jacobian(&q, leg);
+                        if let (Some(f), Some(jc)) = (knot.force[leg], &contact_jacobian[leg]) {
                             sink.entry(r, f, -jc[0][i]);
                             sink.entry(r, f + 1, -jc[1][i]);
                         }
