@@ -135,8 +135,10 @@ impl Ldl {
                 let slot = self.row_slot[t];
                 let yi = self.y[i];
                 self.y[i] = 0.0;
-                for q in self.l_col_ptr[i]..slot {
-                    self.y[self.l_row[q]] -= self.l_val[q] * yi;
+                let start = self.l_col_ptr[i];
+                let (rows, vals) = (&self.l_row[start..slot], &self.l_val[start..slot]);
+                for (&r, &l) in rows.iter().zip(vals) {
+                    self.y[r] -= l * yi;
                 }
                 let lki = yi / self.d[i];
                 dk -= lki * yi;
@@ -183,8 +185,10 @@ impl Ldl {
                 let slot = self.row_slot[t];
                 let yi = self.y[i];
                 self.y[i] = 0.0;
-                for q in self.l_col_ptr[i]..slot {
-                    self.y[self.l_row[q]] -= self.l_val[q] * yi;
+                let start = self.l_col_ptr[i];
+                let (rows, vals) = (&self.l_row[start..slot], &self.l_val[start..slot]);
+                for (&r, &l) in rows.iter().zip(vals) {
+                    self.y[r] -= l * yi;
                 }
                 let lki = yi / self.d[i];
                 dk -= lki * yi;
@@ -210,18 +214,20 @@ impl Ldl {
         for j in 0..self.n {
             let vj = v[j];
             if vj != 0.0 {
-                for k in cp[j]..cp[j + 1] {
-                    v[ri[k]] -= l[k] * vj;
+                let (a, b) = (cp[j], cp[j + 1]);
+                for (&r, &lk) in ri[a..b].iter().zip(&l[a..b]) {
+                    v[r] -= lk * vj;
                 }
             }
         }
-        for j in 0..self.n {
-            v[j] /= self.d[j];
+        for (vj, dj) in v.iter_mut().zip(&self.d) {
+            *vj /= dj;
         }
         for j in (0..self.n).rev() {
+            let (a, b) = (cp[j], cp[j + 1]);
             let mut acc = v[j];
-            for k in cp[j]..cp[j + 1] {
-                acc -= l[k] * v[ri[k]];
+            for (&r, &lk) in ri[a..b].iter().zip(&l[a..b]) {
+                acc -= lk * v[r];
             }
             v[j] = acc;
         }
