@@ -287,6 +287,7 @@ impl Kkt {
             dim,
             kkt_nnz = row_idx.len(),
             factor_nnz = ldl.factor_nnz(),
+            factor_flops = ldl.factor_flops(),
             "NLP interior-point KKT analysed"
         );
         Ok(Self {

@@ -87,7 +87,46 @@ fn add<T: DualNum<Primitive = f64> + Copy>(a: [T; 2], b: [T; 2]) -> [T; 2] {
     [a[0] + b[0], a[1] + b[1]]
 }
 
+/// One rigid body of the planar model: which body, mass (kg), inertia about its COM (kg m^2),
+/// COM in the body frame (m), and the coordinates whose rates sum to its angular velocity.
+type BodyRow = (Body, f64, f64, [f64; 2], &'static [usize]);
+
 impl PlanarModel {
+    /// The five bodies (trunk, front thigh and calf, rear thigh and calf), in the order every
+    /// body-by-body sum here takes them.
+    fn bodies(&self) -> [BodyRow; 5] {
+        let thigh = |leg| {
+            (
+                Body::Thigh(leg),
+                self.thigh_mass_kg,
+                self.thigh_inertia_kg_m2,
+                self.thigh_com_m,
+            )
+        };
+        let calf = |leg| {
+            (
+                Body::Calf(leg),
+                self.calf_mass_kg,
+                self.calf_inertia_kg_m2,
+                self.calf_com_m,
+            )
+        };
+        let with = |(b, m, i, c): (Body, f64, f64, [f64; 2]), w: &'static [usize]| (b, m, i, c, w);
+        [
+            (
+                Body::Trunk,
+                self.trunk_mass_kg,
+                self.trunk_inertia_kg_m2,
+                self.trunk_com_m,
+                &[2],
+            ),
+            with(thigh(FOOT_FRONT), &[2, 3]),
+            with(calf(FOOT_FRONT), &[2, 3, 4]),
+            with(thigh(FOOT_REAR), &[2, 5]),
+            with(calf(FOOT_REAR), &[2, 5, 6]),
+        ]
+    }
+
     fn hip_m(&self, leg: usize) -> [f64; 2] {
         if leg == FOOT_FRONT {
             self.hip_front_m
@@ -189,37 +228,7 @@ impl PlanarModel {
         let zero = T::from(0.0);
         let mut mass = [[zero; NQ]; NQ];
         let mut bias = [zero; NQ];
-        // (body, mass, inertia, COM, columns of its angular-velocity Jacobian, how many)
-        type BodyRow = (Body, f64, f64, [f64; 2], [usize; 3], usize);
-        let mut bodies: Vec<BodyRow> = Vec::with_capacity(5);
-        bodies.push((
-            Body::Trunk,
-            self.trunk_mass_kg,
-            self.trunk_inertia_kg_m2,
-            self.trunk_com_m,
-            [2, 0, 0],
-            1,
-        ));
-        for leg in 0..2 {
-            let (jt, jc) = (3 + 2 * leg, 4 + 2 * leg);
-            bodies.push((
-                Body::Thigh(leg),
-                self.thigh_mass_kg,
-                self.thigh_inertia_kg_m2,
-                self.thigh_com_m,
-                [2, jt, 0],
-                2,
-            ));
-            bodies.push((
-                Body::Calf(leg),
-                self.calf_mass_kg,
-                self.calf_inertia_kg_m2,
-                self.calf_com_m,
-                [2, jt, jc],
-                3,
-            ));
-        }
-        for (body, m, inertia, com, wcols, nw) in bodies {
+        for (body, m, inertia, com, wcols) in self.bodies() {
             let pk = self.point(&fr, body, com);
             let acc = [pk.bias_acc[0], pk.bias_acc[1] + GRAVITY_M_S2];
             for i in 0..NQ {
@@ -229,8 +238,8 @@ impl PlanarModel {
                     mass[i][j] += (ji[0] * pk.jac[0][j] + ji[1] * pk.jac[1][j]) * m;
                 }
             }
-            for &i in &wcols[..nw] {
-                for &j in &wcols[..nw] {
+            for &i in wcols {
+                for &j in wcols {
                     if j >= i {
                         mass[i][j] += T::from(inertia);
                     }
@@ -274,29 +283,8 @@ impl PlanarModel {
             let wa: f64 = wcols.iter().map(|&c| qdd[c]).sum();
             out += T::from(inertia * wl * wa);
         };
-        body(
-            Body::Trunk,
-            self.trunk_mass_kg,
-            self.trunk_inertia_kg_m2,
-            self.trunk_com_m,
-            &[2],
-        );
-        for leg in 0..2 {
-            let (jt, jc) = (3 + 2 * leg, 4 + 2 * leg);
-            body(
-                Body::Thigh(leg),
-                self.thigh_mass_kg,
-                self.thigh_inertia_kg_m2,
-                self.thigh_com_m,
-                &[2, jt],
-            );
-            body(
-                Body::Calf(leg),
-                self.calf_mass_kg,
-                self.calf_inertia_kg_m2,
-                self.calf_com_m,
-                &[2, jt, jc],
-            );
+        for (b, m, inertia, com, wcols) in self.bodies() {
+            body(b, m, inertia, com, wcols);
         }
         for (leg, f) in forces.iter().enumerate() {
             if let Some(f) = f {
@@ -572,29 +560,8 @@ impl PlanarModel {
                 r[c] += wa;
             }
         };
-        body(
-            Body::Trunk,
-            self.trunk_mass_kg,
-            self.trunk_inertia_kg_m2,
-            self.trunk_com_m,
-            &[2],
-        );
-        for leg in 0..2 {
-            let (jt, jc) = (3 + 2 * leg, 4 + 2 * leg);
-            body(
-                Body::Thigh(leg),
-                self.thigh_mass_kg,
-                self.thigh_inertia_kg_m2,
-                self.thigh_com_m,
-                &[2, jt],
-            );
-            body(
-                Body::Calf(leg),
-                self.calf_mass_kg,
-                self.calf_inertia_kg_m2,
-                self.calf_com_m,
-                &[2, jt, jc],
-            );
+        for (b, m, inertia, com, wcols) in self.bodies() {
+            body(b, m, inertia, com, wcols);
         }
         for j in 0..NU {
             r[3 + j] -= tau[j];

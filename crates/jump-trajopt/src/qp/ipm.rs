@@ -271,6 +271,7 @@ impl Ipm {
             dim,
             kkt_nnz = kkt_symbolic.row_idx().len(),
             factor_nnz = ldl.factor_nnz(),
+            factor_flops = ldl.factor_flops(),
             "interior-point KKT analysed"
         );
         let signs = perm_fwd

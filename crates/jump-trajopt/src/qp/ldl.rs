@@ -108,6 +108,18 @@ impl Ldl {
         self.l_val.len()
     }
 
+    /// Multiply-adds of one numeric factorization: `sum_j c_j (c_j + 1) / 2` over the column
+    /// counts `c_j` of `L`.
+    pub(crate) fn factor_flops(&self) -> usize {
+        self.l_col_ptr
+            .windows(2)
+            .map(|w| {
+                let c = w[1] - w[0];
+                c * (c + 1) / 2
+            })
+            .sum()
+    }
+
     /// Numeric factorization of the values `vals` (pattern of [`Self::new`]); `signs[k]` is the
     /// expected pivot sign. Returns false on a non-finite pivot.
     pub(crate) fn factor(
