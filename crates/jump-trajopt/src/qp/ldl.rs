@@ -131,42 +131,19 @@ impl Ldl {
         delta: f64,
         eps: f64,
     ) -> bool {
-        self.regularized = 0;
-        for k in 0..self.n {
-            let mut dk = 0.0;
-            for p in col_ptr[k]..col_ptr[k + 1] {
-                let r = row_idx[p];
-                if r < k {
-                    self.y[r] = vals[p];
-                } else {
-                    dk = vals[p];
-                }
-            }
-            for t in self.row_ptr[k]..self.row_ptr[k + 1] {
-                let i = self.row_pat[t];
-                let slot = self.row_slot[t];
-                let yi = self.y[i];
-                self.y[i] = 0.0;
-                let start = self.l_col_ptr[i];
-                let (rows, vals) = (&self.l_row[start..slot], &self.l_val[start..slot]);
-                for (&r, &l) in rows.iter().zip(vals) {
-                    self.y[r] -= l * yi;
-                }
-                let lki = yi / self.d[i];
-                dk -= lki * yi;
-                self.l_val[slot] = lki;
-            }
+        let mut regularized = 0;
+        let ok = self.eliminate(col_ptr, row_idx, vals, |k, dk| {
             let sg = f64::from(signs[k]);
-            if sg * dk <= eps {
-                dk = sg * delta;
-                self.regularized += 1;
-            }
-            if !dk.is_finite() {
-                return false;
-            }
-            self.d[k] = dk;
-        }
-        true
+            let dk = if sg * dk <= eps {
+                regularized += 1;
+                sg * delta
+            } else {
+                dk
+            };
+            dk.is_finite().then_some(dk)
+        });
+        self.regularized = regularized;
+        ok
     }
 
     /// Numeric factorization without pivot substitution, for inertia detection (the NLP
@@ -182,6 +159,32 @@ impl Ldl {
     ) -> Option<(usize, usize)> {
         self.regularized = 0;
         let (mut neg, mut zero) = (0, 0);
+        let ok = self.eliminate(col_ptr, row_idx, vals, |_, dk| {
+            if !dk.is_finite() {
+                return None;
+            }
+            if dk.abs() <= zero_tol {
+                zero += 1;
+                return Some(zero_tol);
+            }
+            if dk < 0.0 {
+                neg += 1;
+            }
+            Some(dk)
+        });
+        ok.then_some((neg, zero))
+    }
+
+    /// The elimination both factorizations share (up-looking, row by row over the precomputed
+    /// patterns): `pivot(k, d_k)` turns each computed pivot into the one stored, or stops the
+    /// factorization (`None`, then false).
+    fn eliminate(
+        &mut self,
+        col_ptr: &[usize],
+        row_idx: &[usize],
+        vals: &[f64],
+        mut pivot: impl FnMut(usize, f64) -> Option<f64>,
+    ) -> bool {
         for k in 0..self.n {
             let mut dk = 0.0;
             for p in col_ptr[k]..col_ptr[k + 1] {
@@ -206,18 +209,12 @@ impl Ldl {
                 dk -= lki * yi;
                 self.l_val[slot] = lki;
             }
-            if !dk.is_finite() {
-                return None;
+            match pivot(k, dk) {
+                Some(d) => self.d[k] = d,
+                None => return false,
             }
-            if dk.abs() <= zero_tol {
-                zero += 1;
-                dk = zero_tol;
-            } else if dk < 0.0 {
-                neg += 1;
-            }
-            self.d[k] = dk;
         }
-        Some((neg, zero))
+        true
     }
 
     /// Solve `L D L^T x = v` in place.
