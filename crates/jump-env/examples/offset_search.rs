@@ -6,7 +6,11 @@
 //! policy; if they reach much, the learning does.
 //!
 //! `cargo run --release -p jump-env --example offset_search -- DIR NOISE EPISODES [MAX_OFFSET_M]
-//! [POPULATION] [ITERATIONS]`, e.g. `... -- assets/trajectories blocks-10cm 20 0.05 16 4`.
+//! [POPULATION] [ITERATIONS] [SEGMENTS SEGMENT_STEPS]`, e.g. `... -- assets/trajectories
+//! blocks-10cm 20 0.05 16 4`. With `SEGMENTS` > 1 the offsets are piecewise constant instead:
+//! `SEGMENTS` sets of 12, each held for `SEGMENT_STEPS` env steps (20 ms each at the default
+//! 50 Hz), the last one to the end of the episode: the oracle of a policy that decides a few
+//! times per jump.
 //! Deterministic: the search's random numbers come from a fixed seed per episode.
 #![allow(clippy::print_stdout, clippy::unwrap_used, clippy::expect_used)]
 
@@ -15,14 +19,19 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sac::Env;
 
-fn episode_reward(env: &mut JumpEnv, seed: u64, action: &[f64]) -> f64 {
+/// One episode with the offsets `plan`: `ACTION_DIM` numbers per segment of `segment_steps`
+/// env steps (the last segment holds to the end); a single segment is constant offsets.
+fn episode_reward(env: &mut JumpEnv, seed: u64, plan: &[f64], segment_steps: usize) -> f64 {
     env.reset(seed).unwrap();
-    loop {
-        let s = env.step(action).unwrap();
+    let segments = plan.len() / ACTION_DIM;
+    for step in 0.. {
+        let k = (step / segment_steps.max(1)).min(segments - 1);
+        let s = env.step(&plan[k * ACTION_DIM..(k + 1) * ACTION_DIM]).unwrap();
         if s.terminated || s.truncated {
             return s.reward;
         }
     }
+    unreachable!()
 }
 
 fn main() {
@@ -38,38 +47,41 @@ fn main() {
     let population = arg(4, 16.0) as usize;
     let iterations = arg(5, 4.0) as usize;
     let elite = (population / 4).max(1);
+    let segments = (arg(6, 1.0) as usize).max(1);
+    let segment_steps = arg(7, 10.0) as usize;
+    let dim = segments * ACTION_DIM;
     let mut env = JumpEnv::new(settings, refs).unwrap();
     let (mut sum0, mut sum_best) = (0.0, 0.0);
     let (mut flips0, mut flips_best, mut good0, mut good_best) = (0, 0, 0, 0);
-    println!("seed reference zero_offsets best_constant");
+    println!("seed reference zero_offsets best_found ({segments} segment(s) of {segment_steps} steps)");
     for seed in 0..episodes {
-        let zero = episode_reward(&mut env, seed, &[0.0; ACTION_DIM]);
+        let zero = episode_reward(&mut env, seed, &[0.0; ACTION_DIM], segment_steps);
         let reference = env
             .last_report()
             .map(|r| r.reference.clone())
             .unwrap_or_default();
         let mut rng = ChaCha8Rng::seed_from_u64(0x5eed ^ seed);
-        let mut mean = [0.0; ACTION_DIM];
-        let mut sd = [0.5; ACTION_DIM];
-        let mut best = (zero, [0.0; ACTION_DIM]);
+        let mut mean = vec![0.0; dim];
+        let mut sd = vec![0.5; dim];
+        let mut best = (zero, vec![0.0; dim]);
         for _ in 0..iterations {
-            let mut scored: Vec<(f64, [f64; ACTION_DIM])> = (0..population)
+            let mut scored: Vec<(f64, Vec<f64>)> = (0..population)
                 .map(|_| {
-                    let a: [f64; ACTION_DIM] = std::array::from_fn(|i| {
+                    let a: Vec<f64> = (0..dim).map(|i| {
                         // Box-Muller
                         let (u1, u2): (f64, f64) = (rng.random(), rng.random());
                         let n =
                             (-2.0 * (1.0 - u1).ln()).sqrt() * (std::f64::consts::TAU * u2).cos();
                         (mean[i] + sd[i] * n).clamp(-1.0, 1.0)
-                    });
-                    (episode_reward(&mut env, seed, &a), a)
+                    }).collect();
+                    (episode_reward(&mut env, seed, &a, segment_steps), a)
                 })
                 .collect();
             scored.sort_by(|a, b| b.0.total_cmp(&a.0));
             if scored[0].0 > best.0 {
-                best = scored[0];
+                best = scored[0].clone();
             }
-            for i in 0..ACTION_DIM {
+            for i in 0..dim {
                 let m = scored[..elite].iter().map(|s| s.1[i]).sum::<f64>() / elite as f64;
                 let v = scored[..elite]
                     .iter()
@@ -90,8 +102,9 @@ fn main() {
     }
     let n = episodes as f64;
     println!(
-        "mean: zero offsets {:.1} (below -200: {flips0}, above 50: {good0}), best constant {:.1} \
-         (below -200: {flips_best}, above 50: {good_best}); {} episodes per seed",
+        "mean: zero offsets {:.1} (below -200: {flips0}, above 50: {good0}), best found {:.1} \
+         (below -200: {flips_best}, above 50: {good_best}); {} episodes per seed, {segments} \
+         segment(s)",
         sum0 / n,
         sum_best / n,
         1 + population * iterations

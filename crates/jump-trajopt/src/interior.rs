@@ -522,18 +522,23 @@ pub(crate) fn run_nlp(
         });
     }
     let fixed: Vec<bool> = (0..n).map(|i| x_lo[i] == x_up[i]).collect();
-    // rows left out: redundant ones, and equalities of fixed variables only (constant)
+    // rows left out: redundant ones, and rows of fixed variables only (constant): equalities,
+    // and inequalities the fixed values satisfy. Such an inequality would give the barrier a
+    // slack with no room (the value sits on its bound for good, e.g. the friction cone
+    // `|f_x| <= mu f_z` of a foot whose force is fixed at zero), whose multiplier then grows
+    // without bound.
     let mut skip = tr.redundant_rows();
     skip.resize(m, false);
     {
         let mut jac0 = Triplets::default();
-        tr.constraints(&x0, Some(&mut jac0));
+        let c0 = tr.constraints(&x0, Some(&mut jac0));
         let mut free = vec![false; m];
         for (&r, &col) in jac0.rows.iter().zip(&jac0.cols) {
             free[r] |= !fixed[col];
         }
         for r in 0..m {
-            skip[r] |= !free[r] && c_lo[r] == c_up[r];
+            let satisfied = c_lo[r] <= c0[r] && c0[r] <= c_up[r];
+            skip[r] |= !free[r] && (c_lo[r] == c_up[r] || satisfied);
         }
     }
     let mut kinds = Vec::with_capacity(m);
@@ -693,7 +698,10 @@ pub(crate) fn run_nlp(
                 dual[i] = 0.0;
             }
         }
-        let dual_inf = dual.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let (dual_inf_at, dual_inf) = dual
+            .iter()
+            .enumerate()
+            .fold((0, 0.0f64), |a, (i, v)| if v.abs() > a.1 { (i, v.abs()) } else { a });
         let (re, ri) = pb.primal_residual(&c, &w);
         let primal_inf = re.iter().chain(&ri).fold(0.0f64, |a, v| a.max(v.abs()));
         let y1: f64 = y.iter().map(|v| v.abs()).sum();
@@ -712,6 +720,7 @@ pub(crate) fn run_nlp(
             viol_inf,
             primal_inf,
             dual_inf,
+            dual_inf_at,
             compl = compl(0.0),
             mu,
             dw = dw_last,

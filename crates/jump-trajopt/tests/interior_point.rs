@@ -1,5 +1,5 @@
 //! The NLP interior point (`sqp.method = "interior-point"`, experimental): settings, statuses on
-//! bad input, and (slow, ignored) a library jump converging cold:
+//! bad input, and (slow, ignored) library jumps converging cold:
 //! `cargo test --release -p jump-trajopt --test interior_point -- --ignored`.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -76,7 +76,9 @@ fn unreachable_goal_is_reported_not_a_panic() {
 }
 
 /// The hardest library jump (the SQP stops at 150 iterations on it): converges cold, to the
-/// violation tolerance, in fewer than 100 iterations (59 measured).
+/// violation tolerance, in fewer than 100 iterations (59 measured). The cost was 10.337 in round
+/// 5; later model changes moved it to 10.4913 (measured at commit af0310c, before session 10,
+/// where this ignored test had gone stale, and again after it).
 #[test]
 #[ignore = "slow in debug: cargo test --release -p jump-trajopt --test interior_point -- --ignored"]
 fn platform_jump_converges_cold() {
@@ -95,8 +97,29 @@ fn platform_jump_converges_cold() {
     );
     assert!(sol.stats.iterations < 100, "{}", sol.stats.iterations);
     assert!(
-        (sol.stats.cost - 10.337).abs() < 0.01,
+        (sol.stats.cost - 10.491).abs() < 0.01,
         "cost {}",
         sol.stats.cost
     );
+}
+
+/// A jump with lift-off unloading (the library's (0.8, 0.2) settings): each foot's normal force
+/// is fixed at zero at lift-off. Before session 10 the friction-cone rows of those knots were
+/// left to the barrier with no room inside (`|f_x| <= 0`): their multipliers grew to 1e51 and
+/// the solve stopped at 150 iterations (cost 9.20, against the SQP's 7.04). Now it converges
+/// (90 iterations, cost 6.985 measured).
+#[test]
+#[ignore = "slow in debug: cargo test --release -p jump-trajopt --test interior_point -- --ignored"]
+fn unloaded_liftoff_jump_converges_cold() {
+    let goal = JumpGoal { x_m: 0.8, z_m: 0.2 };
+    let s = jump_trajopt::library_settings(&interior_point(), goal);
+    assert!(s.liftoff_unload_n_per_s.is_some());
+    let sol = solve(&PlanarModel::a1(), &s, goal, None).unwrap();
+    assert_eq!(sol.status, SolveStatus::Converged);
+    assert!(
+        sol.stats.violation_inf <= 1e-6,
+        "{}",
+        sol.stats.violation_inf
+    );
+    assert!(sol.stats.cost < 7.04, "cost {}", sol.stats.cost);
 }

@@ -901,6 +901,32 @@ mod tests {
         x
     }
 
+    /// With lift-off unloading the normal force is fixed at zero at lift-off, and then so is the
+    /// tangential one (the friction cone leaves it no room; left free, an interior point's
+    /// slacks of the two cone rows have none either and their multipliers diverge).
+    #[test]
+    fn a_force_unloaded_to_zero_fixes_its_friction_too() {
+        let s = TrajoptSettings {
+            liftoff_unload_n_per_s: Some(20_000.0),
+            ..TrajoptSettings::default()
+        };
+        let tr = Transcription::new(&PlanarModel::a1(), &s, JumpGoal { x_m: 0.8, z_m: 0.2 })
+            .unwrap();
+        let mut unloaded = 0;
+        for knot in &tr.knots {
+            for f in knot.force.iter().flatten() {
+                if tr.x_up[f + 1] <= 0.0 {
+                    unloaded += 1;
+                    assert_eq!((tr.x_lo[*f], tr.x_up[*f]), (0.0, 0.0));
+                } else {
+                    assert!(tr.x_lo[*f] < tr.x_up[*f]);
+                }
+            }
+        }
+        // each foot's lift-off knot (front at the end of double contact, rear at take-off)
+        assert!(unloaded >= 2, "{unloaded}");
+    }
+
     #[test]
     fn sizes_and_bounds_are_consistent() {
         let tr = problem(true);

@@ -359,6 +359,12 @@ impl Transcription {
                         x_up[f + 1] = x_up[f + 1].min(cap);
                         x_lo[f + 1] = x_lo[f + 1].min(cap);
                     }
+                    // no normal force, no friction: the cone leaves f_x = 0 alone, so fix it
+                    // (an interior point cannot step inside `|f_x| <= 0`)
+                    if x_up[f + 1] <= 0.0 {
+                        x_lo[f] = 0.0;
+                        x_up[f] = 0.0;
+                    }
                 }
             }
         }
