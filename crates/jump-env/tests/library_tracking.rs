@@ -2,7 +2,8 @@
 //! nominal masses, the paper's high joint gains, the controller's voltage-and-power limits),
 //! the feed-forward tracking controller lands every one of the 13 jumps within 5 cm of its goal
 //! and within 10 degrees of upright (`EpisodeReport::success`), after the landing hold. Ideal
-//! episodes are deterministic, so one episode per jump decides it.
+//! episodes are deterministic, so one episode per jump decides it. `JUMP_LIBRARY_DIR=<dir>`
+//! runs the same check on another library (e.g. one written by `generate_library`).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::print_stdout)]
 
 use a1_model::Robot;
@@ -11,7 +12,11 @@ use jump_env::{EnvSettings, FeedForward, NoisePreset};
 #[test]
 fn every_library_jump_lands_within_5_cm_and_upright_under_ideal_conditions() {
     let robot = Robot::a1();
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/trajectories");
+    // `JUMP_LIBRARY_DIR` checks a candidate library instead of the committed one
+    let dir = std::env::var_os("JUMP_LIBRARY_DIR").map_or_else(
+        || std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/trajectories"),
+        std::path::PathBuf::from,
+    );
     let library = jump_env::load_library(&robot, &dir, jump_env::MAX_ACCEPTED_VIOLATION).unwrap();
     assert_eq!(library.len(), 13);
     let settings = EnvSettings {
