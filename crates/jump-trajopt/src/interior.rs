@@ -50,6 +50,8 @@ const KAPPA_MU: f64 = 0.2;
 const THETA_MU: f64 = 1.5;
 const TAU_MIN: f64 = 0.99;
 const BOUND_PUSH: f64 = 1e-2;
+/// Bounds closer than this (relative) make a variable fixed (at its lower bound).
+const FIXED_BOUND_GAP: f64 = 1e-10;
 const KAPPA_SIGMA: f64 = 1e10;
 const GAMMA_THETA: f64 = 1e-5;
 const GAMMA_PHI: f64 = 1e-8;
@@ -521,7 +523,18 @@ pub(crate) fn run_nlp(
             ),
         });
     }
-    let fixed: Vec<bool> = (0..n).map(|i| x_lo[i] == x_up[i]).collect();
+    // fixed: equal bounds, or bounds so close that no point fits strictly between them in
+    // floating point (e.g. a lift-off unloading cap that rounds just above the minimum normal
+    // force), where a barrier term would be infinite from the start
+    let fixed: Vec<bool> = (0..n)
+        .map(|i| {
+            x_lo[i] == x_up[i]
+                || (x_lo[i].is_finite()
+                    && x_up[i].is_finite()
+                    && x_up[i] - x_lo[i]
+                        <= FIXED_BOUND_GAP * x_lo[i].abs().max(x_up[i].abs()).max(1.0))
+        })
+        .collect();
     // rows left out: redundant ones, and rows of fixed variables only (constant): equalities,
     // and inequalities the fixed values satisfy. Such an inequality would give the barrier a
     // slack with no room (the value sits on its bound for good, e.g. the friction cone
@@ -1201,6 +1214,27 @@ mod tests {
             res.stats.iterations <= 20,
             "{} iterations",
             res.stats.iterations
+        );
+    }
+
+    /// HS071 with x0 boxed into [1, 1 + 1e-14] (bounds that no point fits strictly between,
+    /// as a lift-off unloading cap rounding just above a minimum force makes them): treated as
+    /// fixed, the same optimum (x0* = 1). Before session 10 the barrier term was infinite at
+    /// the start and the first factorization failed ("Stalled" after one iteration).
+    #[test]
+    fn bounds_closer_than_floating_point_allows_are_a_fixed_variable() {
+        let mut p = Hs071::new();
+        p.x_up[0] = 1.0 + 1e-14;
+        let st = SqpSettings {
+            barrier_tol: 1e-8,
+            ..SqpSettings::default()
+        };
+        let res = run_nlp(&p, &st, 1.0, vec![1.0, 5.0, 5.0, 1.0], &mut |_, _, _| {}).unwrap();
+        assert_eq!(res.status, SolveStatus::Converged);
+        assert!(
+            (res.stats.cost - 17.014_017_3).abs() < 1e-6,
+            "{}",
+            res.stats.cost
         );
     }
 
