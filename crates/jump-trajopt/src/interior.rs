@@ -668,6 +668,17 @@ pub(crate) fn run_nlp(
         .and_then(|v| v.parse().ok())
         .unwrap_or(MU_INIT);
     let mu_min = st.barrier_tol / 10.0;
+    let env_f64 = |name: &str, default: f64| -> f64 {
+        std::env::var(name)
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(default)
+    };
+    // the barrier decrease `mu <- max(mu_min, min(kappa mu, mu^theta))` (overrides for A/B runs)
+    let (kappa_mu, theta_mu) = (
+        env_f64("JUMP_TRAJOPT_KAPPA_MU", KAPPA_MU),
+        env_f64("JUMP_TRAJOPT_THETA_MU", THETA_MU),
+    );
     let mut tau = TAU_MIN.max(1.0 - mu);
     let mut filter: Vec<(f64, f64)> = Vec::new();
     let theta_init = pb.theta(&c, &w);
@@ -750,7 +761,7 @@ pub(crate) fn run_nlp(
             if mu <= mu_min || e_mu > KAPPA_EPS * mu {
                 break;
             }
-            mu = mu_min.max((KAPPA_MU * mu).min(mu.powf(THETA_MU)));
+            mu = mu_min.max((kappa_mu * mu).min(mu.powf(theta_mu)));
             tau = TAU_MIN.max(1.0 - mu);
             filter.clear();
         }
