@@ -436,7 +436,7 @@ impl JumpTrajectory {
         })
     }
 
-    /// Write as pretty JSON.
+    /// Write as JSON, atomically (a temporary file beside `path`, then a rename).
     ///
     /// # Errors
     /// [`Error::Io`] / [`Error::Json`].
@@ -446,7 +446,8 @@ impl JumpTrajectory {
             path: path.to_path_buf(),
             source,
         })?;
-        std::fs::write(path, text).map_err(|source| Error::Io {
+        // atomically: a stopped `jumpctl trajopt --all` never leaves half a file in the library
+        atomic_file::write_atomic(path, text.as_bytes()).map_err(|source| Error::Io {
             path: path.to_path_buf(),
             source,
         })

@@ -200,10 +200,7 @@ fn truncate_log(path: &Path, max_step: u64) -> Result<()> {
             out.push('\n');
         }
     }
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    std::fs::write(&tmp, out).map_err(|e| Error::io(PathBuf::from(&tmp), e))?;
-    std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
+    atomic_file::write_atomic(path, out.as_bytes()).map_err(|e| Error::io(path, e))
 }
 
 fn finite(v: &[f64]) -> bool {

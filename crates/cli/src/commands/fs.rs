@@ -1,29 +1,19 @@
 //! Files the CLI writes: atomically (temporary file in the same folder, then rename), so a
 //! killed run never leaves a half-written file in place of a good one.
 
-use std::io::Write;
 use std::path::Path;
 
 use anyhow::Context;
 
-/// Writes `bytes` to `path` atomically.
+/// Writes `bytes` to `path` atomically (`atomic_file::write_atomic`), creating its folder.
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     let dir = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let name = path
-        .file_name()
-        .map_or("out".into(), |n| n.to_string_lossy().into_owned());
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let mut f =
-        std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-    f.write_all(bytes)
-        .with_context(|| format!("writing {}", tmp.display()))?;
-    f.sync_all()
-        .with_context(|| format!("syncing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("renaming into {}", path.display()))
+    atomic_file::write_atomic(path, bytes)
+        .with_context(|| format!("writing {} (through a temporary file)", path.display()))
 }
 
 /// The git revision of the working tree, with `-dirty` when tracked files differ from it (the

@@ -1,7 +1,6 @@
 //! Writing schema-1 logs atomically.
 
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::Path;
 
 use super::MeasuredLog;
@@ -69,26 +68,8 @@ pub fn write_log(log: &MeasuredLog, path: impl AsRef<Path>) -> Result<()> {
     write_atomic(path.as_ref(), log_to_string(log).as_bytes())
 }
 
-/// Atomic write of any file (temporary sibling + rename).
+/// Atomic write of any file (the workspace's `atomic_file::write_atomic`), with the path in
+/// the error.
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(Error::io(path, e));
-    }
-    Ok(())
+    atomic_file::write_atomic(path, bytes).map_err(|e| Error::io(path, e))
 }
