@@ -5,6 +5,16 @@
 
 use jump_trajopt::{Error, JumpGoal, NlpMethod, PlanarModel, SolveStatus, TrajoptSettings, solve};
 
+/// `Converged`, to the violation tolerance (1e-6, max norm).
+fn assert_converged(sol: &jump_trajopt::Solution) {
+    assert_eq!(sol.status, SolveStatus::Converged);
+    assert!(
+        sol.stats.violation_inf <= 1e-6,
+        "{}",
+        sol.stats.violation_inf
+    );
+}
+
 fn interior_point() -> TrajoptSettings {
     let mut s = TrajoptSettings::default();
     s.sqp.method = NlpMethod::InteriorPoint;
@@ -89,12 +99,7 @@ fn platform_jump_converges_cold() {
         None,
     )
     .unwrap();
-    assert_eq!(sol.status, SolveStatus::Converged);
-    assert!(
-        sol.stats.violation_inf <= 1e-6,
-        "{}",
-        sol.stats.violation_inf
-    );
+    assert_converged(&sol);
     assert!(sol.stats.iterations < 100, "{}", sol.stats.iterations);
     assert!(
         (sol.stats.cost - 10.491).abs() < 0.01,
@@ -115,11 +120,6 @@ fn unloaded_liftoff_jump_converges_cold() {
     let s = jump_trajopt::library_settings(&interior_point(), goal);
     assert!(s.liftoff_unload_n_per_s.is_some());
     let sol = solve(&PlanarModel::a1(), &s, goal, None).unwrap();
-    assert_eq!(sol.status, SolveStatus::Converged);
-    assert!(
-        sol.stats.violation_inf <= 1e-6,
-        "{}",
-        sol.stats.violation_inf
-    );
+    assert_converged(&sol);
     assert!(sol.stats.cost < 7.04, "cost {}", sol.stats.cost);
 }
