@@ -60,7 +60,10 @@ mod tests {
         std::fs::write(&p, "old").unwrap();
         write_atomic(&p, b"new contents").unwrap();
         assert_eq!(std::fs::read_to_string(&p).unwrap(), "new contents");
-        let names: Vec<_> = std::fs::read_dir(&d).unwrap().map(|e| e.unwrap().file_name()).collect();
+        let names: Vec<_> = std::fs::read_dir(&d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
         assert_eq!(names, vec![std::ffi::OsString::from("a.txt")]);
         std::fs::remove_dir_all(&d).unwrap();
     }
@@ -92,6 +95,9 @@ mod tests {
         assert_eq!(t.parent(), Some(Path::new("runs/x")));
         let name = t.file_name().unwrap().to_string_lossy().into_owned();
         assert!(name.starts_with(".log.csv.tmp-"), "{name}");
-        assert_eq!(temporary_sibling(Path::new("f")).parent(), Some(Path::new(".")));
+        assert_eq!(
+            temporary_sibling(Path::new("f")).parent(),
+            Some(Path::new("."))
+        );
     }
 }

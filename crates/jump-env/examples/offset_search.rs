@@ -26,7 +26,9 @@ fn episode_reward(env: &mut JumpEnv, seed: u64, plan: &[f64], segment_steps: usi
     let segments = plan.len() / ACTION_DIM;
     for step in 0.. {
         let k = (step / segment_steps.max(1)).min(segments - 1);
-        let s = env.step(&plan[k * ACTION_DIM..(k + 1) * ACTION_DIM]).unwrap();
+        let s = env
+            .step(&plan[k * ACTION_DIM..(k + 1) * ACTION_DIM])
+            .unwrap();
         if s.terminated || s.truncated {
             return s.reward;
         }
@@ -53,7 +55,9 @@ fn main() {
     let mut env = JumpEnv::new(settings, refs).unwrap();
     let (mut sum0, mut sum_best) = (0.0, 0.0);
     let (mut flips0, mut flips_best, mut good0, mut good_best) = (0, 0, 0, 0);
-    println!("seed reference zero_offsets best_found ({segments} segment(s) of {segment_steps} steps)");
+    println!(
+        "seed reference zero_offsets best_found ({segments} segment(s) of {segment_steps} steps)"
+    );
     for seed in 0..episodes {
         let zero = episode_reward(&mut env, seed, &[0.0; ACTION_DIM], segment_steps);
         let reference = env
@@ -67,13 +71,15 @@ fn main() {
         for _ in 0..iterations {
             let mut scored: Vec<(f64, Vec<f64>)> = (0..population)
                 .map(|_| {
-                    let a: Vec<f64> = (0..dim).map(|i| {
-                        // Box-Muller
-                        let (u1, u2): (f64, f64) = (rng.random(), rng.random());
-                        let n =
-                            (-2.0 * (1.0 - u1).ln()).sqrt() * (std::f64::consts::TAU * u2).cos();
-                        (mean[i] + sd[i] * n).clamp(-1.0, 1.0)
-                    }).collect();
+                    let a: Vec<f64> = (0..dim)
+                        .map(|i| {
+                            // Box-Muller
+                            let (u1, u2): (f64, f64) = (rng.random(), rng.random());
+                            let n = (-2.0 * (1.0 - u1).ln()).sqrt()
+                                * (std::f64::consts::TAU * u2).cos();
+                            (mean[i] + sd[i] * n).clamp(-1.0, 1.0)
+                        })
+                        .collect();
                     (episode_reward(&mut env, seed, &a, segment_steps), a)
                 })
                 .collect();

@@ -722,10 +722,11 @@ pub(crate) fn run_nlp(
                 dual[i] = 0.0;
             }
         }
-        let (dual_inf_at, dual_inf) = dual
-            .iter()
-            .enumerate()
-            .fold((0, 0.0f64), |a, (i, v)| if v.abs() > a.1 { (i, v.abs()) } else { a });
+        let (dual_inf_at, dual_inf) =
+            dual.iter().enumerate().fold(
+                (0, 0.0f64),
+                |a, (i, v)| if v.abs() > a.1 { (i, v.abs()) } else { a },
+            );
         let (re, ri) = pb.primal_residual(&c, &w);
         let primal_inf = re.iter().chain(&ri).fold(0.0f64, |a, v| a.max(v.abs()));
         let y1: f64 = y.iter().map(|v| v.abs()).sum();

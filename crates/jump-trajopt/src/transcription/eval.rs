@@ -635,16 +635,11 @@ impl Transcription {
                 trunk: leg == 0,
                 legs: [leg == 0, leg == 1],
             };
-            let (l, _) = self.model.lagrangian_terms(
-                &seed(q, 0),
-                &seed(v, 3),
-                a,
-                lam,
-                forces,
-                &mult,
-                parts,
-            );
-            let h = l.v2.unwrap_generic(nalgebra::Const::<6>, nalgebra::Const::<6>);
+            let (l, _) =
+                self.model
+                    .lagrangian_terms(&seed(q, 0), &seed(v, 3), a, lam, forces, &mult, parts);
+            let h =
+                l.v2.unwrap_generic(nalgebra::Const::<6>, nalgebra::Const::<6>);
             let idx = [2, jt, jc, NQ + 2, NQ + jt, NQ + jc];
             for (r, &ir) in idx.iter().enumerate() {
                 for (c, &ic) in idx.iter().enumerate() {
@@ -669,7 +664,9 @@ impl Transcription {
                     lc += self.clearance_value(cp, &pts) * y[rows.clearance + i];
                 }
             }
-            let h = lc.v2.unwrap_generic(nalgebra::Const::<4>, nalgebra::Const::<4>);
+            let h = lc
+                .v2
+                .unwrap_generic(nalgebra::Const::<4>, nalgebra::Const::<4>);
             for (r, &ir) in cdirs.iter().enumerate() {
                 for (c, &ic) in cdirs.iter().enumerate() {
                     hb[(ir, ic)] += h[(r, c)];
@@ -910,8 +907,8 @@ mod tests {
             liftoff_unload_n_per_s: Some(20_000.0),
             ..TrajoptSettings::default()
         };
-        let tr = Transcription::new(&PlanarModel::a1(), &s, JumpGoal { x_m: 0.8, z_m: 0.2 })
-            .unwrap();
+        let tr =
+            Transcription::new(&PlanarModel::a1(), &s, JumpGoal { x_m: 0.8, z_m: 0.2 }).unwrap();
         let mut unloaded = 0;
         for knot in &tr.knots {
             for f in knot.force.iter().flatten() {
