@@ -487,16 +487,22 @@ struct Direction {
     dy: Vec<f64>,
 }
 
+/// A constant overridden by the environment variable `name` for A/B runs (the crate README lists
+/// them), when it holds a number.
+fn env_override(name: &str, default: f64) -> f64 {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
 /// Solve the transcription from `x0` (see the module documentation).
 pub(crate) fn run(
     tr: &Transcription,
     x0: Vec<f64>,
     progress: &mut dyn FnMut(usize, f64, f64),
 ) -> Result<SqpResult> {
-    let obj_scale = std::env::var("JUMP_TRAJOPT_OBJ_SCALE")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(OBJ_SCALE);
+    let obj_scale = env_override("JUMP_TRAJOPT_OBJ_SCALE", OBJ_SCALE);
     run_nlp(tr, &tr.settings.sqp, obj_scale, x0, progress)
 }
 
@@ -542,6 +548,10 @@ pub(crate) fn run_nlp(
     // without bound.
     let mut skip = tr.redundant_rows();
     skip.resize(m, false);
+    // the start with the fixed variables at their values (the iterates keep them there)
+    let x0: Vec<f64> = (0..n)
+        .map(|i| if fixed[i] { x_lo[i] } else { x0[i] })
+        .collect();
     {
         let mut jac0 = Triplets::default();
         let c0 = tr.constraints(&x0, Some(&mut jac0));
@@ -615,10 +625,7 @@ pub(crate) fn run_nlp(
         fixed,
         obj_scale,
     };
-    let delta_c: f64 = std::env::var("JUMP_TRAJOPT_DELTA_C")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(DELTA_C);
+    let delta_c = env_override("JUMP_TRAJOPT_DELTA_C", DELTA_C);
     let nw = n + n_in;
     let mut timing = SolveTiming::default();
 
@@ -663,21 +670,12 @@ pub(crate) fn run_nlp(
     // multipliers of all rows, in row order (the Hessian takes them so); inequality rows
     // multiply c_r(x) - s_r
     let mut y = vec![0.0; m];
-    let mut mu: f64 = std::env::var("JUMP_TRAJOPT_MU0")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(MU_INIT);
+    let mut mu = env_override("JUMP_TRAJOPT_MU0", MU_INIT);
     let mu_min = st.barrier_tol / 10.0;
-    let env_f64 = |name: &str, default: f64| -> f64 {
-        std::env::var(name)
-            .ok()
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(default)
-    };
     // the barrier decrease `mu <- max(mu_min, min(kappa mu, mu^theta))` (overrides for A/B runs)
     let (kappa_mu, theta_mu) = (
-        env_f64("JUMP_TRAJOPT_KAPPA_MU", KAPPA_MU),
-        env_f64("JUMP_TRAJOPT_THETA_MU", THETA_MU),
+        env_override("JUMP_TRAJOPT_KAPPA_MU", KAPPA_MU),
+        env_override("JUMP_TRAJOPT_THETA_MU", THETA_MU),
     );
     let mut tau = TAU_MIN.max(1.0 - mu);
     let mut filter: Vec<(f64, f64)> = Vec::new();

@@ -57,6 +57,15 @@ struct KnotValues<T> {
     clearance: Vec<T>,
 }
 
+/// `vals` as second-order duals over `N` directions: entry `dirs[p]` is direction `off + p`, the
+/// other entries are constants.
+fn seeded<const N: usize>(vals: &[f64; NQ], dirs: &[usize], off: usize) -> [Dual2SVec64<N>; NQ] {
+    std::array::from_fn(|i| match dirs.iter().position(|&d| d == i) {
+        Some(p) => Dual2SVec64::from_re(vals[i]).derivative(off + p),
+        None => Dual2SVec64::from_re(vals[i]),
+    })
+}
+
 /// One knot's nonlinear rows with their `(q, qd)` gradients, the mass matrix (the rows'
 /// `qdd` gradient) and the contact Jacobians of the feet in contact (their force gradients).
 struct KnotGradients {
@@ -625,19 +634,19 @@ impl Transcription {
         for leg in 0..2 {
             let (jt, jc) = (3 + 2 * leg, 4 + 2 * leg);
             let dirs = [2, jt, jc];
-            let seed = |vals: &[f64; NQ], off: usize| -> [Dual2SVec64<6>; NQ] {
-                std::array::from_fn(|i| match dirs.iter().position(|&d| d == i) {
-                    Some(p) => Dual2SVec64::from_re(vals[i]).derivative(off + p),
-                    None => Dual2SVec64::from_re(vals[i]),
-                })
-            };
             let parts = LagrangianParts {
                 trunk: leg == 0,
                 legs: [leg == 0, leg == 1],
             };
-            let (l, _) =
-                self.model
-                    .lagrangian_terms(&seed(q, 0), &seed(v, 3), a, lam, forces, &mult, parts);
+            let (l, _) = self.model.lagrangian_terms(
+                &seeded(q, &dirs, 0),
+                &seeded(v, &dirs, 3),
+                a,
+                lam,
+                forces,
+                &mult,
+                parts,
+            );
             let h =
                 l.v2.unwrap_generic(nalgebra::Const::<6>, nalgebra::Const::<6>);
             let idx = [2, jt, jc, NQ + 2, NQ + jt, NQ + jc];
@@ -652,12 +661,7 @@ impl Transcription {
                 continue;
             }
             let cdirs = [0, 2, jt, jc];
-            let q4: [Dual2SVec64<4>; NQ] =
-                std::array::from_fn(|i| match cdirs.iter().position(|&d| d == i) {
-                    Some(p) => Dual2SVec64::from_re(q[i]).derivative(p),
-                    None => Dual2SVec64::from_re(q[i]),
-                });
-            let pts = self.model.points(&q4);
+            let pts = self.model.points(&seeded::<4>(q, &cdirs, 0));
             let mut lc = Dual2SVec64::<4>::from_re(0.0);
             for (i, cp) in knot.clearance.iter().enumerate() {
                 if cp.leg == leg {
