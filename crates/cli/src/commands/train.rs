@@ -87,41 +87,145 @@ pub(crate) struct TrainArgs {
     /// Continue the run in the run folder from its last checkpoint.
     #[arg(long)]
     resume: bool,
+    /// Override the config's `[train] total_steps` (e.g. to extend a run with `--resume`).
+    #[arg(long)]
+    total_steps: Option<u64>,
 }
 
-struct Bar(ProgressBar);
+/// Reports training progress: a progress bar on a terminal; otherwise (a run in the background
+/// with its output sent to a log) a plain line at most every `LOG_EVERY`, and one per new
+/// deterministic evaluation, so the log shows how the run goes.
+struct Bar {
+    bar: ProgressBar,
+    plain: Option<PlainLog>,
+}
+
+struct PlainLog {
+    started: std::time::Instant,
+    last_line: Option<std::time::Instant>,
+    last_eval_steps: Option<u64>,
+}
+
+const LOG_EVERY: std::time::Duration = std::time::Duration::from_secs(60);
+
+impl Bar {
+    fn new(bar: ProgressBar) -> Self {
+        use std::io::IsTerminal;
+        let plain = (!std::io::stderr().is_terminal()).then(|| PlainLog {
+            started: std::time::Instant::now(),
+            last_line: None,
+            last_eval_steps: None,
+        });
+        Self { bar, plain }
+    }
+}
 
 impl Observer for Bar {
     fn on_progress(&mut self, p: &Progress) {
-        self.0.set_length(p.total_steps);
-        self.0.set_position(p.env_steps);
+        self.bar.set_length(p.total_steps);
+        self.bar.set_position(p.env_steps);
         let ret = p.mean_return.map_or("-".to_owned(), |r| format!("{r:.1}"));
         let eval = p
             .last_eval
             .as_ref()
             .map_or("-".to_owned(), |e| format!("{:.1}", e.mean_return));
-        self.0.set_message(format!(
+        let msg = format!(
             "episodes {} | mean return {ret} | eval {eval} | {:.0} updates/s",
             p.episodes, p.updates_per_s
-        ));
+        );
+        if let Some(log) = &mut self.plain {
+            let now = std::time::Instant::now();
+            let new_eval = p.last_eval.as_ref().map(|e| e.env_steps) != log.last_eval_steps;
+            if new_eval || log.last_line.is_none_or(|t| now - t >= LOG_EVERY) {
+                eprintln!(
+                    "[{:>6.0} s] steps {}/{} | {msg}",
+                    (now - log.started).as_secs_f64(),
+                    p.env_steps,
+                    p.total_steps
+                );
+                log.last_line = Some(now);
+                log.last_eval_steps = p.last_eval.as_ref().map(|e| e.env_steps);
+            }
+        }
+        self.bar.set_message(msg);
     }
 }
 
+/// Reads an experiment config. A config may start from another one: a top-level
+/// `base = "other.toml"` (a path relative to the config's own folder) is read first, and this
+/// config's tables are merged over it key by key (a value here replaces the base's; a table is
+/// merged recursively). Bases may chain; a cycle is an error. The merged config is what the run
+/// folder records as `config.toml`, without the `base` key.
 pub(crate) fn load_config(path: &Path) -> anyhow::Result<TrainConfig> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let cfg: TrainConfig =
-        toml::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
+    let merged = read_with_bases(path, &mut Vec::new())?;
+    let cfg: TrainConfig = merged
+        .try_into()
+        .with_context(|| format!("parsing {}", path.display()))?;
     cfg.train
         .validate()
         .with_context(|| format!("{}: [train]", path.display()))?;
     Ok(cfg)
 }
 
+/// The TOML table of `path` merged over its `base` chain; `chain` holds the files being read.
+fn read_with_bases(path: &Path, chain: &mut Vec<PathBuf>) -> anyhow::Result<toml::Table> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let mut table: toml::Table =
+        toml::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
+    let here = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+    if chain.contains(&here) {
+        bail!(
+            "{}: `base` configs form a cycle ({})",
+            path.display(),
+            chain
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(" -> ")
+        );
+    }
+    let Some(base) = table.remove("base") else {
+        return Ok(table);
+    };
+    let toml::Value::String(base) = base else {
+        bail!(
+            "{}: `base` must be a string (a config path), not {}",
+            path.display(),
+            base.type_str()
+        );
+    };
+    let base_path = path.parent().unwrap_or(Path::new(".")).join(&base);
+    chain.push(here);
+    let mut merged = read_with_bases(&base_path, chain)
+        .with_context(|| format!("{}: base = {base:?}", path.display()))?;
+    chain.pop();
+    merge_into(&mut merged, table);
+    Ok(merged)
+}
+
+/// Merges `over` into `into`: tables recursively, every other value replaced.
+fn merge_into(into: &mut toml::Table, over: toml::Table) {
+    for (key, value) in over {
+        match (into.get_mut(&key), value) {
+            (Some(toml::Value::Table(a)), toml::Value::Table(b)) => merge_into(a, b),
+            (_, value) => {
+                into.insert(key, value);
+            }
+        }
+    }
+}
+
 pub(crate) fn run(args: &TrainArgs) -> anyhow::Result<()> {
     let mut cfg = load_config(&args.config)?;
     if let Some(s) = args.seed {
         cfg.seed = s;
+    }
+    if let Some(n) = args.total_steps {
+        cfg.train.total_steps = n;
+        cfg.train
+            .validate()
+            .with_context(|| format!("--total-steps {n}"))?;
     }
     let stem = args
         .config
@@ -208,7 +312,9 @@ fn train<E: Env>(cfg: &TrainConfig, env: E, out: &Path, resume: bool) -> anyhow:
         ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} steps | {msg}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let summary = trainer.run(&mut Bar(bar.clone())).context("training")?;
+    let summary = trainer
+        .run(&mut Bar::new(bar.clone()))
+        .context("training")?;
     bar.finish();
     println!(
         "done: {} steps, {} episodes, {} updates; logs and checkpoint in {}",
@@ -225,4 +331,70 @@ fn train<E: Env>(cfg: &TrainConfig, env: E, out: &Path, resume: bool) -> anyhow:
         e.mean_return, e.episodes
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    }
+
+    #[test]
+    fn a_config_merges_over_its_base_key_by_key() {
+        let dir = tempfile::tempdir().unwrap();
+        write(
+            dir.path(),
+            "base.toml",
+            "seed = 3\nenv = \"jump\"\n[jump]\nnoise = \"blocks-10cm\"\ngains = \"high\"\n\
+             [jump.env]\nphysics_steps_per_action = 1000\n[train]\ntotal_steps = 9000\n",
+        );
+        std::fs::create_dir(dir.path().join("sub")).unwrap();
+        let child = write(
+            &dir.path().join("sub"),
+            "child.toml",
+            "base = \"../base.toml\"\n[jump]\nnoise = \"ideal\"\n[train]\ntotal_steps = 4000\n",
+        );
+        let cfg = load_config(&child).unwrap();
+        assert_eq!(cfg.seed, 3);
+        assert_eq!(cfg.env, EnvKind::Jump);
+        assert_eq!(cfg.jump.noise.as_deref(), Some("ideal"));
+        assert_eq!(cfg.jump.gains.as_deref(), Some("high"));
+        assert_eq!(cfg.jump.env["physics_steps_per_action"], 1000);
+        assert_eq!(cfg.train.total_steps, 4000);
+        // the resolved config a run records has no `base` and reads back the same
+        let resolved = toml::to_string_pretty(&cfg).unwrap();
+        assert!(!resolved.contains("base"));
+        let again: TrainConfig = toml::from_str(&resolved).unwrap();
+        assert_eq!(again.jump.noise.as_deref(), Some("ideal"));
+    }
+
+    #[test]
+    fn a_base_cycle_or_a_missing_base_is_a_clear_error() {
+        let dir = tempfile::tempdir().unwrap();
+        let a = write(dir.path(), "a.toml", "base = \"b.toml\"\nseed = 1\n");
+        write(dir.path(), "b.toml", "base = \"a.toml\"\n");
+        let err = format!("{:#}", load_config(&a).unwrap_err());
+        assert!(err.contains("cycle"), "{err}");
+
+        let c = write(dir.path(), "c.toml", "base = \"nowhere.toml\"\n");
+        let err = format!("{:#}", load_config(&c).unwrap_err());
+        assert!(err.contains("nowhere.toml"), "{err}");
+
+        let d = write(dir.path(), "d.toml", "base = 7\n");
+        let err = format!("{:#}", load_config(&d).unwrap_err());
+        assert!(err.contains("`base` must be a string"), "{err}");
+    }
+
+    #[test]
+    fn an_unknown_key_in_a_merged_config_is_still_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        write(dir.path(), "base.toml", "seed = 1\n");
+        let child = write(dir.path(), "child.toml", "base = \"base.toml\"\nsede = 2\n");
+        let err = format!("{:#}", load_config(&child).unwrap_err());
+        assert!(err.contains("sede"), "{err}");
+    }
 }
