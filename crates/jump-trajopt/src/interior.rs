@@ -74,6 +74,9 @@ const DELTA_C: f64 = 1e-9;
 const OBJ_SCALE: f64 = 1e3;
 /// Refinement steps per KKT solve (at most).
 const REFINE_STEPS: usize = 3;
+/// KKT systems at least this large are ordered by a one-level nested dissection and factored on
+/// two threads (`JUMP_TRAJOPT_DISSECT=0` turns it off for A/B runs).
+const DISSECT_MIN_DIM: usize = 2000;
 /// Shortened steps in a row before the watchdog takes a full step.
 const WATCHDOG_TRIGGER: usize = 10;
 
@@ -247,7 +250,24 @@ impl Kkt {
         for i in 0..dim {
             idx.push(Pair { row: i, col: i });
         }
-        let pattern = OrderedPattern::new(dim, &idx)?;
+        // one-level nested dissection by position along the trajectory (the variables and rows
+        // are in knot order): the two halves factor on two threads (`Ldl::set_split`)
+        let dissect = dim >= DISSECT_MIN_DIM && env_override("JUMP_TRAJOPT_DISSECT", 1.0) != 0.0;
+        let (pattern, split) = if dissect {
+            let mut side: Vec<bool> = (0..dim).map(|i| i >= n / 2).collect();
+            let mut first_col = vec![usize::MAX; n_eq];
+            for (&r, &c) in jac.rows.iter().zip(&jac.cols) {
+                if let (RowKind::Eq(e), false) = (kinds[r], fixed[c]) {
+                    first_col[e] = first_col[e].min(c);
+                }
+            }
+            for (e, &c) in first_col.iter().enumerate() {
+                side[n + e] = c != usize::MAX && c >= n / 2;
+            }
+            OrderedPattern::new_dissected(dim, &idx, &side, n)?
+        } else {
+            (OrderedPattern::new(dim, &idx)?, None)
+        };
         let pos = |i: usize, j: usize| -> Result<usize> {
             pattern
                 .slot(i, j)
@@ -284,9 +304,11 @@ impl Kkt {
         let OrderedPattern {
             perm_fwd, perm_inv, ..
         } = pattern;
-        let ldl = Ldl::new(&col_ptr, &row_idx);
+        let mut ldl = Ldl::new(&col_ptr, &row_idx);
+        let split = split.filter(|&(a, b)| ldl.set_split(a, b));
         tracing::debug!(
             dim,
+            ?split,
             kkt_nnz = row_idx.len(),
             factor_nnz = ldl.factor_nnz(),
             factor_flops = ldl.factor_flops(),
@@ -392,6 +414,7 @@ impl Kkt {
                 res[k] = r[k] - res[k];
             }
             let e = res.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            tracing::trace!(e, rn, "KKT refinement residual");
             if e <= 1e-12 * (1.0 + rn) || e > 0.5 * last {
                 break;
             }

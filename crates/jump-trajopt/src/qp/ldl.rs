@@ -24,6 +24,46 @@ pub(crate) struct Ldl {
     y: Vec<f64>,
     /// Pivots replaced by the dynamic regularization in the last factorization.
     pub(crate) regularized: usize,
+    /// Sizes `(a, b)` of two independent leading blocks of rows (see [`Ldl::set_split`]).
+    split: Option<(usize, usize)>,
+}
+
+/// What the pivots of a factorization were (counted by [`Ldl::factor`] and
+/// [`Ldl::factor_inertia`]).
+#[derive(Clone, Copy, Default)]
+struct Tally {
+    negative: usize,
+    zero: usize,
+    regularized: usize,
+}
+
+impl Tally {
+    fn add(self, o: Self) -> Self {
+        Self {
+            negative: self.negative + o.negative,
+            zero: self.zero + o.zero,
+            regularized: self.regularized + o.regularized,
+        }
+    }
+}
+
+/// The symbolic arrays the numeric phase reads.
+struct Symbolic<'a> {
+    row_ptr: &'a [usize],
+    row_pat: &'a [usize],
+    row_slot: &'a [usize],
+    l_col_ptr: &'a [usize],
+    l_row: &'a [usize],
+}
+
+/// The numeric arrays an elimination of a range of rows writes, as slices that start at
+/// row/column `base` (`d`, `y`) and at factor slot `l_base` (`l_val`).
+struct Numeric<'a> {
+    base: usize,
+    l_base: usize,
+    l_val: &'a mut [f64],
+    d: &'a mut [f64],
+    y: &'a mut [f64],
 }
 
 impl Ldl {
@@ -100,7 +140,41 @@ impl Ldl {
             d: vec![0.0; n],
             y: vec![0.0; n],
             regularized: 0,
+            split: None,
         }
+    }
+
+    /// Declares rows `0..a` and `a..a + b` two independent blocks: no row of one has an entry
+    /// in a column of the other, so their elimination subtrees are disjoint and the two blocks
+    /// are factored (and forward/back substituted) on two threads, the rest after them. The
+    /// ordering must put them first ([`OrderedPattern::new_dissected`]). Returns whether the
+    /// pattern allows it; if not (or for an empty block), the factorization stays serial.
+    pub(crate) fn set_split(&mut self, a: usize, b: usize) -> bool {
+        self.split = None;
+        if a == 0 || b == 0 || a + b > self.n {
+            return false;
+        }
+        let inside = |rows: std::ops::Range<usize>| {
+            rows.clone().all(|k| {
+                self.row_pat[self.row_ptr[k]..self.row_ptr[k + 1]]
+                    .iter()
+                    .all(|i| rows.contains(i))
+            })
+        };
+        if !(inside(0..a) && inside(a..a + b)) {
+            return false;
+        }
+        // the columns of a block have their entries below the block only in the rest
+        let below_ok = (0..a + b).all(|i| {
+            let blk = if i < a { 0..a } else { a..a + b };
+            self.l_row[self.l_col_ptr[i]..self.l_col_ptr[i + 1]]
+                .iter()
+                .all(|r| blk.contains(r) || *r >= a + b)
+        });
+        if below_ok {
+            self.split = Some((a, b));
+        }
+        below_ok
     }
 
     /// Entries of `L` (strictly lower).
@@ -131,19 +205,20 @@ impl Ldl {
         delta: f64,
         eps: f64,
     ) -> bool {
-        let mut regularized = 0;
-        let ok = self.eliminate(col_ptr, row_idx, vals, |k, dk| {
+        let tally = self.eliminate(col_ptr, row_idx, vals, &|k, dk| {
             let sg = f64::from(signs[k]);
-            let dk = if sg * dk <= eps {
-                regularized += 1;
-                sg * delta
+            if sg * dk <= eps {
+                let t = Tally {
+                    regularized: 1,
+                    ..Tally::default()
+                };
+                Some((sg * delta, t))
             } else {
-                dk
-            };
-            dk.is_finite().then_some(dk)
+                dk.is_finite().then_some((dk, Tally::default()))
+            }
         });
-        self.regularized = regularized;
-        ok
+        self.regularized = tally.map_or(0, |t| t.regularized);
+        tally.is_some()
     }
 
     /// Numeric factorization without pivot substitution, for inertia detection (the NLP
@@ -158,88 +233,251 @@ impl Ldl {
         zero_tol: f64,
     ) -> Option<(usize, usize)> {
         self.regularized = 0;
-        let (mut neg, mut zero) = (0, 0);
-        let ok = self.eliminate(col_ptr, row_idx, vals, |_, dk| {
+        let tally = self.eliminate(col_ptr, row_idx, vals, &|_, dk| {
             if !dk.is_finite() {
                 return None;
             }
             if dk.abs() <= zero_tol {
-                zero += 1;
-                return Some(zero_tol);
+                let t = Tally {
+                    zero: 1,
+                    ..Tally::default()
+                };
+                return Some((zero_tol, t));
             }
-            if dk < 0.0 {
-                neg += 1;
-            }
-            Some(dk)
-        });
-        ok.then_some((neg, zero))
+            let t = Tally {
+                negative: usize::from(dk < 0.0),
+                ..Tally::default()
+            };
+            Some((dk, t))
+        })?;
+        Some((tally.negative, tally.zero))
+    }
+
+    fn symbolic(&self) -> Symbolic<'_> {
+        Symbolic {
+            row_ptr: &self.row_ptr,
+            row_pat: &self.row_pat,
+            row_slot: &self.row_slot,
+            l_col_ptr: &self.l_col_ptr,
+            l_row: &self.l_row,
+        }
     }
 
     /// The elimination both factorizations share (up-looking, row by row over the precomputed
-    /// patterns): `pivot(k, d_k)` turns each computed pivot into the one stored, or stops the
-    /// factorization (`None`, then false).
+    /// patterns): `pivot(k, d_k)` turns each computed pivot into the one stored (and what it
+    /// was), or stops the factorization (`None`). With a split ([`Self::set_split`]) the two
+    /// independent blocks run on two threads (the same operations in the same order per row,
+    /// so the same numbers as the serial loop), then the remaining rows.
     fn eliminate(
         &mut self,
         col_ptr: &[usize],
         row_idx: &[usize],
         vals: &[f64],
-        mut pivot: impl FnMut(usize, f64) -> Option<f64>,
-    ) -> bool {
-        for k in 0..self.n {
-            let mut dk = 0.0;
-            for p in col_ptr[k]..col_ptr[k + 1] {
-                let r = row_idx[p];
-                if r < k {
-                    self.y[r] = vals[p];
-                } else {
-                    dk = vals[p];
-                }
-            }
-            for t in self.row_ptr[k]..self.row_ptr[k + 1] {
-                let i = self.row_pat[t];
-                let slot = self.row_slot[t];
-                let yi = self.y[i];
-                self.y[i] = 0.0;
-                let start = self.l_col_ptr[i];
-                let (rows, vals) = (&self.l_row[start..slot], &self.l_val[start..slot]);
-                for (&r, &l) in rows.iter().zip(vals) {
-                    self.y[r] -= l * yi;
-                }
-                let lki = yi / self.d[i];
-                dk -= lki * yi;
-                self.l_val[slot] = lki;
-            }
-            match pivot(k, dk) {
-                Some(d) => self.d[k] = d,
-                None => return false,
-            }
-        }
-        true
+        pivot: &(dyn Fn(usize, f64) -> Option<(f64, Tally)> + Sync),
+    ) -> Option<Tally> {
+        let n = self.n;
+        let split = self.split;
+        let (l_val, d, y) = (&mut self.l_val, &mut self.d, &mut self.y);
+        let sym = Symbolic {
+            row_ptr: &self.row_ptr,
+            row_pat: &self.row_pat,
+            row_slot: &self.row_slot,
+            l_col_ptr: &self.l_col_ptr,
+            l_row: &self.l_row,
+        };
+        let whole = |l_val: &mut [f64], d: &mut [f64], y: &mut [f64], rows| {
+            let mut num = Numeric {
+                base: 0,
+                l_base: 0,
+                l_val,
+                d,
+                y,
+            };
+            eliminate_rows(&sym, col_ptr, row_idx, vals, rows, &mut num, pivot)
+        };
+        let Some((a, b)) = split else {
+            return whole(l_val, d, y, 0..n);
+        };
+        let (pa, pb) = (sym.l_col_ptr[a], sym.l_col_ptr[a + b]);
+        let (ta, tb) = {
+            let (la, lrest) = l_val.split_at_mut(pa);
+            let (lb, _) = lrest.split_at_mut(pb - pa);
+            let (da, drest) = d.split_at_mut(a);
+            let (db, _) = drest.split_at_mut(b);
+            let (ya, yrest) = y.split_at_mut(a);
+            let (yb, _) = yrest.split_at_mut(b);
+            let sym = &sym;
+            rayon::join(
+                || {
+                    let mut num = Numeric {
+                        base: 0,
+                        l_base: 0,
+                        l_val: la,
+                        d: da,
+                        y: ya,
+                    };
+                    eliminate_rows(sym, col_ptr, row_idx, vals, 0..a, &mut num, pivot)
+                },
+                || {
+                    let mut num = Numeric {
+                        base: a,
+                        l_base: pa,
+                        l_val: lb,
+                        d: db,
+                        y: yb,
+                    };
+                    eliminate_rows(sym, col_ptr, row_idx, vals, a..a + b, &mut num, pivot)
+                },
+            )
+        };
+        let rest = whole(l_val, d, y, a + b..n)?;
+        Some(ta?.add(tb?).add(rest))
     }
 
     /// Solve `L D L^T x = v` in place.
     pub(crate) fn solve(&self, v: &mut [f64]) {
-        let (cp, ri, l) = (&self.l_col_ptr, &self.l_row, &self.l_val);
-        for j in 0..self.n {
-            let vj = v[j];
-            if vj != 0.0 {
-                let (a, b) = (cp[j], cp[j + 1]);
-                for (&r, &lk) in ri[a..b].iter().zip(&l[a..b]) {
-                    v[r] -= lk * vj;
+        let n = self.n;
+        let sym = self.symbolic();
+        match self.split {
+            None => {
+                forward(&sym, &self.l_val, v, 0, 0..n, None);
+                for (vj, dj) in v.iter_mut().zip(&self.d) {
+                    *vj /= dj;
                 }
+                backward(&sym, &self.l_val, v, 0, 0..n, (n, &[]));
+            }
+            Some((a, b)) => {
+                let ab = a + b;
+                // forward: each block updates its own rows and gathers what it sends to the
+                // rest in a buffer of its own; the rest then takes both sums and goes on
+                let (mut ra, mut rb) = (vec![0.0; n - ab], vec![0.0; n - ab]);
+                {
+                    let (va, vrest) = v.split_at_mut(a);
+                    let (vb, _) = vrest.split_at_mut(b);
+                    let (l, sym) = (&self.l_val, &sym);
+                    rayon::join(
+                        || forward(sym, l, va, 0, 0..a, Some((ab, &mut ra))),
+                        || forward(sym, l, vb, a, a..ab, Some((ab, &mut rb))),
+                    );
+                }
+                for ((vr, x), y) in v[ab..].iter_mut().zip(&ra).zip(&rb) {
+                    *vr -= x + y;
+                }
+                forward(&sym, &self.l_val, v, 0, ab..n, None);
+                for (vj, dj) in v.iter_mut().zip(&self.d) {
+                    *vj /= dj;
+                }
+                // backward: the rest first, then both blocks, each reading the rest
+                backward(&sym, &self.l_val, v, 0, ab..n, (n, &[]));
+                let (va, vrest) = v.split_at_mut(a);
+                let (vb, vs) = vrest.split_at_mut(b);
+                let (l, sym, vs) = (&self.l_val, &sym, &*vs);
+                rayon::join(
+                    || backward(sym, l, va, 0, 0..a, (ab, vs)),
+                    || backward(sym, l, vb, a, a..ab, (ab, vs)),
+                );
             }
         }
-        for (vj, dj) in v.iter_mut().zip(&self.d) {
-            *vj /= dj;
-        }
-        for j in (0..self.n).rev() {
-            let (a, b) = (cp[j], cp[j + 1]);
-            let mut acc = v[j];
-            for (&r, &lk) in ri[a..b].iter().zip(&l[a..b]) {
-                acc -= lk * v[r];
+    }
+}
+
+/// Eliminates `rows` (in order) into `num`; `None` if a pivot stops it.
+fn eliminate_rows(
+    sym: &Symbolic<'_>,
+    col_ptr: &[usize],
+    row_idx: &[usize],
+    vals: &[f64],
+    rows: std::ops::Range<usize>,
+    num: &mut Numeric<'_>,
+    pivot: &(dyn Fn(usize, f64) -> Option<(f64, Tally)> + Sync),
+) -> Option<Tally> {
+    let (base, l_base) = (num.base, num.l_base);
+    let mut tally = Tally::default();
+    for k in rows {
+        let mut dk = 0.0;
+        for p in col_ptr[k]..col_ptr[k + 1] {
+            let r = row_idx[p];
+            if r < k {
+                num.y[r - base] = vals[p];
+            } else {
+                dk = vals[p];
             }
-            v[j] = acc;
         }
+        for t in sym.row_ptr[k]..sym.row_ptr[k + 1] {
+            let i = sym.row_pat[t];
+            let slot = sym.row_slot[t];
+            let yi = num.y[i - base];
+            num.y[i - base] = 0.0;
+            let start = sym.l_col_ptr[i];
+            let (rws, ls) = (
+                &sym.l_row[start..slot],
+                &num.l_val[start - l_base..slot - l_base],
+            );
+            for (&r, &l) in rws.iter().zip(ls) {
+                num.y[r - base] -= l * yi;
+            }
+            let lki = yi / num.d[i - base];
+            dk -= lki * yi;
+            num.l_val[slot - l_base] = lki;
+        }
+        let (d, t) = pivot(k, dk)?;
+        num.d[k - base] = d;
+        tally = tally.add(t);
+    }
+    Some(tally)
+}
+
+/// `v <- L^-1 v` over the columns `cols` (`v` starts at row `base`). With `spill = (from, buf)`
+/// the entries of rows `>= from` (outside `v`) are summed into `buf[r - from]` instead.
+fn forward(
+    sym: &Symbolic<'_>,
+    l_val: &[f64],
+    v: &mut [f64],
+    base: usize,
+    cols: std::ops::Range<usize>,
+    mut spill: Option<(usize, &mut Vec<f64>)>,
+) {
+    let (cp, ri) = (sym.l_col_ptr, sym.l_row);
+    for j in cols {
+        let vj = v[j - base];
+        if vj == 0.0 {
+            continue;
+        }
+        let (a, b) = (cp[j], cp[j + 1]);
+        for (&r, &lk) in ri[a..b].iter().zip(&l_val[a..b]) {
+            match &mut spill {
+                Some((from, buf)) if r >= *from => buf[r - *from] += lk * vj,
+                _ => v[r - base] -= lk * vj,
+            }
+        }
+    }
+}
+
+/// `v <- L^-T v` over the columns `cols`, descending (`v` starts at row `base`); entries in rows
+/// past `v` read `rest.1` (which starts at row `rest.0`).
+fn backward(
+    sym: &Symbolic<'_>,
+    l_val: &[f64],
+    v: &mut [f64],
+    base: usize,
+    cols: std::ops::Range<usize>,
+    rest: (usize, &[f64]),
+) {
+    let (cp, ri) = (sym.l_col_ptr, sym.l_row);
+    let end = base + v.len();
+    let (rest_from, rest) = rest;
+    for j in cols.rev() {
+        let (a, b) = (cp[j], cp[j + 1]);
+        let mut acc = v[j - base];
+        for (&r, &lk) in ri[a..b].iter().zip(&l_val[a..b]) {
+            let vr = if r < end {
+                v[r - base]
+            } else {
+                rest[r - rest_from]
+            };
+            acc -= lk * vr;
+        }
+        v[j - base] = acc;
     }
 }
 
@@ -297,6 +535,97 @@ impl OrderedPattern {
         })
     }
 
+    /// A one-level nested dissection: `side[i]` puts every node in a first or a second half
+    /// (e.g. by time along a trajectory); the first half's nodes with an entry to the second
+    /// half become the separator. The order is the first half, the second half, then the
+    /// separator, each block in its own AMD order, so the first two blocks are independent
+    /// (nodes `0..n_primal` are primal, the rest dual rows; see the separator rule below)
+    /// ([`Ldl::set_split`] with the returned sizes). Falls back to [`Self::new`] (sizes `None`)
+    /// when a block would be empty.
+    pub(crate) fn new_dissected(
+        dim: usize,
+        entries: &[faer::sparse::Pair<usize, usize>],
+        side: &[bool],
+        n_primal: usize,
+    ) -> crate::error::Result<(Self, Option<(usize, usize)>)> {
+        use faer::sparse::{Pair, SymbolicSparseColMat};
+        let setup = |reason: String| crate::error::Error::QpSetup { reason };
+        if side.len() != dim {
+            return Err(setup(format!("{} sides for {dim} nodes", side.len())));
+        }
+        // 0: first half, 1: second half, 2: separator
+        let mut part: Vec<u8> = side.iter().map(|&s| u8::from(s)).collect();
+        for p in entries {
+            if side[p.row] != side[p.col] {
+                let first = if side[p.row] { p.col } else { p.row };
+                part[first] = 2;
+            }
+        }
+        // A primal node may have a zero diagonal (a variable that enters only linear rows): its
+        // pivot is only nonzero once one of its dual rows is eliminated. A primal node whose
+        // dual neighbours all went to the separator would be eliminated first in its half (a
+        // zero pivot, a wrong inertia), so it goes to the very end instead.
+        let mut own_dual = vec![false; n_primal];
+        let mut any_dual = vec![false; n_primal];
+        for p in entries {
+            for (a, b) in [(p.row, p.col), (p.col, p.row)] {
+                if a < n_primal && b >= n_primal {
+                    any_dual[a] = true;
+                    own_dual[a] |= part[b] == part[a];
+                }
+            }
+        }
+        // (3: such a node, ordered after the whole separator, so after its dual rows)
+        for i in 0..n_primal {
+            if part[i] != 2 && any_dual[i] && !own_dual[i] {
+                part[i] = 3;
+            }
+        }
+        let mut blocks: [Vec<usize>; 4] = Default::default();
+        for (i, &b) in part.iter().enumerate() {
+            blocks[usize::from(b)].push(i);
+        }
+        if blocks[0].is_empty() || blocks[1].is_empty() {
+            return Ok((Self::new(dim, entries)?, None));
+        }
+        let mut perm_fwd = Vec::with_capacity(dim);
+        let mut local = vec![usize::MAX; dim];
+        for (b, nodes) in blocks.iter().enumerate() {
+            for (li, &i) in nodes.iter().enumerate() {
+                local[i] = li;
+            }
+            let sub: Vec<Pair<usize, usize>> = entries
+                .iter()
+                .filter(|p| usize::from(part[p.row]) == b && usize::from(part[p.col]) == b)
+                .map(|p| Pair {
+                    row: local[p.row],
+                    col: local[p.col],
+                })
+                .chain((0..nodes.len()).map(|i| Pair { row: i, col: i }))
+                .collect();
+            let order = Self::new(nodes.len(), &sub)?;
+            perm_fwd.extend(order.perm_fwd.iter().map(|&li| nodes[li]));
+        }
+        let mut perm_inv = vec![0; dim];
+        for (k, &i) in perm_fwd.iter().enumerate() {
+            perm_inv[i] = k;
+        }
+        let permuted: Vec<Pair<usize, usize>> = entries
+            .iter()
+            .map(|p| upper(&perm_inv, p.row, p.col))
+            .collect();
+        let (symbolic, _) = SymbolicSparseColMat::try_new_from_indices(dim, dim, &permuted)
+            .map_err(|e| setup(format!("KKT pattern: {e:?}")))?;
+        Ok((
+            Self {
+                symbolic,
+                perm_fwd,
+                perm_inv,
+            },
+            Some((blocks[0].len(), blocks[1].len())),
+        ))
+    }
+
     /// Storage slot of the original entry `(i, j)` (either order), if the pattern has it.
     pub(crate) fn slot(&self, i: usize, j: usize) -> Option<usize> {
         let p = upper(&self.perm_inv, i, j);
@@ -350,5 +679,146 @@ mod tests {
             let kx: f64 = (0..5).map(|j| dense[i][j] * x[j]).sum();
             assert!((kx - b[i]).abs() < 1e-9, "row {i}: {kx} vs {}", b[i]);
         }
+    }
+}
+
+#[cfg(test)]
+mod dissection_tests {
+    use super::*;
+    use faer::sparse::Pair;
+
+    /// A trajectory-like quasi-definite KKT pattern with values: per block `b` three primal
+    /// nodes `p, q, x` and, after all primal nodes, one dual row `d_b` linking the block to the
+    /// next (a collocation row). Block `zero_x`'s `x` has a zero diagonal and enters only the
+    /// previous block's row (a variable that enters only linear rows).
+    fn chain(blocks: usize, zero_x: usize) -> (usize, usize, Vec<Pair<usize, usize>>, Vec<f64>) {
+        let n_primal = 3 * blocks;
+        let n = n_primal + blocks;
+        let mut e = Vec::new();
+        let mut v = Vec::new();
+        let mut push = |i: usize, j: usize, x: f64| {
+            e.push(Pair {
+                row: i.min(j),
+                col: i.max(j),
+            });
+            v.push(x);
+        };
+        for b in 0..blocks {
+            let (p, q, x, d) = (3 * b, 3 * b + 1, 3 * b + 2, n_primal + b);
+            let t = b as f64;
+            push(p, p, 4.0 + (t * 0.7).sin());
+            push(q, q, 3.0 + (t * 1.3).cos());
+            push(x, x, if b == zero_x { 0.0 } else { 2.0 });
+            push(p, q, 0.5 + 0.1 * (t * 0.3).sin());
+            push(d, d, -1e-8);
+            push(p, d, 1.0);
+            push(q, d, -0.7 + 0.2 * (t * 0.9).cos());
+            if b != zero_x {
+                push(x, d, 1.0);
+            }
+            if b + 1 < blocks {
+                push(3 * (b + 1), d, 0.8);
+                push(3 * (b + 1) + 2, d, -1.0);
+                push(q, 3 * (b + 1) + 1, 0.05);
+            }
+        }
+        (n, n_primal, e, v)
+    }
+
+    /// The permuted CSC upper triangle (rows sorted) of `(entries, vals)` under `pat`.
+    fn csc(
+        pat: &OrderedPattern,
+        e: &[Pair<usize, usize>],
+        v: &[f64],
+    ) -> (Vec<usize>, Vec<usize>, Vec<f64>) {
+        let cp = pat.symbolic.col_ptr().to_vec();
+        let ri = pat.symbolic.row_idx().to_vec();
+        let mut vals = vec![0.0; ri.len()];
+        for (p, &x) in e.iter().zip(v) {
+            vals[pat.slot(p.row, p.col).unwrap()] += x;
+        }
+        (cp, ri, vals)
+    }
+
+    fn solve_original(pat: &OrderedPattern, ldl: &Ldl, b: &[f64]) -> Vec<f64> {
+        let mut x: Vec<f64> = pat.perm_fwd.iter().map(|&i| b[i]).collect();
+        ldl.solve(&mut x);
+        let mut out = vec![0.0; b.len()];
+        for (k, &i) in pat.perm_fwd.iter().enumerate() {
+            out[i] = x[k];
+        }
+        out
+    }
+
+    #[test]
+    fn a_dissected_factorization_on_two_threads_solves_like_the_serial_one() {
+        let (n, n_primal, e, v) = chain(40, 20);
+        // primal nodes by position, dual rows by their block
+        let side: Vec<bool> = (0..n)
+            .map(|i| {
+                if i < n_primal {
+                    i >= n_primal / 2
+                } else {
+                    i - n_primal >= 20
+                }
+            })
+            .collect();
+        let (pat, split) = OrderedPattern::new_dissected(n, &e, &side, n_primal).unwrap();
+        let (a, b) = split.expect("both halves are non-empty");
+        assert!(n - a - b <= 6, "separator of {} nodes", n - a - b);
+        let (cp, ri, vals) = csc(&pat, &e, &v);
+        let mut par = Ldl::new(&cp, &ri);
+        assert!(par.set_split(a, b));
+        let mut ser = Ldl::new(&cp, &ri);
+        let (i_par, i_ser) = (
+            par.factor_inertia(&cp, &ri, &vals, 1e-300).unwrap(),
+            ser.factor_inertia(&cp, &ri, &vals, 1e-300).unwrap(),
+        );
+        assert_eq!(i_par, i_ser);
+        // one negative pivot per dual row and no zero pivot: the zero-diagonal `x` of the first
+        // block of the second half (whose only row is in the separator) went after it
+        assert_eq!(i_par, (n - n_primal, 0), "(negative, zero) pivots");
+        let rhs: Vec<f64> = (0..n).map(|i| ((i * 7 % 11) as f64) - 5.0).collect();
+        let (xp, xs) = (
+            solve_original(&pat, &par, &rhs),
+            solve_original(&pat, &ser, &rhs),
+        );
+        for i in 0..n {
+            assert!(
+                (xp[i] - xs[i]).abs() <= 1e-12 * (1.0 + xs[i].abs()),
+                "x[{i}]: {} vs {}",
+                xp[i],
+                xs[i]
+            );
+        }
+        // and the residual of the original system is small
+        let mut kx = vec![0.0; n];
+        for (p, &x) in e.iter().zip(&v) {
+            kx[p.row] += x * xp[p.col];
+            if p.row != p.col {
+                kx[p.col] += x * xp[p.row];
+            }
+        }
+        // (the -1e-8 dual diagonals make the system ill-conditioned: a loose bound)
+        for i in 0..n {
+            assert!(
+                (kx[i] - rhs[i]).abs() < 1e-6,
+                "row {i}: {} vs {}",
+                kx[i],
+                rhs[i]
+            );
+        }
+    }
+
+    #[test]
+    fn a_split_the_pattern_does_not_allow_is_refused() {
+        let (n, _, e, _) = chain(10, 10);
+        let pat = OrderedPattern::new(n, &e).unwrap();
+        let cp = pat.symbolic.col_ptr().to_vec();
+        let ri = pat.symbolic.row_idx().to_vec();
+        let mut ldl = Ldl::new(&cp, &ri);
+        // AMD's order interleaves the chain, so its first half is not independent of the second
+        assert!(!ldl.set_split(n / 2, n / 2));
+        assert!(!ldl.set_split(0, n));
     }
 }
