@@ -2,7 +2,10 @@
 //! warm-started from the previous (neighbouring) solution (`--warm`), and print per jump and the
 //! medians, with the machine load before and after. Writes no files.
 //!
-//! `cargo run --release -p jump-trajopt --example bench_library -- [--warm] [--goals 0.6:0.2,0.7:0.3]`
+//! `cargo run --release -p jump-trajopt --example bench_library -- [--warm | --parallel] [--goals 0.6:0.2,0.7:0.3]`
+//! (`--parallel`: the cold jumps solved several at once on rayon's pool,
+//! `jump_trajopt::solve_library_parallel`; the per-jump wall times then overlap, so only the
+//! total wall time is a library figure, and the per-jump cpu column is the whole process's)
 //! (`SETTINGS='<json>'` overrides the settings; `JUMP_TRAJOPT_METHOD=interior-point` (or `sqp`)
 //! selects the NLP algorithm, `JUMP_TRAJOPT_QP=clarabel` clarabel as the SQP's QP solver instead
 //! of the own interior-point QP method). "qp_it" is the number of QP interior-point iterations
@@ -50,6 +53,13 @@ fn median(v: &mut [f64]) -> f64 {
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let warm = args.iter().any(|a| a == "--warm");
+    let parallel = args.iter().any(|a| a == "--parallel");
+    if warm && parallel {
+        return Err(
+            "--warm and --parallel exclude each other (a warm start waits for its neighbour)"
+                .into(),
+        );
+    }
     let goals: Vec<JumpGoal> = match args
         .iter()
         .position(|a| a == "--goals")
@@ -80,11 +90,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let cpu0 = cpu_time_s();
     let mut cpu_start = cpu0;
     let mut cpu = Vec::new();
-    let sols = jump_trajopt::solve_library(&model, &settings, &goals, warm, &mut |p| match p {
-        LibraryProgress::Started { .. } => cpu_start = cpu_time_s(),
-        LibraryProgress::Finished { .. } => cpu.push(cpu_time_s() - cpu_start),
-        LibraryProgress::Iteration { .. } => {}
-    })?;
+    let sols = if parallel {
+        let sols = jump_trajopt::solve_library_parallel(&model, &settings, &goals, &|_| {})?;
+        cpu = vec![f64::NAN; sols.len()];
+        sols
+    } else {
+        jump_trajopt::solve_library(&model, &settings, &goals, warm, &mut |p| match p {
+            LibraryProgress::Started { .. } => cpu_start = cpu_time_s(),
+            LibraryProgress::Finished { .. } => cpu.push(cpu_time_s() - cpu_start),
+            LibraryProgress::Iteration { .. } => {}
+        })?
+    };
     let total_s = t0.elapsed().as_secs_f64();
     let total_cpu_s = cpu_time_s() - cpu0;
     for (k, sol) in sols.iter().enumerate() {
@@ -137,6 +153,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "method {method} (QP backend {backend}, SQP only), {}: {converged}/{} converged; median solve {:.2} s wall, {:.2} s cpu (max {:.2} s wall); median {} iterations; median {:.0} ms/iteration wall, {:.0} cpu; {:.1} QP iterations/iteration; all {:.1} s wall, {:.1} s cpu; load {load_before} -> {}",
         if warm {
             "warm (previous solution)"
+        } else if parallel {
+            "cold, jumps in parallel"
         } else {
             "cold"
         },

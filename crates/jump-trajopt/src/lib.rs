@@ -18,7 +18,8 @@ mod transcription;
 pub use error::{Error, Result};
 pub use library::{
     HIGH_JUMP_POWER_HEADROOM_W, LIBRARY_GOALS, LIFTOFF_UNLOAD_N_PER_S, LibraryProgress,
-    library_goals, library_settings, save_library, solve_library, trajectory_file_name,
+    library_goals, library_settings, save_library, solve_library, solve_library_parallel,
+    trajectory_file_name,
 };
 pub use model::{FOOT_FRONT, FOOT_REAR, NQ, NU, PlanarModel, PointSet, RigidBodyTerms};
 pub use qp::QpBackend;

@@ -160,6 +160,43 @@ pub fn solve_library(
     Ok(out)
 }
 
+/// Solves the jumps of `goals` each from the cold guess, two or more at once: the jumps share
+/// rayon's thread pool with their own parallel parts (the knot rows of the Jacobian and Hessian,
+/// the dissected KKT factorization), so while one jump is in a serial step another one uses
+/// the idle core. Same per-jump settings ([`library_settings`]) and the same solutions as
+/// [`solve_library`] with `warm_start = false` (each solve is independent of the others and of
+/// the thread count). `progress` is called from the worker threads (`Iteration` events of
+/// different jumps interleave); the solutions come back in the order of `goals`.
+///
+/// # Errors
+/// The first error of any jump's solve (bad settings or goal).
+pub fn solve_library_parallel(
+    model: &PlanarModel,
+    settings: &TrajoptSettings,
+    goals: &[JumpGoal],
+    progress: &(dyn Fn(LibraryProgress) + Sync),
+) -> Result<Vec<Solution>> {
+    use rayon::prelude::*;
+    let total = goals.len();
+    goals
+        .par_iter()
+        .enumerate()
+        .map(|(index, &goal)| {
+            progress(LibraryProgress::Started { index, total, goal });
+            let goal_settings = library_settings(settings, goal);
+            let sol = solve_with_progress(model, &goal_settings, goal, None, &mut |p| {
+                progress(LibraryProgress::Iteration {
+                    index,
+                    iteration: p.iteration,
+                    violation_inf: p.violation_inf,
+                });
+            })?;
+            progress(LibraryProgress::Finished { index, total });
+            Ok(sol)
+        })
+        .collect()
+}
+
 /// The previous solution (solved with `previous`) as the warm start of a jump solved with
 /// `next`, if it is feasible (violation <= 1e-4), on the same time grid and for the same method
 /// (a jump that changes the method starts cold, so the library does not depend on its order).
@@ -248,6 +285,37 @@ mod tests {
 
     /// A warm start across a change of the time grid does not fit (`WarmStartMismatch`): the
     /// library starts such a jump cold instead.
+    #[test]
+    fn the_parallel_library_returns_the_serial_solutions_in_goal_order() {
+        let mut s = TrajoptSettings::default();
+        s.sqp.max_iterations = 2;
+        let model = PlanarModel::a1();
+        let goals = [
+            JumpGoal { x_m: 0.6, z_m: 0.0 },
+            JumpGoal { x_m: 0.5, z_m: 0.1 },
+            JumpGoal { x_m: 0.7, z_m: 0.0 },
+        ];
+        let serial = solve_library(&model, &s, &goals, false, &mut |_| {}).unwrap();
+        let finished = std::sync::atomic::AtomicUsize::new(0);
+        let parallel = solve_library_parallel(&model, &s, &goals, &|p| {
+            if let LibraryProgress::Finished { .. } = p {
+                finished.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            }
+        })
+        .unwrap();
+        assert_eq!(finished.into_inner(), 3);
+        for (a, b) in serial.iter().zip(&parallel) {
+            assert_eq!(a.goal, b.goal);
+            assert_eq!(a.stats.iterations, b.stats.iterations);
+            assert_eq!(
+                a.stats.cost.to_bits(),
+                b.stats.cost.to_bits(),
+                "{:?}",
+                a.goal
+            );
+        }
+    }
+
     #[test]
     fn a_warm_start_on_another_grid_is_not_used() {
         let mut s = TrajoptSettings::default();
