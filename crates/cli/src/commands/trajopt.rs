@@ -7,7 +7,7 @@ use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use jump_trajopt::{
     JumpGoal, LibraryProgress, PlanarModel, Solution, TrajoptSettings, library_goals,
-    library_settings, save_library, solve_library,
+    library_settings, save_library, solve_library, solve_library_parallel,
 };
 
 /// Arguments of `jumpctl trajopt`.
@@ -31,7 +31,8 @@ pub(crate) struct TrajoptArgs {
     /// Also constrain the battery power (1290 W) in the optimizer.
     #[arg(long)]
     power_limit: bool,
-    /// Start every jump from the cold guess instead of its neighbour's solution.
+    /// Start every jump from the cold guess instead of its neighbour's solution; the jumps are
+    /// then solved several at once (`jump_trajopt::solve_library_parallel`, same solutions).
     #[arg(long)]
     no_warm_start: bool,
 }
@@ -82,12 +83,17 @@ pub(crate) fn run(args: &TrajoptArgs) -> anyhow::Result<()> {
         ProgressStyle::with_template("{elapsed_precise} [{bar:20}] {pos}/{len} jumps | {msg}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let solutions: Vec<Solution> = solve_library(
-        &model,
-        &settings,
-        &goals,
-        !args.no_warm_start,
-        &mut |p| match p {
+    let wall = std::time::Instant::now();
+    let solutions: Vec<Solution> = if args.no_warm_start {
+        solve_library_parallel(&model, &settings, &goals, &|p| {
+            if let LibraryProgress::Finished { index, .. } = p {
+                let g = goals[index];
+                bar.set_message(format!("x {:.2} m, z {:.2} m done", g.x_m, g.z_m));
+                bar.inc(1);
+            }
+        })
+    } else {
+        solve_library(&model, &settings, &goals, true, &mut |p| match p {
             LibraryProgress::Started { goal, .. } => {
                 bar.set_message(format!("x {:.2} m, z {:.2} m", goal.x_m, goal.z_m));
             }
@@ -101,9 +107,10 @@ pub(crate) fn run(args: &TrajoptArgs) -> anyhow::Result<()> {
                 ));
             }
             LibraryProgress::Finished { .. } => bar.inc(1),
-        },
-    )
+        })
+    }
     .context("optimizing")?;
+    let wall_s = wall.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let paths = save_library(&robot, &args.out, &solutions)
         .with_context(|| format!("saving into {}", args.out.display()))?;
@@ -126,7 +133,10 @@ pub(crate) fn run(args: &TrajoptArgs) -> anyhow::Result<()> {
             s.peak_power_w
         );
     }
-    println!("{} jumps in {total_s:.2} s; files:", solutions.len());
+    println!(
+        "{} jumps: {total_s:.2} s of solve time, {wall_s:.2} s wall; files:",
+        solutions.len()
+    );
     for p in paths {
         println!("  {}", p.display());
     }
