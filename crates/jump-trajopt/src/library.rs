@@ -176,24 +176,51 @@ pub fn solve_library_parallel(
     goals: &[JumpGoal],
     progress: &(dyn Fn(LibraryProgress) + Sync),
 ) -> Result<Vec<Solution>> {
-    use rayon::prelude::*;
     let total = goals.len();
-    goals
-        .par_iter()
+    // Longest first (the platform jumps take 2-4x the flat ones' iterations), each worker taking
+    // the next jump as it finishes one, so the last jumps do not leave a core idle.
+    let mut order: Vec<usize> = (0..total).collect();
+    order.sort_by(|&a, &b| {
+        (goals[b].z_m, goals[b].x_m)
+            .partial_cmp(&(goals[a].z_m, goals[a].x_m))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let results: Vec<std::sync::OnceLock<Result<Solution>>> =
+        (0..total).map(|_| std::sync::OnceLock::new()).collect();
+    let solve_one = |index: usize| -> Result<Solution> {
+        let goal = goals[index];
+        progress(LibraryProgress::Started { index, total, goal });
+        let goal_settings = library_settings(settings, goal);
+        let sol = solve_with_progress(model, &goal_settings, goal, None, &mut |p| {
+            progress(LibraryProgress::Iteration {
+                index,
+                iteration: p.iteration,
+                violation_inf: p.violation_inf,
+            });
+        })?;
+        progress(LibraryProgress::Finished { index, total });
+        Ok(sol)
+    };
+    let workers = rayon::current_num_threads().clamp(1, total.max(1));
+    rayon::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|_| {
+                loop {
+                    let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(&index) = order.get(k) else { break };
+                    // each index is taken once, so the slot is empty
+                    let _ = results[index].set(solve_one(index));
+                }
+            });
+        }
+    });
+    // every index was taken by a worker (a worker's panic goes on from the scope); a slot left
+    // empty would be solved here
+    results
+        .into_iter()
         .enumerate()
-        .map(|(index, &goal)| {
-            progress(LibraryProgress::Started { index, total, goal });
-            let goal_settings = library_settings(settings, goal);
-            let sol = solve_with_progress(model, &goal_settings, goal, None, &mut |p| {
-                progress(LibraryProgress::Iteration {
-                    index,
-                    iteration: p.iteration,
-                    violation_inf: p.violation_inf,
-                });
-            })?;
-            progress(LibraryProgress::Finished { index, total });
-            Ok(sol)
-        })
+        .map(|(index, slot)| slot.into_inner().unwrap_or_else(|| solve_one(index)))
         .collect()
 }
 
