@@ -3,16 +3,15 @@
 #   JUMPCTL=target/release/jumpctl sh docs/results/regenerate.sh
 # JUMPCTL must be built with the simulator (`cargo build --release -p cli --features mujoco`)
 # and find libmujoco (LD_LIBRARY_PATH=.deps/mujoco after scripts/setup.sh). Everything it makes
-# goes to runs/results/ (not committed). On 2 cores: about 10 minutes for the three short
-# ablation trainings and 10 minutes of evaluations.
+# goes to runs/results/ (not committed). On 2 cores the evaluations take about 15 minutes.
 #
-# The learned policies under 0-10 cm blocks are the three one-hour runs of
-# configs/blocks-10cm-high-1h.toml (session 7). They are trained only with TRAIN_1H=1 (three at
-# once, then about an hour; each stops at the step count its session-7 run reached in its
-# hour, so the result is the same run); otherwise the runs must already be in
-# runs/results/b10-1h-seed<k>.
-# SKIP_EVAL=1 redraws the figures and the page from existing runs and evaluations;
-# SKIP_TRAIN=1 keeps existing short ablation runs.
+# The policies are the one-decision-per-episode ("bandit") runs of configs/*-bandit.toml, three
+# seeds per setting of Figs. 4-5 and one per ablation mode. They are trained only with TRAIN=1
+# (two at a time; each stops at the step count of the runs on the page, so the result is the
+# same run: same seed, same result): 4000 episodes each (about 8 minutes per run, two runs
+# sharing the 2 cores), and 25000 for blocks-10cm with high gains (about an hour each, three
+# sharing the cores). Otherwise the run folders must already be in runs/results/.
+# SKIP_EVAL=1 redraws the figures and the page from existing runs and evaluations.
 set -eu
 J=${JUMPCTL:-target/release/jumpctl}
 # plot and report need no simulator; any build of jumpctl with them will do.
@@ -20,35 +19,35 @@ P=${JUMPCTL_PLOT:-$J}
 R=runs/results
 D=docs/results
 E="--episodes 100 --threads 2"
-# The jump library as committed at this revision (the runs here were trained on it), extracted
+# The jump library the runs were trained on (committed at 460d5c6 and unchanged since), extracted
 # into runs/results/library so that a library being rewritten in the working tree is not used.
-REV=${LIBRARY_REV:-c68504d}
+REV=${LIBRARY_REV:-460d5c6}
 L=$R/library
 mkdir -p $L
 for f in $(git ls-tree --name-only $REV assets/trajectories/ | grep '\.json$'); do
   git show $REV:$f > $L/$(basename $f)
 done
-# Steps each seed's one-hour run reached: its last checkpoint before the hour was up (training
-# stops at exactly total_steps, so these reproduce those checkpoints).
-STEPS_1H="0:230035 1:235015 2:230020"
-B=$R/b10-1h
+SETTINGS="ideal-high ideal-low blocks-5cm-high blocks-5cm-low blocks-10cm-high blocks-10cm-low"
+steps() { if [ "$1" = blocks-10cm-high ]; then echo 25000; else echo 4000; fi; }
+
 if [ -z "${SKIP_EVAL:-}" ]; then
 
-if [ -n "${TRAIN_1H:-}" ]; then
-  for ks in $STEPS_1H; do
-    k=${ks%%:*}; n=${ks##*:}
-    sed -e "s|^trajectories = .*|trajectories = \"$L\"|" -e "s|^total_steps = .*|total_steps = $n|" \
-      configs/blocks-10cm-high-1h.toml > $R/b10-1h-seed$k.toml
-    $J train --config $R/b10-1h-seed$k.toml --seed $k --out $B-seed$k > $B-seed$k.log 2>&1 &
+if [ -n "${TRAIN:-}" ]; then
+  # a config per run: the setting's config with the extracted library
+  jobs=""
+  for s in $SETTINGS ablation-saturate ablation-voltage ablation-voltage-and-power; do
+    case $s in ablation-*) seeds=0;; *) seeds="0 1 2";; esac
+    for k in $seeds; do
+      printf 'base = "%s/configs/%s-bandit.toml"\n[jump]\ntrajectories = "%s"\n' \
+        "$(pwd)" $s "$(pwd)/$L" > $R/$s-bandit-seed$k.toml
+      jobs="$jobs $s:$k"
+    done
   done
-  wait
-fi
-if [ -z "${SKIP_TRAIN:-}" ]; then
-  for m in saturate voltage voltage-and-power; do
-    $J train --config configs/short-ablation-$m.toml --out $R/short-ablation-$m-seed0 \
-      > $R/short-ablation-$m.log 2>&1 &
-  done
-  wait
+  for job in $jobs; do echo $job; done | xargs -P 2 -L 1 sh -c '
+    s=${0%%:*}; k=${0##*:}
+    n=4000; [ $s = blocks-10cm-high ] && n=25000
+    '"$J"' train --config '"$R"'/$s-bandit-seed$k.toml --seed $k --out '"$R"'/$s-bandit-seed$k \
+      --total-steps $n > '"$R"'/$s-bandit-seed$k.log 2>&1'
 fi
 
 # Feed-forward baseline, every setting of Figs. 4-5, on the 13-jump library.
@@ -57,10 +56,12 @@ for noise in ideal blocks-5cm blocks-10cm; do
     $J eval --trajectories $L --noise $noise --gains $g $E --out $R/eval-ff-$noise-$g
   done
 done
-# The one-hour policies, 100 episodes each on their own environment (--run: offset bound,
-# ramping, noise and gains of the run's config).
-for k in 0 1 2; do
-  $J eval --run $B-seed$k --trajectories $L $E --out $R/eval-b10-1h-seed$k
+# Every policy, 100 episodes on its own environment (--run: offset bound, decision rate, noise
+# and gains of the run's config); the same 100 episode seeds as the baseline.
+for s in $SETTINGS; do
+  for k in 0 1 2; do
+    $J eval --run $R/$s-bandit-seed$k --trajectories $L $E --out $R/eval-$s-bandit-seed$k
+  done
 done
 
 # The ablation (paper Cases 1-3): policies trained with the controller in each limit mode,
@@ -68,7 +69,7 @@ done
 # paper's three targets; one (deterministic) episode each, with its trace.
 for m in saturate voltage voltage-and-power; do
   for ref in x0.60_z0.20 x0.60_z0.00 x0.70_z0.10; do
-    $J eval --trajectories $L --run $R/short-ablation-$m-seed0 --limits $m \
+    $J eval --trajectories $L --run $R/ablation-$m-bandit-seed0 --limits $m \
       --plant-limits voltage-and-power --reference jump_$ref --noise front-block-6cm --episodes 1 \
       --traces 1 --out $R/trace-ablation-$m-$ref
   done
@@ -86,22 +87,25 @@ done
 
 fi
 
-# Figures (each writes <figure>.cmd with its own command line).
-$P plot training --run $B-seed0 $B-seed1 $B-seed2 --label "SAC, 1 h" \
-  --baseline "feed-forward=$R/eval-ff-blocks-10cm-high" \
-  --title "SAC under 0-10 cm blocks, high gains, 3 seeds (band min-max), baseline dotted" \
-  --out $D/training-b10-1h.png
-$P plot training --run $B-seed0 $B-seed1 $B-seed2 --label "SAC, 1 h" --metric eval \
-  --baseline "feed-forward=$R/eval-ff-blocks-10cm-high" \
-  --title "Deterministic evaluations while training (10 episodes each)" \
-  --out $D/training-b10-1h-eval.png
+# Figures (each writes <figure>.cmd with its own command line): per noise setting, both gains,
+# the deterministic evaluations during training and the rolling mean of the training episodes.
+for noise in ideal blocks-5cm blocks-10cm; do
+  h=$R/$noise-high-bandit; l=$R/$noise-low-bandit
+  for metric in eval rolling; do
+    $P plot training --group "high gains=$h-seed0,$h-seed1,$h-seed2" \
+      --group "low gains=$l-seed0,$l-seed1,$l-seed2" --metric $metric \
+      --baseline "high gains=$R/eval-ff-$noise-high" --baseline "low gains=$R/eval-ff-$noise-low" \
+      --title "SAC, one decision per episode, $noise: 3 seeds (band min-max), feed-forward dotted" \
+      --out $D/training-$noise-$metric.png
+  done
+done
 T=traces/episode_0.csv
 A=$R/trace-ablation
 $P plot trace --trace $A-saturate-x0.60_z0.20/$T $A-voltage-x0.60_z0.20/$T \
   $A-voltage-and-power-x0.60_z0.20/$T \
   --label "Case 1: trained with saturate" --label "Case 2: trained with voltage" \
   --label "Case 3: trained with voltage-and-power" --panels all \
-  --title "Short ablation policies, jump (0.6, 0.2), 6 cm front block, plant with both limits" \
+  --title "Ablation policies, jump (0.6, 0.2), 6 cm front block, plant with both limits" \
   --out $D/ablation-x0.60_z0.20.png
 $P plot trace --trace $R/trace-ff-saturate-x0.60_z0.20/$T $R/trace-ff-voltage-x0.60_z0.20/$T \
   $R/trace-ff-voltage-and-power-x0.60_z0.20/$T \
@@ -115,31 +119,35 @@ $P plot trace --trace $R/trace-ff-voltage-and-power-x0.60_z0.20/$T \
   $R/trace-ff-voltage-and-power-x0.60_z0.00/$T $R/trace-ff-voltage-and-power-x0.70_z0.10/$T \
   --label "(0.6, 0.2)" --label "(0.6, 0)" --label "(0.7, 0.1)" --panels power --out $D/trace-targets-power.png
 
+# The page: every evaluation, every run, every figure (the argument list is built in "$@").
+set -- --eval
+for s in $SETTINGS; do
+  noise=${s%-*}; g=${s##*-}
+  set -- "$@" "feed-forward $g@$noise=$R/eval-ff-$noise-$g"
+  for k in 0 1 2; do set -- "$@" "SAC $g, seed $k@$noise=$R/eval-$s-bandit-seed$k"; done
+done
+for m in saturate voltage voltage-and-power; do
+  case $m in saturate) c=1;; voltage) c=2;; *) c=3;; esac
+  set -- "$@" "Case $c ($m)@(0.6, 0.2), front block, limited plant=$A-$m-x0.60_z0.20" \
+    "Case $c ($m)@(0.6, 0), front block, limited plant=$A-$m-x0.60_z0.00" \
+    "Case $c ($m)@(0.7, 0.1), front block, limited plant=$A-$m-x0.70_z0.10"
+done
+for mode in saturate voltage voltage-and-power; do
+  set -- "$@" "feed-forward, controller $mode@(0.6, 0.2), front block, limited plant=$R/trace-ff-$mode-x0.60_z0.20"
+done
+set -- "$@" --train
+for s in $SETTINGS; do for k in 0 1 2; do set -- "$@" $R/$s-bandit-seed$k; done; done
+for m in saturate voltage voltage-and-power; do set -- "$@" $R/ablation-$m-bandit-seed0; done
+set -- "$@" --figure
+for noise in ideal blocks-5cm blocks-10cm; do
+  set -- "$@" \
+    "$D/training-$noise-eval.png=SAC under $noise (3 seeds per gain setting): deterministic evaluations (20 episodes each) while training, feed-forward dotted" \
+    "$D/training-$noise-rolling.png=The same runs: rolling mean of 100 training episodes (with the exploration noise)"
+done
+set -- "$@" \
+  "$D/ablation-x0.60_z0.20.png=Ablation, jump (0.6, 0.2), 6 cm front block, plant with both limits: RR thigh and calf, total power" \
+  "$D/trace-limit-modes-motors.png=RR thigh and calf, jump (0.6, 0.2): feed-forward controller limit modes, 6 cm front block, limited plant" \
+  "$D/trace-limit-modes-power.png=Total power, jump (0.6, 0.2): feed-forward controller limit modes, 6 cm front block, limited plant" \
+  "$D/trace-targets-power.png=Total power for the three targets, both limits, 6 cm front block"
 $P report --title "jumpctl results" --out $D/README.md --notes $D/notes.md \
-  --command "sh docs/results/regenerate.sh  # all the evaluations, figures and this page" \
-  --eval "feed-forward high@ideal=$R/eval-ff-ideal-high" "feed-forward low@ideal=$R/eval-ff-ideal-low" \
-    "feed-forward high@blocks-5cm=$R/eval-ff-blocks-5cm-high" "feed-forward low@blocks-5cm=$R/eval-ff-blocks-5cm-low" \
-    "feed-forward high@blocks-10cm=$R/eval-ff-blocks-10cm-high" "feed-forward low@blocks-10cm=$R/eval-ff-blocks-10cm-low" \
-    "SAC 1 h, seed 0@blocks-10cm=$R/eval-b10-1h-seed0" \
-    "SAC 1 h, seed 1@blocks-10cm=$R/eval-b10-1h-seed1" \
-    "SAC 1 h, seed 2@blocks-10cm=$R/eval-b10-1h-seed2" \
-    "Case 1 (saturate, short)@(0.6, 0.2), front block, limited plant=$A-saturate-x0.60_z0.20" \
-    "Case 1 (saturate, short)@(0.6, 0), front block, limited plant=$A-saturate-x0.60_z0.00" \
-    "Case 1 (saturate, short)@(0.7, 0.1), front block, limited plant=$A-saturate-x0.70_z0.10" \
-    "Case 2 (voltage, short)@(0.6, 0.2), front block, limited plant=$A-voltage-x0.60_z0.20" \
-    "Case 2 (voltage, short)@(0.6, 0), front block, limited plant=$A-voltage-x0.60_z0.00" \
-    "Case 2 (voltage, short)@(0.7, 0.1), front block, limited plant=$A-voltage-x0.70_z0.10" \
-    "Case 3 (voltage-and-power, short)@(0.6, 0.2), front block, limited plant=$A-voltage-and-power-x0.60_z0.20" \
-    "Case 3 (voltage-and-power, short)@(0.6, 0), front block, limited plant=$A-voltage-and-power-x0.60_z0.00" \
-    "Case 3 (voltage-and-power, short)@(0.7, 0.1), front block, limited plant=$A-voltage-and-power-x0.70_z0.10" \
-    "feed-forward, controller saturate@(0.6, 0.2), front block, limited plant=$R/trace-ff-saturate-x0.60_z0.20" \
-    "feed-forward, controller voltage@(0.6, 0.2), front block, limited plant=$R/trace-ff-voltage-x0.60_z0.20" \
-    "feed-forward, controller voltage-and-power@(0.6, 0.2), front block, limited plant=$R/trace-ff-voltage-and-power-x0.60_z0.20" \
-  --train $B-seed0 $B-seed1 $B-seed2 $R/short-ablation-saturate-seed0 \
-    $R/short-ablation-voltage-seed0 $R/short-ablation-voltage-and-power-seed0 \
-  --figure "$D/training-b10-1h.png=SAC under 0-10 cm blocks (one hour, 3 seeds): rolling mean of 100 training episodes, baseline dotted" \
-    "$D/training-b10-1h-eval.png=The same runs: deterministic evaluations (10 episodes each)" \
-    "$D/ablation-x0.60_z0.20.png=Ablation (short policies), jump (0.6, 0.2), 6 cm front block, plant with both limits: RR thigh and calf, total power" \
-    "$D/trace-limit-modes-motors.png=RR thigh and calf, jump (0.6, 0.2): feed-forward controller limit modes, 6 cm front block, limited plant" \
-    "$D/trace-limit-modes-power.png=Total power, jump (0.6, 0.2): feed-forward controller limit modes, 6 cm front block, limited plant" \
-    "$D/trace-targets-power.png=Total power for the three targets, both limits, 6 cm front block"
+  --command "sh docs/results/regenerate.sh  # all the evaluations, figures and this page" "$@"

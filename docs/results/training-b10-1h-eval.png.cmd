@@ -1,1 +1,0 @@
-jumpctl plot training --run runs/results/b10-1h-seed0 runs/results/b10-1h-seed1 runs/results/b10-1h-seed2 --label 'SAC, 1 h' --metric eval --baseline feed-forward=runs/results/eval-ff-blocks-10cm-high --title 'Deterministic evaluations while training (10 episodes each)' --out docs/results/training-b10-1h-eval.png

@@ -1,1 +1,0 @@
-jumpctl plot training --run runs/results/b10-1h-seed0 runs/results/b10-1h-seed1 runs/results/b10-1h-seed2 --label 'SAC, 1 h' --baseline feed-forward=runs/results/eval-ff-blocks-10cm-high --title 'SAC under 0-10 cm blocks, high gains, 3 seeds (band min-max), baseline dotted' --out docs/results/training-b10-1h.png

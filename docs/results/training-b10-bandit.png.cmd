@@ -1,1 +1,0 @@
-jumpctl plot training --group 'SAC, one decision per episode=runs/s9/bandit-seed0,runs/s9/bandit-seed1,runs/s9/bandit-seed2' --baseline feed-forward=runs/baseline/blocks-10cm-high --window 500 --out docs/results/training-b10-bandit.png
