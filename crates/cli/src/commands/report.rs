@@ -353,6 +353,7 @@ mod tests {
                     s.validate().unwrap();
                     let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
                     let stem = stem.strip_prefix("short-").unwrap_or(&stem);
+                    let stem = stem.strip_suffix("-bandit").unwrap_or(stem);
                     if let Some(mode) = stem.strip_prefix("ablation-") {
                         let want: motor_limits::LimitMode =
                             toml::Value::String(mode.to_owned()).try_into().unwrap();
@@ -363,5 +364,13 @@ mod tests {
             n += 1;
         }
         assert!(n >= 11, "only {n} configs in {}", dir.display());
+        // the bandit settings inherit their base's decision rate and offset bound
+        let cfg = crate::commands::train::load_config(&dir.join("ideal-low-bandit.toml")).unwrap();
+        assert_eq!(cfg.jump.env["physics_steps_per_action"], 1000);
+        assert_eq!(cfg.jump.gains.as_deref(), Some("low"));
+        let cfg = crate::commands::train::load_config(&dir.join("ablation-saturate-bandit.toml"))
+            .unwrap();
+        assert_eq!(cfg.jump.env["controller"]["limit_mode"], "saturate");
+        assert_eq!(cfg.jump.env["controller"]["max_offset_m"], 0.02);
     }
 }

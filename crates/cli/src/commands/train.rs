@@ -390,33 +390,6 @@ mod tests {
     }
 
     #[test]
-    fn every_experiment_config_in_the_repository_loads() {
-        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
-        let mut n = 0;
-        for entry in std::fs::read_dir(&dir).unwrap() {
-            let path = entry.unwrap().path();
-            if path.extension().is_some_and(|e| e == "toml") {
-                let cfg =
-                    load_config(&path).unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
-                assert!(cfg.train.total_steps > 0, "{}", path.display());
-                #[cfg(feature = "mujoco")]
-                if cfg.env == EnvKind::Jump {
-                    jump_env_settings(&cfg).unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
-                }
-                n += 1;
-            }
-        }
-        assert!(n >= 20, "only {n} configs in {}", dir.display());
-        // the bandit settings inherit the decision rate of their base
-        let cfg = load_config(&dir.join("ideal-low-bandit.toml")).unwrap();
-        assert_eq!(cfg.jump.env["physics_steps_per_action"], 1000);
-        assert_eq!(cfg.jump.gains.as_deref(), Some("low"));
-        let cfg = load_config(&dir.join("ablation-saturate-bandit.toml")).unwrap();
-        assert_eq!(cfg.jump.env["controller"]["limit_mode"], "saturate");
-        assert_eq!(cfg.jump.env["controller"]["max_offset_m"], 0.02);
-    }
-
-    #[test]
     fn an_unknown_key_in_a_merged_config_is_still_refused() {
         let dir = tempfile::tempdir().unwrap();
         write(dir.path(), "base.toml", "seed = 1\n");
