@@ -161,20 +161,13 @@ impl Ldl {
                     .all(|i| rows.contains(i))
             })
         };
+        // (a column's entries below the diagonal are the rows whose patterns hold it, so this
+        // also keeps each block's columns free of the other block's rows)
         if !(inside(0..a) && inside(a..a + b)) {
             return false;
         }
-        // the columns of a block have their entries below the block only in the rest
-        let below_ok = (0..a + b).all(|i| {
-            let blk = if i < a { 0..a } else { a..a + b };
-            self.l_row[self.l_col_ptr[i]..self.l_col_ptr[i + 1]]
-                .iter()
-                .all(|r| blk.contains(r) || *r >= a + b)
-        });
-        if below_ok {
-            self.split = Some((a, b));
-        }
-        below_ok
+        self.split = Some((a, b));
+        true
     }
 
     /// Entries of `L` (strictly lower).
@@ -444,10 +437,18 @@ fn forward(
             continue;
         }
         let (a, b) = (cp[j], cp[j + 1]);
-        for (&r, &lk) in ri[a..b].iter().zip(&l_val[a..b]) {
-            match &mut spill {
-                Some((from, buf)) if r >= *from => buf[r - *from] += lk * vj,
-                _ => v[r - base] -= lk * vj,
+        let (rows, ls) = (&ri[a..b], &l_val[a..b]);
+        // a column's rows ascend: those inside `v` first, then the spilled ones
+        let inside = match &spill {
+            Some((from, _)) => rows.partition_point(|&r| r < *from),
+            None => rows.len(),
+        };
+        for (&r, &lk) in rows[..inside].iter().zip(&ls[..inside]) {
+            v[r - base] -= lk * vj;
+        }
+        if let Some((from, buf)) = &mut spill {
+            for (&r, &lk) in rows[inside..].iter().zip(&ls[inside..]) {
+                buf[r - *from] += lk * vj;
             }
         }
     }
