@@ -42,6 +42,8 @@ impl<T: Scalar> Batch<T> {
 pub struct UpdateConfig {
     /// Discount.
     pub gamma: f64,
+    /// Factor on the rewards in the critics' target.
+    pub reward_scale: f64,
     /// Target smoothing coefficient.
     pub tau: f64,
     /// Target entropy of the temperature update.
@@ -288,7 +290,7 @@ impl<T: Scalar> Learner<T> {
         let b = batch.size;
         let (parallel, inner) = split_par(par);
         let ws = &mut self.ws;
-        // Soft target y = r + gamma (1 - terminated) (min Q_targ(s', a') - alpha log pi(a'|s')).
+        // Soft target y = c r + gamma (1 - terminated) (min Q_targ(s', a') - alpha log pi(a'|s')).
         let [t0, t1] = &mut ws.target;
         let [n0, n1] = &self.targets;
         let x = &batch.next_in;
@@ -303,10 +305,11 @@ impl<T: Scalar> Learner<T> {
         );
         let (q0, q1) = (t0.output(), t1.output());
         let gamma = T::of(self.config.gamma);
+        let scale = T::of(self.config.reward_scale);
         ws.y.resize(b, T::of(0.0));
         for i in 0..b {
             let next_v = q0[i].min(q1[i]) - alpha * ws.logp_next[i];
-            ws.y[i] = batch.reward[i] + gamma * batch.not_done[i] * next_v;
+            ws.y[i] = scale * batch.reward[i] + gamma * batch.not_done[i] * next_v;
         }
         let [c0, c1] = &mut ws.critic;
         let [d0, d1] = &mut ws.d_q;
@@ -596,6 +599,7 @@ mod tests {
     fn learner(rng: &mut Rng) -> Learner<f64> {
         let cfg = UpdateConfig {
             gamma: 0.9,
+            reward_scale: 1.0,
             tau: 0.05,
             target_entropy: -(AD as f64),
             learn_alpha: true,
@@ -724,6 +728,29 @@ mod tests {
     }
 
     #[test]
+    fn the_reward_scale_multiplies_only_the_reward_in_the_target() {
+        let mut rng = Rng::new(10);
+        let mut l = learner(&mut rng);
+        let mut b = batch(&mut rng);
+        l.config.reward_scale = 0.01;
+        l.critic_loss_grad(&mut b, 0.3, Par::Seq);
+        let mut checked_bootstrap = false;
+        for i in 0..B {
+            let y = l.ws.y[i];
+            let q = l.ws.target[0].output()[i].min(l.ws.target[1].output()[i]);
+            let v = q - 0.3 * l.ws.logp_next[i];
+            let want = 0.01 * b.reward[i] + 0.9 * b.not_done[i] * v;
+            assert!((y - want).abs() < 1e-12, "sample {i}: y {y} against {want}");
+            if b.not_done[i] != 0.0 {
+                checked_bootstrap = true;
+                // the bootstrapped value is not scaled a second time
+                assert!((y - 0.01 * (b.reward[i] + 0.9 * v)).abs() > 1e-6);
+            }
+        }
+        assert!(checked_bootstrap, "the batch needs a non-terminal sample");
+    }
+
+    #[test]
     fn terminal_transitions_do_not_bootstrap() {
         let mut rng = Rng::new(10);
         let mut l = learner(&mut rng);
@@ -804,6 +831,7 @@ mod tests {
         let mut rng = Rng::new(21);
         let cfg = UpdateConfig {
             gamma: 0.99,
+            reward_scale: 1.0,
             tau: 0.01,
             target_entropy: -1.0,
             learn_alpha: true,

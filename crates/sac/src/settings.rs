@@ -23,6 +23,16 @@ pub struct SacSettings {
     pub actor_learning_rate: Option<f64>,
     /// Discount factor.
     pub gamma: f64,
+    /// Factor on every reward in the critics' target, `y = reward_scale r + gamma V(s')` (default
+    /// 1, the paper's unscaled reward). The critics then learn `reward_scale` times the soft
+    /// return, and `critic_loss`/`mean_q` are in those units. The greedy policy is the same for
+    /// any scale, but the entropy bonus weighs `1 / reward_scale` times more against the reward
+    /// for the same alpha; with `learn_alpha` the temperature adapts to the target entropy
+    /// either way. Use it when the returns span hundreds: the critics' output layer starts
+    /// near 0 and Adam moves each weight by about the learning rate per update, so a critic
+    /// fitting returns of -400..100 spends thousands of updates growing its output before it
+    /// fits the actions' effect (jump-env's bandit configs, session 12).
+    pub reward_scale: f64,
     /// Replay capacity in transitions.
     pub buffer_size: usize,
     /// Environment steps before learning starts; their actions are uniformly random, or drawn
@@ -86,6 +96,7 @@ impl Default for SacSettings {
             learning_rate: 3e-4,
             actor_learning_rate: None,
             gamma: 0.99,
+            reward_scale: 1.0,
             buffer_size: 1_000_000,
             learning_starts: 1000,
             random_initial_actions: true,
@@ -154,6 +165,7 @@ impl SacSettings {
             pos("actor_learning_rate", lr)?;
         }
         pos("initial_alpha", self.initial_alpha)?;
+        pos("reward_scale", self.reward_scale)?;
         pos("obs_clip", self.obs_clip)?;
         if let Some(s) = self.initial_log_std
             && !(s.is_finite() && (self.log_std_min..=self.log_std_max).contains(&s))
@@ -297,6 +309,25 @@ mod tests {
         assert!(e.to_string().contains("TOML") && matches!(e, Error::Toml { .. }));
         let e = SacSettings::from_toml_str("tau = 0.0").unwrap_err();
         assert!(matches!(e, Error::InvalidSetting { name: "tau", .. }));
+        for bad in ["0.0", "-0.01", "nan"] {
+            let e = SacSettings::from_toml_str(&format!("reward_scale = {bad}")).unwrap_err();
+            assert!(
+                matches!(
+                    e,
+                    Error::InvalidSetting {
+                        name: "reward_scale",
+                        ..
+                    }
+                ),
+                "reward_scale = {bad}: {e}"
+            );
+        }
+        assert_eq!(
+            SacSettings::from_toml_str("reward_scale = 0.01")
+                .unwrap()
+                .reward_scale,
+            0.01
+        );
         let back = SacSettings::from_toml_str(&toml::to_string(&s).unwrap()).unwrap();
         assert_eq!(back, s);
         assert!(TrainSettings::from_toml_str("total_stepz = 1").is_err());
