@@ -74,6 +74,11 @@ const DELTA_C: f64 = 1e-9;
 const OBJ_SCALE: f64 = 1e3;
 /// Refinement steps per KKT solve (at most).
 const REFINE_STEPS: usize = 3;
+/// A KKT solve is accurate enough when `|r|_inf / (min(|x|_inf, 1e6 |b|_inf) + |b|_inf)` is
+/// below this (IPOPT's `residual_ratio_max`). Until session 11 the rule was `|r| <= 1e-12 (1 +
+/// |b|)`, which took one more refinement step per iteration for the same iterates on the flat
+/// jumps.
+const REFINE_RATIO: f64 = 1e-10;
 /// KKT systems at least this large are ordered by a one-level nested dissection and factored on
 /// two threads (`JUMP_TRAJOPT_DISSECT=0` turns it off for A/B runs).
 const DISSECT_MIN_DIM: usize = 2000;
@@ -415,7 +420,11 @@ impl Kkt {
             }
             let e = res.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             tracing::trace!(e, rn, "KKT refinement residual");
-            if e <= 1e-12 * (1.0 + rn) || e > 0.5 * last {
+            // the residual ratio of IPOPT's iterative refinement (its option `residual_ratio_max`):
+            // the residual against the sizes of the solution and the right-hand side
+            let xn = xs.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let ratio = e / (xn.min(1e6 * rn) + rn).max(f64::MIN_POSITIVE);
+            if ratio <= REFINE_RATIO || e > 0.5 * last {
                 break;
             }
             last = e;

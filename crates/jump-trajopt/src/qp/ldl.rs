@@ -494,41 +494,102 @@ pub(crate) struct OrderedPattern {
     pub(crate) perm_inv: Vec<usize>,
 }
 
+/// The column-compressed pattern of `entries` (`dim x dim`; each column's rows sorted, duplicates
+/// merged): what `SymbolicSparseColMat::try_new_from_indices` builds, by a counting pass per
+/// column instead of a sort of all the entries.
+///
+/// # Errors
+/// [`crate::Error::QpSetup`] for an entry outside the matrix.
+pub(crate) fn pattern_csc(
+    dim: usize,
+    entries: &[faer::sparse::Pair<usize, usize>],
+) -> crate::error::Result<faer::sparse::SymbolicSparseColMat<usize>> {
+    if let Some(p) = entries.iter().find(|p| p.row >= dim || p.col >= dim) {
+        return Err(crate::error::Error::QpSetup {
+            reason: format!(
+                "KKT pattern: entry ({}, {}) outside {dim} x {dim}",
+                p.row, p.col
+            ),
+        });
+    }
+    let mut start = vec![0usize; dim + 1];
+    for p in entries {
+        start[p.col + 1] += 1;
+    }
+    for j in 0..dim {
+        start[j + 1] += start[j];
+    }
+    let mut next = start.clone();
+    let mut rows = vec![0usize; entries.len()];
+    for p in entries {
+        rows[next[p.col]] = p.row;
+        next[p.col] += 1;
+    }
+    let mut col_ptr = Vec::with_capacity(dim + 1);
+    let mut row_idx = Vec::with_capacity(entries.len());
+    col_ptr.push(0);
+    for j in 0..dim {
+        let col = &mut rows[start[j]..start[j + 1]];
+        col.sort_unstable();
+        let mut last = usize::MAX;
+        for &r in col.iter() {
+            if r != last {
+                row_idx.push(r);
+                last = r;
+            }
+        }
+        col_ptr.push(row_idx.len());
+    }
+    Ok(faer::sparse::SymbolicSparseColMat::new_checked(
+        dim, dim, col_ptr, None, row_idx,
+    ))
+}
+
+/// The AMD order of the `dim x dim` symmetric pattern of `entries` (original indices, upper
+/// triangle; duplicates allowed): `(perm_fwd, perm_inv)`, the order faer's symbolic Cholesky
+/// takes with `SymmetricOrdering::Amd` and default parameters, without its symbolic analysis
+/// (this crate's [`Ldl`] does its own).
+fn amd_order(
+    dim: usize,
+    entries: &[faer::sparse::Pair<usize, usize>],
+) -> crate::error::Result<(Vec<usize>, Vec<usize>)> {
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::sparse::linalg::amd;
+    let setup = |reason: String| crate::error::Error::QpSetup { reason };
+    let sym = pattern_csc(dim, entries)?;
+    let mut perm_fwd = vec![0usize; dim];
+    let mut perm_inv = vec![0usize; dim];
+    let nnz = sym.row_idx().len();
+    let mut mem = MemBuffer::try_new(amd::order_maybe_unsorted_scratch::<usize>(dim, nnz))
+        .map_err(|e| setup(format!("AMD workspace: {e:?}")))?;
+    amd::order_maybe_unsorted(
+        &mut perm_fwd,
+        &mut perm_inv,
+        sym.as_ref(),
+        amd::Control::default(),
+        MemStack::new(&mut mem),
+    )
+    .map_err(|e| setup(format!("AMD ordering: {e:?}")))?;
+    Ok((perm_fwd, perm_inv))
+}
+
 impl OrderedPattern {
     /// Orders the `dim x dim` pattern of `entries` (original indices, upper triangle, the
     /// diagonal included) once with AMD.
     ///
     /// # Errors
-    /// [`crate::Error::QpSetup`] if faer rejects the pattern.
+    /// [`crate::Error::QpSetup`] for an entry outside the matrix, or if faer's AMD fails.
     pub(crate) fn new(
         dim: usize,
         entries: &[faer::sparse::Pair<usize, usize>],
     ) -> crate::error::Result<Self> {
-        use faer::sparse::linalg::cholesky::{SymmetricOrdering, factorize_symbolic_cholesky};
-        use faer::sparse::{Pair, SymbolicSparseColMat};
-        let setup = |reason: String| crate::error::Error::QpSetup { reason };
-        let (sym0, _) = SymbolicSparseColMat::try_new_from_indices(dim, dim, entries)
-            .map_err(|e| setup(format!("KKT pattern: {e:?}")))?;
-        let amd = factorize_symbolic_cholesky(
-            sym0.as_ref(),
-            faer::Side::Upper,
-            SymmetricOrdering::Amd,
-            Default::default(),
-        )
-        .map_err(|e| setup(format!("AMD ordering: {e:?}")))?;
-        let (perm_fwd, perm_inv): (Vec<usize>, Vec<usize>) = match amd.perm() {
-            Some(pm) => {
-                let (f, i) = pm.arrays();
-                (f.to_vec(), i.to_vec())
-            }
-            None => ((0..dim).collect(), (0..dim).collect()),
-        };
+        use faer::sparse::Pair;
+        let (perm_fwd, perm_inv) = amd_order(dim, entries)?;
         let permuted: Vec<Pair<usize, usize>> = entries
             .iter()
             .map(|p| upper(&perm_inv, p.row, p.col))
             .collect();
-        let (symbolic, _) = SymbolicSparseColMat::try_new_from_indices(dim, dim, &permuted)
-            .map_err(|e| setup(format!("KKT pattern: {e:?}")))?;
+        let symbolic = pattern_csc(dim, &permuted)?;
         Ok(Self {
             symbolic,
             perm_fwd,
@@ -549,7 +610,7 @@ impl OrderedPattern {
         side: &[bool],
         n_primal: usize,
     ) -> crate::error::Result<(Self, Option<(usize, usize)>)> {
-        use faer::sparse::{Pair, SymbolicSparseColMat};
+        use faer::sparse::Pair;
         let setup = |reason: String| crate::error::Error::QpSetup { reason };
         if side.len() != dim {
             return Err(setup(format!("{} sides for {dim} nodes", side.len())));
@@ -589,12 +650,15 @@ impl OrderedPattern {
         if blocks[0].is_empty() || blocks[1].is_empty() {
             return Ok((Self::new(dim, entries)?, None));
         }
-        let mut perm_fwd = Vec::with_capacity(dim);
         let mut local = vec![usize::MAX; dim];
-        for (b, nodes) in blocks.iter().enumerate() {
+        for nodes in &blocks {
             for (li, &i) in nodes.iter().enumerate() {
                 local[i] = li;
             }
+        }
+        // each block's own AMD order (the two halves on two threads)
+        let order = |b: usize| -> crate::error::Result<Vec<usize>> {
+            let nodes = &blocks[b];
             let sub: Vec<Pair<usize, usize>> = entries
                 .iter()
                 .filter(|p| usize::from(part[p.row]) == b && usize::from(part[p.col]) == b)
@@ -604,9 +668,15 @@ impl OrderedPattern {
                 })
                 .chain((0..nodes.len()).map(|i| Pair { row: i, col: i }))
                 .collect();
-            let order = Self::new(nodes.len(), &sub)?;
-            perm_fwd.extend(order.perm_fwd.iter().map(|&li| nodes[li]));
-        }
+            let (fwd, _) = amd_order(nodes.len(), &sub)?;
+            Ok(fwd.iter().map(|&li| nodes[li]).collect())
+        };
+        let (first, second) = rayon::join(|| order(0), || order(1));
+        let mut perm_fwd = Vec::with_capacity(dim);
+        perm_fwd.extend(first?);
+        perm_fwd.extend(second?);
+        perm_fwd.extend(order(2)?);
+        perm_fwd.extend(order(3)?);
         let mut perm_inv = vec![0; dim];
         for (k, &i) in perm_fwd.iter().enumerate() {
             perm_inv[i] = k;
@@ -615,8 +685,7 @@ impl OrderedPattern {
             .iter()
             .map(|p| upper(&perm_inv, p.row, p.col))
             .collect();
-        let (symbolic, _) = SymbolicSparseColMat::try_new_from_indices(dim, dim, &permuted)
-            .map_err(|e| setup(format!("KKT pattern: {e:?}")))?;
+        let symbolic = pattern_csc(dim, &permuted)?;
         Ok((
             Self {
                 symbolic,
@@ -687,6 +756,33 @@ mod tests {
 mod dissection_tests {
     use super::*;
     use faer::sparse::Pair;
+
+    #[test]
+    fn the_counted_pattern_equals_faers_sorted_one_and_refuses_entries_outside() {
+        // a scattered pattern with duplicates and an empty column
+        let dim = 40;
+        let mut e = Vec::new();
+        for k in 0..600usize {
+            let (a, b) = ((k * 7919) % dim, (k * 104_729 + k / 3) % dim);
+            if a == 17 || b == 17 {
+                continue;
+            }
+            e.push(Pair {
+                row: a.min(b),
+                col: a.max(b),
+            });
+        }
+        let ours = pattern_csc(dim, &e).unwrap();
+        let (faers, _) =
+            faer::sparse::SymbolicSparseColMat::<usize>::try_new_from_indices(dim, dim, &e)
+                .unwrap();
+        assert_eq!(ours.col_ptr(), faers.col_ptr());
+        assert_eq!(ours.row_idx(), faers.row_idx());
+        assert!(ours.row_idx().len() < e.len(), "the duplicates were merged");
+        let bad = [Pair { row: 3, col: dim }];
+        let err = pattern_csc(dim, &bad).unwrap_err().to_string();
+        assert!(err.contains("(3, 40) outside 40 x 40"), "{err}");
+    }
 
     /// A trajectory-like quasi-definite KKT pattern with values: per block `b` three primal
     /// nodes `p, q, x` and, after all primal nodes, one dual row `d_b` linking the block to the

@@ -260,11 +260,26 @@ impl Transcription {
         } else {
             Vec::new()
         };
+        // without the Jacobian (the line search's trial points), the knots' values alone, also in
+        // parallel and in knot order
+        let knot_vals: Vec<KnotValues<f64>> = if want_jac {
+            Vec::new()
+        } else {
+            use rayon::prelude::*;
+            (0..self.knots.len())
+                .into_par_iter()
+                .map(|k| {
+                    let knot = &self.knots[k];
+                    let q: [f64; NQ] = std::array::from_fn(|i| x[knot.q() + i]);
+                    let v: [f64; NQ] = std::array::from_fn(|i| x[knot.v() + i]);
+                    self.knot_values(k, &q, &v, x)
+                })
+                .collect()
+        };
         let mut all_rows = Vec::with_capacity(self.knots.len());
         for (k, knot) in self.knots.iter().enumerate() {
             let mut rows = KnotRows::default();
             let q: [f64; NQ] = std::array::from_fn(|i| x[knot.q() + i]);
-            let v: [f64; NQ] = std::array::from_fn(|i| x[knot.v() + i]);
             if want_jac {
                 let KnotGradients {
                     values: kv,
@@ -328,9 +343,9 @@ impl Transcription {
                     }
                 }
             } else {
-                let kv = self.knot_values(k, &q, &v, x);
+                let kv = &knot_vals[k];
                 rows.dynamics = sink.c.len();
-                for d in kv.dynamics {
+                for &d in &kv.dynamics {
                     sink.row(d, 0.0, 0.0);
                 }
                 for leg in 0..2 {
@@ -350,7 +365,7 @@ impl Transcription {
                     }
                 }
                 rows.clearance = sink.c.len();
-                for d in kv.clearance {
+                for &d in &kv.clearance {
                     sink.row(d, 0.0, f64::INFINITY);
                 }
             }
