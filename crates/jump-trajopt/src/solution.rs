@@ -91,6 +91,64 @@ pub fn solve_with_progress(
     warm_start: Option<&Solution>,
     progress: &mut dyn FnMut(SqpProgress),
 ) -> Result<Solution> {
+    on_pool(
+        |report| solve_here(model, settings, goal, warm_start, report),
+        progress,
+    )
+}
+
+/// Runs `work` on a thread of rayon's global pool (directly when already on one) and hands its
+/// progress reports to `progress` on the calling thread, in order.
+///
+/// The solvers' parallel parts (knot Hessians and Jacobians, the two halves of the KKT
+/// factorization and its solves) are rayon jobs. Started from a thread outside the pool, each
+/// of them is injected into the pool and the caller sleeps until it is done: a hand-off and a
+/// wake-up per parallel part (about a dozen per iteration), and a third thread contending for
+/// two cores. On a pool thread the parts are plain `join`s. Measured on (0.6, 0) and (0.7, 0.1)
+/// with two threads, 10 alternations each: median solve 0.92 -> 0.89 of the time.
+fn on_pool<R: Send>(
+    work: impl FnOnce(&mut dyn FnMut(SqpProgress)) -> R + Send,
+    progress: &mut dyn FnMut(SqpProgress),
+) -> R {
+    if rayon::current_thread_index().is_some() {
+        return work(progress);
+    }
+    enum Msg<R> {
+        Progress(SqpProgress),
+        Done(R),
+    }
+    let (tx, rx) = std::sync::mpsc::channel::<Msg<R>>();
+    let out = rayon::in_place_scope(|scope| {
+        scope.spawn(move |_| {
+            let r = work(&mut |p| {
+                // the receiver outlives the job (it waits for `Done`)
+                let _ = tx.send(Msg::Progress(p));
+            });
+            let _ = tx.send(Msg::Done(r));
+        });
+        // the loop ends with `Done`, or when the job dropped its sender without one (it
+        // panicked; the scope then resumes that panic)
+        while let Ok(msg) = rx.recv() {
+            match msg {
+                Msg::Progress(p) => progress(p),
+                Msg::Done(r) => return Some(r),
+            }
+        }
+        None
+    });
+    match out {
+        Some(r) => r,
+        None => unreachable!("rayon resumes the panic of a job that ended without a result"),
+    }
+}
+
+fn solve_here(
+    model: &PlanarModel,
+    settings: &TrajoptSettings,
+    goal: JumpGoal,
+    warm_start: Option<&Solution>,
+    progress: &mut dyn FnMut(SqpProgress),
+) -> Result<Solution> {
     let tr = Transcription::new(model, settings, goal)?;
     let x0 = match warm_start {
         None => tr.cold_guess(),

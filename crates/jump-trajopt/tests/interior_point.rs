@@ -69,6 +69,30 @@ fn iteration_limit_is_a_status_with_the_violation() {
     assert!(sol.stats.qp_iterations >= 2, "{}", sol.stats.qp_iterations);
 }
 
+/// `solve_with_progress` runs the solver on rayon's pool but calls back on the caller's thread,
+/// once per iteration in order, and returns what a call from inside the pool returns.
+#[test]
+fn progress_comes_back_on_the_calling_thread_in_order() {
+    let mut s = interior_point();
+    s.sqp.max_iterations = 3;
+    let goal = JumpGoal { x_m: 0.6, z_m: 0.0 };
+    let caller = std::thread::current().id();
+    let mut seen = Vec::new();
+    let sol = jump_trajopt::solve_with_progress(&PlanarModel::a1(), &s, goal, None, &mut |p| {
+        assert_eq!(std::thread::current().id(), caller);
+        seen.push(p.iteration);
+    })
+    .unwrap();
+    assert_eq!(sol.stats.iterations, 3);
+    assert_eq!(seen.len(), 3, "{seen:?}");
+    assert!(seen.windows(2).all(|w| w[0] < w[1]), "{seen:?}");
+    let mut inside = None;
+    rayon::scope(|_| inside = Some(solve(&PlanarModel::a1(), &s, goal, None).unwrap()));
+    let inside = inside.unwrap();
+    assert_eq!(inside.stats.violation_inf, sol.stats.violation_inf);
+    assert_eq!(inside.stats.cost, sol.stats.cost);
+}
+
 /// Far beyond the motors (as in `bad_input.rs`): a status, never a panic.
 #[test]
 fn unreachable_goal_is_reported_not_a_panic() {
