@@ -215,6 +215,25 @@ impl Transcription {
         p[1] - step * self.goal.z_m - cp.min_height_m
     }
 
+    /// `f(k, q_k, qd_k)` for every knot, in parallel, collected in knot order (so the numbers
+    /// do not depend on the thread count).
+    fn par_knots<R: Send>(
+        &self,
+        x: &[f64],
+        f: impl Fn(usize, [f64; NQ], [f64; NQ]) -> R + Sync,
+    ) -> Vec<R> {
+        use rayon::prelude::*;
+        (0..self.knots.len())
+            .into_par_iter()
+            .map(|k| {
+                let knot = &self.knots[k];
+                let q: [f64; NQ] = std::array::from_fn(|i| x[knot.q() + i]);
+                let v: [f64; NQ] = std::array::from_fn(|i| x[knot.v() + i]);
+                f(k, q, v)
+            })
+            .collect()
+    }
+
     fn rows_impl(
         &self,
         x: &[f64],
@@ -237,26 +256,20 @@ impl Transcription {
         // the knots' nonlinear rows with their (q, qd) gradients, in parallel (collected in knot
         // order, so the numbers do not depend on the thread count)
         let knot_grads: Vec<KnotGradients> = if want_jac {
-            use rayon::prelude::*;
-            (0..self.knots.len())
-                .into_par_iter()
-                .map(|k| {
-                    let knot = &self.knots[k];
-                    let q: [f64; NQ] = std::array::from_fn(|i| x[knot.q() + i]);
-                    let v: [f64; NQ] = std::array::from_fn(|i| x[knot.v() + i]);
-                    let qd: [DualSVec64<14>; NQ] =
-                        std::array::from_fn(|i| DualSVec64::from_re(q[i]).derivative(i));
-                    let vd: [DualSVec64<14>; NQ] =
-                        std::array::from_fn(|i| DualSVec64::from_re(v[i]).derivative(NQ + i));
-                    KnotGradients {
-                        values: self.knot_values(k, &qd, &vd, x),
-                        mass: self.model.rigid_body_terms(&q, &v).mass,
-                        contact_jacobian: std::array::from_fn(|leg| {
-                            knot.force[leg].map(|_| self.model.contact_jacobian(&q, leg))
-                        }),
-                    }
-                })
-                .collect()
+            self.par_knots(x, |k, q, v| {
+                let knot = &self.knots[k];
+                let qd: [DualSVec64<14>; NQ] =
+                    std::array::from_fn(|i| DualSVec64::from_re(q[i]).derivative(i));
+                let vd: [DualSVec64<14>; NQ] =
+                    std::array::from_fn(|i| DualSVec64::from_re(v[i]).derivative(NQ + i));
+                KnotGradients {
+                    values: self.knot_values(k, &qd, &vd, x),
+                    mass: self.model.rigid_body_terms(&q, &v).mass,
+                    contact_jacobian: std::array::from_fn(|leg| {
+                        knot.force[leg].map(|_| self.model.contact_jacobian(&q, leg))
+                    }),
+                }
+            })
         } else {
             Vec::new()
         };
@@ -265,16 +278,7 @@ impl Transcription {
         let knot_vals: Vec<KnotValues<f64>> = if want_jac {
             Vec::new()
         } else {
-            use rayon::prelude::*;
-            (0..self.knots.len())
-                .into_par_iter()
-                .map(|k| {
-                    let knot = &self.knots[k];
-                    let q: [f64; NQ] = std::array::from_fn(|i| x[knot.q() + i]);
-                    let v: [f64; NQ] = std::array::from_fn(|i| x[knot.v() + i]);
-                    self.knot_values(k, &q, &v, x)
-                })
-                .collect()
+            self.par_knots(x, |k, q, v| self.knot_values(k, &q, &v, x))
         };
         let mut all_rows = Vec::with_capacity(self.knots.len());
         for (k, knot) in self.knots.iter().enumerate() {
