@@ -75,7 +75,7 @@ const OBJ_SCALE: f64 = 1e3;
 /// Refinement steps per KKT solve (at most).
 const REFINE_STEPS: usize = 3;
 /// A KKT solve is accurate enough when `|r|_inf / (min(|x|_inf, 1e6 |b|_inf) + |b|_inf)` is
-/// below this (IPOPT's `residual_ratio_max`). Until session 11 the rule was `|r| <= 1e-12 (1 +
+/// below this (IPOPT's `residual_ratio_max`). Up to session 11 the rule was `|r| <= 1e-12 (1 +
 /// |b|)`, which took one more refinement step per iteration for the same iterates on the flat
 /// jumps.
 const REFINE_RATIO: f64 = 1e-10;

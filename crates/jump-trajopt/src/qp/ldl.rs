@@ -758,6 +758,35 @@ mod dissection_tests {
     use faer::sparse::Pair;
 
     #[test]
+    fn the_amd_order_is_the_one_faers_symbolic_cholesky_takes() {
+        // the order `OrderedPattern` used before it called AMD directly
+        use faer::sparse::linalg::cholesky::{SymmetricOrdering, factorize_symbolic_cholesky};
+        let dim = 60;
+        let mut e: Vec<Pair<usize, usize>> = (0..dim).map(|i| Pair { row: i, col: i }).collect();
+        for k in 0..400usize {
+            let (a, b) = ((k * 7919 + 3) % dim, (k * 104_729 + k / 7) % dim);
+            e.push(Pair {
+                row: a.min(b),
+                col: a.max(b),
+            });
+        }
+        let (fwd, inv) = amd_order(dim, &e).unwrap();
+        let (sym, _) =
+            faer::sparse::SymbolicSparseColMat::<usize>::try_new_from_indices(dim, dim, &e)
+                .unwrap();
+        let chol = factorize_symbolic_cholesky(
+            sym.as_ref(),
+            faer::Side::Upper,
+            SymmetricOrdering::Amd,
+            Default::default(),
+        )
+        .unwrap();
+        let (f, i) = chol.perm().unwrap().arrays();
+        assert_eq!((fwd.as_slice(), inv.as_slice()), (f, i));
+        assert_ne!(fwd, (0..dim).collect::<Vec<_>>(), "a pattern AMD reorders");
+    }
+
+    #[test]
     fn the_counted_pattern_equals_faers_sorted_one_and_refuses_entries_outside() {
         // a scattered pattern with duplicates and an empty column
         let dim = 40;
