@@ -64,6 +64,7 @@ fn update_config(s: &SacSettings, act_dim: usize) -> UpdateConfig {
     UpdateConfig {
         gamma: s.gamma,
         reward_scale: s.reward_scale,
+        mean_penalty: s.mean_penalty,
         tau: s.tau,
         target_entropy: s.target_entropy.unwrap_or(-(act_dim as f64)),
         learn_alpha: s.learn_alpha,

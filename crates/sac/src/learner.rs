@@ -44,6 +44,9 @@ pub struct UpdateConfig {
     pub gamma: f64,
     /// Factor on the rewards in the critics' target.
     pub reward_scale: f64,
+    /// Weight of the penalty on the actor's pre-tanh mean (see
+    /// [`crate::SacSettings::mean_penalty`]).
+    pub mean_penalty: f64,
     /// Target smoothing coefficient.
     pub tau: f64,
     /// Target entropy of the temperature update.
@@ -414,6 +417,18 @@ impl<T: Scalar> Learner<T> {
             self.config.log_std,
             &mut ws.d_head,
         );
+        let c = self.config.mean_penalty;
+        if c > 0.0 {
+            // c/2 * (1/b) sum_i |mu_i|^2; the means are the first b*ad entries of the head.
+            let mu = &ws.actor.output()[..b * ad];
+            let w = T::of(c / b as f64);
+            let mut sq = 0.0;
+            for (d, &m) in ws.d_head[..b * ad].iter_mut().zip(mu) {
+                sq += m.to_f64() * m.to_f64();
+                *d += w * m;
+            }
+            loss += 0.5 * c * sq / b as f64;
+        }
         if step {
             let k = self.adam_actor.begin_step();
             self.actor.backward_step(
@@ -600,6 +615,7 @@ mod tests {
         let cfg = UpdateConfig {
             gamma: 0.9,
             reward_scale: 1.0,
+            mean_penalty: 0.0,
             tau: 0.05,
             target_entropy: -(AD as f64),
             learn_alpha: true,
@@ -672,8 +688,39 @@ mod tests {
 
     #[test]
     fn actor_gradient_matches_finite_differences() {
+        actor_gradient_matches_finite_differences_with(0.0);
+    }
+
+    #[test]
+    fn actor_gradient_with_a_mean_penalty_matches_finite_differences() {
+        actor_gradient_matches_finite_differences_with(0.5);
+    }
+
+    #[test]
+    fn the_mean_penalty_adds_half_c_times_the_mean_square_of_the_means() {
         let mut rng = Rng::new(8);
         let mut l = learner(&mut rng);
+        let b = batch(&mut rng);
+        let obs = b.critic_in[..B * OD].to_vec();
+        l.actor_forward(&obs, B, Par::Seq);
+        let plain = l.actor_loss_grad(&obs, B, 0.3, Par::Seq);
+        let mu = l.ws.actor.output()[..B * AD].to_vec();
+        let sq: f64 = mu.iter().map(|m| m * m).sum::<f64>() / B as f64;
+        assert!(sq > 0.0);
+        l.config.mean_penalty = 0.25;
+        l.actor_forward(&obs, B, Par::Seq);
+        let penalised = l.actor_loss_grad(&obs, B, 0.3, Par::Seq);
+        assert!(
+            (penalised - plain - 0.125 * sq).abs() < 1e-12,
+            "{penalised} - {plain} vs {}",
+            0.125 * sq
+        );
+    }
+
+    fn actor_gradient_matches_finite_differences_with(mean_penalty: f64) {
+        let mut rng = Rng::new(8);
+        let mut l = learner(&mut rng);
+        l.config.mean_penalty = mean_penalty;
         let b = batch(&mut rng);
         let obs = b.critic_in[..B * OD].to_vec();
         let f = |l: &mut Learner<f64>| {
@@ -832,6 +879,7 @@ mod tests {
         let cfg = UpdateConfig {
             gamma: 0.99,
             reward_scale: 1.0,
+            mean_penalty: 0.0,
             tau: 0.01,
             target_entropy: -1.0,
             learn_alpha: true,

@@ -33,6 +33,14 @@ pub struct SacSettings {
     /// fitting returns of -400..100 spends thousands of updates growing its output before it
     /// fits the actions' effect (jump-env's bandit configs, session 12).
     pub reward_scale: f64,
+    /// Weight `c` of a penalty `c/2 * mean over the batch of |mu(s)|^2` on the actor's mean
+    /// before the tanh, added to the actor loss (default 0: the paper's SAC has none; the
+    /// original SAC implementation of Haarnoja et al. regularised the mean with 1e-3). When the
+    /// critics do not yet tell the actions apart, nothing stops the means from drifting out to
+    /// where the tanh saturates, at the bounds of the action box, and a residual policy then sits
+    /// at its largest corrections; the penalty pulls them back towards the zero action, which
+    /// for a residual policy is the working controller.
+    pub mean_penalty: f64,
     /// Replay capacity in transitions.
     pub buffer_size: usize,
     /// Environment steps before learning starts; their actions are uniformly random, or drawn
@@ -97,6 +105,7 @@ impl Default for SacSettings {
             actor_learning_rate: None,
             gamma: 0.99,
             reward_scale: 1.0,
+            mean_penalty: 0.0,
             buffer_size: 1_000_000,
             learning_starts: 1000,
             random_initial_actions: true,
@@ -167,6 +176,9 @@ impl SacSettings {
         pos("initial_alpha", self.initial_alpha)?;
         pos("reward_scale", self.reward_scale)?;
         pos("obs_clip", self.obs_clip)?;
+        if !(self.mean_penalty.is_finite() && self.mean_penalty >= 0.0) {
+            return Err(invalid("mean_penalty", "must be finite and >= 0"));
+        }
         if let Some(s) = self.initial_log_std
             && !(s.is_finite() && (self.log_std_min..=self.log_std_max).contains(&s))
         {
@@ -327,6 +339,25 @@ mod tests {
                 .unwrap()
                 .reward_scale,
             0.01
+        );
+        for bad in ["-0.001", "nan", "inf"] {
+            let e = SacSettings::from_toml_str(&format!("mean_penalty = {bad}")).unwrap_err();
+            assert!(
+                matches!(
+                    e,
+                    Error::InvalidSetting {
+                        name: "mean_penalty",
+                        ..
+                    }
+                ),
+                "mean_penalty = {bad}: {e}"
+            );
+        }
+        assert_eq!(
+            SacSettings::from_toml_str("mean_penalty = 0.001")
+                .unwrap()
+                .mean_penalty,
+            0.001
         );
         let back = SacSettings::from_toml_str(&toml::to_string(&s).unwrap()).unwrap();
         assert_eq!(back, s);
