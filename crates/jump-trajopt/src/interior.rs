@@ -82,6 +82,13 @@ const REFINE_RATIO: f64 = 1e-10;
 /// KKT systems at least this large are ordered by a one-level nested dissection and factored on
 /// two threads (`JUMP_TRAJOPT_DISSECT=0` turns it off for A/B runs).
 const DISSECT_MIN_DIM: usize = 2000;
+/// The dissected order is taken only if its factorization needs at most this many times the
+/// multiply-adds of one AMD order of the whole pattern (both are analysed, on two threads).
+/// Usually the two are within 2 % (3.34 M against 3.28 M on the flat jumps), and the split
+/// halves the factorization's wall time; but with a torque-rate limit (the library's (0.7, 0.4))
+/// the halves' own AMD orders need 8.4 M against 4.6 M, so the split would double the work for
+/// no gain in wall time.
+const DISSECT_MAX_FLOPS_RATIO: f64 = 1.25;
 /// Shortened steps in a row before the watchdog takes a full step.
 const WATCHDOG_TRIGGER: usize = 10;
 
@@ -174,7 +181,7 @@ impl Nlp for Transcription {
 
 /// Where a constraint row goes: an equality (index among the equalities) or an inequality
 /// (index of its slack).
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum RowKind {
     Eq(usize),
     Ineq(usize),
@@ -183,6 +190,7 @@ enum RowKind {
 }
 
 /// The reduced KKT system `[H + J_I^T D J_I, J_E^T; J_E, -dc I]` of a fixed pattern.
+#[derive(Clone)]
 pub(crate) struct Kkt {
     n: usize,
     dim: usize,
@@ -203,6 +211,129 @@ pub(crate) struct Kkt {
     work: Vec<f64>,
     /// Factorizations so far.
     pub(crate) factorizations: u64,
+}
+
+/// Everything [`Kkt::new`] reads: two problems with equal keys have the same analysis.
+struct KktKey {
+    n: usize,
+    n_eq: usize,
+    n_ineq: usize,
+    hr: Vec<usize>,
+    hc: Vec<usize>,
+    jac_rows: Vec<usize>,
+    jac_cols: Vec<usize>,
+    kinds: Vec<RowKind>,
+    fixed: Vec<bool>,
+}
+
+impl KktKey {
+    #[allow(clippy::too_many_arguments)]
+    fn matches(
+        &self,
+        n: usize,
+        n_eq: usize,
+        hr: &[usize],
+        hc: &[usize],
+        jac: &Triplets,
+        kinds: &[RowKind],
+        n_ineq: usize,
+        fixed: &[bool],
+    ) -> bool {
+        self.n == n
+            && self.n_eq == n_eq
+            && self.n_ineq == n_ineq
+            && self.hr == hr
+            && self.hc == hc
+            && self.jac_rows == jac.rows
+            && self.jac_cols == jac.cols
+            && self.kinds == kinds
+            && self.fixed == fixed
+    }
+}
+
+/// The most recent KKT analyses (ordering, symbolic factor, assembly positions), as fresh
+/// [`Kkt`]s that have not factored anything yet, looked up by the whole pattern. The jumps of a
+/// library mostly share one pattern (11 of the 13 library jumps on the default settings, and two
+/// more share a second), so each pattern is analysed once per process instead of once per
+/// solve: about 45 ms of a 0.3-0.9 s solve. A clone of the stored analysis is what
+/// [`Kkt::new`] would build for the same inputs (it is deterministic), so the iterates do not
+/// depend on the cache (`JUMP_TRAJOPT_KKT_CACHE=0` turns it off for A/B runs).
+pub(crate) struct KktCache {
+    entries: std::sync::Mutex<Vec<(KktKey, Kkt)>>,
+}
+
+/// Analyses a [`KktCache`] keeps (the least recently used one goes first).
+const KKT_CACHE_CAPACITY: usize = 4;
+
+/// The process's KKT cache, shared by every solve.
+pub(crate) static KKT_CACHE: KktCache = KktCache::new();
+
+impl KktCache {
+    pub(crate) const fn new() -> Self {
+        Self {
+            entries: std::sync::Mutex::new(Vec::new()),
+        }
+    }
+
+    /// A fresh [`Kkt`] for these inputs, cloned from the cache or analysed (and then stored);
+    /// `true` when it came from the cache.
+    #[allow(clippy::too_many_arguments)]
+    fn get(
+        &self,
+        n: usize,
+        n_eq: usize,
+        hr: &[usize],
+        hc: &[usize],
+        jac: &Triplets,
+        kinds: &[RowKind],
+        n_ineq: usize,
+        fixed: &[bool],
+    ) -> Result<(Kkt, bool)> {
+        {
+            // a poisoned lock only means another solve panicked while holding it; the entries
+            // are complete values either way
+            let mut entries = self
+                .entries
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner);
+            if let Some(k) = entries
+                .iter()
+                .position(|(key, _)| key.matches(n, n_eq, hr, hc, jac, kinds, n_ineq, fixed))
+            {
+                let entry = entries.remove(k);
+                let kkt = entry.1.clone();
+                entries.push(entry);
+                return Ok((kkt, true));
+            }
+        }
+        // analysed outside the lock, so that solves of other patterns do not wait
+        let kkt = Kkt::new(n, n_eq, hr, hc, jac, kinds, n_ineq, fixed)?;
+        let key = KktKey {
+            n,
+            n_eq,
+            n_ineq,
+            hr: hr.to_vec(),
+            hc: hc.to_vec(),
+            jac_rows: jac.rows.clone(),
+            jac_cols: jac.cols.clone(),
+            kinds: kinds.to_vec(),
+            fixed: fixed.to_vec(),
+        };
+        let mut entries = self
+            .entries
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        if !entries
+            .iter()
+            .any(|(key, _)| key.matches(n, n_eq, hr, hc, jac, kinds, n_ineq, fixed))
+        {
+            if entries.len() == KKT_CACHE_CAPACITY {
+                entries.remove(0);
+            }
+            entries.push((key, kkt.clone()));
+        }
+        Ok((kkt, false))
+    }
 }
 
 impl Kkt {
@@ -258,7 +389,7 @@ impl Kkt {
         // one-level nested dissection by position along the trajectory (the variables and rows
         // are in knot order): the two halves factor on two threads (`Ldl::set_split`)
         let dissect = dim >= DISSECT_MIN_DIM && env_override("JUMP_TRAJOPT_DISSECT", 1.0) != 0.0;
-        let (pattern, split) = if dissect {
+        let (pattern, split, mut ldl) = if dissect {
             let mut side: Vec<bool> = (0..dim).map(|i| i >= n / 2).collect();
             let mut first_col = vec![usize::MAX; n_eq];
             for (&r, &c) in jac.rows.iter().zip(&jac.cols) {
@@ -269,9 +400,38 @@ impl Kkt {
             for (e, &c) in first_col.iter().enumerate() {
                 side[n + e] = c != usize::MAX && c >= n / 2;
             }
-            OrderedPattern::new_dissected(dim, &idx, &side, n)?
+            let analyse = |p: &OrderedPattern| Ldl::new(p.symbolic.col_ptr(), p.symbolic.row_idx());
+            // the dissected order and one AMD order of the whole, each with its symbolic factor
+            let (dissected, whole) = rayon::join(
+                || {
+                    OrderedPattern::new_dissected(dim, &idx, &side, n).map(|(p, split)| {
+                        let ldl = analyse(&p);
+                        (p, split, ldl)
+                    })
+                },
+                || {
+                    OrderedPattern::new(dim, &idx).map(|p| {
+                        let ldl = analyse(&p);
+                        (p, ldl)
+                    })
+                },
+            );
+            let ((dp, split, dl), (wp, wl)) = (dissected?, whole?);
+            let flops = |l: &Ldl| l.factor_flops() as f64;
+            tracing::debug!(
+                dissected_flops = dl.factor_flops(),
+                whole_flops = wl.factor_flops(),
+                "NLP interior-point KKT orders"
+            );
+            if split.is_some() && flops(&dl) <= DISSECT_MAX_FLOPS_RATIO * flops(&wl) {
+                (dp, split, dl)
+            } else {
+                (wp, None, wl)
+            }
         } else {
-            (OrderedPattern::new(dim, &idx)?, None)
+            let p = OrderedPattern::new(dim, &idx)?;
+            let ldl = Ldl::new(p.symbolic.col_ptr(), p.symbolic.row_idx());
+            (p, None, ldl)
         };
         let pos = |i: usize, j: usize| -> Result<usize> {
             pattern
@@ -309,7 +469,6 @@ impl Kkt {
         let OrderedPattern {
             perm_fwd, perm_inv, ..
         } = pattern;
-        let mut ldl = Ldl::new(&col_ptr, &row_idx);
         let split = split.filter(|&(a, b)| ldl.set_split(a, b));
         tracing::debug!(
             dim,
@@ -696,7 +855,13 @@ pub(crate) fn run_nlp(
         w[n + k] = push(c[r], c_lo[r], c_up[r]);
     }
     let (hr, hc) = tr.hessian_pattern();
-    let mut kkt = Kkt::new(n, n_eq, &hr, &hc, &jac, &pb.kinds, n_in, &pb.fixed)?;
+    let mut kkt = if env_override("JUMP_TRAJOPT_KKT_CACHE", 1.0) != 0.0 {
+        KKT_CACHE
+            .get(n, n_eq, &hr, &hc, &jac, &pb.kinds, n_in, &pb.fixed)?
+            .0
+    } else {
+        Kkt::new(n, n_eq, &hr, &hc, &jac, &pb.kinds, n_in, &pb.fixed)?
+    };
     let nb = pb.bounds.len();
     let mut z = vec![1.0; nb];
     // multipliers of all rows, in row order (the Hessian takes them so); inequality rows
@@ -1229,6 +1394,75 @@ mod tests {
                 })
                 .collect()
         }
+    }
+
+    /// A small KKT pattern for the cache tests: `n` primal variables (dense Hessian), one
+    /// equality over all of them, one inequality over the first two; `fixed` as given.
+    fn small_pattern(n: usize, fixed: &[bool]) -> (Vec<usize>, Vec<usize>, Triplets, Vec<RowKind>) {
+        let (mut hr, mut hc) = (Vec::new(), Vec::new());
+        for j in 0..n {
+            for i in 0..=j {
+                hr.push(i);
+                hc.push(j);
+            }
+        }
+        let mut jac = Triplets::default();
+        for c in 0..n {
+            jac.rows.push(0);
+            jac.cols.push(c);
+            jac.vals.push(1.0 + c as f64);
+        }
+        for c in 0..2 {
+            jac.rows.push(1);
+            jac.cols.push(c);
+            jac.vals.push(0.5 - c as f64);
+        }
+        assert_eq!(fixed.len(), n);
+        (hr, hc, jac, vec![RowKind::Eq(0), RowKind::Ineq(0)])
+    }
+
+    #[test]
+    fn the_kkt_cache_returns_the_analysis_it_would_build_and_keeps_the_latest_patterns() {
+        let cache = KktCache::new();
+        let fixed = vec![false; 4];
+        let (hr, hc, jac, kinds) = small_pattern(4, &fixed);
+        let get = |cache: &KktCache, n: usize, fixed: &[bool]| {
+            let (hr, hc, jac, kinds) = small_pattern(n, fixed);
+            cache.get(n, 1, &hr, &hc, &jac, &kinds, 1, fixed).unwrap()
+        };
+        let (mut first, hit) = get(&cache, 4, &fixed);
+        assert!(!hit, "an empty cache cannot hit");
+        let (mut again, hit) = get(&cache, 4, &fixed);
+        assert!(hit, "the same pattern must come from the cache");
+        let mut fresh = Kkt::new(4, 1, &hr, &hc, &jac, &kinds, 1, &fixed).unwrap();
+        // the same factorization and solve, bit for bit, from all three
+        let hv: Vec<f64> = (0..hr.len())
+            .map(|k| if hr[k] == hc[k] { 4.0 } else { 0.3 })
+            .collect();
+        let rhs = [1.0, -2.0, 0.5, 3.0, 0.25];
+        let mut sols = Vec::new();
+        for kkt in [&mut first, &mut again, &mut fresh] {
+            assert_eq!(
+                kkt.factor(&hv, &jac.vals, &[0.1; 4], &[2.0], 0.0, 1e-8),
+                Some((1, 0))
+            );
+            let mut sol = [0.0; 5];
+            assert!(kkt.solve(&rhs, &mut sol));
+            sols.push(sol.map(f64::to_bits));
+        }
+        assert_eq!(sols[0], sols[2]);
+        assert_eq!(sols[1], sols[2]);
+        // another fixed set is another pattern
+        let mut other = fixed.clone();
+        other[3] = true;
+        assert!(!get(&cache, 4, &other).1);
+        assert!(get(&cache, 4, &other).1);
+        // the capacity: after as many other patterns, the first one is gone
+        for n in 5..5 + KKT_CACHE_CAPACITY {
+            assert!(!get(&cache, n, &vec![false; n]).1);
+        }
+        assert!(!get(&cache, 4, &fixed).1);
+        assert!(get(&cache, 4, &fixed).1);
     }
 
     /// The textbook solution f* = 17.0140173 at x* = (1, 4.7429996, 3.8211500, 1.3794083),

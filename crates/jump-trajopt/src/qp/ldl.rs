@@ -9,6 +9,7 @@
 
 /// Symbolic structure and numeric values of `K = L D L^T` (`K` given as its upper triangle in
 /// CSC, rows sorted within each column, diagonal present).
+#[derive(Clone)]
 pub(crate) struct Ldl {
     n: usize,
     /// Row pattern of L per row `k` (columns `i < k`, ascending): `row_pat[row_ptr[k]..row_ptr[k+1]]`.
