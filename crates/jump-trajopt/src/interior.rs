@@ -213,7 +213,23 @@ pub(crate) struct Kkt {
     pub(crate) factorizations: u64,
 }
 
-/// Everything [`Kkt::new`] reads: two problems with equal keys have the same analysis.
+/// What [`Kkt::new`] analyses: the sizes (`n` primal variables, `n_eq` equality rows, `n_ineq`
+/// inequality rows), the Hessian's upper-triangle pattern `(hr, hc)`, the Jacobian triplets with
+/// their row kinds, and the fixed variables.
+#[derive(Clone, Copy)]
+struct KktInputs<'a> {
+    n: usize,
+    n_eq: usize,
+    n_ineq: usize,
+    hr: &'a [usize],
+    hc: &'a [usize],
+    jac: &'a Triplets,
+    kinds: &'a [RowKind],
+    fixed: &'a [bool],
+}
+
+/// An owned copy of the pattern parts of [`KktInputs`]: two problems with equal keys have the
+/// same analysis.
 struct KktKey {
     n: usize,
     n_eq: usize,
@@ -227,27 +243,30 @@ struct KktKey {
 }
 
 impl KktKey {
-    #[allow(clippy::too_many_arguments)]
-    fn matches(
-        &self,
-        n: usize,
-        n_eq: usize,
-        hr: &[usize],
-        hc: &[usize],
-        jac: &Triplets,
-        kinds: &[RowKind],
-        n_ineq: usize,
-        fixed: &[bool],
-    ) -> bool {
-        self.n == n
-            && self.n_eq == n_eq
-            && self.n_ineq == n_ineq
-            && self.hr == hr
-            && self.hc == hc
-            && self.jac_rows == jac.rows
-            && self.jac_cols == jac.cols
-            && self.kinds == kinds
-            && self.fixed == fixed
+    fn of(i: &KktInputs<'_>) -> Self {
+        Self {
+            n: i.n,
+            n_eq: i.n_eq,
+            n_ineq: i.n_ineq,
+            hr: i.hr.to_vec(),
+            hc: i.hc.to_vec(),
+            jac_rows: i.jac.rows.clone(),
+            jac_cols: i.jac.cols.clone(),
+            kinds: i.kinds.to_vec(),
+            fixed: i.fixed.to_vec(),
+        }
+    }
+
+    fn matches(&self, i: &KktInputs<'_>) -> bool {
+        self.n == i.n
+            && self.n_eq == i.n_eq
+            && self.n_ineq == i.n_ineq
+            && self.hr == i.hr
+            && self.hc == i.hc
+            && self.jac_rows == i.jac.rows
+            && self.jac_cols == i.jac.cols
+            && self.kinds == i.kinds
+            && self.fixed == i.fixed
     }
 }
 
@@ -275,31 +294,20 @@ impl KktCache {
         }
     }
 
+    /// The entries; a poisoned lock only means another solve panicked while holding it, and
+    /// the entries are complete values either way.
+    fn lock(&self) -> std::sync::MutexGuard<'_, Vec<(KktKey, Kkt)>> {
+        self.entries
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
     /// A fresh [`Kkt`] for these inputs, cloned from the cache or analysed (and then stored);
     /// `true` when it came from the cache.
-    #[allow(clippy::too_many_arguments)]
-    fn get(
-        &self,
-        n: usize,
-        n_eq: usize,
-        hr: &[usize],
-        hc: &[usize],
-        jac: &Triplets,
-        kinds: &[RowKind],
-        n_ineq: usize,
-        fixed: &[bool],
-    ) -> Result<(Kkt, bool)> {
+    fn get(&self, inputs: &KktInputs<'_>) -> Result<(Kkt, bool)> {
         {
-            // a poisoned lock only means another solve panicked while holding it; the entries
-            // are complete values either way
-            let mut entries = self
-                .entries
-                .lock()
-                .unwrap_or_else(std::sync::PoisonError::into_inner);
-            if let Some(k) = entries
-                .iter()
-                .position(|(key, _)| key.matches(n, n_eq, hr, hc, jac, kinds, n_ineq, fixed))
-            {
+            let mut entries = self.lock();
+            if let Some(k) = entries.iter().position(|(key, _)| key.matches(inputs)) {
                 let entry = entries.remove(k);
                 let kkt = entry.1.clone();
                 entries.push(entry);
@@ -307,49 +315,31 @@ impl KktCache {
             }
         }
         // analysed outside the lock, so that solves of other patterns do not wait
-        let kkt = Kkt::new(n, n_eq, hr, hc, jac, kinds, n_ineq, fixed)?;
-        let key = KktKey {
-            n,
-            n_eq,
-            n_ineq,
-            hr: hr.to_vec(),
-            hc: hc.to_vec(),
-            jac_rows: jac.rows.clone(),
-            jac_cols: jac.cols.clone(),
-            kinds: kinds.to_vec(),
-            fixed: fixed.to_vec(),
-        };
-        let mut entries = self
-            .entries
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner);
-        if !entries
-            .iter()
-            .any(|(key, _)| key.matches(n, n_eq, hr, hc, jac, kinds, n_ineq, fixed))
-        {
+        let kkt = Kkt::new(inputs)?;
+        let mut entries = self.lock();
+        if !entries.iter().any(|(key, _)| key.matches(inputs)) {
             if entries.len() == KKT_CACHE_CAPACITY {
                 entries.remove(0);
             }
-            entries.push((key, kkt.clone()));
+            entries.push((KktKey::of(inputs), kkt.clone()));
         }
         Ok((kkt, false))
     }
 }
 
 impl Kkt {
-    /// Analyse the pattern once: Hessian (upper triangle, `(hr, hc)`), Jacobian triplets with
-    /// their row kinds, fixed variables.
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        n: usize,
-        n_eq: usize,
-        hr: &[usize],
-        hc: &[usize],
-        jac: &Triplets,
-        kinds: &[RowKind],
-        n_ineq: usize,
-        fixed: &[bool],
-    ) -> Result<Self> {
+    /// Analyse the pattern once (see [`KktInputs`]).
+    fn new(inputs: &KktInputs<'_>) -> Result<Self> {
+        let KktInputs {
+            n,
+            n_eq,
+            n_ineq,
+            hr,
+            hc,
+            jac,
+            kinds,
+            fixed,
+        } = *inputs;
         let setup = |reason: String| Error::QpSetup { reason };
         let dim = n + n_eq;
         let mut idx: Vec<Pair<usize, usize>> = Vec::new();
@@ -855,12 +845,20 @@ pub(crate) fn run_nlp(
         w[n + k] = push(c[r], c_lo[r], c_up[r]);
     }
     let (hr, hc) = tr.hessian_pattern();
+    let inputs = KktInputs {
+        n,
+        n_eq,
+        n_ineq: n_in,
+        hr: &hr,
+        hc: &hc,
+        jac: &jac,
+        kinds: &pb.kinds,
+        fixed: &pb.fixed,
+    };
     let mut kkt = if env_override("JUMP_TRAJOPT_KKT_CACHE", 1.0) != 0.0 {
-        KKT_CACHE
-            .get(n, n_eq, &hr, &hc, &jac, &pb.kinds, n_in, &pb.fixed)?
-            .0
+        KKT_CACHE.get(&inputs)?.0
     } else {
-        Kkt::new(n, n_eq, &hr, &hc, &jac, &pb.kinds, n_in, &pb.fixed)?
+        Kkt::new(&inputs)?
     };
     let nb = pb.bounds.len();
     let mut z = vec![1.0; nb];
@@ -1426,15 +1424,36 @@ mod tests {
         let cache = KktCache::new();
         let fixed = vec![false; 4];
         let (hr, hc, jac, kinds) = small_pattern(4, &fixed);
+        fn inputs<'a>(
+            n: usize,
+            hr: &'a [usize],
+            hc: &'a [usize],
+            jac: &'a Triplets,
+            kinds: &'a [RowKind],
+            fixed: &'a [bool],
+        ) -> KktInputs<'a> {
+            KktInputs {
+                n,
+                n_eq: 1,
+                n_ineq: 1,
+                hr,
+                hc,
+                jac,
+                kinds,
+                fixed,
+            }
+        }
         let get = |cache: &KktCache, n: usize, fixed: &[bool]| {
             let (hr, hc, jac, kinds) = small_pattern(n, fixed);
-            cache.get(n, 1, &hr, &hc, &jac, &kinds, 1, fixed).unwrap()
+            cache
+                .get(&inputs(n, &hr, &hc, &jac, &kinds, fixed))
+                .unwrap()
         };
         let (mut first, hit) = get(&cache, 4, &fixed);
         assert!(!hit, "an empty cache cannot hit");
         let (mut again, hit) = get(&cache, 4, &fixed);
         assert!(hit, "the same pattern must come from the cache");
-        let mut fresh = Kkt::new(4, 1, &hr, &hc, &jac, &kinds, 1, &fixed).unwrap();
+        let mut fresh = Kkt::new(&inputs(4, &hr, &hc, &jac, &kinds, &fixed)).unwrap();
         // the same factorization and solve, bit for bit, from all three
         let hv: Vec<f64> = (0..hr.len())
             .map(|k| if hr[k] == hc[k] { 4.0 } else { 0.3 })

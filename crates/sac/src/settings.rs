@@ -321,44 +321,20 @@ mod tests {
         assert!(e.to_string().contains("TOML") && matches!(e, Error::Toml { .. }));
         let e = SacSettings::from_toml_str("tau = 0.0").unwrap_err();
         assert!(matches!(e, Error::InvalidSetting { name: "tau", .. }));
-        for bad in ["0.0", "-0.01", "nan"] {
-            let e = SacSettings::from_toml_str(&format!("reward_scale = {bad}")).unwrap_err();
-            assert!(
-                matches!(
-                    e,
-                    Error::InvalidSetting {
-                        name: "reward_scale",
-                        ..
-                    }
-                ),
-                "reward_scale = {bad}: {e}"
-            );
+        for (name, bad) in [
+            ("reward_scale", ["0.0", "-0.01", "nan"]),
+            ("mean_penalty", ["-0.001", "nan", "inf"]),
+        ] {
+            for bad in bad {
+                let e = SacSettings::from_toml_str(&format!("{name} = {bad}")).unwrap_err();
+                assert!(
+                    matches!(e, Error::InvalidSetting { name: n, .. } if n == name),
+                    "{name} = {bad}: {e}"
+                );
+            }
         }
-        assert_eq!(
-            SacSettings::from_toml_str("reward_scale = 0.01")
-                .unwrap()
-                .reward_scale,
-            0.01
-        );
-        for bad in ["-0.001", "nan", "inf"] {
-            let e = SacSettings::from_toml_str(&format!("mean_penalty = {bad}")).unwrap_err();
-            assert!(
-                matches!(
-                    e,
-                    Error::InvalidSetting {
-                        name: "mean_penalty",
-                        ..
-                    }
-                ),
-                "mean_penalty = {bad}: {e}"
-            );
-        }
-        assert_eq!(
-            SacSettings::from_toml_str("mean_penalty = 0.001")
-                .unwrap()
-                .mean_penalty,
-            0.001
-        );
+        let ok = SacSettings::from_toml_str("reward_scale = 0.01\nmean_penalty = 0.001").unwrap();
+        assert_eq!((ok.reward_scale, ok.mean_penalty), (0.01, 0.001));
         let back = SacSettings::from_toml_str(&toml::to_string(&s).unwrap()).unwrap();
         assert_eq!(back, s);
         assert!(TrainSettings::from_toml_str("total_stepz = 1").is_err());
