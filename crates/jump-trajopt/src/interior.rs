@@ -379,6 +379,7 @@ impl Kkt {
         // one-level nested dissection by position along the trajectory (the variables and rows
         // are in knot order): the two halves factor on two threads (`Ldl::set_split`)
         let dissect = dim >= DISSECT_MIN_DIM && env_override("JUMP_TRAJOPT_DISSECT", 1.0) != 0.0;
+        let analyse = |p: &OrderedPattern| Ldl::new(p.symbolic.col_ptr(), p.symbolic.row_idx());
         let (pattern, split, mut ldl) = if dissect {
             let mut side: Vec<bool> = (0..dim).map(|i| i >= n / 2).collect();
             let mut first_col = vec![usize::MAX; n_eq];
@@ -390,7 +391,6 @@ impl Kkt {
             for (e, &c) in first_col.iter().enumerate() {
                 side[n + e] = c != usize::MAX && c >= n / 2;
             }
-            let analyse = |p: &OrderedPattern| Ldl::new(p.symbolic.col_ptr(), p.symbolic.row_idx());
             // the dissected order and one AMD order of the whole, each with its symbolic factor
             let (dissected, whole) = rayon::join(
                 || {
@@ -420,7 +420,7 @@ impl Kkt {
             }
         } else {
             let p = OrderedPattern::new(dim, &idx)?;
-            let ldl = Ldl::new(p.symbolic.col_ptr(), p.symbolic.row_idx());
+            let ldl = analyse(&p);
             (p, None, ldl)
         };
         let pos = |i: usize, j: usize| -> Result<usize> {
