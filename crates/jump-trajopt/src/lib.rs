@@ -17,7 +17,8 @@ mod transcription;
 
 pub use error::{Error, Result};
 pub use library::{
-    HIGH_JUMP_POWER_HEADROOM_W, LIBRARY_GOALS, LIFTOFF_UNLOAD_N_PER_S, LibraryProgress,
+    HIGH_JUMP_POWER_HEADROOM_W, INTERIOR_POINT_JOINT_ACCEL_SQ,
+    INTERIOR_POINT_LIFTOFF_UNLOAD_N_PER_S, LIBRARY_GOALS, LIFTOFF_UNLOAD_N_PER_S, LibraryProgress,
     library_goals, library_settings, save_library, solve_library, solve_library_parallel,
     trajectory_file_name,
 };

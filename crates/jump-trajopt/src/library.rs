@@ -44,6 +44,14 @@ pub const HIGH_JUMP_POWER_HEADROOM_W: f64 = 100.0;
 /// [`library_settings`]; 10 kN/s is infeasible on (0.7, 0.4)).
 pub const LIFTOFF_UNLOAD_N_PER_S: f64 = 20_000.0;
 
+/// Weight of the squared joint accelerations for library jumps planned by the NLP interior
+/// point, s^3/rad^2 (see [`library_settings`]).
+pub const INTERIOR_POINT_JOINT_ACCEL_SQ: f64 = 1e-7;
+
+/// Unloading rate before lift-off of (0.8, 0.2) when the NLP interior point plans it, N/s (see
+/// [`library_settings`]).
+pub const INTERIOR_POINT_LIFTOFF_UNLOAD_N_PER_S: f64 = 10_000.0;
+
 /// The settings one library goal is solved with: `base`, except for four. The highest jump,
 /// (0.7, 0.4), which gets a 0.4 s rear-leg push (0.1 s longer), plans 100 W below the battery's
 /// power limit ([`HIGH_JUMP_POWER_HEADROOM_W`]), bounds each motor's torque rate at 2500 N m/s
@@ -73,6 +81,15 @@ pub const LIFTOFF_UNLOAD_N_PER_S: f64 = 20_000.0;
 /// 4.2 cm instead of 7.8 cm, and (0.8, 0.2) within 3.2 cm pitched 7.1 instead of 11.3 degrees
 /// (with low gains 2.7 cm instead of 20 cm); costs +6 % and +5 % (session 9,
 /// `assets/trajectories/README.md`).
+///
+/// When `base` plans with the NLP interior point ([`NlpMethod::effective`], so the environment
+/// variable `JUMP_TRAJOPT_METHOD` counts), every jump also gets a small cost on the joint
+/// accelerations ([`INTERIOR_POINT_JOINT_ACCEL_SQ`], where `base`'s weight is 0, i.e. off), and
+/// (0.8, 0.2) unloads at [`INTERIOR_POINT_LIFTOFF_UNLOAD_N_PER_S`] (where `base` leaves it
+/// unset). Why (session 10, crate README "NLP interior point"): without the acceleration cost
+/// the interior point's flat and 0.1 m plans "ring" at the midpoints and replay open loop
+/// 0.25-0.37 rad off in pitch (with it: 0.009-0.023 rad, +0.3-0.9 % cost); with 20 kN/s its
+/// (0.8, 0.2) plan lands 16.4 degrees nose-up in MuJoCo (with 10 kN/s: 0.6 degrees).
 pub fn library_settings(base: &TrajoptSettings, goal: JumpGoal) -> TrajoptSettings {
     let mut s = base.clone();
     let is = |x: f64, z: f64| (goal.x_m - x).abs() < 1e-9 && (goal.z_m - z).abs() < 1e-9;
@@ -87,6 +104,14 @@ pub fn library_settings(base: &TrajoptSettings, goal: JumpGoal) -> TrajoptSettin
         s.motor.battery_power_w = base.motor.battery_power_w - HIGH_JUMP_POWER_HEADROOM_W;
         s.torque_rate_limit_nm_per_s = base.torque_rate_limit_nm_per_s.or(Some(2500.0));
         s.liftoff_unload_n_per_s = base.liftoff_unload_n_per_s.or(Some(LIFTOFF_UNLOAD_N_PER_S));
+    }
+    if NlpMethod::effective(base.sqp.method) == NlpMethod::InteriorPoint {
+        if base.weights.joint_accel_sq == 0.0 {
+            s.weights.joint_accel_sq = INTERIOR_POINT_JOINT_ACCEL_SQ;
+        }
+        if is(0.8, 0.2) && base.liftoff_unload_n_per_s.is_none() {
+            s.liftoff_unload_n_per_s = Some(INTERIOR_POINT_LIFTOFF_UNLOAD_N_PER_S);
+        }
     }
     s
 }
@@ -308,6 +333,41 @@ mod tests {
         };
         let s = library_settings(&mine, JumpGoal { x_m: 0.7, z_m: 0.4 });
         assert_eq!(s.torque_rate_limit_nm_per_s, Some(4000.0));
+    }
+
+    #[test]
+    fn the_interior_point_library_gets_the_acceleration_cost_and_the_slower_unloading() {
+        let base = TrajoptSettings {
+            sqp: crate::settings::SqpSettings {
+                method: NlpMethod::InteriorPoint,
+                ..Default::default()
+            },
+            ..TrajoptSettings::default()
+        };
+        for goal in library_goals() {
+            let s = library_settings(&base, goal);
+            assert!(s.validate().is_ok());
+            assert_eq!(
+                s.weights.joint_accel_sq, INTERIOR_POINT_JOINT_ACCEL_SQ,
+                "{goal:?}"
+            );
+            let unload = match (goal.x_m, goal.z_m) {
+                (0.8, 0.2) => Some(INTERIOR_POINT_LIFTOFF_UNLOAD_N_PER_S),
+                (0.6, 0.3) | (0.7, 0.4) => Some(LIFTOFF_UNLOAD_N_PER_S),
+                _ => None,
+            };
+            assert_eq!(s.liftoff_unload_n_per_s, unload, "{goal:?}");
+        }
+        // a weight or unloading rate the caller chose is kept
+        let mut mine = base.clone();
+        mine.weights.joint_accel_sq = 1e-6;
+        mine.liftoff_unload_n_per_s = Some(15_000.0);
+        let s = library_settings(&mine, JumpGoal { x_m: 0.8, z_m: 0.2 });
+        assert_eq!(s.weights.joint_accel_sq, 1e-6);
+        assert_eq!(s.liftoff_unload_n_per_s, Some(15_000.0));
+        // and the SQP's library is untouched by it
+        let s = library_settings(&TrajoptSettings::default(), JumpGoal { x_m: 0.8, z_m: 0.2 });
+        assert_eq!(s.weights.joint_accel_sq, 0.0);
     }
 
     /// A warm start across a change of the time grid does not fit (`WarmStartMismatch`): the

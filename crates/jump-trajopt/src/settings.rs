@@ -110,6 +110,19 @@ pub enum NlpMethod {
     InteriorPoint,
 }
 
+impl NlpMethod {
+    /// The method a solve with `configured` uses: the environment variable
+    /// `JUMP_TRAJOPT_METHOD` = `sqp` | `interior-point` overrides the setting (for A/B
+    /// benchmarks); any other value, or none, keeps it.
+    pub fn effective(configured: NlpMethod) -> NlpMethod {
+        match std::env::var("JUMP_TRAJOPT_METHOD").as_deref() {
+            Ok("sqp") => NlpMethod::Sqp,
+            Ok("interior-point") => NlpMethod::InteriorPoint,
+            _ => configured,
+        }
+    }
+}
+
 /// Settings of the NLP solver (the SQP, or the NLP interior point with `method`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]

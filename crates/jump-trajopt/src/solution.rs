@@ -161,12 +161,7 @@ fn solve_here(
             violation_inf,
         });
     };
-    let method = match std::env::var("JUMP_TRAJOPT_METHOD").as_deref() {
-        Ok("sqp") => NlpMethod::Sqp,
-        Ok("interior-point") => NlpMethod::InteriorPoint,
-        _ => settings.sqp.method,
-    };
-    let res = match method {
+    let res = match NlpMethod::effective(settings.sqp.method) {
         NlpMethod::InteriorPoint => interior::run(&tr, x0, &mut report)?,
         _ => sqp::run(&tr, x0, &mut report)?,
     };

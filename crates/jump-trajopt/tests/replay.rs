@@ -52,3 +52,40 @@ fn replayed_jump_matches_the_plan() {
         "{r:?}"
     );
 }
+
+/// The NLP interior point's whole library (`library_settings` with `method = interior-point`,
+/// which adds the small joint-acceleration cost): every plan converges below 1e-6 and replays
+/// open loop (RK4, 1 ms) within 2 cm of its landing. The pitch bound is 0.03 rad here, not the
+/// SQP plan's 0.02: session 10 measured up to 0.023 rad on the flat and 0.1 m plans.
+#[test]
+#[ignore = "slow: cargo test --release -p jump-trajopt --test replay -- --ignored"]
+fn the_interior_point_library_replays_open_loop_within_2_cm() {
+    let m = PlanarModel::a1();
+    let mut settings = TrajoptSettings::default();
+    settings.sqp.method = jump_trajopt::NlpMethod::InteriorPoint;
+    let goals = jump_trajopt::library_goals();
+    let sols = jump_trajopt::solve_library_parallel(&m, &settings, &goals, &|_| {}).unwrap();
+    let mut worst = (0.0_f64, 0.0_f64);
+    for (goal, sol) in goals.iter().zip(&sols) {
+        assert_eq!(sol.status, jump_trajopt::SolveStatus::Converged, "{goal:?}");
+        assert!(
+            sol.stats.violation_inf < 1e-6,
+            "{goal:?}: {}",
+            sol.stats.violation_inf
+        );
+        let r = replay(&m, sol, 1e-3);
+        println!(
+            "x {:.2} z {:.2}: open loop lands {:.4} m, {:.4} rad off",
+            goal.x_m, goal.z_m, r.landing_error_m, r.pitch_error_rad
+        );
+        worst = (
+            worst.0.max(r.landing_error_m),
+            worst.1.max(r.pitch_error_rad),
+        );
+    }
+    println!("worst: {:.4} m, {:.4} rad", worst.0, worst.1);
+    assert!(
+        worst.0 < 0.02 && worst.1 < 0.03,
+        "worst open-loop replay {worst:?}"
+    );
+}

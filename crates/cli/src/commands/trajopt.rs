@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use jump_trajopt::{
-    JumpGoal, LibraryProgress, PlanarModel, Solution, TrajoptSettings, library_goals,
+    JumpGoal, LibraryProgress, NlpMethod, PlanarModel, Solution, TrajoptSettings, library_goals,
     library_settings, save_library, solve_library, solve_library_parallel,
 };
 
@@ -31,6 +31,10 @@ pub(crate) struct TrajoptArgs {
     /// Also constrain the battery power (1290 W) in the optimizer.
     #[arg(long)]
     power_limit: bool,
+    /// The NLP method, over the settings file's `[sqp] method`: `sqp` (the default) or
+    /// `interior-point` (several times faster; see jump-trajopt's README, "NLP interior point").
+    #[arg(long, value_parser = ["sqp", "interior-point"])]
+    method: Option<String>,
     /// Start every jump from the cold guess instead of its neighbour's solution; the jumps are
     /// then solved several at once (`jump_trajopt::solve_library_parallel`, same solutions).
     #[arg(long)]
@@ -50,6 +54,11 @@ pub(crate) fn run(args: &TrajoptArgs) -> anyhow::Result<()> {
     if args.power_limit {
         settings.power_limit = true;
     }
+    match args.method.as_deref() {
+        Some("sqp") => settings.sqp.method = NlpMethod::Sqp,
+        Some("interior-point") => settings.sqp.method = NlpMethod::InteriorPoint,
+        _ => {}
+    }
     let goals = match (args.all, args.x) {
         (true, _) => library_goals(),
         (false, Some(x)) => vec![JumpGoal {
@@ -64,15 +73,16 @@ pub(crate) fn run(args: &TrajoptArgs) -> anyhow::Result<()> {
         if own != settings {
             eprintln!(
                 "note: x {:.2} m, z {:.2} m is solved with its own library settings (method {:?}, \
-                 rear-leg push {} s, planned power {} W, torque rate {} N m/s, unloading {} N/s; \
-                 see jump_trajopt::library_settings)",
+                 rear-leg push {} s, planned power {} W, torque rate {} N m/s, unloading {} N/s, \
+                 joint-acceleration weight {}; see jump_trajopt::library_settings)",
                 goal.x_m,
                 goal.z_m,
-                own.sqp.method,
+                NlpMethod::effective(own.sqp.method),
                 own.phases.rear_contact_s,
                 own.motor.battery_power_w,
                 bound(own.torque_rate_limit_nm_per_s),
-                bound(own.liftoff_unload_n_per_s)
+                bound(own.liftoff_unload_n_per_s),
+                own.weights.joint_accel_sq
             );
         }
     }
