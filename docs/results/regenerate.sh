@@ -5,12 +5,13 @@
 # and find libmujoco (LD_LIBRARY_PATH=.deps/mujoco after scripts/setup.sh). Everything it makes
 # goes to runs/results/ (not committed). On 2 cores the evaluations take about 15 minutes.
 #
-# The policies are the one-decision-per-episode ("bandit") runs of configs/*-bandit.toml, three
+# The policies are the one-decision-per-episode ("bandit") runs of configs/*-bandit-capped.toml
+# (the capped exploration spread, fixed small temperature and mean penalty of session 13), three
 # seeds per setting of Figs. 4-5 and one per ablation mode. They are trained only with TRAIN=1
 # (two at a time; each stops at the step count of the runs on the page, so the result is the
-# same run: same seed, same result): 4000 episodes each (about 8 minutes per run, two runs
-# sharing the 2 cores), and 25000 for blocks-10cm with high gains (about an hour each, three
-# sharing the cores). Otherwise the run folders must already be in runs/results/.
+# same run: same seed, same result): 6000 episodes each (about 5-7 minutes per run with two
+# runs sharing the 2 cores), and 12000 for blocks-10cm with high gains (about 12-15 minutes).
+# Otherwise the run folders must already be in runs/results/.
 # SKIP_EVAL=1 redraws the figures and the page from existing runs and evaluations.
 set -eu
 J=${JUMPCTL:-target/release/jumpctl}
@@ -28,7 +29,8 @@ for f in $(git ls-tree --name-only $REV assets/trajectories/ | grep '\.json$'); 
   git show $REV:$f > $L/$(basename $f)
 done
 SETTINGS="ideal-high ideal-low blocks-5cm-high blocks-5cm-low blocks-10cm-high blocks-10cm-low"
-steps() { if [ "$1" = blocks-10cm-high ]; then echo 25000; else echo 4000; fi; }
+# the learner's configs and run folders: configs/<setting>-$C.toml, $R/<setting>-$C-seed<k>
+C=bandit-capped
 
 if [ -z "${SKIP_EVAL:-}" ]; then
 
@@ -38,16 +40,19 @@ if [ -n "${TRAIN:-}" ]; then
   for s in $SETTINGS ablation-saturate ablation-voltage ablation-voltage-and-power; do
     case $s in ablation-*) seeds=0;; *) seeds="0 1 2";; esac
     for k in $seeds; do
-      printf 'base = "%s/configs/%s-bandit.toml"\n[jump]\ntrajectories = "%s"\n' \
-        "$(pwd)" $s "$(pwd)/$L" > $R/$s-bandit-seed$k.toml
+      printf 'base = "%s/configs/%s-%s.toml"\n[jump]\ntrajectories = "%s"\n' \
+        "$(pwd)" $s $C "$(pwd)/$L" > $R/$s-$C-seed$k.toml
       jobs="$jobs $s:$k"
     done
   done
-  for job in $jobs; do echo $job; done | xargs -P 2 -L 1 sh -c '
+  # the longest runs first, so that the two workers finish together
+  for job in $jobs; do case $job in blocks-10cm-high:*) echo $job;; esac; done > $R/jobs
+  for job in $jobs; do case $job in blocks-10cm-high:*) ;; *) echo $job;; esac; done >> $R/jobs
+  xargs -P 2 -L 1 sh -c '
     s=${0%%:*}; k=${0##*:}
-    n=4000; [ $s = blocks-10cm-high ] && n=25000
-    '"$J"' train --config '"$R"'/$s-bandit-seed$k.toml --seed $k --out '"$R"'/$s-bandit-seed$k \
-      --total-steps $n > '"$R"'/$s-bandit-seed$k.log 2>&1'
+    n=6000; [ $s = blocks-10cm-high ] && n=12000
+    '"$J"' train --config '"$R"'/$s-'$C'-seed$k.toml --seed $k --out '"$R"'/$s-'$C'-seed$k \
+      --total-steps $n > '"$R"'/$s-'$C'-seed$k.log 2>&1' < $R/jobs
 fi
 
 # Feed-forward baseline, every setting of Figs. 4-5, on the 13-jump library.
@@ -60,7 +65,7 @@ done
 # and gains of the run's config); the same 100 episode seeds as the baseline.
 for s in $SETTINGS; do
   for k in 0 1 2; do
-    $J eval --run $R/$s-bandit-seed$k --trajectories $L $E --out $R/eval-$s-bandit-seed$k
+    $J eval --run $R/$s-$C-seed$k --trajectories $L $E --out $R/eval-$s-$C-seed$k
   done
 done
 
@@ -69,7 +74,7 @@ done
 # paper's three targets; one (deterministic) episode each, with its trace.
 for m in saturate voltage voltage-and-power; do
   for ref in x0.60_z0.20 x0.60_z0.00 x0.70_z0.10; do
-    $J eval --trajectories $L --run $R/ablation-$m-bandit-seed0 --limits $m \
+    $J eval --trajectories $L --run $R/ablation-$m-$C-seed0 --limits $m \
       --plant-limits voltage-and-power --reference jump_$ref --noise front-block-6cm --episodes 1 \
       --traces 1 --out $R/trace-ablation-$m-$ref
   done
@@ -90,12 +95,12 @@ fi
 # Figures (each writes <figure>.cmd with its own command line): per noise setting, both gains,
 # the deterministic evaluations during training and the rolling mean of the training episodes.
 for noise in ideal blocks-5cm blocks-10cm; do
-  h=$R/$noise-high-bandit; l=$R/$noise-low-bandit
+  h=$R/$noise-high-$C; l=$R/$noise-low-$C
   for metric in eval rolling; do
     $P plot training --group "high gains=$h-seed0,$h-seed1,$h-seed2" \
       --group "low gains=$l-seed0,$l-seed1,$l-seed2" --metric $metric \
       --baseline "high gains=$R/eval-ff-$noise-high" --baseline "low gains=$R/eval-ff-$noise-low" \
-      --title "SAC, one decision per episode, $noise: 3 seeds (band min-max), feed-forward dotted" \
+      --title "SAC (capped spread), one decision per episode, $noise: 3 seeds (band min-max), feed-forward dotted" \
       --out $D/training-$noise-$metric.png
   done
 done
@@ -124,7 +129,7 @@ set -- --eval
 for s in $SETTINGS; do
   noise=${s%-*}; g=${s##*-}
   set -- "$@" "feed-forward $g@$noise=$R/eval-ff-$noise-$g"
-  for k in 0 1 2; do set -- "$@" "SAC $g, seed $k@$noise=$R/eval-$s-bandit-seed$k"; done
+  for k in 0 1 2; do set -- "$@" "SAC $g, seed $k@$noise=$R/eval-$s-$C-seed$k"; done
 done
 for m in saturate voltage voltage-and-power; do
   case $m in saturate) c=1;; voltage) c=2;; *) c=3;; esac
@@ -136,8 +141,8 @@ for mode in saturate voltage voltage-and-power; do
   set -- "$@" "feed-forward, controller $mode@(0.6, 0.2), front block, limited plant=$R/trace-ff-$mode-x0.60_z0.20"
 done
 set -- "$@" --train
-for s in $SETTINGS; do for k in 0 1 2; do set -- "$@" $R/$s-bandit-seed$k; done; done
-for m in saturate voltage voltage-and-power; do set -- "$@" $R/ablation-$m-bandit-seed0; done
+for s in $SETTINGS; do for k in 0 1 2; do set -- "$@" $R/$s-$C-seed$k; done; done
+for m in saturate voltage voltage-and-power; do set -- "$@" $R/ablation-$m-$C-seed0; done
 set -- "$@" --figure
 for noise in ideal blocks-5cm blocks-10cm; do
   set -- "$@" \

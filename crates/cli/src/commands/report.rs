@@ -353,6 +353,7 @@ mod tests {
                     s.validate().unwrap();
                     let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
                     let stem = stem.strip_prefix("short-").unwrap_or(&stem);
+                    let stem = stem.strip_suffix("-capped").unwrap_or(stem);
                     let stem = stem.strip_suffix("-bandit").unwrap_or(stem);
                     if let Some(mode) = stem.strip_prefix("ablation-") {
                         let want: motor_limits::LimitMode =
@@ -372,5 +373,13 @@ mod tests {
             .unwrap();
         assert_eq!(cfg.jump.env["controller"]["limit_mode"], "saturate");
         assert_eq!(cfg.jump.env["controller"]["max_offset_m"], 0.02);
+        // a capped ablation config: its limit mode over the capped learner over the bandit base
+        let cfg =
+            crate::commands::train::load_config(&dir.join("ablation-voltage-bandit-capped.toml"))
+                .unwrap();
+        assert_eq!(cfg.jump.env["controller"]["limit_mode"], "voltage");
+        assert_eq!(cfg.jump.env["physics_steps_per_action"], 1000);
+        assert_eq!(cfg.jump.noise.as_deref(), Some("blocks-10cm"));
+        assert_eq!(cfg.sac.mean_penalty, 10.0);
     }
 }
