@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Every test of the workspace: formatting, lints, unit/integration/doc tests of the default members
-# (no simulator), then the MuJoCo-backed crates, the Python package, then the docs.
+# (no simulator), then the MuJoCo-backed crates, the Python package, the IPOPT reference's model
+# check (installs casadi==3.8.0 into .deps/ipopt-reference), then the docs.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -17,6 +18,8 @@ echo "== tests: simulator-backed crates"
 cargo test --locked -p sim-mujoco -p jump-env -p model-gap -p cli --features cli/mujoco
 echo "== Python package (a1jump): maturin build into .venv, pytest"
 scripts/python-tests.sh
+echo "== IPOPT reference (scripts/ipopt-reference): its CasADi model against the Rust model"
+scripts/ipopt-reference/run.sh --check
 echo "== docs"
 RUSTDOCFLAGS="-D warnings" cargo doc --locked --workspace --no-deps --features cli/mujoco
 echo "== all tests passed"
