@@ -132,8 +132,9 @@ fn platform_jump_converges_cold() {
     );
 }
 
-/// A jump with lift-off unloading (the library's (0.8, 0.2) settings): each foot's normal force
-/// is fixed at zero at lift-off. Before session 10 the friction-cone rows of those knots were
+/// A jump with lift-off unloading (the SQP library's (0.8, 0.2) settings, 20 kN/s; the interior
+/// point's own library settings unload it at 10 kN/s and add the acceleration cost, cost 7.276):
+/// each foot's normal force is fixed at zero at lift-off. Before session 10 the friction-cone rows of those knots were
 /// left to the barrier with no room inside (`|f_x| <= 0`): their multipliers grew to 1e51 and
 /// the solve stopped at 150 iterations (cost 9.20, against the SQP's 7.04). Now it converges
 /// (90 iterations, cost 6.985 measured).
@@ -141,8 +142,8 @@ fn platform_jump_converges_cold() {
 #[ignore = "slow in debug: cargo test --release -p jump-trajopt --test interior_point -- --ignored"]
 fn unloaded_liftoff_jump_converges_cold() {
     let goal = JumpGoal { x_m: 0.8, z_m: 0.2 };
-    let s = jump_trajopt::library_settings(&interior_point(), goal);
-    assert!(s.liftoff_unload_n_per_s.is_some());
+    let mut s = interior_point();
+    s.liftoff_unload_n_per_s = Some(jump_trajopt::LIFTOFF_UNLOAD_N_PER_S);
     let sol = solve(&PlanarModel::a1(), &s, goal, None).unwrap();
     assert_converged(&sol);
     assert!(sol.stats.cost < 7.04, "cost {}", sol.stats.cost);
