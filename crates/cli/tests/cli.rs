@@ -92,3 +92,41 @@ fn a_bad_config_is_a_clear_error() {
     assert!(!st.status.success());
     assert!(String::from_utf8_lossy(&st.stderr).contains("/nonexistent/x.toml"));
 }
+
+#[test]
+fn trajopt_with_the_interior_point_writes_a_converged_jump_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = jumpctl()
+        .args([
+            "trajopt",
+            "--x",
+            "0.6",
+            "--z",
+            "0.0",
+            "--method",
+            "interior-point",
+            "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("Converged"), "{stdout}");
+    let text = std::fs::read_to_string(dir.path().join("jump_x0.60_z0.00.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert!(v["schema_version"].as_u64().is_some(), "no schema_version");
+    // an unknown method is refused before any work, naming the allowed values
+    let out = jumpctl()
+        .args(["trajopt", "--x", "0.6", "--method", "newton", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("interior-point"), "{err}");
+}

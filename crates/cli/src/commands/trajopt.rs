@@ -113,7 +113,7 @@ pub(crate) fn run(args: &TrajoptArgs) -> anyhow::Result<()> {
                 ..
             } => {
                 bar.set_message(format!(
-                    "SQP iteration {iteration}, violation {violation_inf:.1e}"
+                    "iteration {iteration}, violation {violation_inf:.1e}"
                 ));
             }
             LibraryProgress::Finished { .. } => bar.inc(1),
