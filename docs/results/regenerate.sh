@@ -48,11 +48,13 @@ if [ -n "${TRAIN:-}" ]; then
   # the longest runs first, so that the two workers finish together
   for job in $jobs; do case $job in blocks-10cm-high:*) echo $job;; esac; done > $R/jobs
   for job in $jobs; do case $job in blocks-10cm-high:*) ;; *) echo $job;; esac; done >> $R/jobs
+  # a run folder with a checkpoint is resumed (a finished run then only re-evaluates)
   xargs -P 2 -L 1 sh -c '
-    s=${0%%:*}; k=${0##*:}
+    s=${0%%:*}; k=${0##*:}; run='"$R"'/$s-'$C'-seed$k
     n=6000; [ $s = blocks-10cm-high ] && n=12000
-    '"$J"' train --config '"$R"'/$s-'$C'-seed$k.toml --seed $k --out '"$R"'/$s-'$C'-seed$k \
-      --total-steps $n > '"$R"'/$s-'$C'-seed$k.log 2>&1' < $R/jobs
+    resume=""; [ -f $run/checkpoint.sac ] && resume=--resume
+    '"$J"' train --config $run.toml --seed $k --out $run --total-steps $n $resume >> $run.log 2>&1' \
+    < $R/jobs
 fi
 
 # Feed-forward baseline, every setting of Figs. 4-5, on the 13-jump library.
