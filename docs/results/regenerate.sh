@@ -102,7 +102,7 @@ for noise in ideal blocks-5cm blocks-10cm; do
     $P plot training --group "high gains=$h-seed0,$h-seed1,$h-seed2" \
       --group "low gains=$l-seed0,$l-seed1,$l-seed2" --metric $metric \
       --baseline "high gains=$R/eval-ff-$noise-high" --baseline "low gains=$R/eval-ff-$noise-low" \
-      --title "SAC (capped spread), one decision per episode, $noise: 3 seeds (band min-max), feed-forward dotted" \
+      --title "SAC, one decision per episode, $noise: 3 seeds (min-max band), baseline dotted" \
       --out $D/training-$noise-$metric.png
   done
 done
