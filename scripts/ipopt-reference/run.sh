@@ -14,15 +14,17 @@ python="${PYTHON:-python3}"
 if [[ ! -f "$stamp" ]]; then
     echo "installing casadi==3.8.0 and numpy into $deps" >&2
     mkdir -p "$deps"
-    "$python" -m pip install --quiet --disable-pip-version-check --upgrade \
+    "$python" -m pip install --quiet --disable-pip-version-check --root-user-action=ignore --upgrade \
         --target "$deps" "casadi==3.8.0" numpy >&2
     touch "$stamp"
 fi
 
+# The export is not timed, so the dev profile will do (the workspace optimizes it; `cargo test`
+# has usually built it already).
 echo "building the export_problem example" >&2
-(cd "$root" && cargo build --quiet --release -p jump-trajopt --example export_problem)
+(cd "$root" && cargo build --quiet -p jump-trajopt --example export_problem)
 problem="$root/.deps/ipopt-reference-problem.json"
-"${CARGO_TARGET_DIR:-$root/target}/release/examples/export_problem" > "$problem.tmp"
+"${CARGO_TARGET_DIR:-$root/target}/debug/examples/export_problem" > "$problem.tmp"
 mv "$problem.tmp" "$problem"
 
 PYTHONPATH="$deps${PYTHONPATH:+:$PYTHONPATH}" exec "$python" "$here/reference.py" \
