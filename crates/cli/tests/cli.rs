@@ -117,6 +117,14 @@ fn trajopt_with_the_interior_point_writes_a_converged_jump_file() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(stdout.contains("Converged"), "{stdout}");
+    // the flag reached the solver's settings: the note names the method and the interior
+    // point's own acceleration weight (jump_trajopt::library_settings)
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("method InteriorPoint"), "{stderr}");
+    assert!(
+        stderr.contains("joint-acceleration weight 0.0000001"),
+        "{stderr}"
+    );
     let text = std::fs::read_to_string(dir.path().join("jump_x0.60_z0.00.json")).unwrap();
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert!(v["schema_version"].as_u64().is_some(), "no schema_version");
