@@ -9,7 +9,7 @@
 //! tau_Cartesian = J^T [ Kp_c (p_d - p) + Kd_c (v_d - v) ]                 (eq. 4)
 //! tau_opt       = tau_Cartesian + tau_ff                                  (eq. 5)
 //! tau_RL,Cart   = J^T [ Kp_c Delta p ]                                    (eq. 6, see below)
-//! Delta q       = J(q_d)^{-1} Delta p   (damped least squares)            (eq. 7, see below)
+//! Delta q       = J(q_d)^T Delta p                                       (eq. 7)
 //! tau_RL,joint  = Kp_j Delta q                                            (eq. 8, see below)
 //! tau           = tau_opt + tau_RL,Cart + tau_RL,joint                    (eq. 9)
 //! ```
@@ -24,10 +24,8 @@
 //! controller with shifted targets. Zero offsets add exact zeros, so they reproduce `tau_opt`
 //! exactly (tested).
 //!
-//! The paper's `Delta q = J(q_d)^T Delta p` is read as the first-order inverse kinematics
-//! `J(q_d)^{-1} Delta p` (the joint displacement that moves the foot by `Delta p`; a transpose
-//! would map forces to torques and has units m^2/rad). It is computed as damped least squares,
-//! see [`JointOffsetMap`], which also offers the literal transpose.
+//! `Delta q = J(q_d)^T Delta p` is the paper's map and the default; [`JointOffsetMap`] also
+//! offers the damped inverse (first-order inverse kinematics) and no joint offset.
 //!
 //! Offsets (clipped to `±max_offset_m` per component) act only when the caller passes
 //! [`Phase::Contact`]; in [`Phase::Flight`] the output is `tau_opt`. The sum then goes through

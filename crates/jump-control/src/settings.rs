@@ -65,19 +65,23 @@ impl Default for CartesianGains {
 
 /// How a Cartesian foot offset `Delta p` becomes the joint offset `Delta q` (kebab-case).
 ///
-/// The paper writes `Delta q = J(q_d)^T Delta p`. A transpose maps forces to torques, not
-/// displacements to joint displacements (the units would be m^2/rad), so the default reads it as
-/// the first-order inverse kinematics `Delta q = J(q_d)^{-1} Delta p`, computed as damped least
-/// squares so that it stays bounded near a straight (singular) leg. The literal transpose is
-/// kept for comparison.
+/// The default is the paper's Sec. III-A, `Delta q = J(q_d)^T Delta p`. Read as a displacement
+/// map it has units of m^2/rad, and near a straight leg (lift-off) it is small: the joint PD then
+/// adds about `Kp_joint |J| |Delta p|`, 0.3 N m for a 5 mm offset with the high gains. The
+/// damped inverse `J^T (J J^T + lambda^2 I)^-1 Delta p` is the first-order inverse kinematics
+/// (the joint move that shifts the foot by `Delta p`); near a straight leg it asks for 18-25 N m
+/// for the same 5 mm, 3-75x the paper's authority, so exploration noise alone wrecks the jumps
+/// (100 ideal episodes with per-step random offsets of 4.5 mm: -185.5 with the inverse, 85.4
+/// with the transpose, 92.8 without offsets; `docs/decisions/joint-offset-map.md`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum JointOffsetMap {
-    /// `damped-inverse`: `Delta q = J^T (J J^T + lambda^2 I)^{-1} Delta p` at `q_d`.
+    /// `transpose` (default): the paper's `Delta q = J(q_d)^T Delta p`.
     #[default]
-    DampedInverse,
-    /// `transpose`: the paper's formula taken literally, `Delta q = J(q_d)^T Delta p`.
     Transpose,
+    /// `damped-inverse`: `Delta q = J^T (J J^T + lambda^2 I)^{-1} Delta p` at `q_d` (a named
+    /// departure: the first-order inverse kinematics).
+    DampedInverse,
     /// `none`: no joint offset; the joint PD keeps pulling towards `q_d`.
     None,
 }
@@ -85,7 +89,7 @@ pub enum JointOffsetMap {
 /// Tunables of [`crate::TrackingController`].
 ///
 /// Defaults: the paper's high joint gains, Cartesian Kp 500 / Kd 10, offsets bounded to
-/// ±0.05 m, damped-inverse joint offsets, and both motor limits on the A1 motors.
+/// ±0.05 m, the paper's transpose joint offsets, and both motor limits on the A1 motors.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ControllerSettings {
@@ -118,7 +122,7 @@ impl ControllerSettings {
             cartesian: CartesianGains::PAPER,
             cartesian_enabled: true,
             max_offset_m: 0.05,
-            joint_offset_map: JointOffsetMap::DampedInverse,
+            joint_offset_map: JointOffsetMap::Transpose,
             joint_offset_damping_m: 0.02,
             limit_mode: LimitMode::VoltageAndPower,
             motor: MotorParams::a1(),
