@@ -1,5 +1,10 @@
-//! Per-episode environment noise: a block of random height under each foot, and the trunk's
-//! mass and inertia varied, drawn from a seeded generator (paper Section III-C "Training details").
+//! Per-episode environment noise: blocks of random height under the feet, and the trunk's mass
+//! and inertia varied, drawn from a seeded generator (paper Section III-C "Training details").
+//!
+//! The default layout is the paper's experiments': one block under both front feet and one under
+//! both rear feet, each of a height uniform in `[0, h]` (its snapshot captions: "the front feet
+//! have a 0.05 m block beneath them, and the rear feet have a 0.01 m block"). A block under each
+//! foot, independently, is the named alternative [`BlockLayout::PerFoot`].
 
 use a1_model::NUM_LEGS;
 use rand::{RngExt, SeedableRng};
@@ -14,12 +19,21 @@ use crate::error::{Error, Result};
 pub enum NoisePreset {
     /// `ideal`: flat ground, nominal masses.
     Ideal,
-    /// `blocks-5cm`: a block of 0–5 cm under each foot, trunk mass and inertia ±5 %.
+    /// `blocks-5cm`: a block of 0–5 cm under the front feet and another of 0–5 cm under the rear
+    /// feet, trunk mass and inertia ±5 %.
     #[serde(rename = "blocks-5cm")]
     Blocks5cm,
-    /// `blocks-10cm`: a block of 0–10 cm under each foot, trunk mass and inertia ±5 %.
+    /// `blocks-10cm`: front and rear blocks of 0–10 cm each, trunk mass and inertia ±5 %.
     #[serde(rename = "blocks-10cm")]
     Blocks10cm,
+    /// `blocks-5cm-per-foot`: an independent block of 0–5 cm under each foot, mass and inertia
+    /// ±5 %.
+    #[serde(rename = "blocks-5cm-per-foot")]
+    Blocks5cmPerFoot,
+    /// `blocks-10cm-per-foot`: an independent block of 0–10 cm under each foot, mass and
+    /// inertia ±5 %.
+    #[serde(rename = "blocks-10cm-per-foot")]
+    Blocks10cmPerFoot,
     /// `front-block-6cm`: a 6 cm block under both front feet, nominal masses (the scene of the
     /// paper's sim-to-real ablation, Figs. 7-9).
     #[serde(rename = "front-block-6cm")]
@@ -28,10 +42,12 @@ pub enum NoisePreset {
 
 impl NoisePreset {
     /// All presets.
-    pub const ALL: [NoisePreset; 4] = [
+    pub const ALL: [NoisePreset; 6] = [
         Self::Ideal,
         Self::Blocks5cm,
         Self::Blocks10cm,
+        Self::Blocks5cmPerFoot,
+        Self::Blocks10cmPerFoot,
         Self::FrontBlock6cm,
     ];
 
@@ -41,32 +57,46 @@ impl NoisePreset {
             Self::Ideal => "ideal",
             Self::Blocks5cm => "blocks-5cm",
             Self::Blocks10cm => "blocks-10cm",
+            Self::Blocks5cmPerFoot => "blocks-5cm-per-foot",
+            Self::Blocks10cmPerFoot => "blocks-10cm-per-foot",
             Self::FrontBlock6cm => "front-block-6cm",
         }
     }
 
     /// The settings this preset stands for.
     pub fn settings(self) -> NoiseSettings {
+        let blocks = |h: f64, layout: BlockLayout| NoiseSettings {
+            max_block_height_m: h,
+            block_layout: layout,
+            mass_variation: 0.05,
+            inertia_variation: 0.05,
+            ..NoiseSettings::default()
+        };
         match self {
             Self::Ideal => NoiseSettings::default(),
-            Self::Blocks5cm => NoiseSettings {
-                max_block_height_m: 0.05,
-                mass_variation: 0.05,
-                inertia_variation: 0.05,
-                ..NoiseSettings::default()
-            },
-            Self::Blocks10cm => NoiseSettings {
-                max_block_height_m: 0.10,
-                mass_variation: 0.05,
-                inertia_variation: 0.05,
-                ..NoiseSettings::default()
-            },
+            Self::Blocks5cm => blocks(0.05, BlockLayout::FrontRear),
+            Self::Blocks10cm => blocks(0.10, BlockLayout::FrontRear),
+            Self::Blocks5cmPerFoot => blocks(0.05, BlockLayout::PerFoot),
+            Self::Blocks10cmPerFoot => blocks(0.10, BlockLayout::PerFoot),
             Self::FrontBlock6cm => NoiseSettings {
                 fixed_block_heights_m: Some([0.06, 0.06, 0.0, 0.0]),
                 ..NoiseSettings::default()
             },
         }
     }
+}
+
+/// How the random blocks are laid out under the feet (kebab-case).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BlockLayout {
+    /// `front-rear` (default, the paper's experiments): one block under both front feet and one
+    /// under both rear feet, each of an independent height uniform in `[0, h]`.
+    #[default]
+    FrontRear,
+    /// `per-foot`: an independent block under each foot. Diagonal pairs of unequal heights then
+    /// leave a stiff-legged robot on two or three feet; the env settles it compliantly.
+    PerFoot,
 }
 
 impl std::str::FromStr for NoisePreset {
@@ -91,8 +121,11 @@ impl std::str::FromStr for NoisePreset {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct NoiseSettings {
-    /// Each foot stands on a block of height uniform in `[0, max_block_height_m]` (m); 0 = none.
+    /// Blocks of height uniform in `[0, max_block_height_m]` (m) under the feet, laid out as
+    /// `block_layout`; 0 = none.
     pub max_block_height_m: f64,
+    /// One block per foot pair (default) or per foot.
+    pub block_layout: BlockLayout,
     /// The trunk mass is scaled by a factor uniform in `[1 - v, 1 + v]`.
     pub mass_variation: f64,
     /// The trunk inertia is scaled by a factor uniform in `[1 - v, 1 + v]`, drawn independently.
@@ -130,8 +163,13 @@ impl NoiseSettings {
     pub fn draw(&self, seed: u64) -> NoiseSample {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut unit = || -> f64 { rng.random::<f64>() };
-        let mut block_heights_m: [f64; NUM_LEGS] =
-            std::array::from_fn(|_| self.max_block_height_m * unit());
+        let draws: [f64; NUM_LEGS] = std::array::from_fn(|_| self.max_block_height_m * unit());
+        // a1-model leg order FR, FL, RR, RL: the front pair takes the first draw, the rear pair
+        // the third, so a per-foot and a paired draw of one seed share their FR and RR heights.
+        let mut block_heights_m = match self.block_layout {
+            BlockLayout::PerFoot => draws,
+            BlockLayout::FrontRear => [draws[0], draws[0], draws[2], draws[2]],
+        };
         if let Some(fixed) = self.fixed_block_heights_m {
             for (h, f) in block_heights_m.iter_mut().zip(fixed) {
                 *h += f;
@@ -150,7 +188,9 @@ impl NoiseSettings {
 /// One episode's noise.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct NoiseSample {
-    /// Height of the block under each foot (m), a1-model leg order; 0 = no block.
+    /// Height of the block under each foot (m), a1-model leg order; 0 = no block. With the
+    /// front-rear layout the two front (and the two rear) heights are equal and stand for one
+    /// block under the pair.
     pub block_heights_m: [f64; NUM_LEGS],
     /// Trunk mass scale.
     pub mass_scale: f64,
@@ -173,19 +213,45 @@ mod tests {
 
     #[test]
     fn draws_are_seeded_and_within_range() {
-        let s = NoisePreset::Blocks10cm.settings();
-        assert_eq!(s.draw(3), s.draw(3));
-        assert_ne!(s.draw(3), s.draw(4));
-        for seed in 0..200 {
-            let n = s.draw(seed);
-            assert!(n.block_heights_m.iter().all(|h| (0.0..=0.1).contains(h)));
-            assert!((0.95..=1.05).contains(&n.mass_scale));
-            assert!((0.95..=1.05).contains(&n.inertia_scale));
+        for preset in [NoisePreset::Blocks10cm, NoisePreset::Blocks10cmPerFoot] {
+            let s = preset.settings();
+            assert_eq!(s.draw(3), s.draw(3));
+            assert_ne!(s.draw(3), s.draw(4));
+            for seed in 0..200 {
+                let n = s.draw(seed);
+                assert!(n.block_heights_m.iter().all(|h| (0.0..=0.1).contains(h)));
+                assert!((0.95..=1.05).contains(&n.mass_scale));
+                assert!((0.95..=1.05).contains(&n.inertia_scale));
+            }
         }
         assert_eq!(NoisePreset::Ideal.settings().draw(9), NoiseSample::NONE);
         let front = NoisePreset::FrontBlock6cm.settings().draw(5);
         assert_eq!(front.block_heights_m, [0.06, 0.06, 0.0, 0.0]);
         assert_eq!((front.mass_scale, front.inertia_scale), (1.0, 1.0));
+    }
+
+    #[test]
+    fn paired_blocks_are_one_height_per_foot_pair_and_per_foot_blocks_are_not() {
+        let paired = NoisePreset::Blocks10cm.settings();
+        let per_foot = NoisePreset::Blocks10cmPerFoot.settings();
+        let (mut front_higher, mut rear_higher) = (0, 0);
+        for seed in 0..200 {
+            let [fr, fl, rr, rl] = paired.draw(seed).block_heights_m;
+            assert_eq!((fr, rr), (fl, rl), "seed {seed}");
+            front_higher += usize::from(fr > rr);
+            rear_higher += usize::from(rr > fr);
+            let [pfr, pfl, prr, prl] = per_foot.draw(seed).block_heights_m;
+            assert_ne!(pfr, pfl, "seed {seed}");
+            assert_ne!(prr, prl, "seed {seed}");
+            // One seed shares its FR and RR draws, its masses and its inertias across layouts.
+            assert_eq!((pfr, prr), (fr, rr));
+            assert_eq!(per_foot.draw(seed).mass_scale, paired.draw(seed).mass_scale);
+        }
+        // Both over- and under-pitching starts are drawn (independent heights).
+        assert!(
+            front_higher > 70 && rear_higher > 70,
+            "{front_higher} {rear_higher}"
+        );
     }
 
     #[test]
