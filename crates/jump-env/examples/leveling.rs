@@ -63,7 +63,7 @@ fn main() {
         let reports = evaluate(&settings, &refs, source.as_ref(), episodes, 0, 2, &|_| {}).unwrap();
         let r: Vec<f64> = reports.iter().map(|r| r.reward).collect();
         let mean = r.iter().sum::<f64>() / r.len() as f64;
-        let ok = reports.iter().filter(|r| r.success).count();
+        let ok = reports.iter().filter(|r| r.landed).count();
         println!("gain {gain}: mean reward {mean:.1} over {episodes}, success {ok}");
     }
 }

@@ -11,6 +11,8 @@
 //! `SEGMENTS` sets of 12, each held for `SEGMENT_STEPS` env steps (20 ms each at the default
 //! 50 Hz), the last one to the end of the episode: the oracle of a policy that decides a few
 //! times per jump.
+//! `--map damped-inverse` (anywhere in the arguments) searches with that joint-offset map
+//! instead of the default transpose.
 //! Deterministic: the search's random numbers come from a fixed seed per episode.
 #![allow(clippy::print_stdout, clippy::unwrap_used, clippy::expect_used)]
 
@@ -37,7 +39,17 @@ fn episode_reward(env: &mut JumpEnv, seed: u64, plan: &[f64], segment_steps: usi
 }
 
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let mut map = jump_control::JointOffsetMap::Transpose;
+    if let Some(i) = args.iter().position(|a| a == "--map") {
+        map = match args.get(i + 1).map(String::as_str) {
+            Some("transpose") => jump_control::JointOffsetMap::Transpose,
+            Some("damped-inverse") => jump_control::JointOffsetMap::DampedInverse,
+            Some("none") => jump_control::JointOffsetMap::None,
+            other => panic!("--map takes transpose, damped-inverse or none, not {other:?}"),
+        };
+        args.drain(i..i + 2);
+    }
     let robot = a1_model::Robot::a1();
     let refs = load_library(&robot, std::path::Path::new(&args[0]), 1e-6).unwrap();
     let preset: NoisePreset = args[1].parse().unwrap();
@@ -46,6 +58,7 @@ fn main() {
     let mut settings = EnvSettings::default();
     settings.noise = preset.settings();
     settings.controller.max_offset_m = arg(3, settings.controller.max_offset_m);
+    settings.controller.joint_offset_map = map;
     let population = arg(4, 16.0) as usize;
     let iterations = arg(5, 4.0) as usize;
     let elite = (population / 4).max(1);

@@ -1,17 +1,20 @@
 //! One jump environment: an episode tracks a [`JumpReference`] in MuJoCo with the tracking
-//! controller, the policy's foot offsets acting at 50 Hz during the contact phases, and a sparse
-//! terminal reward after the landing controller has held the robot for `landing.settle_s`.
+//! controller, the policy's foot offsets acting at 50 Hz during the contact phases, and the
+//! paper's sparse terminal reward at the end of the jumping trajectory.
 //!
 //! Episode structure (all at 1 kHz physics):
 //! 1. `reset(seed)`: pick a reference (uniformly, unless fixed), draw the noise, build the scene
-//!    (a block under each foot, a landing platform when the goal is raised, trunk mass and
-//!    inertia scaled), place the robot at the reference's start pose above its blocks and let it
-//!    settle for `pre_settle_s` holding the first sample.
+//!    (the blocks, a landing platform when the goal is raised, trunk mass and inertia scaled),
+//!    place the robot at the reference's start pose tilted to rest on its blocks and let it
+//!    settle for `pre_settle_s` holding the first sample, its joint gains ramping up from
+//!    `settle_gain_start`. A start tilted more than `max_start_tilt_rad` from level is redrawn.
 //! 2. Each `step(action)` runs `physics_steps_per_action` (20) control steps of the contact
 //!    phases with the action's offsets. The step that reaches the flight phase also simulates
-//!    the rest of the episode — flight (tau_opt only, actions would be ignored anyway), then the
-//!    landing controller for `settle_s` — and returns the terminal reward with
-//!    `terminated = true`. The agent therefore sees only the steps where its actions matter.
+//!    the rest of the episode: flight to the trajectory's end (tau_opt only, actions would be
+//!    ignored anyway), where the reward `w (1 - |p - p_N| - d(R, R_N))` is taken (by default;
+//!    see [`RewardTiming`]), then the landing controller for `landing.settle_s`, after which the
+//!    report's landing metrics are measured. It returns the reward with `terminated = true`, so
+//!    the agent sees only the steps where its actions matter.
 //! 3. A simulator instability ends the episode (`terminated`), with reward `-w` and the
 //!    `unstable` flag in its [`EpisodeReport`].
 
@@ -29,7 +32,7 @@ use crate::error::{Error, Result};
 use crate::noise::NoiseSample;
 use crate::observation::{HISTORY_LEN, OBSERVATION_DIM, STATE_DIM, StateValues};
 use crate::reference::JumpReference;
-use crate::settings::EnvSettings;
+use crate::settings::{EnvSettings, OrientationError, RewardTiming};
 use crate::trace::{
     EpisodeTrace, TRACE_SCHEMA_VERSION, TraceLimits, TraceMeta, TracePhase, TraceRow,
 };
@@ -44,18 +47,30 @@ pub struct EpisodeReport {
     pub seed: u64,
     /// Name of the reference tracked.
     pub reference: String,
-    /// The noise drawn.
+    /// The noise drawn (after any redraws).
     pub noise: NoiseSample,
-    /// Terminal reward.
+    /// Starts rejected (trunk tilted beyond `max_start_tilt_rad`) and drawn anew.
+    pub start_redraws: u32,
+    /// The MDP's terminal reward (see [`EnvSettings::reward_timing`]); `-w` if unstable.
     pub reward: f64,
-    /// Body position error to the goal at the end (m).
+    /// Body position error to the goal at the end of the trajectory (m; None if the simulator
+    /// became unstable before it).
+    pub end_position_error_m: Option<f64>,
+    /// Orientation distance to the goal at the end of the trajectory (rad; the env's
+    /// [`OrientationError`]; None if unstable before it).
+    pub end_orientation_error_rad: Option<f64>,
+    /// The reward's formula applied after the landing hold (`-w` if unstable).
+    pub post_hold_score: f64,
+    /// Body position error to the goal after the landing hold (m).
     pub landing_error_m: f64,
-    /// Final roll (deg).
+    /// Roll after the landing hold (deg).
     pub final_roll_deg: f64,
-    /// Final pitch (deg).
+    /// Pitch after the landing hold (deg).
     pub final_pitch_deg: f64,
-    /// Within the success criteria.
-    pub success: bool,
+    /// Landed: within the success criteria (5 cm, 10 degrees) after the landing hold.
+    pub landed: bool,
+    /// The trunk ended the landing hold upside down (its up axis below the horizon).
+    pub flipped: bool,
     /// Largest |V_i| demanded by the commanded torques (after the controller's limit mode,
     /// before any plant limit) at the measured speeds over the episode (V).
     pub peak_voltage_v: f64,
@@ -65,6 +80,13 @@ pub struct EpisodeReport {
     pub unstable: bool,
     /// Policy steps taken.
     pub policy_steps: usize,
+}
+
+/// The trunk's error to the goal at one instant.
+#[derive(Clone, Copy, Debug)]
+struct PoseError {
+    position_m: f64,
+    orientation_rad: f64,
 }
 
 struct Episode {
@@ -88,6 +110,7 @@ struct Episode {
     delay_line: std::collections::VecDeque<[f64; NUM_JOINTS]>,
     /// The previous policy step's offsets (m), where a ramp starts.
     last_offsets_m: [f64; ACTION_DIM],
+    start_redraws: u32,
 }
 
 /// The jump MDP. Implements [`sac::Env`].
@@ -237,72 +260,116 @@ impl JumpEnv {
         Ok(scene)
     }
 
+    /// The start pose on `heights_m` (per foot, a1-model leg order) for reference `r`: the
+    /// trunk tilted by the plane that best fits the block tops under the flat-ground foot
+    /// positions, and raised so that the lowest foot is 2 mm above its block; with the feet'
+    /// world positions in that pose.
+    fn start_pose(
+        &self,
+        r: &JumpReference,
+        heights_m: &[f64; a1_model::NUM_LEGS],
+    ) -> (
+        Vector3<f64>,
+        UnitQuaternion<f64>,
+        [Vector3<f64>; a1_model::NUM_LEGS],
+    ) {
+        let q0 = r.samples[0].q_rad;
+        let flat_rot = UnitQuaternion::from_euler_angles(0.0, r.start.pitch_rad, 0.0);
+        let flat: [Vector3<f64>; a1_model::NUM_LEGS] = std::array::from_fn(|i| {
+            let leg = Leg::ALL[i];
+            flat_rot * self.robot.foot_position(leg, &leg.of(&q0))
+        });
+        // Least-squares plane h = c + a x + b y through the block tops under the feet.
+        let mut ata = nalgebra::Matrix3::<f64>::zeros();
+        let mut atb = Vector3::<f64>::zeros();
+        for (p, h) in flat.iter().zip(heights_m) {
+            let row = Vector3::new(1.0, p.x, p.y);
+            ata += row * row.transpose();
+            atb += row * *h;
+        }
+        let coef = ata
+            .try_inverse()
+            .map_or_else(Vector3::zeros, |inv| inv * atb);
+        // Positive pitch is nose down, positive roll lifts the left (+y) side.
+        let tilt = UnitQuaternion::from_euler_angles(coef.z.atan(), -coef.y.atan(), 0.0) * flat_rot;
+        let feet: [Vector3<f64>; a1_model::NUM_LEGS] = std::array::from_fn(|i| {
+            let leg = Leg::ALL[i];
+            tilt * self.robot.foot_position(leg, &leg.of(&q0))
+        });
+        let lift = feet
+            .iter()
+            .zip(&flat)
+            .zip(heights_m)
+            .map(|((p, f), h)| f.z + h - p.z)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let base = Vector3::new(r.start.x_m, 0.0, r.start.z_m + lift + 0.002);
+        let feet_world = feet.map(|p| base + p);
+        (base, tilt, feet_world)
+    }
+
+    /// The blocks of `noise` under the feet at `feet_world`: one per foot pair when the pair's
+    /// heights are equal (the front-rear layout), else one per foot.
+    fn blocks_for(
+        heights_m: &[f64; a1_model::NUM_LEGS],
+        feet_world: &[Vector3<f64>; a1_model::NUM_LEGS],
+    ) -> Vec<Block> {
+        let mut blocks = Vec::new();
+        for pair in [[0, 1], [2, 3]] {
+            let [a, b] = pair;
+            if heights_m[a] == heights_m[b] {
+                if heights_m[a] > 1e-4 {
+                    let (pa, pb) = (feet_world[a], feet_world[b]);
+                    let half_y = 0.5 * (pa.y - pb.y).abs() + 0.05;
+                    blocks.push(Block {
+                        center_xy_m: [0.5 * (pa.x + pb.x), 0.5 * (pa.y + pb.y)],
+                        half_size_xy_m: [0.05, half_y],
+                        height_m: heights_m[a],
+                    });
+                }
+            } else {
+                for i in pair {
+                    if heights_m[i] > 1e-4 {
+                        blocks.push(Block::new([feet_world[i].x, feet_world[i].y], heights_m[i]));
+                    }
+                }
+            }
+        }
+        blocks
+    }
+
     /// Starts an episode. See the module docs.
     ///
     /// # Errors
-    /// [`Error::Sim`] if the scene cannot be built.
+    /// [`Error::Sim`] if the scene cannot be built; [`Error::InvalidSetting`] if no start within
+    /// `max_start_tilt_rad` was found in 100 draws.
     pub fn reset_episode(&mut self, seed: u64) -> Result<Vec<f64>> {
+        const MAX_DRAWS: u32 = 100;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let reference = match self.fixed_reference {
             Some(i) => i,
             None => rng.random_range(0..self.references.len()),
         };
-        let noise = self.settings.noise.draw(rng.random());
-        let (first, start, goal, landing_q, scene) = {
-            let r = &self.references[reference];
-            let first = r.samples[0];
-            let rot = UnitQuaternion::from_euler_angles(0.0, r.start.pitch_rad, 0.0);
-            let base = Vector3::new(r.start.x_m, 0.0, r.start.z_m);
-            let mut scene = self.settings.scene.clone();
-            scene.trunk_mass_scale *= noise.mass_scale;
-            scene.trunk_inertia_scale *= noise.inertia_scale;
-            for leg in Leg::ALL {
-                let h = noise.block_heights_m[leg.index()];
-                if h > 1e-4 {
-                    let p = base + rot * self.robot.foot_position(leg, &leg.of(&first.q_rad));
-                    scene.blocks.push(Block::new([p.x, p.y], h));
-                }
+        let mut start_redraws = 0;
+        let (noise, sim, state, unstable_at_start, blocks, platform) = loop {
+            let noise = self.settings.noise.draw(rng.random());
+            let started = self.settle(reference, &noise)?;
+            if started.4 || tilt_rad(&started.1.base_quat) <= self.settings.max_start_tilt_rad {
+                break (noise, started.0, started.1, started.4, started.2, started.3);
             }
-            if r.platform_height_m > 0.0 {
-                scene.platform = Some(platform_for(&self.robot, r));
+            start_redraws += 1;
+            if start_redraws >= MAX_DRAWS {
+                return Err(Error::InvalidSetting {
+                    field: "max_start_tilt_rad",
+                    reason: format!(
+                        "no start of '{}' within {} rad of level in {MAX_DRAWS} draws of seed {seed}",
+                        self.references[reference].name, self.settings.max_start_tilt_rad
+                    ),
+                });
             }
-            (first, r.start, r.goal, r.landing_q_rad, scene)
         };
-        let rot = UnitQuaternion::from_euler_angles(0.0, start.pitch_rad, 0.0);
-        let base = Vector3::new(start.x_m, 0.0, start.z_m);
-        self.current_scene = Some(scene.clone());
-        let blocks = scene.blocks.clone();
-        let platform = scene.platform.clone();
-        let scene = self.scene_for(scene)?;
-        let mut sim = scene.sim().map_err(Error::Sim)?;
-        let lift = noise.block_heights_m.iter().fold(0.0_f64, |m, &h| m.max(h));
-        let init = InitialState {
-            base_pos_world: base + Vector3::new(0.0, 0.0, lift + 0.002),
-            base_quat: rot,
-            base_lin_vel_world: Vector3::zeros(),
-            base_ang_vel_body: Vector3::zeros(),
-            q: first.q_rad,
-            qdot: [0.0; NUM_JOINTS],
-        };
-        sim.reset(&init).map_err(Error::Sim)?;
-        let mut state = sim.state();
-        let settle_steps = (self.settings.pre_settle_s * 1000.0).round() as usize;
-        let mut unstable_at_start = false;
-        for _ in 0..settle_steps {
-            let out = self
-                .controller
-                .compute(&first, &joint_state(&state), None, Phase::Contact)
-                .map_err(Error::Control)?;
-            match sim.step(&out.torque_nm) {
-                Ok(()) => sim.read_state(&mut state),
-                // The episode is lost before it starts: the first step ends it with the flag.
-                Err(sim_mujoco::Error::Unstable { .. }) => {
-                    unstable_at_start = true;
-                    break;
-                }
-                Err(other) => return Err(Error::Sim(other)),
-            }
-        }
+        let start = self.references[reference].start;
+        let goal = self.references[reference].goal;
+        let landing_q = self.references[reference].landing_q_rad;
         let x0 = start.x_m;
         let mut start_features = [0.0; STATE_DIM];
         StateValues::from_sim(&state, x0).write(&mut start_features);
@@ -356,8 +423,84 @@ impl JumpEnv {
             unstable_at_start,
             delay_line: std::collections::VecDeque::new(),
             last_offsets_m: [0.0; ACTION_DIM],
+            start_redraws,
         });
         Ok(self.observation())
+    }
+
+    /// Builds the scene of `noise` for reference `reference`, places the robot on its blocks and
+    /// runs the pre-settle: the first sample's joint and Cartesian PD with gains ramping from
+    /// `settle_gain_start` to 1 over the first half of `pre_settle_s`, plus the sample's
+    /// feed-forward torque, through the controller's motor limits. Returns the simulator, its
+    /// state, the blocks, the platform and whether it became unstable.
+    #[allow(clippy::type_complexity)]
+    fn settle(
+        &mut self,
+        reference: usize,
+        noise: &NoiseSample,
+    ) -> Result<(Sim, RobotState, Vec<Block>, Option<Platform>, bool)> {
+        let (first, base, rot, scene) = {
+            let r = &self.references[reference];
+            let (base, rot, feet) = self.start_pose(r, &noise.block_heights_m);
+            let mut scene = self.settings.scene.clone();
+            scene.trunk_mass_scale *= noise.mass_scale;
+            scene.trunk_inertia_scale *= noise.inertia_scale;
+            scene
+                .blocks
+                .extend(Self::blocks_for(&noise.block_heights_m, &feet));
+            if r.platform_height_m > 0.0 {
+                scene.platform = Some(platform_for(&self.robot, r));
+            }
+            (r.samples[0], base, rot, scene)
+        };
+        self.current_scene = Some(scene.clone());
+        let blocks = scene.blocks.clone();
+        let platform = scene.platform.clone();
+        let scene = self.scene_for(scene)?;
+        let mut sim = scene.sim().map_err(Error::Sim)?;
+        let init = InitialState {
+            base_pos_world: base,
+            base_quat: rot,
+            base_lin_vel_world: Vector3::zeros(),
+            base_ang_vel_body: Vector3::zeros(),
+            q: first.q_rad,
+            qdot: [0.0; NUM_JOINTS],
+        };
+        sim.reset(&init).map_err(Error::Sim)?;
+        let mut state = sim.state();
+        let settle_steps = (self.settings.pre_settle_s * 1000.0).round() as usize;
+        let ramp_steps = (settle_steps / 2).max(1);
+        let g0 = self.settings.settle_gain_start;
+        let mode = self.settings.controller.limit_mode;
+        let mut unstable = false;
+        for t in 0..settle_steps {
+            let out = self
+                .controller
+                .compute(&first, &joint_state(&state), None, Phase::Contact)
+                .map_err(Error::Control)?;
+            let g = g0 + (1.0 - g0) * (t as f64 / ramp_steps as f64).min(1.0);
+            let mut torque = out.torque_nm;
+            if g < 1.0 {
+                // The PD part scaled, the plan's feed-forward torque kept.
+                torque = std::array::from_fn(|i| {
+                    g * (out.requested_torque_nm[i] - first.torque_nm[i]) + first.torque_nm[i]
+                });
+                self.controller
+                    .motors()
+                    .apply(mode, &mut torque, &state.qdot)
+                    .map_err(Error::Limits)?;
+            }
+            match sim.step(&torque) {
+                Ok(()) => sim.read_state(&mut state),
+                // The episode is lost before it starts: the first step ends it with the flag.
+                Err(sim_mujoco::Error::Unstable { .. }) => {
+                    unstable = true;
+                    break;
+                }
+                Err(other) => return Err(Error::Sim(other)),
+            }
+        }
+        Ok((sim, state, blocks, platform, unstable))
     }
 
     fn observation(&self) -> Vec<f64> {
@@ -448,7 +591,7 @@ impl JumpEnv {
                 truncated: false,
             });
         }
-        // Flight and landing, then the terminal reward.
+        // Flight to the end of the trajectory, where the paper's reward is taken.
         if !unstable {
             while e.k < r_len {
                 let sample = self.references[e.reference].samples[e.k];
@@ -462,6 +605,9 @@ impl JumpEnv {
                 e.k += 1;
             }
         }
+        let at_end = (!unstable).then(|| self.pose_error(&e));
+        // The landing hold, after which the landing metrics are measured.
+        let mut unstable_in_hold = false;
         if !unstable {
             let hold =
                 ReferenceSample::hold(&self.robot, self.references[e.reference].landing_q_rad);
@@ -470,12 +616,12 @@ impl JumpEnv {
                     .control_step(&mut e, &hold, None, Phase::Flight, true)?
                     .is_err()
                 {
-                    unstable = true;
+                    unstable_in_hold = true;
                     break;
                 }
             }
         }
-        let report = self.report(&e, unstable);
+        let report = self.report(&e, at_end, unstable || unstable_in_hold);
         if let Some(mut t) = e.trace.take() {
             t.meta.report = Some(report.clone());
             self.last_trace = Some(t);
@@ -604,19 +750,42 @@ impl JumpEnv {
         stepped
     }
 
-    fn report(&self, e: &Episode, unstable: bool) -> EpisodeReport {
+    /// The trunk's position and orientation error to the reference's goal now.
+    fn pose_error(&self, e: &Episode) -> PoseError {
         let r = &self.references[e.reference];
-        let w = self.settings.reward_weight;
         let s = &e.state;
         let goal = Vector3::new(r.goal.x_m, 0.0, r.goal.z_m);
-        let pos_err = (s.base_pos_world - goal).norm();
-        let (roll, pitch, yaw) = s.base_quat.euler_angles();
-        let orient_err = Vector3::new(roll, pitch - r.goal.pitch_rad, yaw).norm();
-        let reward = if unstable {
-            -w
-        } else {
-            w * (1.0 - pos_err - orient_err)
+        let orientation_rad = match self.settings.orientation_error {
+            OrientationError::Geodesic => {
+                let goal_rot = UnitQuaternion::from_euler_angles(0.0, r.goal.pitch_rad, 0.0);
+                goal_rot.angle_to(&s.base_quat)
+            }
+            OrientationError::EulerNorm => {
+                let (roll, pitch, yaw) = s.base_quat.euler_angles();
+                Vector3::new(roll, pitch - r.goal.pitch_rad, yaw).norm()
+            }
         };
+        PoseError {
+            position_m: (s.base_pos_world - goal).norm(),
+            orientation_rad,
+        }
+    }
+
+    /// The report of a finished episode: `at_end` is the error at the end of the trajectory
+    /// (None if the simulator became unstable before it), `unstable` whether it became
+    /// unstable at all; the landing metrics come from the state now, after the hold.
+    fn report(&self, e: &Episode, at_end: Option<PoseError>, unstable: bool) -> EpisodeReport {
+        let r = &self.references[e.reference];
+        let w = self.settings.reward_weight;
+        let score = |p: &PoseError| w * (1.0 - p.position_m - p.orientation_rad);
+        let after = self.pose_error(e);
+        let post_hold_score = if unstable { -w } else { score(&after) };
+        let reward = match (self.settings.reward_timing, at_end) {
+            (RewardTiming::TrajectoryEnd, Some(end)) => score(&end),
+            (RewardTiming::AfterLandingHold, Some(_)) => post_hold_score,
+            (_, None) => -w,
+        };
+        let (roll, pitch, _) = e.state.base_quat.euler_angles();
         let c = &self.settings.success;
         let tilt = roll
             .abs()
@@ -626,17 +795,29 @@ impl JumpEnv {
             seed: e.seed,
             reference: r.name.clone(),
             noise: e.noise,
+            start_redraws: e.start_redraws,
             reward,
-            landing_error_m: pos_err,
+            end_position_error_m: at_end.map(|p| p.position_m),
+            end_orientation_error_rad: at_end.map(|p| p.orientation_rad),
+            post_hold_score,
+            landing_error_m: after.position_m,
             final_roll_deg: roll.to_degrees(),
             final_pitch_deg: pitch.to_degrees(),
-            success: !unstable && pos_err <= c.max_position_error_m && tilt <= c.max_tilt_deg,
+            landed: !unstable
+                && after.position_m <= c.max_position_error_m
+                && tilt <= c.max_tilt_deg,
+            flipped: (e.state.base_quat * Vector3::z()).z < 0.0,
             peak_voltage_v: e.peak_voltage_v,
             peak_power_w: e.peak_power_w,
             unstable,
             policy_steps: e.policy_steps,
         }
     }
+}
+
+/// Angle between the trunk's up axis and the world's (rad).
+fn tilt_rad(q: &UnitQuaternion<f64>) -> f64 {
+    (q * Vector3::z()).z.clamp(-1.0, 1.0).acos()
 }
 
 fn joint_state(s: &RobotState) -> JointState {

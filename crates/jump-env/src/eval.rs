@@ -129,11 +129,17 @@ impl MeanStd {
 pub struct EvalSummary {
     /// Number of episodes.
     pub episodes: usize,
-    /// Terminal reward.
+    /// The MDP's terminal reward (by default the paper's score at the end of the trajectory).
     pub reward: MeanStd,
-    /// Fraction of successful episodes.
-    pub success_rate: f64,
-    /// Landing position error (m).
+    /// The same formula after the landing hold.
+    pub post_hold_score: MeanStd,
+    /// Fraction of episodes that landed (within 5 cm and 10 degrees after the hold).
+    pub landed_rate: f64,
+    /// Episodes whose trunk ended the hold upside down.
+    pub flips: usize,
+    /// Position error at the end of the trajectory (m; unstable episodes left out).
+    pub end_position_error_m: MeanStd,
+    /// Landing position error after the hold (m).
     pub landing_error_m: MeanStd,
     /// Peak voltage demand per episode (V).
     pub peak_voltage_v: MeanStd,
@@ -145,6 +151,8 @@ pub struct EvalSummary {
     pub max_peak_power_w: f64,
     /// Episodes cut by a simulator instability.
     pub unstable: usize,
+    /// Starts rejected for their tilt and drawn anew, over all episodes.
+    pub start_redraws: u64,
 }
 
 impl EvalSummary {
@@ -154,20 +162,28 @@ impl EvalSummary {
         let max = |xs: &[f64]| xs.iter().fold(0.0_f64, |m, &x| m.max(x));
         let v = col(|r| r.peak_voltage_v);
         let p = col(|r| r.peak_power_w);
+        let end: Vec<f64> = reports
+            .iter()
+            .filter_map(|r| r.end_position_error_m)
+            .collect();
         Self {
             episodes: reports.len(),
             reward: MeanStd::of(&col(|r| r.reward)),
-            success_rate: if reports.is_empty() {
+            post_hold_score: MeanStd::of(&col(|r| r.post_hold_score)),
+            landed_rate: if reports.is_empty() {
                 0.0
             } else {
-                reports.iter().filter(|r| r.success).count() as f64 / reports.len() as f64
+                reports.iter().filter(|r| r.landed).count() as f64 / reports.len() as f64
             },
+            flips: reports.iter().filter(|r| r.flipped).count(),
+            end_position_error_m: MeanStd::of(&end),
             landing_error_m: MeanStd::of(&col(|r| r.landing_error_m)),
             peak_voltage_v: MeanStd::of(&v),
             max_peak_voltage_v: max(&v),
             peak_power_w: MeanStd::of(&p),
             max_peak_power_w: max(&p),
             unstable: reports.iter().filter(|r| r.unstable).count(),
+            start_redraws: reports.iter().map(|r| u64::from(r.start_redraws)).sum(),
         }
     }
 }

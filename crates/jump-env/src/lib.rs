@@ -25,13 +25,15 @@ mod vec_env;
 pub use env::{ACTION_DIM, EpisodeReport, JumpEnv, episode_ticks, platform_for};
 pub use error::{Error, Result};
 pub use eval::{ActionSource, EvalSummary, FeedForward, MeanStd, evaluate, run_episode};
-pub use noise::{NoisePreset, NoiseSample, NoiseSettings};
+pub use noise::{BlockLayout, NoisePreset, NoiseSample, NoiseSettings};
 pub use observation::{Field, HISTORY_LEN, OBSERVATION_DIM, STATE_DIM, STATE_FIELDS, field_offset};
 pub use reference::{
     JumpReference, MAX_ACCEPTED_VIOLATION, PlanarPose, from_trajectory, load_library,
     load_library_skipping,
 };
-pub use settings::{EnvSettings, LandingSettings, PlantActuation, SuccessCriteria};
+pub use settings::{
+    EnvSettings, LandingSettings, OrientationError, PlantActuation, RewardTiming, SuccessCriteria,
+};
 pub use trace::{
     EpisodeTrace, TRACE_SCHEMA_VERSION, TraceLimits, TraceMeta, TracePhase, TraceRow,
     trace_csv_header,

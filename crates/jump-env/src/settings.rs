@@ -49,7 +49,36 @@ impl LandingSettings {
     }
 }
 
-/// When an episode counts as a success: decided up front and kept.
+/// When the terminal reward is taken (kebab-case).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RewardTiming {
+    /// `trajectory-end` (default, the paper's "sparse, single reward at the end of the jumping
+    /// trajectory"): at the reference's last sample, the planned touchdown. The landing hold
+    /// still runs afterwards for the report's landing metrics.
+    #[default]
+    TrajectoryEnd,
+    /// `after-landing-hold`: after the landing controller has held the robot for
+    /// `landing.settle_s` (a named departure: it scores where the robot comes to rest).
+    AfterLandingHold,
+}
+
+/// The orientation distance in the reward `w (1 - |p - p_N| - d(R, R_N))` (kebab-case).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OrientationError {
+    /// `geodesic` (default): the rotation angle between the trunk's orientation and the goal's,
+    /// in `[0, pi]`. For small errors it equals the paper's Euler norm to first order (both are
+    /// the length of the rotation vector); it stays bounded for a flipped trunk, where the Euler
+    /// angles jump to about ±pi in roll and yaw (norm up to about 4.7 rad).
+    #[default]
+    Geodesic,
+    /// `euler-norm`: the paper's `|(phi, theta - theta_N, psi)|` with roll, pitch and yaw in
+    /// nalgebra's Z-Y-X convention; unbounded in practice (a flip costs about 3.8 w).
+    EulerNorm,
+}
+
+/// When an episode counts as landed: decided up front and kept.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SuccessCriteria {
@@ -130,7 +159,20 @@ pub struct EnvSettings {
     pub ramp_offsets: bool,
     /// Terminal reward weight `w` (paper: 100).
     pub reward_weight: f64,
-    /// Success definition.
+    /// When the terminal reward is taken.
+    pub reward_timing: RewardTiming,
+    /// The orientation distance of the reward.
+    pub orientation_error: OrientationError,
+    /// Joint gains at the start of the pre-settle as a fraction of the controller's; they ramp
+    /// linearly to the full gains over the first half of `pre_settle_s` and stay there. Below 1
+    /// the legs give under the trunk's weight as the robot comes down on uneven blocks, so it
+    /// settles on all its feet where stiff legs would rock onto a diagonal pair (1 = stiff).
+    pub settle_gain_start: f64,
+    /// A start whose trunk is tilted more than this from level after the pre-settle (rad) is
+    /// rejected: the noise is drawn anew from the episode's random stream (counted in the
+    /// report's `start_redraws`). The lab's code rejects starts beyond 0.5 rad.
+    pub max_start_tilt_rad: f64,
+    /// When an episode counts as landed.
     pub success: SuccessCriteria,
 }
 
@@ -147,6 +189,10 @@ impl Default for EnvSettings {
             physics_steps_per_action: 20,
             ramp_offsets: false,
             reward_weight: 100.0,
+            reward_timing: RewardTiming::TrajectoryEnd,
+            orientation_error: OrientationError::Geodesic,
+            settle_gain_start: 0.3,
+            max_start_tilt_rad: 0.5,
             success: SuccessCriteria::default(),
         }
     }
@@ -203,6 +249,21 @@ impl EnvSettings {
         }
         if self.physics_steps_per_action == 0 {
             return bad("physics_steps_per_action", "must be >= 1".into());
+        }
+        if !(self.settle_gain_start.is_finite() && (0.0..=1.0).contains(&self.settle_gain_start)) {
+            return bad(
+                "settle_gain_start",
+                format!("{} is not in [0, 1]", self.settle_gain_start),
+            );
+        }
+        if !(self.max_start_tilt_rad.is_finite()
+            && self.max_start_tilt_rad > 0.0
+            && self.max_start_tilt_rad <= std::f64::consts::PI)
+        {
+            return bad(
+                "max_start_tilt_rad",
+                format!("{} is not in (0, pi]", self.max_start_tilt_rad),
+            );
         }
         if !(self.reward_weight.is_finite() && self.reward_weight > 0.0) {
             return bad(

@@ -3,9 +3,10 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use a1_model::{Leg, Robot};
+use jump_control::JointOffsetMap;
 use jump_env::{
     ACTION_DIM, EnvSettings, Error, JumpEnv, JumpReference, NoisePreset, OBSERVATION_DIM,
-    VecJumpEnv,
+    OrientationError, RewardTiming, VecJumpEnv,
 };
 use sac::Env;
 
@@ -43,7 +44,7 @@ fn the_controller_holds_the_standing_pose() {
     // The reward is taken after the landing controller (Kp 100) has held the pose for 0.5 s:
     // the trunk sags about 1.5 cm under its weight below the kinematic standing height.
     assert!(report.landing_error_m < 0.02, "{report:?}");
-    assert!(report.success, "{report:?}");
+    assert!(report.landed, "{report:?}");
     assert!(reward > 97.0, "{reward}");
     // Standing needs little: no motor near its voltage limit, far below the battery power.
     assert!(
@@ -53,10 +54,12 @@ fn the_controller_holds_the_standing_pose() {
 }
 
 #[test]
-fn the_feet_follow_an_offset_reference() {
+fn the_feet_follow_an_offset_reference_with_the_damped_inverse_map() {
     // Offsets raise every desired foot position by 3 cm in the trunk frame: the trunk sinks.
+    // The damped inverse moves the joint PD's target with the foot, so the foot follows.
     let mut settings = EnvSettings::default();
     settings.landing.settle_s = 0.0;
+    settings.controller.joint_offset_map = JointOffsetMap::DampedInverse;
     let mut env = hold_env(settings, 1.0);
     let dz = 0.03;
     let mut action = [0.0; ACTION_DIM];
@@ -83,6 +86,44 @@ fn the_feet_follow_an_offset_reference() {
     assert!(
         (sunk - dz).abs() < 0.01,
         "trunk sank {sunk} m for a {dz} m offset"
+    );
+}
+
+/// Mean trunk height over the last 0.2 s of a 1 s stand with every foot offset raised by
+/// `dz` (m), and the policy steps taken.
+fn stand_height_with_offset(map: JointOffsetMap, dz: f64) -> f64 {
+    let mut settings = EnvSettings::default();
+    settings.landing.settle_s = 0.0;
+    settings.controller.joint_offset_map = map;
+    let mut env = hold_env(settings, 1.0);
+    let mut action = [0.0; ACTION_DIM];
+    for l in 0..4 {
+        action[3 * l + 2] = dz / 0.05;
+    }
+    env.reset(1).unwrap();
+    let mut z = Vec::new();
+    for k in 0..49 {
+        assert!(!env.step(&action).unwrap().terminated);
+        if k >= 39 {
+            z.push(env.robot_state().unwrap().base_pos_world.z);
+        }
+    }
+    z.iter().sum::<f64>() / z.len() as f64
+}
+
+#[test]
+fn the_papers_transpose_map_gives_the_offsets_a_few_millimetres_of_authority() {
+    // The paper's map (the default): the joint PD's target moves by J^T dp only, so the joint
+    // PD (Kp 300, about 7500 N/m at the foot) mostly holds the foot against the Cartesian
+    // offset's 500 N/m: a 3 cm offset moves the trunk by millimetres, not by 3 cm.
+    let base = stand_height_with_offset(JointOffsetMap::Transpose, 0.0);
+    let sunk = base - stand_height_with_offset(JointOffsetMap::Transpose, 0.03);
+    assert!((0.0005..0.006).contains(&sunk), "trunk sank {sunk} m");
+    let inverse = base - stand_height_with_offset(JointOffsetMap::DampedInverse, 0.03);
+    assert!(inverse > 5.0 * sunk, "{inverse} vs {sunk}");
+    assert_eq!(
+        EnvSettings::default().controller.joint_offset_map,
+        JointOffsetMap::Transpose
     );
 }
 
@@ -428,4 +469,145 @@ fn ramped_offsets_go_linearly_from_the_last_step_and_held_ones_jump() {
     let (held, _) = offsets_of(false);
     assert!(held[..n].iter().all(|&o| o == 1.0), "{held:?}");
     assert!(held[n..].iter().all(|&o| o == 0.0), "{held:?}");
+}
+
+/// The library's (0.6, 0.2) jump.
+fn library_jump(name: &str) -> JumpReference {
+    let robot = Robot::a1();
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/trajectories");
+    jump_env::load_library(&robot, &dir, jump_env::MAX_ACCEPTED_VIOLATION)
+        .unwrap()
+        .into_iter()
+        .find(|r| r.name.contains(name))
+        .unwrap()
+}
+
+#[test]
+fn paired_blocks_start_the_robot_pitched_on_all_four_feet() {
+    let settings = EnvSettings {
+        noise: NoisePreset::Blocks10cm.settings(),
+        ..EnvSettings::default()
+    };
+    let mut env = JumpEnv::new(settings, vec![library_jump("x0.60_z0.20")]).unwrap();
+    for seed in 0..6 {
+        env.reset(seed).unwrap();
+        let scene = env.scene_settings().unwrap().clone();
+        let state = env.robot_state().unwrap().clone();
+        // One block per foot pair (front, rear), each spanning both feet of its pair.
+        assert!(scene.blocks.len() <= 2, "seed {seed}: {:?}", scene.blocks);
+        assert!(
+            state.foot_contact.iter().all(|&c| c),
+            "seed {seed}: contacts {:?}",
+            state.foot_contact
+        );
+        let (roll, pitch, _) = state.base_quat.euler_angles();
+        assert!(roll.abs() < 0.01, "seed {seed}: roll {roll}");
+        // Pitched by the height difference over the 0.37 m between the foot pairs (nose up is
+        // negative pitch).
+        let heights = |front: bool| {
+            scene
+                .blocks
+                .iter()
+                .filter(|b| (b.center_xy_m[0] > 0.0) == front)
+                .map(|b| b.height_m)
+                .sum::<f64>()
+        };
+        let expected = -((heights(true) - heights(false)) / 0.37).atan();
+        assert!(
+            (pitch - expected).abs() < 0.04,
+            "seed {seed}: pitch {pitch} vs {expected}"
+        );
+    }
+}
+
+#[test]
+fn the_reward_is_taken_at_the_end_of_the_trajectory_with_a_bounded_orientation_error() {
+    let jump = library_jump("x0.60_z0.20");
+    let run = |timing: RewardTiming, orientation: OrientationError, noise: NoisePreset| {
+        let settings = EnvSettings {
+            noise: noise.settings(),
+            reward_timing: timing,
+            orientation_error: orientation,
+            ..EnvSettings::default()
+        };
+        let mut env = JumpEnv::new(settings, vec![jump.clone()]).unwrap();
+        (0..8)
+            .map(|seed| {
+                let (_, reward, steps) = run_episode(&mut env, seed, &[0.0; ACTION_DIM]);
+                assert_eq!(steps, 40, "0.8 s of contact at 50 Hz");
+                (reward, env.last_report().unwrap().clone())
+            })
+            .collect::<Vec<_>>()
+    };
+    let paper = run(
+        RewardTiming::TrajectoryEnd,
+        OrientationError::Geodesic,
+        NoisePreset::Blocks10cm,
+    );
+    for (reward, r) in &paper {
+        let (p, o) = (
+            r.end_position_error_m.unwrap(),
+            r.end_orientation_error_rad.unwrap(),
+        );
+        assert_eq!(*reward, 100.0 * (1.0 - p - o), "{r:?}");
+        assert!((0.0..=std::f64::consts::PI).contains(&o), "{r:?}");
+        // The landing metrics come from after the hold, not from the reward's instant.
+        assert_ne!(r.post_hold_score, *reward);
+        assert_eq!(
+            r.landed,
+            r.landing_error_m <= 0.05
+                && r.final_roll_deg.abs().max(r.final_pitch_deg.abs()) <= 10.0
+        );
+    }
+    // The same episodes scored after the hold give the post-hold score as the reward.
+    let held = run(
+        RewardTiming::AfterLandingHold,
+        OrientationError::Geodesic,
+        NoisePreset::Blocks10cm,
+    );
+    for ((_, a), (reward, b)) in paper.iter().zip(&held) {
+        assert_eq!(a.post_hold_score, *reward);
+        assert_eq!(a.landing_error_m, b.landing_error_m);
+    }
+    // Under ideal conditions the geodesic angle and the Euler norm agree closely.
+    let ideal_geo = run(
+        RewardTiming::TrajectoryEnd,
+        OrientationError::Geodesic,
+        NoisePreset::Ideal,
+    );
+    let ideal_euler = run(
+        RewardTiming::TrajectoryEnd,
+        OrientationError::EulerNorm,
+        NoisePreset::Ideal,
+    );
+    assert!(ideal_geo[0].0 > 85.0, "{:?}", ideal_geo[0]);
+    assert!((ideal_geo[0].0 - ideal_euler[0].0).abs() < 0.5);
+}
+
+#[test]
+fn tilted_starts_are_redrawn_and_counted() {
+    // With a 0.05 rad limit most 0-10 cm block pairs (up to 0.26 rad) are redrawn.
+    let settings = EnvSettings {
+        noise: NoisePreset::Blocks10cm.settings(),
+        max_start_tilt_rad: 0.05,
+        ..EnvSettings::default()
+    };
+    let mut env = hold_env(settings, 0.1);
+    let mut redraws = 0;
+    for seed in 0..10 {
+        env.reset(seed).unwrap();
+        let q = env.robot_state().unwrap().base_quat;
+        let tilt = (q * nalgebra::Vector3::z()).z.acos();
+        assert!(tilt <= 0.05, "seed {seed}: tilt {tilt}");
+        for _ in 0..10 {
+            if env.step(&[0.0; ACTION_DIM]).unwrap().terminated {
+                break;
+            }
+        }
+        let r = env.last_report().unwrap();
+        let [f, _, b, _] = r.noise.block_heights_m;
+        assert!((f - b).abs() < 0.02, "seed {seed}: kept {:?}", r.noise);
+        redraws += r.start_redraws;
+    }
+    assert!(redraws >= 10, "{redraws}");
 }

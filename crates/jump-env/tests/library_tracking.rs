@@ -44,7 +44,7 @@ fn every_library_jump_lands_within_5_cm_and_upright_under_ideal_conditions() {
             report.final_roll_deg,
             report.reward
         );
-        if !report.success {
+        if !report.landed {
             failures.push(format!(
                 "{} ({:.3} m, pitch {:.1} deg)",
                 r.name, report.landing_error_m, report.final_pitch_deg
