@@ -55,7 +55,8 @@ fn summary(root: &Path, name: &str, reward: f64) -> PathBuf {
     let dir = root.join(name);
     std::fs::create_dir_all(&dir).unwrap();
     let s = format!(
-        r#"{{"episodes": 100, "reward": {{"mean": {reward}, "std": 4.0}}, "success_rate": 0.25,
+        r#"{{"episodes": 100, "reward": {{"mean": {reward}, "std": 4.0}}, "landed_rate": 0.25,
+        "post_hold_score": {{"mean": 50.0, "std": 30.0}}, "flips": 3,
         "landing_error_m": {{"mean": 0.12, "std": 0.05}}, "peak_voltage_v": {{"mean": 21.0, "std": 0.3}},
         "max_peak_voltage_v": 21.5, "peak_power_w": {{"mean": 1250.0, "std": 20.0}},
         "max_peak_power_w": 1290.0, "unstable": 0}}"#

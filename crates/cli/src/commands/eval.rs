@@ -258,7 +258,19 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         "reward          {:>8.2} ± {:.2}",
         s.reward.mean, s.reward.std
     );
-    println!("success rate    {:>8.1} %", 100.0 * s.success_rate);
+    println!(
+        "end-of-jump err {:>8.3} ± {:.3} m (position, where the reward is taken)",
+        s.end_position_error_m.mean, s.end_position_error_m.std
+    );
+    println!(
+        "after the hold  {:>8.2} ± {:.2} (the reward's formula after the 0.5 s landing hold)",
+        s.post_hold_score.mean, s.post_hold_score.std
+    );
+    println!(
+        "landed          {:>8.1} % (within 5 cm and 10 degrees after the hold)",
+        100.0 * s.landed_rate
+    );
+    println!("flips           {:>8}", s.flips);
     println!(
         "landing error   {:>8.3} ± {:.3} m",
         s.landing_error_m.mean, s.landing_error_m.std
@@ -285,20 +297,26 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         )
     });
     let mut csv = String::from(
-        "seed,reference,reward,landing_error_m,final_roll_deg,final_pitch_deg,success,peak_voltage_v,peak_power_w,unstable,block_fr_m,block_fl_m,block_rr_m,block_rl_m,mass_scale,inertia_scale\n",
+        "seed,reference,reward,end_position_error_m,end_orientation_error_rad,post_hold_score,landing_error_m,final_roll_deg,final_pitch_deg,landed,flipped,start_redraws,peak_voltage_v,peak_power_w,unstable,block_fr_m,block_fl_m,block_rr_m,block_rl_m,mass_scale,inertia_scale\n",
     );
+    let opt = |x: Option<f64>| x.map_or_else(String::new, |v| v.to_string());
     for r in &reports {
         let b = r.noise.block_heights_m;
         let _ = writeln!(
             csv,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.seed,
             r.reference,
             r.reward,
+            opt(r.end_position_error_m),
+            opt(r.end_orientation_error_rad),
+            r.post_hold_score,
             r.landing_error_m,
             r.final_roll_deg,
             r.final_pitch_deg,
-            r.success,
+            r.landed,
+            r.flipped,
+            r.start_redraws,
             r.peak_voltage_v,
             r.peak_power_w,
             r.unstable,

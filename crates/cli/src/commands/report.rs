@@ -56,8 +56,12 @@ pub(crate) struct EvalRow {
     pub(crate) episodes: u64,
     /// Reward mean, std.
     pub(crate) reward: (f64, f64),
-    /// Success rate in [0, 1].
-    pub(crate) success_rate: f64,
+    /// The reward's formula after the landing hold: mean, std.
+    pub(crate) post_hold_score: (f64, f64),
+    /// Fraction landed (within 5 cm and 10 degrees after the hold), in [0, 1].
+    pub(crate) landed_rate: f64,
+    /// Episodes that ended upside down.
+    pub(crate) flips: u64,
     /// Landing error mean, std (m).
     pub(crate) landing_error_m: (f64, f64),
     /// Peak voltage demand: mean over episodes, max (V).
@@ -99,7 +103,12 @@ pub(crate) fn read_eval(spec: &str) -> anyhow::Result<EvalRow> {
         setting: setting.to_owned(),
         episodes: int("episodes")?,
         reward: (num(&["reward", "mean"])?, num(&["reward", "std"])?),
-        success_rate: num(&["success_rate"])?,
+        post_hold_score: (
+            num(&["post_hold_score", "mean"])?,
+            num(&["post_hold_score", "std"])?,
+        ),
+        landed_rate: num(&["landed_rate"])?,
+        flips: int("flips")?,
         landing_error_m: (
             num(&["landing_error_m", "mean"])?,
             num(&["landing_error_m", "std"])?,
@@ -116,19 +125,22 @@ pub(crate) fn read_eval(spec: &str) -> anyhow::Result<EvalRow> {
 /// The evaluation table (Markdown).
 pub(crate) fn eval_table(rows: &[EvalRow]) -> String {
     let mut md = String::from(
-        "| policy | setting | episodes | reward (mean ± std) | success | landing error (m) | peak voltage (V): mean, max | peak power (W): mean, max | unstable |\n\
-         |---|---|---|---|---|---|---|---|---|\n",
+        "| policy | setting | episodes | reward (mean ± std) | after the hold | landed | flips | landing error (m) | peak voltage (V): mean, max | peak power (W): mean, max | unstable |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in rows {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {:.1} ± {:.1} | {:.0} % | {:.3} ± {:.3} | {:.1}, {:.1} | {:.0}, {:.0} | {} |",
+            "| {} | {} | {} | {:.1} ± {:.1} | {:.1} ± {:.1} | {:.0} % | {} | {:.3} ± {:.3} | {:.1}, {:.1} | {:.0}, {:.0} | {} |",
             r.policy,
             r.setting,
             r.episodes,
             r.reward.0,
             r.reward.1,
-            100.0 * r.success_rate,
+            r.post_hold_score.0,
+            r.post_hold_score.1,
+            100.0 * r.landed_rate,
+            r.flips,
             r.landing_error_m.0,
             r.landing_error_m.1,
             r.peak_voltage_v.0,
@@ -248,9 +260,11 @@ pub(crate) fn run(args: &ReportArgs) -> anyhow::Result<()> {
         md.push_str("## Evaluation\n\n");
         md.push_str(&eval_table(&rows));
         md.push_str(
-            "\nReward: the terminal reward per episode (w = 100 at the goal). Success: landing \
-             within the success criteria of jump-env's settings. Peak voltage and power: per \
-             episode, of the commanded torques; mean over episodes and the largest.\n\n",
+            "\nReward: the paper's terminal reward per episode (w = 100 at the goal), taken at the \
+             end of the jump trajectory. After the hold: the same formula after the 0.5 s landing \
+             hold. Landed: within jump-env's landing criteria after the hold; flips: the trunk's \
+             up axis below the horizon after the hold. Peak voltage and power: per episode, of \
+             the commanded torques; mean over episodes and the largest.\n\n",
         );
     }
     if !args.trains.is_empty() {
@@ -293,7 +307,8 @@ mod tests {
     fn eval_rows_read_every_number_and_name_missing_keys() {
         let dir = tempfile::tempdir().unwrap();
         let s = r#"{"episodes": 100, "reward": {"mean": 42.5, "std": 3.25},
-            "success_rate": 0.31, "landing_error_m": {"mean": 0.071, "std": 0.02},
+            "post_hold_score": {"mean": 12.5, "std": 40.0}, "landed_rate": 0.31, "flips": 7,
+            "landing_error_m": {"mean": 0.071, "std": 0.02},
             "peak_voltage_v": {"mean": 20.1, "std": 1.0}, "max_peak_voltage_v": 21.5,
             "peak_power_w": {"mean": 1100.0, "std": 50.0}, "max_peak_power_w": 1290.0,
             "unstable": 2}"#;
@@ -309,16 +324,16 @@ mod tests {
         assert_eq!(r.peak_power_w, (1100.0, 1290.0));
         let t = eval_table(&[r]);
         assert!(
-            t.contains("| learned | blocks-10cm | 100 | 42.5 ± 3.2 | 31 % | 0.071 ± 0.020 | 20.1, 21.5 | 1100, 1290 | 2 |"),
+            t.contains("| learned | blocks-10cm | 100 | 42.5 ± 3.2 | 12.5 ± 40.0 | 31 % | 7 | 0.071 ± 0.020 | 20.1, 21.5 | 1100, 1290 | 2 |"),
             "{t}"
         );
         std::fs::write(
             dir.path().join("summary.json"),
-            s.replace("\"success_rate\": 0.31,", ""),
+            s.replace("\"landed_rate\": 0.31,", ""),
         )
         .unwrap();
         let e = read_eval(&spec).unwrap_err().to_string();
-        assert!(e.contains("summary.json: `success_rate` is null"), "{e}");
+        assert!(e.contains("summary.json: `landed_rate` is null"), "{e}");
     }
 
     /// Every experiment config in the repository parses as `jumpctl train --config` reads it

@@ -32,15 +32,21 @@ def _settings_json(settings: dict[str, Any] | None) -> str | None:
 class JumpEnv(gym.Env[np.ndarray, np.ndarray]):
     """The A1 jump MDP (paper Sections III-B and IV) on MuJoCo, run by the Rust engine.
 
-    Each ``reset`` places the robot on its per-episode blocks and lets it settle (0.3 s);
-    each ``step`` runs 20 control steps (1 kHz physics, the policy at 50 Hz) of the tracking
-    controller with the action's foot offsets, ``action * 0.05`` m per component. The step that
-    reaches the end of the contact phases also simulates flight and landing and returns the
-    sparse terminal reward ``w (1 - |p - p_goal| - |theta - theta_goal|)`` with
-    ``terminated=True`` and the episode report in ``info["report"]``. All other rewards are 0.
+    Each ``reset`` places the robot on its per-episode blocks (one under the front feet, one
+    under the rear feet, by default), lets it settle compliantly (0.3 s) and redraws a start whose
+    trunk is more than 0.5 rad from level; each ``step`` runs 20 control steps (1 kHz physics,
+    the policy at 50 Hz) of the tracking controller with the action's foot offsets,
+    ``action * max_offset_m`` per component (``settings["controller"]["max_offset_m"]``, the
+    paper's 0.05 m by default). The step that reaches the end of the contact phases also
+    simulates flight to the trajectory's end, where the sparse terminal reward
+    ``w (1 - |p - p_goal| - |theta - theta_goal|)`` is taken (``theta``: the rotation angle to
+    the goal orientation), then the landing hold; it returns ``terminated=True`` and the episode
+    report (``reward``, ``landed``, ``flipped``, ``post_hold_score``, ...) in
+    ``info["report"]``. All other rewards are 0.
 
     Args:
-        noise: noise preset, one of ``NOISE_PRESETS`` ("ideal", "blocks-5cm", "blocks-10cm", "front-block-6cm");
+        noise: noise preset, one of ``NOISE_PRESETS`` (e.g. "ideal", "blocks-5cm", "blocks-10cm",
+            "blocks-10cm-per-foot");
             None keeps ``settings["noise"]`` (default: ideal).
         limit_mode: the controller's motor limits, one of ``LIMIT_MODES`` ("saturate",
             "voltage", "voltage-and-power"); None keeps the settings' (voltage-and-power).

@@ -44,7 +44,7 @@ def test_an_episode_of_a_1s_hold_is_50_steps_with_a_sparse_reward_and_a_report()
     report = info["report"]
     assert report["policy_steps"] == 50 and report["seed"] == 3 and not report["unstable"]
     # Holding the stand: the body ends within a few cm of where it started, upright.
-    assert report["success"] and report["landing_error_m"] < 0.03
+    assert report["landed"] and report["landing_error_m"] < 0.03
     assert abs(report["final_pitch_deg"]) < 3.0 and abs(report["final_roll_deg"]) < 3.0
     assert rewards[-1] == report["reward"] and rewards[-1] > 90.0
     assert env.last_report == report
