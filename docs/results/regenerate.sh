@@ -6,7 +6,7 @@
 # goes to runs/results/ (not committed). On 2 cores the evaluations take about 15 minutes.
 #
 # The policies are the one-decision-per-episode ("bandit") runs of configs/*-bandit-capped.toml
-# (the capped exploration spread, fixed small temperature and mean penalty of session 13), three
+# (the capped exploration spread, fixed small temperature and mean penalty), three
 # seeds per setting of Figs. 4-5 and one per ablation mode. They are trained only with TRAIN=1
 # (two at a time; each stops at the step count of the runs on the page, so the result is the
 # same run: same seed, same result): 6000 episodes each (about 5-7 minutes per run with two

@@ -16,8 +16,8 @@ pub struct LandingSettings {
     pub kp_nm_per_rad: f64,
     /// Damping (N m s/rad). Default 4; the lab's code uses 1. The damping is applied
     /// explicitly at the 1 kHz control rate, so it must stay below about 2 I / dt for the
-    /// lightest joint inertia I it acts on: an unloaded calf in the air. Session 6's 200 / 10
-    /// broke that: the rear calves oscillated at 500 Hz through the whole hold (447 zigzags of
+    /// lightest joint inertia I it acts on: an unloaded calf in the air. With 200 / 10
+    /// the rear calves oscillated at 500 Hz through the whole hold (447 zigzags of
     /// more than 1 rad/s in 501 ticks after a 0.5 m jump, ±40 N m) and the feet skittered
     /// 3-7 cm over the ground. Kd 4 leaves one. With Kd at most 5 the stiffness must stay low
     /// for the body's bounce to be damped; over the 13-jump library (ideal, one episode each,

@@ -338,7 +338,7 @@ fn a_trace_records_every_tick_with_its_phase_and_limits() {
 
 /// The landing hold's explicit joint damping is stable at the 1 kHz control rate: no joint speed
 /// zigzags tick by tick (each step more than 1 rad/s, the sign alternating) through the hold.
-/// With session 6's 200 / 10 the rear calves did so on 447 of the 501 ticks after this jump.
+/// With a landing PD of 200 / 10 the rear calves did so on 447 of the 501 ticks after this jump.
 #[test]
 fn the_landing_hold_does_not_oscillate_at_the_control_rate() {
     let file = std::path::Path::new("../../assets/trajectories/jump_x0.50_z0.00.json");

@@ -75,8 +75,7 @@ const OBJ_SCALE: f64 = 1e3;
 /// Refinement steps per KKT solve (at most).
 const REFINE_STEPS: usize = 3;
 /// A KKT solve is accurate enough when `|r|_inf / (min(|x|_inf, 1e6 |b|_inf) + |b|_inf)` is
-/// below this (IPOPT's `residual_ratio_max`). Up to session 11 the rule was `|r| <= 1e-12 (1 +
-/// |b|)`, which took one more refinement step per iteration for the same iterates on the flat
+/// below this (IPOPT's `residual_ratio_max`). The stricter `|r| <= 1e-12 (1 + |b|)` took one more refinement step per iteration for the same iterates on the flat
 /// jumps.
 const REFINE_RATIO: f64 = 1e-10;
 /// KKT systems at least this large are ordered by a one-level nested dissection and factored on
@@ -1514,8 +1513,8 @@ mod tests {
 
     /// HS071 with x0 boxed into [1, 1 + 1e-14] (bounds that no point fits strictly between,
     /// as a lift-off unloading cap rounding just above a minimum force makes them): treated as
-    /// fixed, the same optimum (x0* = 1). Before session 10 the barrier term was infinite at
-    /// the start and the first factorization failed ("Stalled" after one iteration).
+    /// fixed, the same optimum (x0* = 1). Without that rule the barrier term is infinite at
+    /// the start and the first factorization fails ("Stalled" after one iteration).
     #[test]
     fn bounds_closer_than_floating_point_allows_are_a_fixed_variable() {
         let mut p = Hs071::new();

@@ -79,14 +79,14 @@ pub const INTERIOR_POINT_LIFTOFF_UNLOAD_N_PER_S: f64 = 10_000.0;
 /// plan's rear feet chatter (lose and regain contact every few ms) in the last 35 ms of the
 /// push. Unloaded, in MuJoCo under ideal conditions with high gains, (0.6, 0.3) lands within
 /// 4.2 cm instead of 7.8 cm, and (0.8, 0.2) within 3.2 cm pitched 7.1 instead of 11.3 degrees
-/// (with low gains 2.7 cm instead of 20 cm); costs +6 % and +5 % (session 9,
-/// `assets/trajectories/README.md`).
+/// (with low gains 2.7 cm instead of 20 cm); costs +6 % and +5 %
+/// (`assets/trajectories/README.md`).
 ///
 /// When `base` plans with the NLP interior point ([`NlpMethod::effective`], so the environment
 /// variable `JUMP_TRAJOPT_METHOD` counts), every jump also gets a small cost on the joint
 /// accelerations ([`INTERIOR_POINT_JOINT_ACCEL_SQ`], where `base`'s weight is 0, i.e. off), and
 /// (0.8, 0.2) unloads at [`INTERIOR_POINT_LIFTOFF_UNLOAD_N_PER_S`] (where `base` leaves it
-/// unset). Why (session 10, crate README "NLP interior point"): without the acceleration cost
+/// unset). Why (docs/decisions/trajopt-solver.md, "NLP interior point"): without the acceleration cost
 /// the interior point's flat and 0.1 m plans "ring" at the midpoints and replay open loop
 /// 0.25-0.37 rad off in pitch (with it: 0.009-0.023 rad, +0.3-0.9 % cost); with 20 kN/s its
 /// (0.8, 0.2) plan lands 16.4 degrees nose-up in MuJoCo (with 10 kN/s: 0.6 degrees).

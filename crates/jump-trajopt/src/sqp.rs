@@ -10,7 +10,7 @@
 //! * **Penalties.** The elastic QP prices slacks at `rho` (raised x10 while the QP keeps a slack;
 //!   a slack that survives `max_penalty` for five iterations gives [`SolveStatus::Infeasible`]).
 //!   The merit penalty `nu` follows the multipliers (Powell's rule `nu = max(1.5 |y|, (nu +
-//!   |y|)/2)`), so it may decrease: with `nu = rho = 100` (round 1) the merit was dominated by
+//!   |y|)/2)`), so it may decrease: with a fixed `nu = rho = 100` the merit was dominated by
 //!   second-order violation changes and rejected most full steps.
 //! * **Plain QP.** While the previous QP needed no slack, the QP is solved without the elastic
 //!   columns (a smaller KKT system); an infeasible or failed plain QP falls back to the elastic one,
@@ -23,7 +23,7 @@
 //!   turns monotone (for good) once the predicted relative decrease falls below
 //!   `10 optimality_tol`, after `MONOTONE_AFTER` (40) iterations, or when the violation stalls
 //!   near feasibility (at most 1e-3 and not halved over 10 iterations), so the violation
-//!   converges: with the watchdog alone the platform jumps hovered at 1e-5 (round 2).
+//!   converges: with the watchdog alone the platform jumps hover at 1e-5.
 //! * **Termination.** [`SolveStatus::Converged`] when the violation (max norm) is below
 //!   `violation_tol` and either the step is below `step_tol` or the cost decrease the QP model
 //!   predicts, `-(g^T d + d^T P d / 2)`, is below `optimality_tol (1 + |f|)`.
@@ -336,7 +336,7 @@ pub(crate) fn run(
             monotone = true;
         }
         // ... or after MONOTONE_AFTER iterations, or when the violation stalls: the watchdog
-        // lets the violation hover at 1e-5 on the platform jumps (round 2), a monotone search
+        // lets the violation hover at 1e-5 on the platform jumps, a monotone search
         // converges them
         viol_history.push(viol_inf);
         if !monotone

@@ -110,9 +110,9 @@ fn unreachable_goal_is_reported_not_a_panic() {
 }
 
 /// The hardest library jump (the SQP stops at 150 iterations on it): converges cold, to the
-/// violation tolerance, in fewer than 100 iterations (59 measured). The cost was 10.337 in round
-/// 5; later model changes moved it to 10.4913 (measured at commit af0310c, before session 10,
-/// where this ignored test had gone stale, and again after it).
+/// violation tolerance, in fewer than 100 iterations (59 measured). Model changes since the
+/// interior point was written moved the cost from 10.337 to 10.4913 (measured at commit af0310c
+/// and after it).
 #[test]
 #[ignore = "slow in debug: cargo test --release -p jump-trajopt --test interior_point -- --ignored"]
 fn platform_jump_converges_cold() {
@@ -134,10 +134,10 @@ fn platform_jump_converges_cold() {
 
 /// A jump with lift-off unloading (the SQP library's (0.8, 0.2) settings, 20 kN/s; the interior
 /// point's own library settings unload it at 10 kN/s and add the acceleration cost, cost 7.276):
-/// each foot's normal force is fixed at zero at lift-off. Before session 10 the friction-cone rows of those knots were
-/// left to the barrier with no room inside (`|f_x| <= 0`): their multipliers grew to 1e51 and
-/// the solve stopped at 150 iterations (cost 9.20, against the SQP's 7.04). Now it converges
-/// (90 iterations, cost 6.985 measured).
+/// each foot's normal force is fixed at zero at lift-off. Left to the barrier with no room inside
+/// (`|f_x| <= 0`), the friction-cone rows of those knots sent their multipliers to 1e51 and the
+/// solve stopped at 150 iterations (cost 9.20, against the SQP's 7.04); with the force's `f_x`
+/// fixed too it converges (90 iterations, cost 6.985 measured).
 #[test]
 #[ignore = "slow in debug: cargo test --release -p jump-trajopt --test interior_point -- --ignored"]
 fn unloaded_liftoff_jump_converges_cold() {

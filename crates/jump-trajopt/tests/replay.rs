@@ -4,7 +4,7 @@
 //!
 //! What holds (asserted): the solve converges; the replay does not depend on the integrator step
 //! (1 ms vs 0.25 ms); the purely open-loop replay of the Hermite-Simpson plan lands within 2 cm
-//! and 0.02 rad of the plan (the trapezoidal transcription of round 1 landed 11 cm / 1.4 rad
+//! and 0.02 rad of the plan (the trapezoidal transcription lands 11 cm / 1.4 rad
 //! off); with joint PD feedback (the paper's high gains, doubled for the planar joints) as well.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::print_stdout)]
 
@@ -56,7 +56,7 @@ fn replayed_jump_matches_the_plan() {
 /// The NLP interior point's whole library (`library_settings` with `method = interior-point`,
 /// which adds the small joint-acceleration cost): every plan converges below 1e-6 and replays
 /// open loop (RK4, 1 ms) within 2 cm of its landing. The pitch bound is 0.03 rad here, not the
-/// SQP plan's 0.02: session 10 measured up to 0.023 rad on the flat and 0.1 m plans.
+/// SQP plan's 0.02: up to 0.023 rad were measured on the flat and 0.1 m plans.
 #[test]
 #[ignore = "slow: cargo test --release -p jump-trajopt --test replay -- --ignored"]
 fn the_interior_point_library_replays_open_loop_within_2_cm() {

@@ -157,8 +157,8 @@ fn save_load_round_trip_and_loader_errors() {
 }
 
 /// The committed library keeps all twelve motors, hips included, within the battery power at
-/// every 10 ms knot, as the controller's power stage counts them (the session-5 files, whose
-/// optimizer counted only the eight thigh and calf motors, drew up to 1343 W at the knots of
+/// every 10 ms knot, as the controller's power stage counts them (files from an optimizer that
+/// counted only the eight thigh and calf motors, drew up to 1343 W at the knots of
 /// (0.7, 0.4)). Between knots the 1 ms file interpolates, which may exceed it by a few watts.
 #[test]
 fn library_files_keep_twelve_motors_within_the_battery_power_at_the_knots() {

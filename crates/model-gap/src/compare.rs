@@ -369,8 +369,8 @@ fn estimate_noise(samples: &[Sample]) -> [f64; NUM_CHANNELS] {
         .collect();
     for w in samples.windows(3) {
         let (a, b, c) = (channels(&w[0]), channels(&w[1]), channels(&w[2]));
-        // `channels` holds the orientation as zeros (27..30); it is estimated below. (Until
-        // session 8 those zeros were pushed too: half of each orientation list was 0, and the
+        // `channels` holds the orientation as zeros (27..30); it is estimated below. (When
+        // those zeros were pushed too, half of each orientation list was 0 and the
         // median, i.e. the estimate, came out near 1e-7 rad instead of the sensor's 1e-3.)
         for ch in (0..NUM_CHANNELS).filter(|c| !(27..30).contains(c)) {
             d2[ch].push((a[ch] - 2.0 * b[ch] + c[ch]).abs());

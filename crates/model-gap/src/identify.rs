@@ -68,7 +68,7 @@ pub struct GapSettings {
     /// Below the global bar, the first effect's held-out gain must also exceed the nuisance by
     /// this many standard deviations of the held-out noise-only cost
     /// ([`LocalizedTest::held_out_noise_sd`]): the best of the library, picked by its held-out
-    /// cost, gains something by luck alone. Default 2. Measured in session 8 without it: foot
+    /// cost, gains something by luck alone. Default 2. Measured without it: foot
     /// friction was named on noise-only jumps (jump-env's old oscillating landing hold) at
     /// 0.85-1.04 of them, and motor strength 0.995 on a damped sweep already corrected for its
     /// damping (`jumpctl gap --model-overlay`) at 1.19.

@@ -547,7 +547,7 @@ pub fn write_report(
         grouped_bars(&p, &[v], &[CORRECTED])?;
         let _ = writeln!(
             w,
-            "![candidates](candidates.png)\n\n*Round 1: fraction of the gap above noise removed by each candidate alone, in the order {} (full bar height = the best).*\n",
+            "![candidates](candidates.png)\n\n*First greedy round: fraction of the gap above noise removed by each candidate alone, in the order {} (full bar height = the best).*\n",
             order
                 .iter()
                 .map(|c| c.kind.name())

@@ -71,9 +71,8 @@ fn voltage_20_percent_below_what_the_controller_believes() {
 }
 
 /// The same for the battery power: 1032 W where the controller assumes 1290 W, on one 0.8 m
-/// jump. The limit binds only during the push-off. Measured last session (the trajectory then
-/// planned 1353 W at its peak): named, 1020-1059 W. With the library regenerated within 1290 W
-/// (session 5) the gap is 1.98x the noise floor, no window is significant on its own, and
+/// jump. The limit binds only during the push-off. On a trajectory that planned 1353 W at
+/// its peak it was named, 1020-1059 W. With the library planned within 1290 W the gap is 1.98x the noise floor, no window is significant on its own, and
 /// nothing is named: the test accepts nothing or the right name (never a wrong one, never
 /// "unexplained"); the must-hold for the power limit is
 /// `supply_limited_to_1000_watts_on_four_jumps`.
@@ -90,7 +89,7 @@ fn power_20_percent_below_on_one_jump() {
 }
 
 /// The same on two jumps, started 50 ms apart relative to the window grid. Either nothing or
-/// the power limit (within 20 %) is named (session 8: nothing; 1035 W without the gain bar).
+/// the power limit (within 20 %) is named (measured: nothing; 1035 W without the gain bar).
 #[test]
 #[ignore = "slow: run with --ignored (see the file's doc)"]
 fn power_20_percent_below_what_the_controller_believes() {
@@ -112,10 +111,10 @@ fn power_20_percent_below_what_the_controller_believes() {
     common::assert_nothing_or_right_name(&a, EffectKind::PowerLimit, 1032.0);
 }
 
-/// Jumps with sensor noise only (1 kHz): nothing is named. With session 6's landing hold
-/// (jump-env's PD 200 / 10, which oscillated at 500 Hz) seeds 3 and 4 named foot friction
+/// Jumps with sensor noise only (1 kHz): nothing is named. With a landing hold
+/// of PD 200 / 10 (which oscillated at 500 Hz) seeds 3 and 4 named foot friction
 /// (0.845, 0.781) and seeds 6, 9 and 10 reported an unexplained residual. With the stable hold
-/// (100 / 4, session 8) seeds 3-12 of the 0.5 m jump all say nothing (best candidate's held-out
+/// (100 / 4, jump-env's default) seeds 3-12 of the 0.5 m jump all say nothing (best candidate's held-out
 /// gain 0-81 against a nuisance of 0-1256).
 #[test]
 #[ignore = "slow: run with --ignored (see the file's doc)"]
@@ -188,7 +187,7 @@ fn sagging_battery_19_volts_on_three_jumps() {
 /// windows as jumps, and the stratified split shares them between the fit and held-out sets.
 /// On three jumps (9 s) that left the held-out evidence on one or two windows, and the verdict
 /// depended on the noise floor's realization (`jumpctl gap --seed` 0-3: nothing, named, nothing,
-/// named; sessions 5-9). On four jumps (session 10, `jumpctl record --protocol jump --trajectory
+/// named). On four jumps (`jumpctl record --protocol jump --trajectory
 /// assets/trajectories/jump_x0.80_z0.00.json --controller-limits voltage-and-power --jumps 4
 /// --seed <r> --plant-effect power-limit=1000`, then `jumpctl gap --measured <log> --seed <k>`):
 /// recording seed 6 with noise seeds 0-3 names it at 980.5, 1016.4, 1008.0 and 1029.8 W,

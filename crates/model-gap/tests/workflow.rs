@@ -91,7 +91,7 @@ fn effect_specs_parse_and_reject_bad_input() {
 
 /// The performance must-hold as a test: the whole workflow (read the CSV, compare, fit
 /// the full library, second round, replay, report) on 10 s of 1 kHz data finishes in under
-/// 2 minutes, and names both hidden effects. Slow and timing-dependent (2 shared cores): run
+/// 2 minutes, and names both hidden effects. Slow and timing-dependent (2 cores): run
 /// with `cargo test --release -p model-gap --test workflow -- --ignored --nocapture`
 /// (`examples/bench_workflow.rs` prints the stages).
 #[test]
@@ -143,7 +143,7 @@ fn ten_seconds_at_1_khz_with_the_full_library_take_under_two_minutes() {
 /// The opt-in noise floor that starts the "true" trajectory before each window and rebuilds the
 /// start state with the log's own smoother (`compare.noise_floor_lead_s`): it runs, gives the
 /// same floor for the same seed and another for another seed, and a negative lead is refused by
-/// name. Its agreement with the default scheme is an open question (measured in session 8 on
+/// name. Its agreement with the default scheme is an open question (measured on
 /// this sweep, unweighted: lead 2.1e5 against default 7.7e5 once the orientation noise was
 /// estimated right; 0.5-2x before), so it is not asserted.
 #[test]

@@ -1,4 +1,4 @@
-//! Exploration of the update's matrix products (round 3 of issue 5): faer f32 product rates for
+//! Exploration of the update's matrix products (issue 5): faer f32 product rates for
 //! alternative formulations, warm and after a cache flush, single thread.
 //!
 //! `cargo run --release -p sac --example bench_shapes [-- MODE] [--flush-mb 96]`, modes:

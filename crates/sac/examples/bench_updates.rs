@@ -107,7 +107,7 @@ fn update_products(od: usize, ad: usize, hidden: &[usize], b: usize) -> Vec<Mm> 
 
 /// On-CPU time of all threads of this process in seconds (from /proc/self/task/*/schedstat,
 /// nanosecond resolution): unlike wall time it does not count the time other processes on the
-/// shared cores take from us.
+/// same cores take from us.
 fn cpu_s() -> f64 {
     let mut ns = 0u64;
     if let Ok(dir) = std::fs::read_dir("/proc/self/task") {
@@ -311,7 +311,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
          alone (each on its own operands); GFLOP/s of 64x700 @ 700x512 repeated; update time \
          fraction vs its products alone; update GFLOP/s vs the 64x700x512 rate; updates/s vs \
          the SB3 reference. 'wall' uses wall-clock time, 'cpu' the on-CPU time of this process \
-         (the cores are shared)."
+         (it leaves out the time other processes take)."
     );
     println!(
         "{:>9} {:>3} {:>5} {:>10} {:>9} {:>10} {:>10} {:>10} {:>10} {:>8}",

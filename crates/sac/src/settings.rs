@@ -31,7 +31,7 @@ pub struct SacSettings {
     /// either way. Use it when the returns span hundreds: the critics' output layer starts
     /// near 0 and Adam moves each weight by about the learning rate per update, so a critic
     /// fitting returns of -400..100 spends thousands of updates growing its output before it
-    /// fits the actions' effect (jump-env's bandit configs, session 12).
+    /// fits the actions' effect (measured on jump-env's bandit configs).
     pub reward_scale: f64,
     /// Weight `c` of a penalty `c/2 * mean over the batch of |mu(s)|^2` on the actor's mean
     /// before the tanh, added to the actor loss (default 0: the paper's SAC has none; the

@@ -1,4 +1,4 @@
-//! Slow learning check on Pendulum-v1 (about 3-6 minutes per seed on the shared 2-core machine).
+//! Slow learning check on Pendulum-v1 (about 3-6 minutes per seed on a 2-core machine).
 //!
 //! Run with:
 //! `cargo test --release -p sac --test pendulum_learning -- --ignored --nocapture`

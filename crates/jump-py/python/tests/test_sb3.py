@@ -30,7 +30,7 @@ def test_sac_trains_a_few_thousand_steps():
         "MlpPolicy",
         env,
         learning_starts=1000,
-        train_freq=4,  # 250 updates: keeps the test short on 2 shared cores
+        train_freq=4,  # 250 updates: keeps the test short on 2 cores
         batch_size=64,
         buffer_size=steps,
         policy_kwargs={"net_arch": [64, 64]},

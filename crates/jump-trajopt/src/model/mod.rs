@@ -68,7 +68,7 @@ pub struct PlanarModel {
     /// radius [`Self::foot_radius_m`], the contact force acts at its lowest point and the sphere
     /// rolls without slipping, so its centre moves `r` per radian of calf rotation, as the A1's
     /// ball feet do in MuJoCo (and on the robot). `false`: the sphere centre is pinned and takes
-    /// the force (a point foot; rounds 1-2 of this crate). The difference is a moment of
+    /// the force (a point foot). The difference is a moment of
     /// `r f_x` on the whole body, about 1 N m at push-off: over the 0.3 s rear-leg phase it
     /// changes the take-off pitch rate by about 1 rad/s (see the crate README).
     #[serde(default = "rolling_feet_default")]

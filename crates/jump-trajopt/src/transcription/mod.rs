@@ -15,7 +15,7 @@
 //!   midpoint knot `m`: `q_m = (q_0 + q_1)/2 + dt/8 (qd_0 - qd_1)`,
 //!   `q_1 = q_0 + dt/6 (qd_0 + 4 qd_m + qd_1)`, and the same for `(qd, qdd)`; all rows are linear
 //!   because `qdd` is a variable. Fourth order: the open-loop replay of the (0.6, 0) plan lands
-//!   0.4 mm off (trapezoidal: 11 cm). **Trapezoidal** (`collocation = "trapezoidal"`, round 1):
+//!   0.4 mm off (trapezoidal: 11 cm). **Trapezoidal** (`collocation = "trapezoidal"`):
 //!   `q+ = q + dt/2 (qd + qd+)` and `qd+ = qd + dt/2 (qdd + qdd+)`, second order; its local
 //!   defect in flight reaches 1e-2 rad per interval. Both are time-symmetric, so the flight
 //!   conserves momentum (implicit Euler does not: see the issue).
