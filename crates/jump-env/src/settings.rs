@@ -22,7 +22,7 @@ pub struct LandingSettings {
     /// 3-7 cm over the ground. Kd 4 leaves one. With Kd at most 5 the stiffness must stay low
     /// for the body's bounce to be damped; over the 13-jump library (ideal, one episode each,
     /// high gains) 100 / 4 landed 12 within 5 cm (200 / 10: 10; 200 / 4: 5; 120 / 5: 11;
-    /// 80 / 3: 12), mean reward 91.4 (200 / 10: 93.0). See jump-env's README.
+    /// 80 / 3: 12), mean reward 91.4 (200 / 10: 93.0). See `docs/decisions/tracking-fidelity.md`.
     pub kd_nm_s_per_rad: f64,
     /// How long the landing controller holds the robot before the reward is taken (s).
     pub settle_s: f64,

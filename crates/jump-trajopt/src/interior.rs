@@ -667,8 +667,8 @@ struct Direction {
     dy: Vec<f64>,
 }
 
-/// A constant overridden by the environment variable `name` for A/B runs (the crate README lists
-/// them), when it holds a number.
+/// A constant overridden by the environment variable `name` for A/B runs (`docs/decisions/trajopt-solver.md`
+/// lists them), when it holds a number.
 fn env_override(name: &str, default: f64) -> f64 {
     std::env::var(name)
         .ok()

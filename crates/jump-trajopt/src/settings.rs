@@ -93,7 +93,7 @@ pub enum HessianApproximation {
     /// projection drops, from gradient differences, while staying positive definite.
     PartitionedBfgs,
     /// Only the cost Hessian (a constrained Gauss-Newton method; erratic here: the merit
-    /// oscillates, see the README).
+    /// oscillates, see `docs/decisions/trajopt-solver.md`).
     CostOnly,
 }
 
@@ -143,7 +143,7 @@ pub struct SqpSettings {
     /// (x10 after a shortened step, /4 after a full one).
     pub hessian_regularization: f64,
     /// Smallest adaptive regularization (default = the initial one, i.e. adaptation off: with
-    /// smaller values the SQP took long steps the line search then cut, see the README).
+    /// smaller values the SQP took long steps the line search then cut, see `docs/decisions/trajopt-solver.md`).
     pub min_regularization: f64,
     /// Full (and second-order-corrected) steps are accepted against the largest merit of this
     /// many recent iterates (non-monotone watchdog; 1 = monotone), until the predicted relative
@@ -235,7 +235,7 @@ pub struct TrajoptSettings {
     /// How fast the required swing-foot clearance ramps up after lift-off (and down before
     /// touchdown), m/s. Without it a foot may leave the plan's contact set yet drag along
     /// the ground at zero height; a simulated (or real) foot there still pushes, which
-    /// pitched every platform jump nose-up in MuJoCo (see the crate README).
+    /// pitched every platform jump nose-up in MuJoCo (see `docs/decisions/tracking-fidelity.md`).
     pub swing_foot_rise_m_s: f64,
     /// How far below the ground a swing foot may be (absorbs the O(dt^2) drift of the stance
     /// foot under the velocity-level contact constraint), m.
@@ -254,7 +254,7 @@ pub struct TrajoptSettings {
     /// joint torque is two motors' worth), through the Hermite-Simpson midpoints and across the
     /// phase switches (where the torque is continuous). Without it the optimum may end a push
     /// with the torque swinging across its whole range in the last interval while the foot is
-    /// still down, which a tracked robot cannot follow (see the crate README).
+    /// still down, which a tracked robot cannot follow (see `docs/decisions/trajopt-solver.md`).
     pub torque_rate_limit_nm_per_s: Option<f64>,
     /// The landing platform starts this far behind the rear foot's landing point, m.
     pub platform_margin_m: f64,

@@ -99,7 +99,7 @@ pub struct SceneSettings {
     /// optimizer's rigid ground and the paper's PyBullet assume (static sinkage ~0.1 mm).
     /// MuJoCo's own default (0.02, 1) sinks several mm under push-off loads, and joint-space
     /// tracking of a plan made for rigid ground then fails: the library's feed-forward jumps
-    /// score 90-97 at 0.002-0.005 s and fall over at 0.01-0.02 s (see jump-env's README).
+    /// score 90-97 at 0.002-0.005 s and fall over at 0.01-0.02 s (see `docs/decisions/tracking-fidelity.md`).
     /// MuJoCo needs at least twice the time step (0.002 s at 1 kHz).
     pub ground_solref: [f64; 2],
     /// Rotor inertia reflected to each joint (kg m^2), MuJoCo `armature`. No measured public
@@ -128,7 +128,7 @@ pub struct SceneSettings {
     /// scene's is 10: with MuJoCo's pyramidal cone and impratio 1 a pushing A1 foot slid 5-15
     /// cm/s at |f_x / f_z| = 0.46-0.75 against mu 0.8 (rubber feet on a floor do not), which
     /// made the rear legs lose 2 cm of push-off and flipped the most demanding library jumps;
-    /// with the elliptic cone and 10 the same push slides below 1.5 cm/s (jump-env's README).
+    /// with the elliptic cone and 10 the same push slides below 1.5 cm/s (`docs/decisions/tracking-fidelity.md`).
     pub impratio: f64,
     /// MuJoCo `option/noslip_iterations`: iterations of the post-solver that removes the
     /// tangential slip of soft contacts. 0 (MuJoCo's default) is off.

@@ -32,7 +32,7 @@ pub(crate) struct TrajoptArgs {
     #[arg(long)]
     power_limit: bool,
     /// The NLP method, over the settings file's `[sqp] method`: `sqp` (the default) or
-    /// `interior-point` (several times faster; see jump-trajopt's README, "Speed").
+    /// `interior-point` (several times faster; see `docs/decisions/trajopt-solver.md`).
     #[arg(long, value_parser = ["sqp", "interior-point"])]
     method: Option<String>,
     /// Start every jump from the cold guess instead of its neighbour's solution; the jumps are

@@ -70,7 +70,7 @@ pub struct PlanarModel {
     /// ball feet do in MuJoCo (and on the robot). `false`: the sphere centre is pinned and takes
     /// the force (a point foot). The difference is a moment of
     /// `r f_x` on the whole body, about 1 N m at push-off: over the 0.3 s rear-leg phase it
-    /// changes the take-off pitch rate by about 1 rad/s (see the crate README).
+    /// changes the take-off pitch rate by about 1 rad/s (see `docs/decisions/trajopt-solver.md`).
     #[serde(default = "rolling_feet_default")]
     pub rolling_feet: bool,
 }
