@@ -15,6 +15,9 @@ cargo clippy --locked --workspace --all-targets --features cli/mujoco -- -D warn
 echo "== tests: default members (no simulator)"
 cargo test --locked
 echo "== tests: simulator-backed crates"
+# Their README doctests are linked in a temporary folder, out of reach of the rpaths in
+# .cargo/config.toml, so they find libmujoco through the loader's path.
+export LD_LIBRARY_PATH="$root/.deps/mujoco${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 cargo test --locked -p sim-mujoco -p jump-env -p model-gap -p cli --features cli/mujoco
 echo "== Python package (a1jump): maturin build into .venv, pytest"
 scripts/python-tests.sh

@@ -1,16 +1,4 @@
-//! The jump MDP on MuJoCo (paper Sections III-B and IV): episodes that track a jump reference
-//! with the tracking controller of `jump-control`, learned foot offsets at 50 Hz in the contact
-//! phases, per-episode noise (blocks under the feet, trunk mass and inertia), the motor-limit
-//! mode of the controller and optionally of the plant, and the sparse terminal reward.
-//!
-//! Layer: composes a1-model, motor-limits, jump-control, sim-mujoco and sac (it implements
-//! [`sac::Env`]).
-//!
-//! Status: episodes, noise, observation, reward, per-episode reports, per-tick traces
-//! ([`EpisodeTrace`], format in `docs/trace-format.md`), the vector env, loading the optimizer's
-//! jump library and the evaluation loop are built and tested. Known problem: the feed-forward
-//! baseline lands the flat jumps of the committed library but not the platform jumps (see the
-//! README's baseline table).
+#![doc = include_str!("../README.md")]
 
 mod env;
 mod error;
