@@ -11,8 +11,9 @@ use sim_mujoco::InitialState;
 
 use crate::effects::Effects;
 use crate::error::{Error, Result};
-use crate::log::{MeasuredLog, Sample, joint_label};
+use crate::log::{BaseMount, MeasuredLog, Sample, joint_label};
 use crate::plant::Plant;
+use crate::selection;
 
 /// Number of compared channels: q (12), qd (12), base position (3), orientation (3), linear
 /// velocity (3), angular velocity (3).
@@ -113,9 +114,15 @@ pub struct CompareSettings {
     pub holdout_every: usize,
     /// How the held-out windows are chosen.
     pub split: WindowSplit,
-    /// At most this many windows (evenly spread over the log) are used: bounds the time of a
-    /// long log (120 = 12 s of data with 0.1 s windows).
+    /// At most this many windows are used: bounds the time of a long log (120 = 12 s of data
+    /// with 0.1 s windows). Which ones is decided by their contents, not their position
+    /// ([`crate::selection`]): the rare high-excitation windows first, the rest spread over the
+    /// excitation distribution, so the choice neither aliases with a periodic motion nor depends
+    /// on the order of joined logs.
     pub max_windows: usize,
+    /// Share of `max_windows` reserved for the most excited windows of each excitation measure
+    /// (push-offs, impacts, joint-limit approaches; see [`crate::selection`]), in `[0, 1]`.
+    pub rare_window_share: f64,
     /// Largest simulator time step (s): a log row longer than this is simulated in equal
     /// substeps with its command held.
     pub max_sim_timestep_s: f64,
@@ -141,6 +148,7 @@ impl Default for CompareSettings {
             holdout_every: 2,
             split: WindowSplit::StratifiedByResidual,
             max_windows: 120,
+            rare_window_share: 0.25,
             max_sim_timestep_s: 0.001,
             threads: 2,
             noise_floor_lead_s: 0.0,
@@ -463,13 +471,14 @@ impl Prepared {
             && settings.noise_floor_lead_s >= 0.0
             && ok(settings.max_sim_timestep_s)
             && settings.holdout_every >= 2
-            && settings.max_windows >= 2)
+            && settings.max_windows >= 2
+            && (0.0..=1.0).contains(&settings.rare_window_share))
         {
             return Err(Error::InvalidSetting {
                 field: "compare",
                 reason: "window_s, sample_interval_s, max_sim_timestep_s > 0, \
                          smoothing_half_width_s >= 0, noise_floor_lead_s >= 0, holdout_every >= 2, \
-                         max_windows >= 2 required"
+                         max_windows >= 2, rare_window_share in [0, 1] required"
                     .into(),
             });
         }
@@ -506,17 +515,37 @@ impl Prepared {
         let available = starts.len();
         let noise_sigma = estimate_noise(s);
         if available > settings.max_windows {
-            let n = settings.max_windows;
-            starts = (0..n)
-                .map(|i| starts[((2 * i + 1) * available) / (2 * n)])
+            let robot = a1_model::Robot::a1();
+            let excitations: Vec<_> = starts
+                .iter()
+                .map(|&(_, k0)| selection::excitation(s, k0, steps, &robot))
                 .collect();
+            let digests: Vec<u64> = starts
+                .iter()
+                .map(|&(_, k0)| selection::content_digest(s, k0, steps))
+                .collect();
+            starts = selection::select(
+                &excitations,
+                &digests,
+                settings.max_windows,
+                settings.rare_window_share,
+            )
+            .into_iter()
+            .map(|i| starts[i])
+            .collect();
         }
         let held_out = split_windows(s, &starts, steps, settings);
+        // On a stand the trunk does not move: its logged velocities are sensor noise.
+        let fixed_base = log.base_mount()? == BaseMount::Fixed;
         let windows: Vec<Window> = starts
             .iter()
             .enumerate()
             .map(|(n, &(seg_start, k0))| {
-                let (init, raw_start) = smoothed_state(s, k0, m, &noise_sigma);
+                let (mut init, raw_start) = smoothed_state(s, k0, m, &noise_sigma);
+                if fixed_base {
+                    init.base_lin_vel_world = Vector3::zeros();
+                    init.base_ang_vel_body = Vector3::zeros();
+                }
                 Window {
                     start: k0,
                     steps,

@@ -166,6 +166,18 @@ pub enum Error {
         /// The CSV reader's message.
         message: String,
     },
+    /// A metadata line the workflow reads (`# base=...`) holds a value it does not know.
+    #[error("line {line}: metadata {key}={value:?}: {reason}")]
+    BadMetadata {
+        /// Line of the file (1-based; 0 when the log did not come from a file).
+        line: usize,
+        /// The key.
+        key: String,
+        /// The value found.
+        value: String,
+        /// What is expected.
+        reason: String,
+    },
     /// A `name=value` effect specification is malformed or names an unknown effect.
     #[error("effect specification {spec:?}: {reason}")]
     EffectSpec {

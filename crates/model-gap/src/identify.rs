@@ -12,7 +12,7 @@ use crate::compare::{CompareSettings, Prepared, WindowResidual, WindowSplit, tot
 use crate::effects::{EffectKind, Effects};
 use crate::error::{Error, Result};
 use crate::fit::{Fit, FitSettings, fit, golden_refine, noise_std_errors};
-use crate::log::MeasuredLog;
+use crate::log::{BaseMount, MeasuredLog};
 use crate::plant::Plant;
 use crate::replay::{ReplayError, full_replay};
 use crate::significance::{LocalizedTest, localized_test};
@@ -303,6 +303,9 @@ pub struct LogSummary {
     pub windows_available: usize,
     /// Whether the log has foot contacts (else the phases come from the simulation).
     pub has_contacts: bool,
+    /// How the trunk was held (the log's `# base=` line): a fixed base is simulated fixed.
+    #[serde(default)]
+    pub base: BaseMount,
 }
 
 impl GapAnalysis {
@@ -334,7 +337,11 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
         });
     }
     let mut prep = Prepared::new(log, &settings.compare)?;
-    let scene = settings.scene.clone();
+    // A log of a robot hung on a stand (`# base=fixed`) is compared and replayed with the trunk
+    // held at its logged pose.
+    let base_mount = log.base_mount()?;
+    let mut scene = settings.scene.clone();
+    scene.fixed_base = base_mount == BaseMount::Fixed;
     let base = &settings.base;
     let nominal = prep.plant(&scene, base)?;
     if settings.weight_by_noise {
@@ -683,6 +690,7 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
             sim_substeps: prep.substeps,
             windows_available: prep.windows_available,
             has_contacts: log.has_contacts(),
+            base: base_mount,
         },
         nominal_held_out_cost: s0,
         noise_floor_cost: nominal_noise_floor,

@@ -13,6 +13,7 @@ pub mod plot;
 pub mod record;
 pub mod replay;
 pub mod report;
+pub mod selection;
 pub mod significance;
 
 pub use effects::{EffectKind, Effects};

@@ -188,7 +188,15 @@ pub struct RecordSettings {
     pub scene: SceneSettings,
     /// The `jump` protocol.
     pub jump: JumpRecordSettings,
+    /// A robot hung on a stand (`stand`, `sweep` and `mixed` only): the trunk is held fixed
+    /// ([`SceneSettings::fixed_base`]) at [`FIXED_BASE_HEIGHT_M`], feet in the air, and the log
+    /// says `# base=fixed`.
+    pub fixed_base: bool,
 }
+
+/// Trunk height of a fixed-base recording (m): the A1's legs reach about 0.4 m below the
+/// trunk, so the feet stay clear of the ground.
+pub const FIXED_BASE_HEIGHT_M: f64 = 0.6;
 
 impl Default for RecordSettings {
     fn default() -> Self {
@@ -203,6 +211,7 @@ impl Default for RecordSettings {
             seed: 0,
             scene: SceneSettings::default(),
             jump: JumpRecordSettings::default(),
+            fixed_base: false,
         }
     }
 }
@@ -387,6 +396,12 @@ fn add_meta(log: &mut MeasuredLog, settings: &RecordSettings, effects: &Effects)
             .to_owned(),
     );
     log.meta.insert("plant_effects".into(), effects.to_spec());
+    if settings.fixed_base {
+        log.meta.insert(
+            crate::log::BASE_META_KEY.into(),
+            crate::log::BaseMount::Fixed.name().into(),
+        );
+    }
     log.meta.insert("seed".into(), settings.seed.to_string());
     log.meta.insert(
         "sensor_noise".into(),
@@ -433,7 +448,9 @@ pub fn record(settings: &RecordSettings, effects: &Effects) -> Result<MeasuredLo
         });
     }
     check_common(settings)?;
-    let plant = Plant::new(&settings.scene, effects)?;
+    let mut scene = settings.scene.clone();
+    scene.fixed_base |= settings.fixed_base;
+    let plant = Plant::new(&scene, effects)?;
     record_on(settings, &plant)
 }
 
@@ -443,14 +460,25 @@ pub fn record(settings: &RecordSettings, effects: &Effects) -> Result<MeasuredLo
 /// As [`record`].
 pub fn record_on(settings: &RecordSettings, plant: &Plant) -> Result<MeasuredLog> {
     check_common(settings)?;
+    if settings.fixed_base != plant.scene().settings().fixed_base {
+        return Err(Error::InvalidSetting {
+            field: "fixed_base",
+            reason: "a fixed-base recording needs a plant whose scene has fixed_base (and a \
+                     floating one a floating plant)"
+                .into(),
+        });
+    }
     let robot = plant.scene().robot().clone();
     let mut sim = plant.sim()?;
-    // Start slightly above the nominal height and let the robot settle for 0.3 s (not logged).
+    // Start slightly above the nominal height (or hung at FIXED_BASE_HEIGHT_M) and let the
+    // robot settle for 0.3 s (not logged).
     let home = robot.home_pose();
-    sim.reset(
-        &InitialState::at_rest(robot.nominal_standing_height_m() + 0.005, home),
-        &[],
-    )?;
+    let height = if settings.fixed_base {
+        FIXED_BASE_HEIGHT_M
+    } else {
+        robot.nominal_standing_height_m() + 0.005
+    };
+    sim.reset(&InitialState::at_rest(height, home), &[])?;
     let rate = settings.log_rate_hz;
     let settle = (0.3 * rate).round() as usize;
     let ticks = (settings.duration_s * rate).round() as usize;
@@ -525,6 +553,12 @@ pub fn record_jump_on(
     plant: &Plant,
 ) -> Result<MeasuredLog> {
     check_common(settings)?;
+    if settings.fixed_base || plant.scene().settings().fixed_base {
+        return Err(Error::InvalidSetting {
+            field: "fixed_base",
+            reason: "a jump needs a floating base; record stand, sweep or mixed on a stand".into(),
+        });
+    }
     reference.validate().map_err(|e| Error::InvalidSetting {
         field: "reference",
         reason: e.to_string(),

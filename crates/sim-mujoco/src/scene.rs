@@ -133,7 +133,21 @@ pub struct SceneSettings {
     /// MuJoCo `option/noslip_iterations`: iterations of the post-solver that removes the
     /// tangential slip of soft contacts. 0 (MuJoCo's default) is off.
     pub noslip_iterations: u32,
+    /// A robot hung on a stand: the trunk stays where [`crate::Sim::reset`] puts it. The free
+    /// base joint is kept (so states, layouts and the base channels are the same as for a
+    /// floating robot) but its six degrees of freedom get an armature of 1e7 (kg, kg m^2) and
+    /// a damping of 1e9 (N s/m, N m s/rad, integrated implicitly): the A1's weight (118 N) then moves the trunk by about
+    /// 1e-7 m/s, the legs' reactions (tens of N m) turn it by about 1e-8 rad/s, and a start
+    /// velocity decays within 0.01 s, so the joints move as on a rigidly fixed base to within
+    /// about 1e-6 of their inertia coupling.
+    pub fixed_base: bool,
 }
+
+/// Armature of the base's degrees of freedom with [`SceneSettings::fixed_base`] (kg, kg m^2).
+pub(crate) const FIXED_BASE_ARMATURE: f64 = 1.0e7;
+/// Damping of the base's degrees of freedom with [`SceneSettings::fixed_base`] (N s/m,
+/// N m s/rad).
+pub(crate) const FIXED_BASE_DAMPING: f64 = 1.0e9;
 
 /// MuJoCo's friction-cone model (`option/cone`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -163,6 +177,7 @@ impl Default for SceneSettings {
             friction_cone: FrictionCone::Elliptic,
             impratio: 10.0,
             noslip_iterations: 0,
+            fixed_base: false,
         }
     }
 }
@@ -424,10 +439,14 @@ fn edit_spec(spec: &mut MjSpec, robot: &Robot, s: &SceneSettings) -> Result<()> 
         let trunk = spec
             .body_mut(robot.trunk_link())
             .ok_or_else(|| missing("body", robot.trunk_link()))?;
-        trunk
-            .add_free_joint()
-            .set_name("base_free")
-            .map_err(edit_err)?;
+        {
+            let free = trunk.add_free_joint();
+            free.set_name("base_free").map_err(edit_err)?;
+            if s.fixed_base {
+                free.set_armature(FIXED_BASE_ARMATURE);
+                free.damping_mut()[0] = FIXED_BASE_DAMPING;
+            }
+        }
         let mass = trunk.mass() * s.trunk_mass_scale;
         trunk.set_mass(mass);
         for v in trunk.inertia_mut() {

@@ -15,6 +15,8 @@ use std::collections::BTreeMap;
 use a1_model::{NUM_JOINTS, NUM_LEGS};
 use serde::{Deserialize, Serialize};
 
+use crate::error::{Error, Result};
+
 pub use read::{LoadedLog, ReadOptions, SkippedRow, parse_log, read_log};
 pub use schema::{
     EXTRA_PREFIX, SCHEMA_MAGIC, SCHEMA_VERSION, SUPPORTED_SCHEMA_VERSIONS, header, joint_label,
@@ -67,6 +69,40 @@ impl Sample {
     }
 }
 
+/// The metadata key saying how the trunk was held: `# base=floating` (the default when absent)
+/// or `# base=fixed` (hung on a stand).
+pub const BASE_META_KEY: &str = "base";
+
+/// How the robot's trunk was held while the log was recorded (the `# base=...` metadata line).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BaseMount {
+    /// Free: standing, walking, jumping (the default).
+    #[default]
+    Floating,
+    /// Fixed in the air (a robot hung on a stand): the comparison and the replay hold the trunk
+    /// at its logged pose (`sim_mujoco::SceneSettings::fixed_base`).
+    Fixed,
+}
+
+impl BaseMount {
+    /// The metadata value, `floating` or `fixed`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Floating => "floating",
+            Self::Fixed => "fixed",
+        }
+    }
+
+    pub(crate) fn parse(v: &str) -> std::result::Result<Self, String> {
+        match v {
+            "floating" => Ok(Self::Floating),
+            "fixed" => Ok(Self::Fixed),
+            _ => Err("expected base=floating or base=fixed".into()),
+        }
+    }
+}
+
 /// A measured log: metadata (the `# key=value` lines) and the samples.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct MeasuredLog {
@@ -115,7 +151,15 @@ impl MeasuredLog {
     pub fn concat(logs: Vec<MeasuredLog>) -> MeasuredLog {
         let mut out = MeasuredLog::default();
         let mut offset = 0.0;
-        for (i, l) in logs.into_iter().enumerate() {
+        // If any part says how its base was held, every part does (absent = floating), so
+        // `base_mount` sees a floating part joined to a fixed one.
+        let any_mount = logs.iter().any(|l| l.meta.contains_key(BASE_META_KEY));
+        for (i, mut l) in logs.into_iter().enumerate() {
+            if any_mount {
+                l.meta
+                    .entry(BASE_META_KEY.to_owned())
+                    .or_insert_with(|| BaseMount::Floating.name().to_owned());
+            }
             let first = l.samples.first().map_or(0.0, |s| s.time_s);
             let shift = if i == 0 { 0.0 } else { offset + 1.0 - first };
             for (k, v) in l.meta {
@@ -128,6 +172,88 @@ impl MeasuredLog {
             }
         }
         out
+    }
+
+    /// [`MeasuredLog::concat`] in a canonical order: the logs sorted by a digest of their rows
+    /// (every value, FNV-1a over the bits), so the joined log, and every verdict drawn from it,
+    /// is the same whatever order the logs are given in (`jumpctl gap --measured a b c` and
+    /// `--measured c a b`). Identical logs keep their relative order (it cannot matter).
+    pub fn concat_canonical(logs: Vec<MeasuredLog>) -> MeasuredLog {
+        let mut keyed: Vec<(u64, MeasuredLog)> =
+            logs.into_iter().map(|l| (l.digest(), l)).collect();
+        keyed.sort_by_key(|(d, _)| *d);
+        Self::concat(keyed.into_iter().map(|(_, l)| l).collect())
+    }
+
+    /// A digest of every sample value (FNV-1a over the bits; metadata not included).
+    pub fn digest(&self) -> u64 {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut eat = |x: f64| {
+            for b in x.to_bits().to_le_bytes() {
+                h ^= u64::from(b);
+                h = h.wrapping_mul(0x0000_0100_0000_01b3);
+            }
+        };
+        for s in &self.samples {
+            eat(s.time_s);
+            s.q_rad
+                .iter()
+                .chain(&s.qd_rad_s)
+                .chain(&s.tau_cmd_nm)
+                .chain(&s.base_pos_m)
+                .chain(&s.base_quat_wxyz)
+                .chain(&s.base_lin_vel_m_s)
+                .chain(&s.base_ang_vel_rad_s)
+                .for_each(|&x| eat(x));
+            if let Some(c) = s.foot_contact {
+                c.iter().for_each(|&b| eat(f64::from(u8::from(b))));
+            }
+            eat(s.battery_v.unwrap_or(f64::NAN));
+            eat(s.battery_a.unwrap_or(f64::NAN));
+        }
+        h
+    }
+
+    /// How the trunk was held: the `base` metadata line and, for logs joined by
+    /// [`MeasuredLog::concat`], the parts' `log<i>.base` lines (none = floating).
+    ///
+    /// # Errors
+    /// [`Error::BadMetadata`] for an unknown value, or joined logs that disagree (a fixed-base
+    /// and a floating-base recording cannot be compared in one model).
+    pub fn base_mount(&self) -> Result<BaseMount> {
+        let bad = |key: &str, value: &str, reason: String| Error::BadMetadata {
+            line: 0,
+            key: key.to_owned(),
+            value: value.to_owned(),
+            reason,
+        };
+        let suffix = format!(".{BASE_META_KEY}");
+        let keys: Vec<&String> = self
+            .meta
+            .keys()
+            .filter(|k| k.as_str() == BASE_META_KEY || k.ends_with(&suffix))
+            .collect();
+        let mut mount: Option<BaseMount> = None;
+        for k in keys {
+            let v = &self.meta[k];
+            let m = BaseMount::parse(v).map_err(|r| bad(k, v, r))?;
+            if let Some(prev) = mount
+                && prev != m
+            {
+                return Err(bad(
+                    k,
+                    m.name(),
+                    format!(
+                        "the joined logs disagree ({} and {}): analyse fixed-base and \
+                         floating-base recordings separately",
+                        prev.name(),
+                        m.name()
+                    ),
+                ));
+            }
+            mount = Some(m);
+        }
+        Ok(mount.unwrap_or_default())
     }
 
     /// Whether every sample has foot contacts.

@@ -10,7 +10,7 @@ use super::schema::{
     BASE_COLUMNS, BATTERY_A, BATTERY_V, EXTRA_PREFIX, JOINT_QUANTITIES, SCHEMA_MAGIC,
     SUPPORTED_SCHEMA_VERSIONS, WRONG_UNITS, contact_column, joint_column, joint_label,
 };
-use super::{MeasuredLog, Sample};
+use super::{BASE_META_KEY, BaseMount, MeasuredLog, Sample};
 use crate::error::{Error, Result};
 
 /// How strictly to read a log.
@@ -93,7 +93,16 @@ pub fn parse_log(text: &str, options: &ReadOptions) -> Result<LoadedLog> {
     for (line, l) in lines.by_ref() {
         if let Some(rest) = l.strip_prefix('#') {
             if let Some((k, v)) = rest.split_once('=') {
-                log.meta.insert(k.trim().to_owned(), v.trim().to_owned());
+                let (k, v) = (k.trim(), v.trim());
+                if k == BASE_META_KEY {
+                    BaseMount::parse(v).map_err(|reason| Error::BadMetadata {
+                        line,
+                        key: k.to_owned(),
+                        value: v.to_owned(),
+                        reason,
+                    })?;
+                }
+                log.meta.insert(k.to_owned(), v.to_owned());
             }
             continue;
         }
