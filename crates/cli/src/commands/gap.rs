@@ -28,6 +28,15 @@ pub(crate) struct GapArgs {
     /// Shooting window length (s).
     #[arg(long, default_value_t = 0.1)]
     window_s: f64,
+    /// Window budget: at most this many shooting windows are compared (bounds the time of a
+    /// long log). When the logs hold more, the most excited windows (push-offs, impacts,
+    /// joint-limit approaches) are kept first and the rest are spread over the excitation
+    /// distribution, chosen by content, never by position or by the order of --measured.
+    #[arg(long, default_value_t = 120)]
+    max_windows: usize,
+    /// Share of --max-windows reserved for the most excited windows, in [0, 1].
+    #[arg(long, default_value_t = 0.25)]
+    rare_window_share: f64,
     /// Worker threads.
     #[arg(long, default_value_t = 2)]
     threads: usize,
@@ -68,10 +77,14 @@ pub(crate) fn run(args: &GapArgs) -> anyhow::Result<()> {
         skipped.extend(l.skipped);
         logs.push(l.log);
     }
-    let log = MeasuredLog::concat(logs);
+    // Joined in a canonical (content) order: the verdict does not depend on the order of
+    // --measured.
+    let log = MeasuredLog::concat_canonical(logs);
     let mut settings = GapSettings::default();
     settings.compare.window_s = args.window_s;
     settings.compare.threads = args.threads;
+    settings.compare.max_windows = args.max_windows;
+    settings.compare.rare_window_share = args.rare_window_share;
     settings.max_effects = args.max_effects;
     settings.seed = args.seed;
     if let Some(p) = &args.model_overlay {
