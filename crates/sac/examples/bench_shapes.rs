@@ -8,7 +8,7 @@
 //! dimension, a transposed copy of `W`, `W dZ^T`, a sequential read of `W` first); `--adam` the
 //! Adam + Polyak step per parameter; `--transpose` the cost of keeping a transposed copy of a
 //! 512x512 weight matrix. "Cold" runs write a `--flush-mb` buffer before every timed call
-//! (96 MB: operands come from DRAM; 4 MB: from L3). Numbers are in the crate README.
+//! (96 MB: operands come from DRAM; 4 MB: from L3). Numbers: docs/decisions/sac-update-speed.md.
 #![allow(clippy::print_stdout, missing_docs)]
 
 use std::time::Instant;
