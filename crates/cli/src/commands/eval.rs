@@ -36,8 +36,8 @@ pub(crate) struct EvalArgs {
     /// come from `--plant-limits`.
     #[arg(long, conflicts_with = "env_settings")]
     run: Option<PathBuf>,
-    /// Noise preset: ideal, blocks-5cm, blocks-10cm, front-block-6cm [default: ideal, or the
-    /// run's].
+    /// Noise preset: ideal, blocks-5cm, blocks-10cm, blocks-5cm-per-foot, blocks-10cm-per-foot,
+    /// front-block-6cm [default: ideal, or the run's].
     #[arg(long)]
     noise: Option<String>,
     /// Joint gains [default: high, or the run's].

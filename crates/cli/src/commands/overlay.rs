@@ -7,8 +7,8 @@ use anyhow::Context;
 
 /// `settings` with the overlay's effects on top. An identified battery voltage or power
 /// becomes both the plant's limit and what the controller believes. Effects the env cannot
-/// represent (actuation delay, motor strength, ...) are an error naming them, unless
-/// `partial`, when they are left out with a warning.
+/// represent ([`model_gap::Overlay::env_settings`] says which) are an error naming them,
+/// unless `partial`, when they are left out with a warning.
 pub(crate) fn apply(
     settings: &jump_env::EnvSettings,
     path: &Path,

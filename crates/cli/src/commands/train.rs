@@ -44,7 +44,8 @@ pub(crate) struct TrainConfig {
 pub(crate) struct JumpConfig {
     /// Folder of trajectory files (`jumpctl trajopt --all` writes `assets/trajectories`).
     pub(crate) trajectories: PathBuf,
-    /// Noise preset name (`ideal`, `blocks-5cm`, `blocks-10cm`); overrides `env.noise`.
+    /// Noise preset name (jump-env's `NoisePreset`, e.g. `ideal`, `blocks-10cm`); overrides
+    /// `env.noise`.
     pub(crate) noise: Option<String>,
     /// `high` or `low` joint gains; overrides `env.controller.joint`.
     pub(crate) gains: Option<String>,
