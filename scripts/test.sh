@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Every test of the workspace: formatting, lints, unit/integration/doc tests of the default members
-# (no simulator), then the MuJoCo-backed crates, the Python package, the IPOPT reference's model
+# Every test of the workspace: the docs check, formatting, lints, unit/integration/doc tests of
+# the default members (no simulator), then the MuJoCo-backed crates, the Python package, the IPOPT reference's model
 # check (installs casadi==3.8.0 into .deps/ipopt-reference), then the docs.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -8,6 +8,8 @@ cd "$root"
 scripts/setup.sh
 unset RUSTFLAGS # it would replace the rpath flags of .cargo/config.toml
 
+echo "== docs: no work-period markers; checked statements in step (scripts/check-docs.sh)"
+scripts/check-docs.sh
 echo "== cargo fmt --check"
 cargo fmt --all -- --check
 echo "== cargo clippy"
