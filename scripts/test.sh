@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every test of the workspace: the docs check, formatting, lints, unit/integration/doc tests of
-# the default members (no simulator), then the MuJoCo-backed crates, the Python package, the IPOPT reference's model
-# check (installs casadi==3.8.0 into .deps/ipopt-reference), then the docs.
+# the default members (no simulator), then the MuJoCo-backed crates, the Python package, the
+# IPOPT reference's model check (installs casadi==3.8.0 into .deps/ipopt-reference), then the
+# docs.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
