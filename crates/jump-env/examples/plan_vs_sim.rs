@@ -1,6 +1,7 @@
 //! Plan against MuJoCo, every 20 ms of one feed-forward episode: the trunk (x, z, pitch), the
 //! rear-right thigh/calf angle error and torques (plan, commanded, applied), the contacts, the
-//! voltage and power demand. The tool behind the baseline diagnosis in `docs/decisions/tracking-fidelity.md`.
+//! voltage and power demand. The tool behind the baseline diagnosis in
+//! `docs/decisions/tracking-fidelity.md`.
 //!
 //! `cargo run --release -p jump-env --example plan_vs_sim -- assets/trajectories/jump_x0.60_z0.20.json [saturate|voltage|friction=|armature=|impratio=|noslip=|nojointloss|elliptic|pyramidal|landing_kp=|landing_kd=|solref=]`
 #![allow(clippy::print_stdout, clippy::unwrap_used, clippy::expect_used)]

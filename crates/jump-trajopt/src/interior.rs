@@ -74,9 +74,9 @@ const DELTA_C: f64 = 1e-9;
 const OBJ_SCALE: f64 = 1e3;
 /// Refinement steps per KKT solve (at most).
 const REFINE_STEPS: usize = 3;
-/// A KKT solve is accurate enough when `|r|_inf / (min(|x|_inf, 1e6 |b|_inf) + |b|_inf)` is
-/// below this (IPOPT's `residual_ratio_max`). The stricter `|r| <= 1e-12 (1 + |b|)` took one more refinement step per iteration for the same iterates on the flat
-/// jumps.
+/// A KKT solve is accurate enough when `|r|_inf / (min(|x|_inf, 1e6 |b|_inf) + |b|_inf)` is below
+/// this (IPOPT's `residual_ratio_max`). The stricter `|r| <= 1e-12 (1 + |b|)` took one more
+/// refinement step per iteration for the same iterates on the flat jumps.
 const REFINE_RATIO: f64 = 1e-10;
 /// KKT systems at least this large are ordered by a one-level nested dissection and factored on
 /// two threads (`JUMP_TRAJOPT_DISSECT=0` turns it off for A/B runs).
@@ -667,8 +667,8 @@ struct Direction {
     dy: Vec<f64>,
 }
 
-/// A constant overridden by the environment variable `name` for A/B runs (`docs/decisions/trajopt-solver.md`
-/// lists them), when it holds a number.
+/// A constant overridden by the environment variable `name` for A/B runs
+/// (`docs/decisions/trajopt-solver.md` lists them), when it holds a number.
 fn env_override(name: &str, default: f64) -> f64 {
     std::env::var(name)
         .ok()

@@ -85,11 +85,11 @@ pub const INTERIOR_POINT_LIFTOFF_UNLOAD_N_PER_S: f64 = 10_000.0;
 /// When `base` plans with the NLP interior point ([`NlpMethod::effective`], so the environment
 /// variable `JUMP_TRAJOPT_METHOD` counts), every jump also gets a small cost on the joint
 /// accelerations ([`INTERIOR_POINT_JOINT_ACCEL_SQ`], where `base`'s weight is 0, i.e. off), and
-/// (0.8, 0.2) unloads at [`INTERIOR_POINT_LIFTOFF_UNLOAD_N_PER_S`] (where `base` leaves it
-/// unset). Why (docs/decisions/trajopt-solver.md, "NLP interior point"): without the acceleration cost
-/// the interior point's flat and 0.1 m plans "ring" at the midpoints and replay open loop
-/// 0.25-0.37 rad off in pitch (with it: 0.009-0.023 rad, +0.3-0.9 % cost); with 20 kN/s its
-/// (0.8, 0.2) plan lands 16.4 degrees nose-up in MuJoCo (with 10 kN/s: 0.6 degrees).
+/// (0.8, 0.2) unloads at [`INTERIOR_POINT_LIFTOFF_UNLOAD_N_PER_S`] (where `base` leaves it unset).
+/// Why (docs/decisions/trajopt-solver.md, "NLP interior point"): without the acceleration cost the
+/// interior point's flat and 0.1 m plans "ring" at the midpoints and replay open loop 0.25-0.37 rad
+/// off in pitch (with it: 0.009-0.023 rad, +0.3-0.9 % cost); with 20 kN/s its (0.8, 0.2) plan lands
+/// 16.4 degrees nose-up in MuJoCo (with 10 kN/s: 0.6 degrees).
 pub fn library_settings(base: &TrajoptSettings, goal: JumpGoal) -> TrajoptSettings {
     let mut s = base.clone();
     let is = |x: f64, z: f64| (goal.x_m - x).abs() < 1e-9 && (goal.z_m - z).abs() < 1e-9;

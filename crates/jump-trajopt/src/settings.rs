@@ -143,7 +143,8 @@ pub struct SqpSettings {
     /// (x10 after a shortened step, /4 after a full one).
     pub hessian_regularization: f64,
     /// Smallest adaptive regularization (default = the initial one, i.e. adaptation off: with
-    /// smaller values the SQP took long steps the line search then cut, see `docs/decisions/trajopt-solver.md`).
+    /// smaller values the SQP took long steps the line search then cut, see
+    /// `docs/decisions/trajopt-solver.md`).
     pub min_regularization: f64,
     /// Full (and second-order-corrected) steps are accepted against the largest merit of this
     /// many recent iterates (non-monotone watchdog; 1 = monotone), until the predicted relative

@@ -70,11 +70,11 @@ fn voltage_20_percent_below_what_the_controller_believes() {
     common::assert_nothing_or_right_name(&a, EffectKind::VoltageLimit, 17.2);
 }
 
-/// The same for the battery power: 1032 W where the controller assumes 1290 W, on one 0.8 m
-/// jump. The limit binds only during the push-off. On a trajectory that planned 1353 W at
-/// its peak it was named, 1020-1059 W. With the library planned within 1290 W the gap is 1.98x the noise floor, no window is significant on its own, and
-/// nothing is named: the test accepts nothing or the right name (never a wrong one, never
-/// "unexplained"); the must-hold for the power limit is
+/// The same for the battery power: 1032 W where the controller assumes 1290 W, on one 0.8 m jump.
+/// The limit binds only during the push-off. On a trajectory that planned 1353 W at its peak it was
+/// named, 1020-1059 W. With the library planned within 1290 W the gap is 1.98x the noise floor, no
+/// window is significant on its own, and nothing is named: the test accepts nothing or the right
+/// name (never a wrong one, never "unexplained"); the must-hold for the power limit is
 /// `supply_limited_to_1000_watts_on_four_jumps`.
 #[test]
 #[ignore = "slow: run with --ignored (see the file's doc)"]
@@ -111,11 +111,11 @@ fn power_20_percent_below_what_the_controller_believes() {
     common::assert_nothing_or_right_name(&a, EffectKind::PowerLimit, 1032.0);
 }
 
-/// Jumps with sensor noise only (1 kHz): nothing is named. With a landing hold
-/// of PD 200 / 10 (which oscillated at 500 Hz) seeds 3 and 4 named foot friction
-/// (0.845, 0.781) and seeds 6, 9 and 10 reported an unexplained residual. With the stable hold
-/// (100 / 4, jump-env's default) seeds 3-12 of the 0.5 m jump all say nothing (best candidate's held-out
-/// gain 0-81 against a nuisance of 0-1256).
+/// Jumps with sensor noise only (1 kHz): nothing is named. With a landing hold of PD 200 / 10
+/// (which oscillated at 500 Hz) seeds 3 and 4 named foot friction (0.845, 0.781) and seeds 6, 9 and
+/// 10 reported an unexplained residual. With the stable hold (100 / 4, jump-env's default) seeds
+/// 3-12 of the 0.5 m jump all say nothing (best candidate's held-out gain 0-81 against a nuisance
+/// of 0-1256).
 #[test]
 #[ignore = "slow: run with --ignored (see the file's doc)"]
 fn noise_only_jumps_report_no_significant_effect() {

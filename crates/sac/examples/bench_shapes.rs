@@ -1,14 +1,14 @@
 //! Exploration of the update's matrix products (issue 5): faer f32 product rates for
 //! alternative formulations, warm and after a cache flush, single thread.
 //!
-//! `cargo run --release -p sac --example bench_shapes [-- MODE] [--flush-mb 96]`, modes:
-//! (none) merged batches (2 x 64 rows vs 128), merged networks (two 512-wide products vs one
-//! 1024-wide), the feature-major formulation `W^T X^T`, weight gradients from a transposed copy of
-//! `X`, input gradients; `--igrad` the input gradient `dZ W^T` (K-chunked, padded leading
-//! dimension, a transposed copy of `W`, `W dZ^T`, a sequential read of `W` first); `--adam` the
-//! Adam + Polyak step per parameter; `--transpose` the cost of keeping a transposed copy of a
-//! 512x512 weight matrix. "Cold" runs write a `--flush-mb` buffer before every timed call
-//! (96 MB: operands come from DRAM; 4 MB: from L3). Numbers: docs/decisions/sac-update-speed.md.
+//! `cargo run --release -p sac --example bench_shapes [-- MODE] [--flush-mb 96]`, modes: (none)
+//! merged batches (2 x 64 rows vs 128), merged networks (two 512-wide products vs one 1024-wide),
+//! the feature-major formulation `W^T X^T`, weight gradients from a transposed copy of `X`, input
+//! gradients; `--igrad` the input gradient `dZ W^T` (K-chunked, padded leading dimension, a
+//! transposed copy of `W`, `W dZ^T`, a sequential read of `W` first); `--adam` the Adam + Polyak
+//! step per parameter; `--transpose` the cost of keeping a transposed copy of a 512x512 weight
+//! matrix. "Cold" runs write a `--flush-mb` buffer before every timed call (96 MB: operands come
+//! from DRAM; 4 MB: from L3). Numbers: docs/decisions/sac-update-speed.md.
 #![allow(clippy::print_stdout, missing_docs)]
 
 use std::time::Instant;

@@ -96,10 +96,10 @@ pub struct SceneSettings {
     /// MuJoCo `solref` (time constant s, damping ratio) of every contact (set on the ground,
     /// blocks, platform and the robot's geoms alike, since MuJoCo mixes the two geoms' values):
     /// larger time constants make softer contacts. Default (0.003, 1): a stiff contact, as the
-    /// optimizer's rigid ground and the paper's PyBullet assume (static sinkage ~0.1 mm).
-    /// MuJoCo's own default (0.02, 1) sinks several mm under push-off loads, and joint-space
-    /// tracking of a plan made for rigid ground then fails: the library's feed-forward jumps
-    /// score 90-97 at 0.002-0.005 s and fall over at 0.01-0.02 s (see `docs/decisions/tracking-fidelity.md`).
+    /// optimizer's rigid ground and the paper's PyBullet assume (static sinkage ~0.1 mm). MuJoCo's
+    /// own default (0.02, 1) sinks several mm under push-off loads, and joint-space tracking of a
+    /// plan made for rigid ground then fails: the library's feed-forward jumps score 90-97 at
+    /// 0.002-0.005 s and fall over at 0.01-0.02 s (see `docs/decisions/tracking-fidelity.md`).
     /// MuJoCo needs at least twice the time step (0.002 s at 1 kHz).
     pub ground_solref: [f64; 2],
     /// Rotor inertia reflected to each joint (kg m^2), MuJoCo `armature`. No measured public
@@ -122,13 +122,13 @@ pub struct SceneSettings {
     /// MuJoCo's friction cone (`option/cone`): `pyramidal` (MuJoCo's default) or `elliptic`
     /// (this scene's default, with `impratio` 10).
     pub friction_cone: FrictionCone,
-    /// MuJoCo `option/impratio`: frictional-to-normal constraint impedance ratio. Values above
-    /// 1 (with the elliptic cone) make friction harder, i.e. less of the soft-contact creep
-    /// that lets loaded feet slide below the friction limit. MuJoCo's default is 1; this
-    /// scene's is 10: with MuJoCo's pyramidal cone and impratio 1 a pushing A1 foot slid 5-15
-    /// cm/s at |f_x / f_z| = 0.46-0.75 against mu 0.8 (rubber feet on a floor do not), which
-    /// made the rear legs lose 2 cm of push-off and flipped the most demanding library jumps;
-    /// with the elliptic cone and 10 the same push slides below 1.5 cm/s (`docs/decisions/tracking-fidelity.md`).
+    /// MuJoCo `option/impratio`: frictional-to-normal constraint impedance ratio. Values above 1
+    /// (with the elliptic cone) make friction harder, i.e. less of the soft-contact creep that lets
+    /// loaded feet slide below the friction limit. MuJoCo's default is 1; this scene's is 10: with
+    /// MuJoCo's pyramidal cone and impratio 1 a pushing A1 foot slid 5-15 cm/s at |f_x / f_z| =
+    /// 0.46-0.75 against mu 0.8 (rubber feet on a floor do not), which made the rear legs lose 2 cm
+    /// of push-off and flipped the most demanding library jumps; with the elliptic cone and 10 the
+    /// same push slides below 1.5 cm/s (`docs/decisions/tracking-fidelity.md`).
     pub impratio: f64,
     /// MuJoCo `option/noslip_iterations`: iterations of the post-solver that removes the
     /// tangential slip of soft contacts. 0 (MuJoCo's default) is off.
