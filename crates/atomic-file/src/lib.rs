@@ -1,10 +1,4 @@
-//! Writing a file atomically, the workspace's one implementation: the bytes go to a temporary
-//! file beside the target (same folder, so the rename cannot cross file systems), are synced to
-//! disk, and the temporary file is renamed over the target. A reader, or a run killed half-way,
-//! sees the old file or the new one, never part of one; on failure the temporary file is
-//! removed and the old file is left as it was.
-//!
-//! Each crate maps the `std::io::Error` into its own error type, with the path.
+#![doc = include_str!("../README.md")]
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
