@@ -546,7 +546,7 @@ fn report_gathers_the_table_and_figures_with_their_commands() {
         "jumpctl eval --noise blocks-10cm --out ff",
     ]));
     let md = std::fs::read_to_string(&page).unwrap();
-    assert!(md.contains("| feed-forward | blocks-10cm | 100 | 7.0 ± 4.0 | 25 % | 0.120 ± 0.050 | 21.0, 21.5 | 1250, 1290 | 0 |"), "{md}");
+    assert!(md.contains("| feed-forward | blocks-10cm | 100 | 7.0 ± 4.0 | 50.0 ± 30.0 | 25 % | 3 | 0.120 ± 0.050 | 21.0, 21.5 | 1250, 1290 | 0 |"), "{md}");
     // 40 episodes, returns 0..39: the mean of the last 20 is 29.5.
     assert!(
         md.contains("| 1600 | 40 | 29.5 | 39.0 ± 1.0 at 1600 steps |"),
