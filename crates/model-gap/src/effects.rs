@@ -8,6 +8,7 @@ use std::collections::BTreeMap;
 use std::fmt;
 use std::str::FromStr;
 
+use a1_model::{JointId, NUM_JOINTS};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
@@ -33,12 +34,50 @@ pub enum EffectKind {
     /// `power-limit`: battery power (W) shared by the 12 motors (motor-limits, stage ii; no
     /// voltage limit).
     PowerLimit,
-    /// `payload`: extra mass (kg) rigidly attached at the trunk origin.
+    /// `payload`: extra mass (kg) rigidly attached to the trunk, at the position given by its
+    /// companions [`EffectKind::PayloadX`], [`EffectKind::PayloadY`], [`EffectKind::PayloadZ`]
+    /// (trunk origin when absent). Modelled as a point mass: its own inertia is that of a 2 cm
+    /// solid sphere (`0.4 m r^2`, negligible), the offset's parallel-axis inertia `m d^2` is
+    /// MuJoCo's (the body is welded to the trunk). A distributed payload's own inertia is not
+    /// modelled.
     Payload,
+    /// `payload-x`: the payload's position along the trunk's x axis (forward, m). Not a
+    /// candidate of its own: fitted with `payload` ([`EffectKind::companions`]).
+    PayloadX,
+    /// `payload-y`: the payload's position along the trunk's y axis (left, m).
+    PayloadY,
+    /// `payload-z`: the payload's position along the trunk's z axis (up, m).
+    PayloadZ,
     /// `foot-friction`: foot/ground sliding friction coefficient (1).
     FootFriction,
     /// `ground-softness`: MuJoCo `solref` time constant of the ground (s); larger is softer.
     GroundSoftness,
+    /// Sensor side: the joint encoder reads the true angle plus this offset (rad). One effect
+    /// per joint (an encoder calibration error is per joint); see [`EffectKind::encoder_joint`].
+    /// `encoder-offset-fr-hip`: calibration offset of the FR hip encoder (rad).
+    EncoderOffsetFrHip,
+    /// `encoder-offset-fr-thigh`: calibration offset of the FR thigh encoder (rad).
+    EncoderOffsetFrThigh,
+    /// `encoder-offset-fr-calf`: calibration offset of the FR calf encoder (rad).
+    EncoderOffsetFrCalf,
+    /// `encoder-offset-fl-hip`: calibration offset of the FL hip encoder (rad).
+    EncoderOffsetFlHip,
+    /// `encoder-offset-fl-thigh`: calibration offset of the FL thigh encoder (rad).
+    EncoderOffsetFlThigh,
+    /// `encoder-offset-fl-calf`: calibration offset of the FL calf encoder (rad).
+    EncoderOffsetFlCalf,
+    /// `encoder-offset-rr-hip`: calibration offset of the RR hip encoder (rad).
+    EncoderOffsetRrHip,
+    /// `encoder-offset-rr-thigh`: calibration offset of the RR thigh encoder (rad).
+    EncoderOffsetRrThigh,
+    /// `encoder-offset-rr-calf`: calibration offset of the RR calf encoder (rad).
+    EncoderOffsetRrCalf,
+    /// `encoder-offset-rl-hip`: calibration offset of the RL hip encoder (rad).
+    EncoderOffsetRlHip,
+    /// `encoder-offset-rl-thigh`: calibration offset of the RL thigh encoder (rad).
+    EncoderOffsetRlThigh,
+    /// `encoder-offset-rl-calf`: calibration offset of the RL calf encoder (rad).
+    EncoderOffsetRlCalf,
     /// `fr-calf-torque-offset`: a constant torque added on the FR calf (N m). Plant only: it is
     /// **not** in the candidate library and serves to test the "unexplained residual" outcome.
     FrCalfTorqueOffset,
@@ -65,7 +104,7 @@ pub struct EffectInfo {
 
 impl EffectKind {
     /// Every effect, candidates first.
-    pub const ALL: [EffectKind; 11] = [
+    pub const ALL: [EffectKind; 26] = [
         EffectKind::JointFriction,
         EffectKind::JointDamping,
         EffectKind::Armature,
@@ -74,13 +113,28 @@ impl EffectKind {
         EffectKind::VoltageLimit,
         EffectKind::PowerLimit,
         EffectKind::Payload,
+        EffectKind::PayloadX,
+        EffectKind::PayloadY,
+        EffectKind::PayloadZ,
         EffectKind::FootFriction,
         EffectKind::GroundSoftness,
+        EffectKind::EncoderOffsetFrHip,
+        EffectKind::EncoderOffsetFrThigh,
+        EffectKind::EncoderOffsetFrCalf,
+        EffectKind::EncoderOffsetFlHip,
+        EffectKind::EncoderOffsetFlThigh,
+        EffectKind::EncoderOffsetFlCalf,
+        EffectKind::EncoderOffsetRrHip,
+        EffectKind::EncoderOffsetRrThigh,
+        EffectKind::EncoderOffsetRrCalf,
+        EffectKind::EncoderOffsetRlHip,
+        EffectKind::EncoderOffsetRlThigh,
+        EffectKind::EncoderOffsetRlCalf,
         EffectKind::FrCalfTorqueOffset,
     ];
 
     /// The candidate library searched by the workflow (all but the plant-only test effects).
-    pub const LIBRARY: [EffectKind; 10] = [
+    pub const LIBRARY: [EffectKind; 22] = [
         EffectKind::JointFriction,
         EffectKind::JointDamping,
         EffectKind::Armature,
@@ -91,7 +145,65 @@ impl EffectKind {
         EffectKind::Payload,
         EffectKind::FootFriction,
         EffectKind::GroundSoftness,
+        EffectKind::EncoderOffsetFrHip,
+        EffectKind::EncoderOffsetFrThigh,
+        EffectKind::EncoderOffsetFrCalf,
+        EffectKind::EncoderOffsetFlHip,
+        EffectKind::EncoderOffsetFlThigh,
+        EffectKind::EncoderOffsetFlCalf,
+        EffectKind::EncoderOffsetRrHip,
+        EffectKind::EncoderOffsetRrThigh,
+        EffectKind::EncoderOffsetRrCalf,
+        EffectKind::EncoderOffsetRlHip,
+        EffectKind::EncoderOffsetRlThigh,
+        EffectKind::EncoderOffsetRlCalf,
     ];
+
+    /// The twelve encoder offsets (sensor-side effects), in a1-model joint order.
+    pub const ENCODER_OFFSETS: [EffectKind; NUM_JOINTS] = [
+        EffectKind::EncoderOffsetFrHip,
+        EffectKind::EncoderOffsetFrThigh,
+        EffectKind::EncoderOffsetFrCalf,
+        EffectKind::EncoderOffsetFlHip,
+        EffectKind::EncoderOffsetFlThigh,
+        EffectKind::EncoderOffsetFlCalf,
+        EffectKind::EncoderOffsetRrHip,
+        EffectKind::EncoderOffsetRrThigh,
+        EffectKind::EncoderOffsetRrCalf,
+        EffectKind::EncoderOffsetRlHip,
+        EffectKind::EncoderOffsetRlThigh,
+        EffectKind::EncoderOffsetRlCalf,
+    ];
+
+    /// Parameters fitted together with this candidate (the payload's position with its mass):
+    /// they mean nothing alone, so they are not candidates of their own and not in
+    /// [`EffectKind::LIBRARY`].
+    pub fn companions(self) -> &'static [EffectKind] {
+        match self {
+            Self::Payload => &[Self::PayloadX, Self::PayloadY, Self::PayloadZ],
+            _ => &[],
+        }
+    }
+
+    /// Whether this is a companion parameter of another effect (see
+    /// [`EffectKind::companions`]).
+    pub fn is_companion(self) -> bool {
+        matches!(self, Self::PayloadX | Self::PayloadY | Self::PayloadZ)
+    }
+
+    /// The joint whose encoder this effect offsets, if it is an encoder offset.
+    pub fn encoder_joint(self) -> Option<JointId> {
+        Self::ENCODER_OFFSETS
+            .iter()
+            .position(|&k| k == self)
+            .map(|i| JointId::ALL[i])
+    }
+
+    /// Whether the effect is on the sensor side (the robot moves as modelled, but is measured
+    /// wrongly) rather than in the robot's physics.
+    pub fn is_sensor_side(self) -> bool {
+        self.encoder_joint().is_some()
+    }
 
     /// Name, unit, nominal value, bounds and meaning.
     pub fn info(self) -> EffectInfo {
@@ -178,7 +290,35 @@ impl EffectKind {
                 [0.0, 10.0],
                 false,
                 1.5,
-                "unmodelled mass on the trunk (payload, battery, cables, trunk-mass error)",
+                "unmodelled mass on the trunk (payload, battery, cables, trunk-mass error), a point \
+                 mass at payload-x/y/z in the trunk frame",
+            ),
+            Self::PayloadX => e(
+                "payload-x",
+                "m",
+                Some(0.0),
+                [-0.2, 0.2],
+                false,
+                0.05,
+                "the payload's position along the trunk's forward axis (fitted with payload)",
+            ),
+            Self::PayloadY => e(
+                "payload-y",
+                "m",
+                Some(0.0),
+                [-0.1, 0.1],
+                false,
+                0.02,
+                "the payload's position along the trunk's left axis (fitted with payload)",
+            ),
+            Self::PayloadZ => e(
+                "payload-z",
+                "m",
+                Some(0.0),
+                [-0.1, 0.1],
+                false,
+                0.02,
+                "the payload's height above the trunk origin (fitted with payload)",
             ),
             Self::FootFriction => e(
                 "foot-friction",
@@ -198,6 +338,27 @@ impl EffectKind {
                 0.06,
                 "ground compliance: the contact's solref time constant (larger = softer ground, \
                  more sinking and bounce)",
+            ),
+            Self::EncoderOffsetFrHip
+            | Self::EncoderOffsetFrThigh
+            | Self::EncoderOffsetFrCalf
+            | Self::EncoderOffsetFlHip
+            | Self::EncoderOffsetFlThigh
+            | Self::EncoderOffsetFlCalf
+            | Self::EncoderOffsetRrHip
+            | Self::EncoderOffsetRrThigh
+            | Self::EncoderOffsetRrCalf
+            | Self::EncoderOffsetRlHip
+            | Self::EncoderOffsetRlThigh
+            | Self::EncoderOffsetRlCalf => e(
+                ENCODER_OFFSET_NAMES[self.encoder_joint().map_or(0, JointId::index)],
+                "rad",
+                Some(0.0),
+                [-0.1, 0.1],
+                false,
+                0.03,
+                "joint encoder calibration offset (sensor side): the robot moves as modelled, but \
+                 this joint's measured angle is the true one plus the offset",
             ),
             Self::FrCalfTorqueOffset => e(
                 "fr-calf-torque-offset",
@@ -221,6 +382,22 @@ impl EffectKind {
         Self::LIBRARY.contains(&self)
     }
 }
+
+/// Names of the encoder offsets, in a1-model joint order.
+const ENCODER_OFFSET_NAMES: [&str; NUM_JOINTS] = [
+    "encoder-offset-fr-hip",
+    "encoder-offset-fr-thigh",
+    "encoder-offset-fr-calf",
+    "encoder-offset-fl-hip",
+    "encoder-offset-fl-thigh",
+    "encoder-offset-fl-calf",
+    "encoder-offset-rr-hip",
+    "encoder-offset-rr-thigh",
+    "encoder-offset-rr-calf",
+    "encoder-offset-rl-hip",
+    "encoder-offset-rl-thigh",
+    "encoder-offset-rl-calf",
+];
 
 /// Nominal joint Coulomb friction of the A1 URDF (N m).
 pub const NOMINAL_JOINT_FRICTION_NM: f64 = 0.2;
@@ -276,6 +453,11 @@ impl Effects {
     /// Sets `kind` to `value`.
     pub fn set(&mut self, kind: EffectKind, value: f64) {
         self.0.insert(kind, value);
+    }
+
+    /// The encoder offsets (rad) per joint, a1-model order (0 where not set).
+    pub fn encoder_offsets_rad(&self) -> [f64; NUM_JOINTS] {
+        std::array::from_fn(|j| self.get(EffectKind::ENCODER_OFFSETS[j]).unwrap_or(0.0))
     }
 
     /// Whether no effect is set.

@@ -303,7 +303,8 @@ pub fn fit(
     })
 }
 
-/// Golden-section refinement of the **last** parameter of `fit` (the others held) inside the
+/// Golden-section refinement of the **last** parameter of `fit` that is not a companion (the
+/// payload's mass, not its position; the others held) inside the
 /// grid cells next to its value (the grid of `settings.grid_points` over its bounds), as
 /// [`fit`] does after its grid scan; for a fit made with `golden_iterations = 0`. Keeps the
 /// old value if nothing better is found.
@@ -318,7 +319,9 @@ pub fn golden_refine(
     settings: &FitSettings,
 ) -> Result<Fit> {
     let kinds = &fit.kinds;
-    let Some(i) = kinds.len().checked_sub(1) else {
+    // The candidate's own parameter: the last one that is not a companion (the payload's mass,
+    // not its position).
+    let Some(i) = kinds.iter().rposition(|k| !k.is_companion()) else {
         return Ok(fit.clone());
     };
     let mut pb = Problem {

@@ -210,6 +210,66 @@ pub struct IdentifiedEffect {
     pub ci95: [f64; 2],
     /// Fraction of the gap above noise it removed when added.
     pub explained_fraction: f64,
+    /// The windows that identified it: those (fit and held-out) whose cost rises most when
+    /// this effect alone is left out of the corrected model, largest first, until they hold
+    /// 80 % of the total rise (at most [`MAX_EVIDENCE_WINDOWS`]).
+    #[serde(default)]
+    pub windows: Vec<EvidenceWindow>,
+}
+
+/// At most this many windows are listed per identified effect.
+pub const MAX_EVIDENCE_WINDOWS: usize = 10;
+
+/// One window's evidence for an identified effect.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EvidenceWindow {
+    /// Index into the compared windows.
+    pub window: usize,
+    /// Log time of the window's first row (s).
+    pub start_s: f64,
+    /// Whether the window was held out of the fit.
+    pub held_out: bool,
+    /// Cost without the effect minus cost with it, over the window's own noise floor.
+    pub gain_over_floor: f64,
+    /// Share of the effect's total cost rise over all windows that this window holds.
+    pub share: f64,
+}
+
+/// The windows whose cost rises most from `with` to `without` (see
+/// [`IdentifiedEffect::windows`]).
+fn identifying_windows(
+    prep: &Prepared,
+    without: &[WindowResidual],
+    with: &[f64],
+    floor: &[f64],
+) -> Vec<EvidenceWindow> {
+    let gains: Vec<(usize, f64)> = without
+        .iter()
+        .map(|r| (r.window, r.cost() - with[r.window]))
+        .collect();
+    let total: f64 = gains.iter().map(|g| g.1.max(0.0)).sum();
+    if total <= 0.0 {
+        return Vec::new();
+    }
+    let mut order = gains.clone();
+    order.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+    let mut out = Vec::new();
+    let mut held = 0.0;
+    for (w, g) in order {
+        if g <= 0.0 || held >= 0.8 * total || out.len() >= MAX_EVIDENCE_WINDOWS {
+            break;
+        }
+        held += g;
+        let win = &prep.windows[w];
+        out.push(EvidenceWindow {
+            window: w,
+            start_s: prep.log.samples[win.start].time_s,
+            held_out: win.held_out,
+            gain_over_floor: g / floor[w].max(1e-300),
+            share: g / total,
+        });
+    }
+    out
 }
 
 /// Timings of the stages (s).
@@ -468,6 +528,13 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
                 }
                 let mut kinds = prior_kinds.clone();
                 kinds.push(kind);
+                // Companion parameters (the payload's position) are fitted with it, grid-scanned
+                // from the middle of their bounds (the trunk origin).
+                kinds.extend(
+                    kind.companions()
+                        .iter()
+                        .filter(|c| !prior_kinds.contains(c)),
+                );
                 let f = fit(&prep, &scene, base, &kinds, &prior_values, &coarse)?;
                 evaluations += f.evaluations;
                 fits.push((kind, f, false));
@@ -629,6 +696,7 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
                     std_error: best.fit.std_errors[i],
                     ci95: best.fit.ci95(i),
                     explained_fraction: frac,
+                    windows: Vec::new(),
                 });
             }
             current = best.fit.effects(base);
@@ -663,6 +731,31 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
             let plant = prep.plant(&scene, &current)?;
             current_held = prep.simulate(&plant, &held)?;
             evaluations += 1;
+            // Which windows identified each effect: every window (fit and held-out) simulated
+            // with all named effects and with all but this one; the windows where leaving it out
+            // costs the most, relative to their own noise floor.
+            let with_all: Vec<f64> = prep
+                .simulate(&plant, &all)?
+                .iter()
+                .map(WindowResidual::cost)
+                .collect();
+            evaluations += 1;
+            let floor: Vec<f64> = per_window
+                .iter()
+                .map(|r| r.iter().sum::<f64>() / r.len().max(1) as f64)
+                .collect();
+            for e in &mut identified {
+                let mut without = current.clone();
+                match base.get(e.kind) {
+                    Some(v) => without.set(e.kind, v),
+                    None => {
+                        without.0.remove(&e.kind);
+                    }
+                }
+                let costs = prep.simulate(&prep.plant(&scene, &without)?, &all)?;
+                evaluations += 1;
+                e.windows = identifying_windows(&prep, &costs, &with_all, &floor);
+            }
         }
     }
     let fit_s = t1.elapsed().as_secs_f64();

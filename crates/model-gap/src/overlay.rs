@@ -174,6 +174,9 @@ impl Overlay {
                 | EffectKind::JointDamping
                 | EffectKind::Armature
                 | EffectKind::Payload
+                | EffectKind::PayloadX
+                | EffectKind::PayloadY
+                | EffectKind::PayloadZ
                 | EffectKind::FootFriction
                 | EffectKind::GroundSoftness => applied.push(kind),
                 EffectKind::VoltageLimit | EffectKind::PowerLimit => applied.push(kind),
@@ -185,6 +188,23 @@ impl Overlay {
                     settings.plant_actuation.strength = value;
                     applied.push(kind);
                 }
+                EffectKind::EncoderOffsetFrHip
+                | EffectKind::EncoderOffsetFrThigh
+                | EffectKind::EncoderOffsetFrCalf
+                | EffectKind::EncoderOffsetFlHip
+                | EffectKind::EncoderOffsetFlThigh
+                | EffectKind::EncoderOffsetFlCalf
+                | EffectKind::EncoderOffsetRrHip
+                | EffectKind::EncoderOffsetRrThigh
+                | EffectKind::EncoderOffsetRrCalf
+                | EffectKind::EncoderOffsetRlHip
+                | EffectKind::EncoderOffsetRlThigh
+                | EffectKind::EncoderOffsetRlCalf => skip(
+                    kind,
+                    value,
+                    "a sensor calibration error: correct the robot's encoder zero (or its logs), \
+                     the simulated robot itself is unchanged",
+                ),
                 EffectKind::FrCalfTorqueOffset => skip(
                     kind,
                     value,

@@ -1,7 +1,9 @@
 //! The simulated robot with a set of [`Effects`]: the scene-level ones (friction, damping,
 //! armature, payload, foot friction, ground softness) go into MuJoCo's [`SceneSettings`]; the
 //! actuator-level ones (delay, strength, voltage and power limits, torque offsets) are applied to
-//! the commanded torques before every step, the motor limits through motor-limits' own code.
+//! the commanded torques before every step, the motor limits through motor-limits' own code; the
+//! sensor-side ones (encoder offsets) sit between the simulator and its user: a reset takes the
+//! measured angles (the truth is measured minus offset) and the state reports measured angles.
 
 use std::collections::VecDeque;
 
@@ -26,9 +28,14 @@ pub fn scene_settings(base: &SceneSettings, effects: &Effects) -> SceneSettings 
             EffectKind::JointDamping => s.joint_damping_nm_s_per_rad = Some(v),
             EffectKind::Armature => s.joint_armature_kg_m2 = v,
             EffectKind::Payload if v > 0.0 => {
+                let at = |k| effects.get(k).unwrap_or(0.0);
                 s.payload = Some(Payload {
                     mass_kg: v,
-                    pos_trunk_m: [0.0, 0.0, 0.0],
+                    pos_trunk_m: [
+                        at(EffectKind::PayloadX),
+                        at(EffectKind::PayloadY),
+                        at(EffectKind::PayloadZ),
+                    ],
                 });
             }
             EffectKind::FootFriction => s.foot_friction = v,
@@ -102,6 +109,8 @@ pub struct Plant {
     actuation: Actuation,
     effects: Effects,
     substeps: usize,
+    /// Encoder offsets (rad): the sensor reads the true angle plus these.
+    encoder_offset_rad: [f64; NUM_JOINTS],
 }
 
 impl Plant {
@@ -116,6 +125,7 @@ impl Plant {
             actuation: Actuation::new(effects)?,
             effects: effects.clone(),
             substeps: 1,
+            encoder_offset_rad: effects.encoder_offsets_rad(),
         })
     }
 
@@ -153,6 +163,7 @@ impl Plant {
             substeps: self.substeps,
             history: VecDeque::new(),
             state: RobotState::default(),
+            encoder_offset_rad: self.encoder_offset_rad,
         })
     }
 }
@@ -165,7 +176,9 @@ pub struct PlantSim {
     substeps: usize,
     /// Past commands, newest first (for the delay).
     history: VecDeque<[f64; NUM_JOINTS]>,
+    /// The state as the sensors report it (joint angles with the encoder offsets).
     state: RobotState,
+    encoder_offset_rad: [f64; NUM_JOINTS],
 }
 
 impl std::fmt::Debug for PlantSim {
@@ -188,8 +201,13 @@ impl PlantSim {
         init: &InitialState,
         past_commands: &[[f64; NUM_JOINTS]],
     ) -> Result<()> {
-        self.sim.reset(init)?;
-        self.sim.read_state(&mut self.state);
+        // `init` is what the sensors report; the robot's true angles lack the offsets.
+        let mut truth = init.clone();
+        for (q, o) in truth.q.iter_mut().zip(&self.encoder_offset_rad) {
+            *q -= o;
+        }
+        self.sim.reset(&truth)?;
+        self.read_state();
         self.history.clear();
         let keep = self.history_needed() + 1;
         'fill: for c in past_commands.iter().rev() {
@@ -248,8 +266,16 @@ impl PlantSim {
     pub fn step(&mut self, cmd: &[f64; NUM_JOINTS]) -> Result<()> {
         let tau = self.applied_torque(cmd)?;
         self.sim.step(&tau)?;
-        self.sim.read_state(&mut self.state);
+        self.read_state();
         Ok(())
+    }
+
+    /// Reads the simulator's state as the sensors report it (encoder offsets added).
+    fn read_state(&mut self) {
+        self.sim.read_state(&mut self.state);
+        for (q, o) in self.state.q.iter_mut().zip(&self.encoder_offset_rad) {
+            *q += o;
+        }
     }
 
     /// One log tick: [`PlantSim::step`] repeated for the plant's substeps with the same command.
@@ -263,7 +289,8 @@ impl PlantSim {
         Ok(())
     }
 
-    /// The state after the last step or reset.
+    /// The state after the last step or reset, as the sensors report it: joint angles include
+    /// the plant's encoder offsets (sensor-side effects), everything else is the truth.
     pub fn state(&self) -> &RobotState {
         &self.state
     }

@@ -269,6 +269,39 @@ pub fn write_report(
         }
         let _ = writeln!(
             w,
+            "\n**Which windows identified each effect** (the windows whose cost rises most when this \
+             effect alone is left out of the corrected model, largest first, until they hold 80 % of \
+             the rise; time of the window's first row, fit or held-out, rise over the window's own \
+             noise floor, share of the total rise):\n"
+        );
+        for e in &a.identified {
+            let list = e
+                .windows
+                .iter()
+                .map(|v| {
+                    format!(
+                        "t = {:.2} s ({}, {:.1}x, {:.0} %)",
+                        v.start_s,
+                        if v.held_out { "held-out" } else { "fit" },
+                        v.gain_over_floor,
+                        100.0 * v.share
+                    )
+                })
+                .collect::<Vec<_>>()
+                .join("; ");
+            let _ = writeln!(
+                w,
+                "- {}: {}",
+                e.kind,
+                if list.is_empty() {
+                    "no window's cost rises without it".to_owned()
+                } else {
+                    list
+                }
+            );
+        }
+        let _ = writeln!(
+            w,
             "\nEach confidence interval is the wider of two: cluster-robust (sandwich estimate with one \
              cluster per window, so correlated residuals inside a window do not make it too narrow) and \
              noise-propagated (the score's spread over simulated sensor-noise realizations; it stays honest \

@@ -98,6 +98,23 @@ fn joint_damping_on_a_stand_is_named_and_fitted() {
     assert_eq!(e.kind, EffectKind::JointDamping);
     assert!((e.value - 0.5).abs() / 0.5 < 0.2, "{}", e.value);
     assert!(a.gap_reduction() >= 0.7, "{}", a.gap_reduction());
+    // The report says which windows identified it.
+    println!("identifying windows: {:?}", e.windows);
+    assert!(!e.windows.is_empty());
+    assert!(e.windows.iter().all(|w| w.gain_over_floor > 0.0));
+    let dir = tempfile::tempdir().unwrap();
+    let files = model_gap::write_report(
+        dir.path(),
+        "stand.csv",
+        &log,
+        &[],
+        &a,
+        &GapSettings::default().scene,
+    )
+    .unwrap();
+    let report = std::fs::read_to_string(files.report).unwrap();
+    assert!(report.contains("Which windows identified each effect"));
+    assert!(report.contains("- joint-damping: t = "), "{report}");
 }
 
 #[test]

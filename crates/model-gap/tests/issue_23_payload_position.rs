@@ -1,0 +1,51 @@
+//! Issue 23, point 2: a payload off the trunk origin. The payload effect has a position
+//! (`payload-x/y/z`, trunk frame, fitted with the mass); the plant is recorded with `record`
+//! (the function behind `jumpctl record --plant-effect`).
+//! `cargo test -p model-gap --test issue_23_payload_position -- --nocapture`.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::print_stdout,
+    clippy::panic
+)]
+
+mod common;
+
+use model_gap::{EffectKind, Outcome};
+
+#[test]
+fn an_off_centre_payload_is_named_with_its_position() {
+    let (mass, x, y) = (2.0, 0.056, -0.015);
+    let a = common::run(
+        &format!("payload={mass},payload-x={x},payload-y={y}"),
+        3.0,
+        43,
+    );
+    for e in &a.identified {
+        println!(
+            "identified {} = {:.5} {} (CI {:?}) windows {:?}",
+            e.kind,
+            e.value,
+            e.kind.info().unit,
+            e.ci95,
+            e.windows.iter().map(|w| w.start_s).collect::<Vec<_>>()
+        );
+    }
+    assert_eq!(a.outcome, Outcome::Identified);
+    let get = |k: EffectKind| {
+        a.identified
+            .iter()
+            .find(|e| e.kind == k)
+            .unwrap_or_else(|| panic!("{k} not named: {:?}", a.identified))
+            .value
+    };
+    assert_eq!(a.identified[0].kind, EffectKind::Payload);
+    assert!((get(EffectKind::Payload) - mass).abs() / mass <= 0.2);
+    assert!((get(EffectKind::PayloadX) - x).abs() / x <= 0.2);
+    assert!((get(EffectKind::PayloadY) - y).abs() <= 0.005);
+    assert!(
+        a.gap_reduction() >= 0.7,
+        "reduction {:.1} %",
+        100.0 * a.gap_reduction()
+    );
+}
