@@ -45,8 +45,9 @@ pub(crate) struct RecordArgs {
     /// Hidden effects of the simulated plant, `name=value,...`, e.g.
     /// `joint-friction=1.0,payload=1.5`. Names: joint-friction (N m), joint-damping (N m s/rad),
     /// armature (kg m^2), actuation-delay (s), motor-strength (1), voltage-limit (V),
-    /// power-limit (W), payload (kg), foot-friction (1), ground-softness (s),
-    /// fr-calf-torque-offset (N m, outside the gap library).
+    /// power-limit (W), payload (kg) with its position payload-x/-y/-z (m, trunk frame),
+    /// foot-friction (1), ground-softness (s), encoder-offset-<leg>-<joint> (rad, sensor side,
+    /// e.g. encoder-offset-fr-thigh=0.03), fr-calf-torque-offset (N m, outside the gap library).
     #[arg(long, default_value = "")]
     plant_effect: String,
     /// Start from a model overlay written by `jumpctl gap` (model-overlay.toml): its effects
@@ -65,6 +66,10 @@ pub(crate) struct RecordArgs {
     /// Leave out the optional foot-contact columns.
     #[arg(long)]
     no_contacts: bool,
+    /// Hang the robot on a stand (stand, sweep, mixed): the trunk is held fixed in the air and
+    /// the log says `# base=fixed` (docs/measured-log-format.md), which `jumpctl gap` honours.
+    #[arg(long)]
+    fixed_base: bool,
     /// Joint PD stiffness (N m/rad) of stand/sweep/mixed.
     #[arg(long, default_value_t = 100.0)]
     kp: f64,
@@ -101,6 +106,7 @@ pub(crate) fn run(args: &RecordArgs) -> anyhow::Result<()> {
         log_contacts: !args.no_contacts,
         noise: SensorNoise::scaled(args.noise_scale),
         seed: args.seed,
+        fixed_base: args.fixed_base,
         ..RecordSettings::default()
     };
     settings.jump.controller.limit_mode = limit_mode(&args.controller_limits)?;
@@ -123,6 +129,11 @@ pub(crate) fn run(args: &RecordArgs) -> anyhow::Result<()> {
         settings.scene = o.scene.clone();
         settings.scene.timestep_s = dt;
     }
+    anyhow::ensure!(
+        !(args.fixed_base && protocol == Protocol::Jump),
+        "--fixed-base is for stand, sweep and mixed: a jump needs a floating base"
+    );
+    settings.scene.fixed_base = args.fixed_base;
     let plant = Plant::new(&settings.scene, &effects).context("building the plant")?;
     let log = if protocol == Protocol::Jump {
         let path = args
