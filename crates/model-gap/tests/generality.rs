@@ -41,9 +41,38 @@ fn lengths_follow_the_log_rate_and_long_logs_are_capped() {
     .unwrap();
     assert_eq!(capped.windows.len(), 6);
     assert!(capped.windows_available > 6, "{}", capped.windows_available);
-    // Spread over the whole log, not its start.
+    // Chosen by content (issue 23: `model_gap::selection`), not a regular grid: the window
+    // with the highest motor voltage demand is kept, and the choice is not the log's start
+    // (measured: rows 52-327 of 501).
+    let starts: Vec<usize> = capped.windows.iter().map(|w| w.start).collect();
+    let first = capped.windows.first().unwrap();
     let last = capped.windows.last().unwrap();
-    assert!(last.start > log.len() * 2 / 3, "{}", last.start);
+    assert!(last.start - first.start > log.len() / 2, "{starts:?}");
+    let all = Prepared::new(
+        &log,
+        &CompareSettings {
+            max_windows: 1000,
+            ..CompareSettings::default()
+        },
+    )
+    .unwrap();
+    let robot = a1_model::Robot::a1();
+    let peak = all
+        .windows
+        .iter()
+        .max_by(|a, b| {
+            let v = |w: &model_gap::compare::Window| {
+                model_gap::selection::excitation(&log.samples, w.start, w.steps, &robot)
+                    .peak_voltage_v
+            };
+            v(a).total_cmp(&v(b))
+        })
+        .unwrap();
+    assert!(
+        starts.contains(&peak.start),
+        "{} not in {starts:?}",
+        peak.start
+    );
     assert_eq!(capped.window_indices(true).len(), 3);
 }
 
