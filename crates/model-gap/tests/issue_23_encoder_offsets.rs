@@ -14,6 +14,8 @@ mod common;
 
 use model_gap::{EffectKind, Outcome};
 
+/// Measured: FR thigh 0.03016 rad (CI 0.02989-0.03044), RL calf -0.01743 rad (CI -0.01810 to
+/// -0.01675: 13 % short of -0.02, and the interval misses it), held-out gap removed 100 %.
 #[test]
 fn encoder_offsets_on_two_joints_are_named_on_the_right_joints() {
     let hidden = [
@@ -53,6 +55,7 @@ fn encoder_offsets_on_two_joints_are_named_on_the_right_joints() {
     );
 }
 
+/// Measured: named first, held-out gap removed 97.7 %.
 #[test]
 fn a_single_encoder_offset_is_named_alone() {
     common::assert_identified_alone(EffectKind::EncoderOffsetFlHip, 0.04, 3.0);

@@ -13,6 +13,11 @@ mod common;
 
 use model_gap::{EffectKind, Outcome};
 
+/// Measured: payload 1.669 kg (-16.6 %, CI 1.637-1.700, so the interval misses 2.0), x 0.0605 m
+/// (+8 %), y -0.0174 m (2.4 mm off), z 0.0020 m (truth 0), held-out gap removed 99.3 %. The
+/// greedy second round also named a tiny `encoder-offset-fr-hip` = -0.0015 rad (not hidden):
+/// the mass/position fit leaves a residual that a second effect absorbs. Not asserted away:
+/// an open weakness (see the crate README).
 #[test]
 fn an_off_centre_payload_is_named_with_its_position() {
     let (mass, x, y) = (2.0, 0.056, -0.015);
