@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # The main job, end to end and quick (a few minutes on 2 cores): set up, build jumpctl with the
-# simulator, optimize a 0.6 m jump, evaluate the feed-forward baseline on it in MuJoCo (ideal
-# ground and 5 cm blocks), train SAC foot offsets briefly, evaluate the trained policy, and write
-# a small report to runs/demo/REPORT.md. Numbers are real and honest: the short training is far
-# from the paper's (see README). The optimizer often stops at its iteration limit slightly short
+# simulator; evaluate the committed 50 Hz policy (assets/policies) against the feed-forward
+# baseline under 0-10 cm front/rear blocks on the committed 13-jump library; optimize a 0.6 m
+# jump, evaluate the baseline on it in MuJoCo (ideal ground and 5 cm blocks), train SAC foot
+# offsets briefly (a smoke run of the pipeline), evaluate that policy, and write a small report
+# to runs/demo/REPORT.md. Numbers are real and honest: the short training is far from the
+# paper's (see README). The optimizer often stops at its iteration limit slightly short
 # of its 1e-6 tolerance; the demo tracks such a trajectory if its constraint violation is below
 # 1e-3 (--max-violation).
 set -euo pipefail
@@ -18,6 +20,11 @@ mkdir -p "$demo"
 
 echo "== the robot stands (1 s)"
 $j stand --seconds 1 --every 0.25
+
+echo "== the committed policy against the feed-forward baseline, 0-10 cm blocks, 20 episodes each"
+$j eval --noise blocks-10cm --gains high --episodes 20 --seed 0 --out "$demo/eval-baseline-blocks10"
+$j eval --policy assets/policies/blocks-10cm-high.sacp --noise blocks-10cm --gains high \
+  --episodes 20 --seed 0 --out "$demo/eval-committed-blocks10"
 
 echo "== optimize a jump: 0.6 m forward onto flat ground"
 $j trajopt --x 0.6 --z 0.0 --out "$demo/trajectories"
@@ -50,7 +57,9 @@ $j eval --max-violation 1e-3 --trajectories "$demo/trajectories" --noise blocks-
   --policy "$demo/train/policy.sacp" --out "$demo/eval-policy-blocks5"
 
 $j report --out "$demo/REPORT.md" --command "scripts/demo.sh" \
-  --eval "baseline, ideal=$demo/eval-baseline-ideal" "baseline, blocks 5 cm=$demo/eval-baseline-blocks5" \
+  --eval "feed-forward, library, blocks 0-10 cm=$demo/eval-baseline-blocks10" \
+         "committed 50 Hz policy, library, blocks 0-10 cm=$demo/eval-committed-blocks10" \
+         "baseline, ideal=$demo/eval-baseline-ideal" "baseline, blocks 5 cm=$demo/eval-baseline-blocks5" \
          "SAC 2000 steps, blocks 5 cm=$demo/eval-policy-blocks5" \
   --train "$demo/train"
 cat "$demo/REPORT.md"

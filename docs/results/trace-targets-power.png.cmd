@@ -1,1 +1,0 @@
-jumpctl plot trace --trace runs/results/trace-ff-voltage-and-power-x0.60_z0.20/traces/episode_0.csv runs/results/trace-ff-voltage-and-power-x0.60_z0.00/traces/episode_0.csv runs/results/trace-ff-voltage-and-power-x0.70_z0.10/traces/episode_0.csv --label '(0.6, 0.2)' --label '(0.6, 0)' --label '(0.7, 0.1)' --panels power --out docs/results/trace-targets-power.png

@@ -1,0 +1,1 @@
+jumpctl plot training --group 'SAC, high gains=runs/results/blocks-10cm-high-fast-seed0' --metric rolling --baseline 'feed-forward, high gains=runs/results/eval-ff-blocks-10cm-high' --title 'SAC at 50 Hz, blocks-10cm, high gains (blocks-10cm-high)' --out docs/results/training-blocks-10cm-high-rolling.png

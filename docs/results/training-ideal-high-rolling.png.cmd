@@ -1,0 +1,1 @@
+jumpctl plot training --group 'SAC, high gains=runs/results/ideal-high-fast-seed0' --metric rolling --baseline 'feed-forward, high gains=runs/results/eval-ff-ideal-high' --title 'SAC at 50 Hz, ideal, high gains (ideal-high)' --out docs/results/training-ideal-high-rolling.png
