@@ -937,8 +937,11 @@ fn refine(
     settings: &GapSettings,
     evaluations: &mut usize,
 ) -> Result<()> {
+    // A candidate with companions (the payload's mass and position) has correlated parameters
+    // that coordinate-wise grid scans leave far from the joint optimum: two more iterations per
+    // companion.
     let fs = FitSettings {
-        max_iterations: lm_iterations,
+        max_iterations: lm_iterations + 2 * slot.0.companions().len(),
         ..settings.fit.clone()
     };
     let f = fit(prep, scene, base, &slot.1.kinds, &slot.1.values, &fs)?;
