@@ -27,7 +27,14 @@ def test_spaces_and_constants():
     fields = a1jump.state_fields()
     assert fields[0][0] == "base_pos" and fields[-1][0] == "foot_contact"
     assert sum(length for _, length, _ in fields) == a1jump.STATE_DIM
-    assert a1jump.NOISE_PRESETS == ["ideal", "blocks-5cm", "blocks-10cm", "front-block-6cm"]
+    assert a1jump.NOISE_PRESETS == [
+        "ideal",
+        "blocks-5cm",
+        "blocks-10cm",
+        "blocks-5cm-per-foot",
+        "blocks-10cm-per-foot",
+        "front-block-6cm",
+    ]
     assert a1jump.LIMIT_MODES == ["saturate", "voltage", "voltage-and-power"]
 
 

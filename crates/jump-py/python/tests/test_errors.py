@@ -39,7 +39,7 @@ def test_non_finite_actions(env):
 
 
 def test_unknown_presets_modes_and_settings():
-    with pytest.raises(ValueError, match=r"unknown noise preset 'blocks-3cm' \(known: ideal, blocks-5cm, blocks-10cm, front-block-6cm\)"):
+    with pytest.raises(ValueError, match=r"unknown noise preset 'blocks-3cm' \(known: ideal, blocks-5cm, blocks-10cm, blocks-5cm-per-foot, blocks-10cm-per-foot, front-block-6cm\)"):
         JumpEnv(noise="blocks-3cm")
     with pytest.raises(ValueError, match="unknown limit mode 'volt'.*voltage-and-power"):
         JumpEnv(limit_mode="volt")
