@@ -46,7 +46,7 @@ pub(crate) struct RecordArgs {
     /// `joint-friction=1.0,payload=1.5`. Names: joint-friction (N m), joint-damping (N m s/rad),
     /// armature (kg m^2), actuation-delay (s), motor-strength (1), voltage-limit (V),
     /// power-limit (W), payload (kg) with its position payload-x/-y/-z (m, trunk frame),
-    /// foot-friction (1), ground-softness (s), encoder-offset-<leg>-<joint> (rad, sensor side,
+    /// foot-friction (1), ground-softness (s), `encoder-offset-<leg>-<joint>` (rad, sensor side,
     /// e.g. encoder-offset-fr-thigh=0.03), fr-calf-torque-offset (N m, outside the gap library).
     #[arg(long, default_value = "")]
     plant_effect: String,
