@@ -18,7 +18,7 @@ P=${JUMPCTL_PLOT:-$J}
 R=runs/results
 D=docs/results
 E="--episodes 100 --seed 0 --threads 2"
-RUNS="blocks-10cm-high-fast:0:650020 blocks-10cm-high-fast-10cm:0:650020
+RUNS="blocks-10cm-high-fast:0:900005 blocks-10cm-high-fast-10cm:0:650020
   ideal-high-fast:0:300000"
 # committed policy : noise : gains : training run (config-seed)
 POLICIES="assets/policies/blocks-10cm-high.sacp:blocks-10cm:high:blocks-10cm-high-fast-seed0
