@@ -5,7 +5,8 @@
 
 use a1_model::{Leg, Robot};
 use jump_control::{
-    ControllerSettings, FootOffsets, JointState, Phase, ReferenceSample, TrackingController,
+    ControllerSettings, FootOffsets, JointOffsetMap, JointState, Phase, ReferenceSample,
+    TrackingController,
 };
 use nalgebra::Vector3;
 
@@ -94,10 +95,15 @@ fn a_foot_follows_a_moving_reference_on_the_toy_plant() {
     }
 }
 
+/// With the damped-inverse joint offsets (a named option) a foot settles at `p_d + dp`.
 #[test]
 fn contact_offsets_move_the_feet_flight_does_not() {
     let robot = Robot::a1();
-    let ctrl = TrackingController::new(robot.clone(), ControllerSettings::high_gains()).unwrap();
+    let settings = ControllerSettings {
+        joint_offset_map: JointOffsetMap::DampedInverse,
+        ..ControllerSettings::high_gains()
+    };
+    let ctrl = TrackingController::new(robot.clone(), settings).unwrap();
     let reference = ReferenceSample::hold(&robot, robot.home_pose());
     let dp = [
         Vector3::new(0.02, 0.0, -0.01),
@@ -128,6 +134,51 @@ fn contact_offsets_move_the_feet_flight_does_not() {
                     "{leg:?}: {moved:?} vs {:?}",
                     dp[l]
                 ),
+                Phase::Flight => assert!(moved.norm() < 1e-6, "{leg:?}: {moved:?}"),
+            }
+        }
+    }
+}
+
+/// With the paper's transpose joint offsets (the default) the joint PD holds the foot against
+/// the Cartesian pull: a contact offset moves the foot towards `p_d + dp`, by a small fraction of
+/// `dp`; in flight nothing moves.
+#[test]
+fn the_papers_transpose_offsets_move_contact_feet_a_fraction_of_the_offset() {
+    let robot = Robot::a1();
+    let ctrl = TrackingController::new(robot.clone(), ControllerSettings::high_gains()).unwrap();
+    let reference = ReferenceSample::hold(&robot, robot.home_pose());
+    let dp = [
+        Vector3::new(0.02, 0.0, -0.01),
+        Vector3::new(0.0, 0.02, 0.01),
+        Vector3::new(-0.02, 0.0, 0.02),
+        Vector3::new(0.01, -0.01, 0.0),
+    ];
+    let offsets = FootOffsets { offset_m: dp };
+    for phase in [Phase::Contact, Phase::Flight] {
+        let mut state = JointState {
+            q_rad: robot.home_pose(),
+            qdot_rad_s: [0.0; 12],
+        };
+        for _ in 0..2000 {
+            let out = ctrl
+                .compute(&reference, &state, Some(&offsets), phase)
+                .unwrap();
+            step(&mut state, &out.torque_nm);
+        }
+        for leg in Leg::ALL {
+            let l = leg.index();
+            let p = robot.foot_position(leg, &leg.of(&state.q_rad));
+            let moved = p - reference.foot_pos_trunk_m[l];
+            match phase {
+                Phase::Contact => {
+                    let along = moved.dot(&dp[l]) / dp[l].norm();
+                    assert!(
+                        along > 0.0 && moved.norm() < 0.3 * dp[l].norm(),
+                        "{leg:?}: {moved:?} vs {:?}",
+                        dp[l]
+                    );
+                }
                 Phase::Flight => assert!(moved.norm() < 1e-6, "{leg:?}: {moved:?}"),
             }
         }

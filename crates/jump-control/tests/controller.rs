@@ -88,9 +88,9 @@ proptest! {
             let v = j * Vector3::from(qd);
             let l = leg.index();
             let dp = Vector3::new(off[3 * l], off[3 * l + 1], off[3 * l + 2]);
-            // Offsets shift the targets: p_d + dp and q_d + dq.
+            // Offsets shift the targets: p_d + dp and q_d + dq, dq = J(q_d)^T dp (Sec. III-A).
             let jd = robot.foot_jacobian(leg, &leg.of(&reference.q_rad));
-            let dq = jd.transpose() * (jd * jd.transpose() + nalgebra::Matrix3::identity() * 0.02f64.powi(2)).try_inverse().unwrap() * dp;
+            let dq = jd.transpose() * dp;
             let f = kpc * (reference.foot_pos_trunk_m[l] + dp - p) + kdc * (reference.foot_vel_trunk_m_s[l] - v);
             let tc = j.transpose() * f;
             for k in 0..3 {
@@ -413,11 +413,11 @@ fn settings_validate_and_parse() {
     ));
 
     let s: ControllerSettings = toml::from_str(
-        "limit_mode = \"voltage\"\njoint_offset_map = \"transpose\"\n[joint]\nkp_nm_per_rad = 100.0\nkd_nm_s_per_rad = 2.0\n[motor]\ngear_ratio = 8.5\n",
+        "limit_mode = \"voltage\"\njoint_offset_map = \"damped-inverse\"\n[joint]\nkp_nm_per_rad = 100.0\nkd_nm_s_per_rad = 2.0\n[motor]\ngear_ratio = 8.5\n",
     ).unwrap();
     assert_eq!(s.joint, JointGains::LOW);
     assert_eq!(s.limit_mode, LimitMode::Voltage);
-    assert_eq!(s.joint_offset_map, JointOffsetMap::Transpose);
+    assert_eq!(s.joint_offset_map, JointOffsetMap::DampedInverse);
     assert_eq!(s.motor.gear_ratio, 8.5);
     assert_eq!(s.cartesian.kp_n_per_m, 500.0);
     assert_eq!(s.max_offset_m, 0.05);

@@ -3,8 +3,8 @@
 
 use a1_model::{Leg, Robot};
 use jump_control::{
-    ControllerSettings, FootOffsets, JointGains, JointState, Phase, ReferenceSample,
-    TrackingController,
+    ControllerSettings, FootOffsets, JointGains, JointOffsetMap, JointState, Phase,
+    ReferenceSample, TrackingController,
 };
 use motor_limits::LimitMode;
 use nalgebra::Vector3;
@@ -92,7 +92,11 @@ proptest! {
 #[test]
 fn joint_offset_moves_the_foot_by_the_offset() {
     let robot = Robot::a1();
-    let ctrl = TrackingController::new(robot.clone(), ControllerSettings::default()).unwrap();
+    let settings = ControllerSettings {
+        joint_offset_map: JointOffsetMap::DampedInverse,
+        ..ControllerSettings::default()
+    };
+    let ctrl = TrackingController::new(robot.clone(), settings).unwrap();
     let poses = [robot.home_pose(), {
         // The DRCL jump start pose: thigh 1.2566, calf -2.355.
         let mut q = [0.0; 12];
