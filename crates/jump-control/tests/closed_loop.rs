@@ -95,45 +95,59 @@ fn a_foot_follows_a_moving_reference_on_the_toy_plant() {
     }
 }
 
-/// With the damped-inverse joint offsets (a named option) a foot settles at `p_d + dp`.
-#[test]
-fn contact_offsets_move_the_feet_flight_does_not() {
+/// The foot offsets of the offset tests (m, per leg).
+const OFFSETS_M: [[f64; 3]; 4] = [
+    [0.02, 0.0, -0.01],
+    [0.0, 0.02, 0.01],
+    [-0.02, 0.0, 0.02],
+    [0.01, -0.01, 0.0],
+];
+
+/// Runs the controller with [`OFFSETS_M`] on a held home pose for 2 s in `phase` and returns,
+/// per leg, the offset and how far the foot moved from the reference.
+fn settle_with_offsets(
+    map: JointOffsetMap,
+    phase: Phase,
+) -> Vec<(Leg, Vector3<f64>, Vector3<f64>)> {
     let robot = Robot::a1();
     let settings = ControllerSettings {
-        joint_offset_map: JointOffsetMap::DampedInverse,
+        joint_offset_map: map,
         ..ControllerSettings::high_gains()
     };
     let ctrl = TrackingController::new(robot.clone(), settings).unwrap();
     let reference = ReferenceSample::hold(&robot, robot.home_pose());
-    let dp = [
-        Vector3::new(0.02, 0.0, -0.01),
-        Vector3::new(0.0, 0.02, 0.01),
-        Vector3::new(-0.02, 0.0, 0.02),
-        Vector3::new(0.01, -0.01, 0.0),
-    ];
+    let dp = OFFSETS_M.map(Vector3::from);
     let offsets = FootOffsets { offset_m: dp };
-    for phase in [Phase::Contact, Phase::Flight] {
-        let mut state = JointState {
-            q_rad: robot.home_pose(),
-            qdot_rad_s: [0.0; 12],
-        };
-        for _ in 0..2000 {
-            let out = ctrl
-                .compute(&reference, &state, Some(&offsets), phase)
-                .unwrap();
-            step(&mut state, &out.torque_nm);
-        }
-        for leg in Leg::ALL {
+    let mut state = JointState {
+        q_rad: robot.home_pose(),
+        qdot_rad_s: [0.0; 12],
+    };
+    for _ in 0..2000 {
+        let out = ctrl
+            .compute(&reference, &state, Some(&offsets), phase)
+            .unwrap();
+        step(&mut state, &out.torque_nm);
+    }
+    Leg::ALL
+        .into_iter()
+        .map(|leg| {
             let l = leg.index();
             let p = robot.foot_position(leg, &leg.of(&state.q_rad));
-            let moved = p - reference.foot_pos_trunk_m[l];
+            (leg, dp[l], p - reference.foot_pos_trunk_m[l])
+        })
+        .collect()
+}
+
+/// With the damped-inverse joint offsets (a named option) a foot settles at `p_d + dp`.
+#[test]
+fn contact_offsets_move_the_feet_flight_does_not() {
+    for phase in [Phase::Contact, Phase::Flight] {
+        for (leg, dp, moved) in settle_with_offsets(JointOffsetMap::DampedInverse, phase) {
             match phase {
                 // Settles at p_d + dp, up to the first-order joint-offset residue (~1 mm at 2 cm).
-                Phase::Contact => assert!(
-                    (moved - dp[l]).norm() < 2e-3,
-                    "{leg:?}: {moved:?} vs {:?}",
-                    dp[l]
-                ),
+                Phase::Contact => {
+                    assert!((moved - dp).norm() < 2e-3, "{leg:?}: {moved:?} vs {dp:?}");
+                }
                 Phase::Flight => assert!(moved.norm() < 1e-6, "{leg:?}: {moved:?}"),
             }
         }
@@ -145,38 +159,18 @@ fn contact_offsets_move_the_feet_flight_does_not() {
 /// `dp`; in flight nothing moves.
 #[test]
 fn the_papers_transpose_offsets_move_contact_feet_a_fraction_of_the_offset() {
-    let robot = Robot::a1();
-    let ctrl = TrackingController::new(robot.clone(), ControllerSettings::high_gains()).unwrap();
-    let reference = ReferenceSample::hold(&robot, robot.home_pose());
-    let dp = [
-        Vector3::new(0.02, 0.0, -0.01),
-        Vector3::new(0.0, 0.02, 0.01),
-        Vector3::new(-0.02, 0.0, 0.02),
-        Vector3::new(0.01, -0.01, 0.0),
-    ];
-    let offsets = FootOffsets { offset_m: dp };
+    assert_eq!(
+        ControllerSettings::high_gains().joint_offset_map,
+        JointOffsetMap::Transpose
+    );
     for phase in [Phase::Contact, Phase::Flight] {
-        let mut state = JointState {
-            q_rad: robot.home_pose(),
-            qdot_rad_s: [0.0; 12],
-        };
-        for _ in 0..2000 {
-            let out = ctrl
-                .compute(&reference, &state, Some(&offsets), phase)
-                .unwrap();
-            step(&mut state, &out.torque_nm);
-        }
-        for leg in Leg::ALL {
-            let l = leg.index();
-            let p = robot.foot_position(leg, &leg.of(&state.q_rad));
-            let moved = p - reference.foot_pos_trunk_m[l];
+        for (leg, dp, moved) in settle_with_offsets(JointOffsetMap::Transpose, phase) {
             match phase {
                 Phase::Contact => {
-                    let along = moved.dot(&dp[l]) / dp[l].norm();
+                    let along = moved.dot(&dp) / dp.norm();
                     assert!(
-                        along > 0.0 && moved.norm() < 0.3 * dp[l].norm(),
-                        "{leg:?}: {moved:?} vs {:?}",
-                        dp[l]
+                        along > 0.0 && moved.norm() < 0.3 * dp.norm(),
+                        "{leg:?}: {moved:?} vs {dp:?}"
                     );
                 }
                 Phase::Flight => assert!(moved.norm() < 1e-6, "{leg:?}: {moved:?}"),
