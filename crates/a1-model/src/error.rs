@@ -22,12 +22,78 @@ pub enum Error {
     },
     /// The text is not a well-formed URDF (XML syntax error or missing required element).
     ///
-    /// The urdf-rs error is kept as the source (boxed, so that urdf-rs is not part of this API).
-    #[error("malformed URDF")]
+    /// An XML syntax error (unclosed or mismatched element, bad attribute, ...) carries its
+    /// line and column (1-based); an error in the URDF's structure (a missing attribute, a number
+    /// that does not parse) is found after the XML is parsed, without a position. The parser's
+    /// message is kept as the source (boxed, so that urdf-rs is not part of this API).
+    #[error("malformed URDF{}", match (line, column) {
+        (Some(l), Some(c)) => format!(" at line {l}, column {c}"),
+        (Some(l), None) => format!(" at line {l}"),
+        _ => String::new(),
+    })]
     MalformedUrdf {
-        /// The parser's error (from urdf-rs).
+        /// Line of the problem (1-based), when the parser knows it.
+        line: Option<u64>,
+        /// Column of the problem (1-based), when the parser knows it.
+        column: Option<u64>,
+        /// The parser's error.
         #[source]
         source: Box<dyn std::error::Error + Send + Sync + 'static>,
+    },
+    /// The URDF declares two joints with the same name.
+    #[error("the URDF declares joint `{name}` twice (lines {first_line} and {line})")]
+    DuplicateJoint {
+        /// The repeated name.
+        name: String,
+        /// Line of the first declaration (1-based).
+        first_line: u64,
+        /// Line of the second one.
+        line: u64,
+    },
+    /// The URDF declares two links with the same name.
+    #[error("the URDF declares link `{name}` twice (lines {first_line} and {line})")]
+    DuplicateLink {
+        /// The repeated name.
+        name: String,
+        /// Line of the first declaration (1-based).
+        first_line: u64,
+        /// Line of the second one.
+        line: u64,
+    },
+    /// The [`JointNameMap`](crate::JointNameMap) gives the same URDF name to two joints or two
+    /// feet, so two legs would share one chain.
+    #[error("the joint name map gives `{name}` to both {first} and {second}")]
+    RepeatedMapName {
+        /// The repeated URDF name.
+        name: String,
+        /// The first joint or foot it names, e.g. `FR hip`.
+        first: String,
+        /// The second one.
+        second: String,
+    },
+    /// A link's mass is negative, or zero on a link that must carry mass.
+    #[error("link `{link}` has mass {mass_kg} kg: {reason}")]
+    InvalidMass {
+        /// The link.
+        link: String,
+        /// Its mass as read, kg.
+        mass_kg: f64,
+        /// What is required.
+        reason: &'static str,
+    },
+    /// A link's rotational inertia is not that of a physical body: not positive definite, or
+    /// its principal moments break the triangle inequality (each at most the sum of the other
+    /// two).
+    #[error(
+        "link `{link}` has rotational inertia with principal moments {principal_kg_m2:?} kg m^2: {reason}"
+    )]
+    InvalidInertia {
+        /// The link.
+        link: String,
+        /// The principal moments (eigenvalues of the tensor), ascending, kg m^2.
+        principal_kg_m2: [f64; 3],
+        /// What is wrong.
+        reason: &'static str,
     },
     /// A joint named in the [`JointNameMap`](crate::JointNameMap) is not in the URDF.
     #[error("joint `{name}` is not in the URDF")]

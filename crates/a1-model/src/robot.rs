@@ -134,14 +134,21 @@ impl Robot {
     ///
     /// # Errors
     ///
-    /// [`Error::MalformedUrdf`] for invalid XML/URDF; [`Error::MissingJoint`],
+    /// [`Error::MalformedUrdf`] for invalid XML/URDF (with line and column for XML syntax
+    /// errors); [`Error::DuplicateJoint`] / [`Error::DuplicateLink`] for a name declared twice,
+    /// [`Error::RepeatedMapName`] for a `names` map that gives one name to two joints or feet;
+    /// [`Error::InvalidMass`] / [`Error::InvalidInertia`] for mass properties no body has;
+    /// [`Error::MissingJoint`],
     /// [`Error::MissingLink`], [`Error::WrongParent`], [`Error::UnsupportedJointType`],
     /// [`Error::UnsupportedAxis`], [`Error::RotatedJointOrigin`], [`Error::FootNotOnCalf`],
     /// [`Error::MissingFootSphere`], [`Error::InconsistentFootRadius`], [`Error::DegenerateLeg`],
     /// [`Error::InvalidLimits`] or [`Error::NonFinite`] when the robot does not have the required
     /// topology (see the crate docs).
     pub fn from_urdf_str(xml: &str, names: &JointNameMap) -> Result<Robot> {
+        crate::urdf::scan(xml)?;
         let urdf = urdf_rs::read_from_string(xml).map_err(|e| Error::MalformedUrdf {
+            line: None,
+            column: None,
             source: Box::new(e),
         })?;
         crate::urdf::build(&urdf, names)

@@ -288,8 +288,146 @@ fn leg_chain(tree: &Tree<'_>, names: &JointNameMap, leg: Leg) -> Result<LegChain
     })
 }
 
+/// Checks that `xml` is well-formed XML (an error names its line and column) and that no two
+/// `<link>`s and no two `<joint>`s directly under `<robot>` share a name.
+pub(crate) fn scan(xml: &str) -> Result<()> {
+    use xml::common::Position;
+    use xml::reader::{EventReader, XmlEvent};
+    let mut reader = EventReader::from_str(xml);
+    let mut depth = 0usize;
+    let mut links: HashMap<String, u64> = HashMap::new();
+    let mut joints: HashMap<String, u64> = HashMap::new();
+    loop {
+        let event = reader.next().map_err(|e| {
+            let at = e.position();
+            Error::MalformedUrdf {
+                line: Some(at.row + 1),
+                column: Some(at.column + 1),
+                source: e.msg().to_owned().into(),
+            }
+        })?;
+        match event {
+            XmlEvent::StartElement {
+                name, attributes, ..
+            } => {
+                depth += 1;
+                let element = name.local_name.as_str();
+                if depth != 2 || !(element == "link" || element == "joint") {
+                    continue;
+                }
+                let Some(declared) = attributes.iter().find(|a| a.name.local_name == "name") else {
+                    continue;
+                };
+                let line = reader.position().row + 1;
+                let seen = if element == "link" {
+                    &mut links
+                } else {
+                    &mut joints
+                };
+                if let Some(&first_line) = seen.get(&declared.value) {
+                    let name = declared.value.clone();
+                    return Err(if element == "link" {
+                        Error::DuplicateLink {
+                            name,
+                            first_line,
+                            line,
+                        }
+                    } else {
+                        Error::DuplicateJoint {
+                            name,
+                            first_line,
+                            line,
+                        }
+                    });
+                }
+                seen.insert(declared.value.clone(), line);
+            }
+            XmlEvent::EndElement { .. } => depth = depth.saturating_sub(1),
+            XmlEvent::EndDocument => return Ok(()),
+            _ => {}
+        }
+    }
+}
+
+/// Refuses a name map that gives one URDF name to two joints or two feet.
+fn check_name_map(names: &JointNameMap) -> Result<()> {
+    let joint = |id: JointId| format!("{} {}", id.leg.prefix(), id.kind.name());
+    for (i, a) in JointId::ALL.iter().enumerate() {
+        for b in &JointId::ALL[i + 1..] {
+            if names.joint(*a) == names.joint(*b) {
+                return Err(Error::RepeatedMapName {
+                    name: names.joint(*a).to_owned(),
+                    first: joint(*a),
+                    second: joint(*b),
+                });
+            }
+        }
+    }
+    for (i, a) in Leg::ALL.iter().enumerate() {
+        for b in &Leg::ALL[i + 1..] {
+            if names.foot(*a) == names.foot(*b) {
+                return Err(Error::RepeatedMapName {
+                    name: names.foot(*a).to_owned(),
+                    first: format!("{} foot", a.prefix()),
+                    second: format!("{} foot", b.prefix()),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Relative tolerance of the inertia triangle inequality (rounding in URDF files).
+const INERTIA_TRIANGLE_TOL: f64 = 1e-6;
+
+/// Checks a link's mass and inertia: a mass of at least 0; a positive mass where `needs_mass`
+/// (the trunk and the links the leg joints move) or where the link has an inertia; with a
+/// positive mass, a positive-definite tensor whose principal moments satisfy the triangle
+/// inequality. A link of zero mass and zero inertia elsewhere is a massless frame (a URDF link
+/// without `<inertial>`).
+fn check_mass_properties(info: &LinkInfo, needs_mass: bool) -> Result<()> {
+    let bad_mass = |reason| Error::InvalidMass {
+        link: info.name.clone(),
+        mass_kg: info.mass_kg,
+        reason,
+    };
+    if info.mass_kg < 0.0 {
+        return Err(bad_mass("a mass must not be negative"));
+    }
+    let mut principal: [f64; 3] = info.inertia.symmetric_eigenvalues().into();
+    principal.sort_by(f64::total_cmp);
+    if info.mass_kg == 0.0 {
+        if needs_mass {
+            return Err(bad_mass(
+                "the trunk and every link a leg joint moves need a positive mass",
+            ));
+        }
+        if info.inertia.iter().any(|&x| x != 0.0) {
+            return Err(bad_mass("a massless link cannot have a rotational inertia"));
+        }
+        return Ok(());
+    }
+    let bad_inertia = |reason| Error::InvalidInertia {
+        link: info.name.clone(),
+        principal_kg_m2: principal,
+        reason,
+    };
+    if principal[0] <= 0.0 {
+        return Err(bad_inertia(
+            "a body with mass needs a positive-definite inertia (every principal moment > 0)",
+        ));
+    }
+    if principal[0] + principal[1] < principal[2] * (1.0 - INERTIA_TRIANGLE_TOL) {
+        return Err(bad_inertia(
+            "the largest principal moment exceeds the sum of the other two (no body has it)",
+        ));
+    }
+    Ok(())
+}
+
 /// Builds a [`Robot`] from a parsed URDF, checking the topology.
 pub(crate) fn build(urdf: &urdf_rs::Robot, names: &JointNameMap) -> Result<Robot> {
+    check_name_map(names)?;
     let tree = Tree::new(urdf);
     let trunk = names.trunk();
     tree.link(trunk)?;
@@ -317,6 +455,10 @@ pub(crate) fn build(urdf: &urdf_rs::Robot, names: &JointNameMap) -> Result<Robot
         .iter()
         .map(link_info)
         .collect::<Result<Vec<_>>>()?;
+    for info in &links {
+        let needs_mass = info.name == trunk || joints.iter().any(|j| j.child_link == info.name);
+        check_mass_properties(info, needs_mass)?;
+    }
     let total_mass_kg = links.iter().map(|l| l.mass_kg).sum();
 
     // Every link at zero joint angles, in the trunk frame, tagged with its planar body.
