@@ -8,8 +8,8 @@ mod version;
 
 pub use error::{Error, Result};
 pub use scene::{
-    Block, FLOOR_GEOM, FrictionCone, PAYLOAD_BODY, PLATFORM_GEOM, Payload, Platform, Scene,
-    SceneSettings, block_geom_name, foot_site_name,
+    Block, FLOOR_GEOM, FrictionCone, MAX_PAYLOAD_KG, PAYLOAD_BODY, PLATFORM_GEOM, Payload,
+    Platform, Scene, SceneSettings, block_geom_name, foot_site_name,
 };
 pub use sim::{Accelerations, EXPLOSION_SPEED, InitialState, RobotState, Sim};
 pub use version::{

@@ -75,11 +75,15 @@ impl Platform {
     }
 }
 
+/// Largest [`Payload::mass_kg`] a scene accepts (kg): about 1.6 times the A1's own 12.45 kg,
+/// well above what its motors can stand up with (Unitree rates the A1 for about 5 kg).
+pub const MAX_PAYLOAD_KG: f64 = 20.0;
+
 /// A point mass rigidly attached to the trunk (e.g. a payload or a mis-modelled battery).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Payload {
-    /// Mass (kg); must be > 0.
+    /// Mass (kg); must be > 0 and at most [`MAX_PAYLOAD_KG`].
     pub mass_kg: f64,
     /// Position in the trunk frame (m).
     pub pos_trunk_m: [f64; 3],
@@ -247,11 +251,13 @@ impl SceneSettings {
             }
         }
         if let Some(p) = &self.payload
-            && (!positive(p.mass_kg) || !p.pos_trunk_m.iter().all(|x| x.is_finite()))
+            && (!positive(p.mass_kg)
+                || p.mass_kg > MAX_PAYLOAD_KG
+                || !p.pos_trunk_m.iter().all(|x| x.is_finite()))
         {
             return bad(
                 "payload",
-                format!("{p:?} needs a positive mass and a finite position"),
+                format!("{p:?} needs a mass in (0, {MAX_PAYLOAD_KG}] kg and a finite position"),
             );
         }
         for b in &self.blocks {
