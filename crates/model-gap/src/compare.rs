@@ -459,8 +459,10 @@ impl Prepared {
     /// Cuts `log` into windows and estimates the channel scales.
     ///
     /// # Errors
-    /// [`Error::InvalidSetting`] for bad settings; [`Error::NotEnoughData`] if the log is too
-    /// short for two windows or its time step exceeds 10 ms.
+    /// [`Error::InvalidSetting`] for bad settings; [`Error::WindowDoesNotFit`] for a length
+    /// longer than the log, a window shorter than two rows or than `sample_interval_s`, or a
+    /// log too short for two windows; [`Error::NotEnoughData`] if the log has fewer than two
+    /// rows or its time step exceeds 10 ms.
     pub fn new(log: &MeasuredLog, settings: &CompareSettings) -> Result<Self> {
         let ok = |v: f64| v.is_finite() && v > 0.0;
         if !(ok(settings.window_s)
@@ -485,15 +487,68 @@ impl Prepared {
         let dt = log.median_dt_s().ok_or_else(|| Error::NotEnoughData {
             what: "fewer than 2 samples".into(),
         })?;
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(Error::NotEnoughData {
+                what: format!("the median time step {dt} s is not positive"),
+            });
+        }
         if dt > 0.01 {
             return Err(Error::NotEnoughData {
                 what: format!("the median time step {dt} s exceeds 10 ms"),
             });
         }
+        let rows = log.samples.len();
+        let does_not_fit =
+            |setting: &'static str, value_s: f64, reason: String| Error::WindowDoesNotFit {
+                setting,
+                value_s,
+                duration_s: log.duration_s(),
+                rows,
+                rate_hz: 1.0 / dt,
+                reason,
+            };
+        // Every length becomes a row count below; one longer than the log is refused first, so
+        // no row count (or sum of them) can overflow.
+        let rows_s = rows as f64 * dt;
+        for (setting, value_s) in [
+            ("window_s", settings.window_s),
+            ("sample_interval_s", settings.sample_interval_s),
+            ("smoothing_half_width_s", settings.smoothing_half_width_s),
+            ("noise_floor_lead_s", settings.noise_floor_lead_s),
+        ] {
+            if value_s > rows_s {
+                return Err(does_not_fit(
+                    setting,
+                    value_s,
+                    format!("longer than the log itself ({rows} rows x {dt} s = {rows_s:.3} s)"),
+                ));
+            }
+        }
         let substeps = ((dt / settings.max_sim_timestep_s) - 1e-9).ceil().max(1.0) as usize;
         let sample_every = ((settings.sample_interval_s / dt).round() as usize).max(1);
         let m = ((settings.smoothing_half_width_s / dt).round() as usize).max(2);
-        let steps = ((settings.window_s / dt).round() as usize).max(2);
+        let steps = (settings.window_s / dt).round() as usize;
+        if steps < 2 {
+            return Err(does_not_fit(
+                "window_s",
+                settings.window_s,
+                format!(
+                    "a window must span at least 2 rows ({} s at this rate)",
+                    2.0 * dt
+                ),
+            ));
+        }
+        if steps < sample_every {
+            return Err(does_not_fit(
+                "window_s",
+                settings.window_s,
+                format!(
+                    "shorter than sample_interval_s = {} s, so no sample inside a window would \
+                     be compared",
+                    settings.sample_interval_s
+                ),
+            ));
+        }
         let history = command_history_rows(dt);
         let s = &log.samples;
         // Contiguous segments (no gap above 1.5 dt).
@@ -560,13 +615,14 @@ impl Prepared {
             })
             .collect();
         if windows.iter().filter(|w| w.held_out).count() < 1 || windows.len() < 2 {
-            return Err(Error::NotEnoughData {
-                what: format!(
-                    "the log ({:.3} s) is too short for two {} s windows",
-                    log.duration_s(),
-                    settings.window_s
+            return Err(does_not_fit(
+                "window_s",
+                settings.window_s,
+                format!(
+                    "the log is too short for two windows (each needs {steps} rows, after {m} \
+                     rows of smoothing at the start of each contiguous segment)"
                 ),
-            });
+            ));
         }
         let scale = std::array::from_fn(|c| noise_sigma[c].max(ChannelGroup::of(c).floor()));
         Ok(Self {

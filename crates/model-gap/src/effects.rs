@@ -92,7 +92,8 @@ pub struct EffectInfo {
     pub unit: &'static str,
     /// The nominal model's value (`None` = the effect is absent, e.g. no voltage limit).
     pub nominal: Option<f64>,
-    /// Bounds of the fit.
+    /// Bounds of the fit, and the range a value must lie in wherever effects are given
+    /// ([`Effects::parse`], [`Effects::check`]).
     pub bounds: [f64; 2],
     /// Whether to search the bounds on a log scale.
     pub log_scale: bool,
@@ -485,18 +486,30 @@ impl Effects {
                 .trim()
                 .parse()
                 .map_err(|_| bad(format!("{v:?} is not a number")))?;
-            let [lo, hi] = kind.info().bounds;
-            if !value.is_finite() || value < lo || value > hi {
-                return Err(bad(format!(
-                    "{value} is outside the range [{lo}, {hi}] {}",
-                    kind.info().unit
-                )));
+            if let Err(reason) = in_range(kind, value) {
+                return Err(bad(reason));
             }
             if e.0.insert(kind, value).is_some() {
                 return Err(bad("effect given twice".into()));
             }
         }
         Ok(e)
+    }
+
+    /// Checks every value against its effect's physical range ([`EffectInfo::bounds`], e.g.
+    /// `payload` from 0 to 10 kg, `voltage-limit` from 8 to 40 V), as [`Effects::parse`] does.
+    ///
+    /// # Errors
+    /// [`Error::EffectSpec`] naming the first effect whose value is not finite or outside its
+    /// range, with the range and unit.
+    pub fn check(&self) -> Result<()> {
+        for (&kind, &value) in &self.0 {
+            in_range(kind, value).map_err(|reason| Error::EffectSpec {
+                spec: format!("{kind}={value}"),
+                reason,
+            })?;
+        }
+        Ok(())
     }
 
     /// The `name=value,...` form, parseable by [`Effects::parse`].
@@ -506,5 +519,18 @@ impl Effects {
             .map(|(k, v)| format!("{k}={v}"))
             .collect::<Vec<_>>()
             .join(",")
+    }
+}
+
+/// `Ok` if `value` is finite and inside `kind`'s bounds, else why not.
+fn in_range(kind: EffectKind, value: f64) -> std::result::Result<(), String> {
+    let [lo, hi] = kind.info().bounds;
+    if value.is_finite() && (lo..=hi).contains(&value) {
+        Ok(())
+    } else {
+        Err(format!(
+            "{value} is outside the range [{lo}, {hi}] {}",
+            kind.info().unit
+        ))
     }
 }

@@ -178,6 +178,26 @@ pub enum Error {
         /// What is expected.
         reason: String,
     },
+    /// A length of the comparison settings (the shooting window, the compare interval, the
+    /// smoothing half-width, the noise-floor lead) does not fit the log it is applied to.
+    #[error(
+        "{setting} = {value_s} s does not fit the log ({duration_s:.3} s, {rows} rows at \
+         {rate_hz:.1} Hz): {reason}"
+    )]
+    WindowDoesNotFit {
+        /// The setting, e.g. `window_s`.
+        setting: &'static str,
+        /// Its value (s).
+        value_s: f64,
+        /// The log's duration, first to last row (s).
+        duration_s: f64,
+        /// The log's number of rows.
+        rows: usize,
+        /// The log's rate (Hz): one over its median time step.
+        rate_hz: f64,
+        /// What is required.
+        reason: String,
+    },
     /// A `name=value` effect specification is malformed or names an unknown effect.
     #[error("effect specification {spec:?}: {reason}")]
     EffectSpec {

@@ -386,8 +386,9 @@ impl GapAnalysis {
 /// Runs the workflow on `log`.
 ///
 /// # Errors
-/// [`Error::NotEnoughData`] for a log too short for windows, [`Error::InvalidSetting`],
-/// simulator errors building scenes.
+/// [`Error::WindowDoesNotFit`] for a window (or another length of `settings.compare`) that does
+/// not fit the log, [`Error::NotEnoughData`] for a log of fewer than two rows,
+/// [`Error::InvalidSetting`], simulator errors building scenes.
 pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis> {
     let t0 = Instant::now();
     if settings.library.is_empty() {

@@ -117,12 +117,14 @@ impl Overlay {
     /// The effects, parsed.
     ///
     /// # Errors
-    /// [`Error::EffectSpec`] for an unknown name.
+    /// [`Error::EffectSpec`] for an unknown name or a value outside the effect's range
+    /// ([`Effects::check`]).
     pub fn effects(&self) -> Result<Effects> {
         let mut e = Effects::nominal();
         for (k, v) in &self.effects {
             e.set(k.parse::<EffectKind>()?, *v);
         }
+        e.check()?;
         Ok(e)
     }
 

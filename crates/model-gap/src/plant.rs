@@ -117,8 +117,10 @@ impl Plant {
     /// The A1 with `effects` on top of `base` scene settings.
     ///
     /// # Errors
-    /// Simulator errors building the scene, motor-limit errors.
+    /// [`crate::Error::EffectSpec`] for an effect outside its physical range
+    /// ([`Effects::check`]), simulator errors building the scene, motor-limit errors.
     pub fn new(base: &SceneSettings, effects: &Effects) -> Result<Self> {
+        effects.check()?;
         let scene = Scene::a1(&scene_settings(base, effects))?;
         Ok(Self {
             scene,

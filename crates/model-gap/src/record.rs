@@ -169,7 +169,7 @@ pub struct RecordSettings {
     /// The motion.
     pub protocol: Protocol,
     /// Duration (s) of the `stand`, `sweep` and `mixed` protocols (a jump lasts as long as its
-    /// trajectory plus the lead-in and the landing hold).
+    /// trajectory plus the lead-in and the landing hold), in `(0, MAX_RECORD_DURATION_S]`.
     pub duration_s: f64,
     /// Joint PD stiffness (N m/rad) of the `stand`/`sweep`/`mixed` controller.
     pub kp_nm_per_rad: f64,
@@ -374,7 +374,25 @@ fn run(
     Ok(log)
 }
 
+/// Longest recording (s) of [`RecordSettings::duration_s`] and of each part of a jump
+/// recording (settling, lead-in, landing hold, stagger): 10 minutes, 600,000 rows at 1 kHz
+/// (about 400 MB of CSV).
+pub const MAX_RECORD_DURATION_S: f64 = 600.0;
+
+/// Most jumps of one jump recording ([`JumpRecordSettings::jumps`]).
+pub const MAX_RECORD_JUMPS: usize = 100;
+
 fn check_common(settings: &RecordSettings) -> Result<()> {
+    let d = settings.duration_s;
+    if !(d.is_finite() && d > 0.0 && d <= MAX_RECORD_DURATION_S) {
+        return Err(Error::InvalidSetting {
+            field: "duration_s",
+            reason: format!(
+                "{d} s: the recording's duration must be finite, > 0 and at most \
+                 {MAX_RECORD_DURATION_S} s"
+            ),
+        });
+    }
     substeps(settings)?;
     if !(settings.kp_nm_per_rad >= 0.0 && settings.kd_nm_s_per_rad >= 0.0) {
         return Err(Error::InvalidSetting {
@@ -431,20 +449,15 @@ fn add_jump_meta(
 /// hidden `effects`. For `jump` use [`record_jump`].
 ///
 /// # Errors
-/// [`Error::InvalidSetting`] for a non-positive duration or gains, a log rate that does not
-/// divide the simulator rate, or the `jump` protocol; simulator errors (e.g. the robot became
+/// [`Error::InvalidSetting`] for a duration that is not finite, not positive or longer than
+/// [`MAX_RECORD_DURATION_S`], negative gains, a log rate that does not divide the simulator
+/// rate, or the `jump` protocol; effects outside their ranges ([`Effects::check`]); simulator errors (e.g. the robot became
 /// unstable with extreme effects).
 pub fn record(settings: &RecordSettings, effects: &Effects) -> Result<MeasuredLog> {
     if settings.protocol == Protocol::Jump {
         return Err(Error::InvalidSetting {
             field: "protocol",
             reason: "the jump protocol needs a trajectory: use record_jump".into(),
-        });
-    }
-    if !(settings.duration_s.is_finite() && settings.duration_s > 0.0) {
-        return Err(Error::InvalidSetting {
-            field: "duration_s",
-            reason: format!("{} must be > 0", settings.duration_s),
         });
     }
     check_common(settings)?;
@@ -579,17 +592,19 @@ pub fn record_jump_on(
         ("jump.landing_hold_s", j.landing_hold_s),
         ("jump.jump_stagger_s", j.jump_stagger_s),
     ] {
-        if !(v.is_finite() && v >= 0.0) {
+        if !(v.is_finite() && (0.0..=MAX_RECORD_DURATION_S).contains(&v)) {
             return Err(Error::InvalidSetting {
                 field: "jump",
-                reason: format!("{name} = {v} must be finite and >= 0"),
+                reason: format!(
+                    "{name} = {v} s must be finite, >= 0 and at most {MAX_RECORD_DURATION_S} s"
+                ),
             });
         }
     }
-    if j.jumps == 0 {
+    if j.jumps == 0 || j.jumps > MAX_RECORD_JUMPS {
         return Err(Error::InvalidSetting {
             field: "jump.jumps",
-            reason: "at least one jump per log".into(),
+            reason: format!("{}: from 1 to {MAX_RECORD_JUMPS} jumps per log", j.jumps),
         });
     }
     if j.jumps > 1 {

@@ -54,13 +54,42 @@ pub struct LoadedLog {
     pub skipped: Vec<SkippedRow>,
 }
 
-/// Reads the log at `path`.
+/// The two bytes every gzip stream starts with (RFC 1952).
+const GZIP_MAGIC: [u8; 2] = [0x1f, 0x8b];
+
+/// Reads the log at `path`: plain text, or gzip-compressed (recognised by its first two bytes,
+/// whatever the file is called, e.g. `run.csv.gz`).
 ///
 /// # Errors
-/// [`Error::Io`], and every format error of [`parse_log`].
+/// [`Error::Io`] (also for a corrupt or truncated gzip stream), [`Error::Csv`] for text that
+/// is not UTF-8 (naming the line), and every format error of [`parse_log`].
 pub fn read_log(path: impl AsRef<Path>, options: &ReadOptions) -> Result<LoadedLog> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let raw = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = if raw.starts_with(&GZIP_MAGIC) {
+        let mut out = Vec::new();
+        std::io::Read::read_to_end(&mut flate2::read::MultiGzDecoder::new(&raw[..]), &mut out)
+            .map_err(|e| {
+                Error::io(
+                    path,
+                    std::io::Error::new(e.kind(), format!("decompressing gzip: {e}")),
+                )
+            })?;
+        out
+    } else {
+        raw
+    };
+    let text = String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let bytes = e.as_bytes();
+        Error::Csv {
+            line: 1 + bytes[..at].iter().filter(|&&b| b == b'\n').count(),
+            message: format!(
+                "not valid UTF-8 text (byte {at}); a measured log is CSV text, plain or \
+                 gzip-compressed"
+            ),
+        }
+    })?;
     parse_log(&text, options)
 }
 
