@@ -55,7 +55,9 @@ impl AtomicWriter {
             return Err(std::io::Error::other("atomic write already finished"));
         };
         let result = (|| {
-            let file = w.into_inner().map_err(std::io::IntoInnerError::into_error)?;
+            let file = w
+                .into_inner()
+                .map_err(std::io::IntoInnerError::into_error)?;
             file.sync_all()?;
             drop(file);
             std::fs::rename(&self.tmp, &self.target)?;
@@ -369,7 +371,10 @@ mod tests {
             LockError::Held { pid, .. } => assert_eq!(*pid, Some(std::process::id())),
             LockError::Io { source, .. } => panic!("expected Held, got {source}"),
         }
-        assert!(err.to_string().contains("in use by another process"), "{err}");
+        assert!(
+            err.to_string().contains("in use by another process"),
+            "{err}"
+        );
         drop(lock);
         let again = DirLock::try_acquire(&d).unwrap();
         assert_eq!(again.path(), d.join(".lock"));

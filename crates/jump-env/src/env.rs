@@ -589,6 +589,7 @@ impl JumpEnv {
                 reward: 0.0,
                 terminated: false,
                 truncated: false,
+                failed: false,
             });
         }
         // Flight to the end of the trajectory, where the paper's reward is taken.
@@ -642,6 +643,7 @@ impl JumpEnv {
             reward,
             terminated: true,
             truncated: false,
+            failed: unstable || unstable_in_hold,
         })
     }
 

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::adam::{Adam, AdamConfig};
 use crate::checkpoint::{self, ArrayRef, Reader};
 use crate::learner::{Batch, Learner, UpdateConfig, UpdateStats};
-use crate::mlp::MlpCache;
+use crate::mlp::{Mlp, MlpCache};
 use crate::normalizer::ObsNormalizer;
 use crate::policy::Policy;
 use crate::replay::ReplayBuffer;
@@ -377,6 +377,44 @@ impl Agent {
 
     /// Rebuilds an agent from checkpoint state, checking every shape.
     pub(crate) fn from_parts(meta: AgentMeta, r: &mut Reader) -> Result<Self> {
+        meta.settings.validate()?;
+        // The networks are built from the header's sizes: check that they are the sizes of the
+        // arrays the file holds (its table is checked against the file's length) before
+        // allocating them.
+        let h = &meta.settings.hidden_sizes;
+        let sizes = |n_in: usize, n_out: usize| {
+            let mut s = vec![n_in];
+            s.extend(h);
+            s.push(n_out);
+            Mlp::<f32>::checked_param_count(&s)
+        };
+        let expected = [
+            (
+                "actor",
+                meta.act_dim
+                    .checked_mul(2)
+                    .and_then(|o| sizes(meta.obs_dim, o)),
+            ),
+            (
+                "critic0",
+                meta.obs_dim
+                    .checked_add(meta.act_dim)
+                    .and_then(|i| sizes(i, 1)),
+            ),
+        ];
+        for (name, n) in expected {
+            let declared = r.declared_len(name);
+            if n.is_none() || n.map(|n| n as u64) != declared {
+                return Err(Error::ShapeMismatch {
+                    what: "network parameters in the header and the array table",
+                    found: format!("{name}: {declared:?} in the table"),
+                    expected: format!(
+                        "{name}: {n:?} for observation {}, action {}, hidden {h:?}",
+                        meta.obs_dim, meta.act_dim
+                    ),
+                });
+            }
+        }
         let mut agent = Self::new(&meta.settings, meta.obs_dim, meta.act_dim, 0)?;
         let l = &mut agent.learner;
         let (na, nq) = (l.actor.params().len(), l.critics[0].params().len());

@@ -12,12 +12,20 @@
 //! | .. | the arrays in header order, `len` elements each of `dtype` (`"f32"` or `"f64"`) |
 //! | 8 | checksum (`u64`) of every preceding byte (see [`checksum`]) |
 //!
-//! Writing goes to `<file>.tmp` in the same folder, is flushed to disk, then renamed over the
-//! target, so a reader never sees a half-written file.
+//! Writing goes through `atomic-file`'s [`AtomicWriter`] (a per-process temporary file in the same
+//! folder, synced, renamed over the target, the folder synced; removed if the write fails), so a
+//! reader never sees a half-written file and a failed write leaves nothing behind.
+//!
+//! Reading checks the file as a whole before anything is built from it: the array table must
+//! account for every byte of the file and the checksum must match, so a header that claims
+//! arrays larger than the file (a corrupt or hostile one) is refused before any allocation
+//! beyond the file's own size.
 
 use std::fs::File;
-use std::io::{BufReader, BufWriter, Read, Write};
+use std::io::{BufReader, Read, Seek, Write};
 use std::path::{Path, PathBuf};
+
+use atomic_file::AtomicWriter;
 
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
@@ -173,13 +181,10 @@ pub(crate) fn write<B: Serialize>(
         path: path.to_owned(),
         reason: format!("cannot encode header: {e}"),
     })?;
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    let io = |e| Error::io(&tmp, e);
-    let file = File::create(&tmp).map_err(io)?;
+    let io = |e| Error::io(path, e);
+    let file = AtomicWriter::create(path).map_err(io)?;
     let mut w = HashWriter {
-        inner: BufWriter::with_capacity(1 << 20, file),
+        inner: file,
         sum: Checksum::new(),
     };
     w.put(MAGIC).map_err(io)?;
@@ -208,13 +213,7 @@ pub(crate) fn write<B: Serialize>(
     let sum = w.sum.finish();
     let mut inner = w.inner;
     inner.write_all(&sum.to_le_bytes()).map_err(io)?;
-    let file = inner
-        .into_inner()
-        .map_err(|e| Error::io(&tmp, e.into_error()))?;
-    file.sync_all().map_err(io)?;
-    drop(file);
-    std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))?;
-    Ok(())
+    inner.commit().map_err(io)
 }
 
 /// Reads a container's arrays in order after its header was parsed by [`open`].
@@ -268,6 +267,15 @@ impl Reader {
         }
         self.next += 1;
         Ok(())
+    }
+
+    /// The length the array table declares for the next arrays called `name` (for checking the
+    /// sizes a header implies before building anything from them).
+    pub(crate) fn declared_len(&self, name: &str) -> Option<u64> {
+        self.arrays[self.next..]
+            .iter()
+            .find(|a| a.name == name)
+            .map(|a| a.len)
     }
 
     pub(crate) fn f32(&mut self, name: &str, len: usize) -> Result<Vec<f32>> {
@@ -374,10 +382,71 @@ pub(crate) fn open<B: DeserializeOwned>(path: &Path, kind: &'static str) -> Resu
             expected: kind,
         });
     }
+    check_table_covers_file(path, &header.arrays, PREFIX_BYTES + n, size)?;
+    verify_checksum(path, size)?;
     let body: B = serde_json::from_value(header.body)
         .map_err(|e| corrupt(path, format!("header body does not parse: {e}")))?;
     r.arrays = header.arrays;
     Ok((body, r))
+}
+
+/// Bytes before the header: magic, version, header length.
+const PREFIX_BYTES: u64 = 8 + 4 + 8;
+
+/// The array table must account for every byte between the header and the checksum.
+fn check_table_covers_file(
+    path: &Path,
+    arrays: &[ArrayInfo],
+    data_start: u64,
+    size: u64,
+) -> Result<()> {
+    let mut need = data_start.checked_add(8);
+    for a in arrays {
+        let width = match a.dtype {
+            DType::F32 => 4u64,
+            DType::F64 => 8,
+        };
+        need = need.and_then(|n| a.len.checked_mul(width).and_then(|b| n.checked_add(b)));
+    }
+    match need {
+        Some(need) if need == size => Ok(()),
+        Some(need) if need > size => Err(corrupt(
+            path,
+            format!("file is truncated: its array table needs {need} bytes, the file has {size}"),
+        )),
+        Some(need) => Err(corrupt(
+            path,
+            format!(
+                "{} trailing bytes after the arrays its table declares",
+                size - need
+            ),
+        )),
+        None => Err(corrupt(path, "the array table declares impossible sizes")),
+    }
+}
+
+/// Streams the whole file once and compares its checksum, in constant memory.
+fn verify_checksum(path: &Path, size: u64) -> Result<()> {
+    let io = |e| Error::io(path, e);
+    let mut f = File::open(path).map_err(io)?;
+    let body = size.saturating_sub(8);
+    let mut sum = Checksum::new();
+    let mut buf = vec![0u8; 1 << 20];
+    let mut left = body;
+    while left > 0 {
+        let n = left.min(buf.len() as u64) as usize;
+        f.read_exact(&mut buf[..n]).map_err(io)?;
+        sum.update(&buf[..n]);
+        left -= n as u64;
+    }
+    f.seek(std::io::SeekFrom::Start(body)).map_err(io)?;
+    let mut b = [0u8; 8];
+    f.read_exact(&mut b)
+        .map_err(|_| corrupt(path, "file is truncated"))?;
+    if u64::from_le_bytes(b) != sum.finish() {
+        return Err(corrupt(path, "checksum mismatch"));
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -411,7 +480,7 @@ mod tests {
             &[("a", ArrayRef::F32(&a)), ("b", ArrayRef::F64(&b))],
         )
         .unwrap();
-        assert!(!dir.path().join("x.sac.tmp").exists());
+        assert!(!atomic_file::temporary_sibling(&p).exists());
         let (body, mut r) = open::<u32>(&p, "test").unwrap();
         assert_eq!(body, 42);
         assert_eq!(r.f32("a", 3).unwrap(), a);
@@ -425,24 +494,17 @@ mod tests {
         // wrong shape
         let (_, mut r) = open::<u32>(&p, "test").unwrap();
         assert!(matches!(r.f32("a", 4), Err(Error::ShapeMismatch { .. })));
-        // corrupt byte in the data
+        // a corrupt byte in the data: refused when opened, before anything is read
         let mut bytes = std::fs::read(&p).unwrap();
         let n = bytes.len();
         bytes[n - 12] ^= 0x40;
         std::fs::write(&p, &bytes).unwrap();
-        let (_, mut r) = open::<u32>(&p, "test").unwrap();
-        r.f32("a", 3).unwrap();
-        r.f64("b", 1).unwrap();
-        let e = r.finish().unwrap_err();
+        let e = open::<u32>(&p, "test").err().unwrap();
         assert!(e.to_string().contains("checksum"), "{e}");
         // truncated
         std::fs::write(&p, &bytes[..n - 12]).unwrap();
-        let (_, mut r) = open::<u32>(&p, "test").unwrap();
-        r.f32("a", 3).unwrap();
-        assert!(matches!(
-            r.f64("b", 1),
-            Err(Error::CorruptCheckpoint { .. })
-        ));
+        let e = open::<u32>(&p, "test").err().unwrap();
+        assert!(e.to_string().contains("truncated"), "{e}");
         // other version
         bytes[8] = 9;
         std::fs::write(&p, &bytes).unwrap();
@@ -464,5 +526,59 @@ mod tests {
             open::<u32>(&p, "test"),
             Err(Error::NotACheckpoint { .. })
         ));
+    }
+
+    /// A valid header whose table claims an array of 2^40 floats: refused by the size check,
+    /// with the sizes in the message, before any allocation from the claim.
+    #[test]
+    fn a_header_claiming_more_than_the_file_holds_is_refused_before_allocating() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("x.sac");
+        write(&p, "test", &1u32, &[("a", ArrayRef::F32(&[1.0, 2.0]))]).unwrap();
+        let bytes = std::fs::read(&p).unwrap();
+        let n = u64::from_le_bytes(bytes[12..20].try_into().unwrap()) as usize;
+        let json = String::from_utf8(bytes[20..20 + n].to_vec()).unwrap();
+        let huge = json.replace("\"len\":2", "\"len\":1099511627776");
+        assert_ne!(huge, json);
+        let mut forged = bytes[..12].to_vec();
+        forged.extend((huge.len() as u64).to_le_bytes());
+        forged.extend(huge.as_bytes());
+        forged.extend(&bytes[20 + n..]);
+        std::fs::write(&p, &forged).unwrap();
+        let e = open::<u32>(&p, "test").err().unwrap();
+        let msg = e.to_string();
+        assert!(
+            msg.contains("truncated") && msg.contains("4398046511"),
+            "{msg}"
+        );
+        // and a table that declares less than the file holds
+        let small = json.replace("\"len\":2", "\"len\":1");
+        let mut forged = bytes[..12].to_vec();
+        forged.extend((small.len() as u64).to_le_bytes());
+        forged.extend(small.as_bytes());
+        forged.extend(&bytes[20 + n..]);
+        std::fs::write(&p, &forged).unwrap();
+        let e = open::<u32>(&p, "test").err().unwrap();
+        assert!(e.to_string().contains("4 trailing bytes"), "{e}");
+    }
+
+    /// A write that fails (here: the target is a folder) leaves no temporary file behind.
+    #[test]
+    fn a_failed_write_leaves_no_temporary_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("checkpoint.sac");
+        std::fs::create_dir_all(target.join("inside")).unwrap();
+        let e = write(
+            &target,
+            "test",
+            &1u32,
+            &[("a", ArrayRef::F32(&[1.0; 1000]))],
+        );
+        assert!(matches!(e, Err(Error::Io { .. })));
+        let names: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(names, ["checkpoint.sac"]);
     }
 }

@@ -13,6 +13,10 @@ pub struct Step {
     /// The episode was cut for a reason outside the MDP (time limit): the update still
     /// bootstraps from `obs`.
     pub truncated: bool,
+    /// The environment could not simulate the step faithfully (e.g. its physics became
+    /// unstable) and ended the episode. The transition is stored like any other end; the
+    /// trainer counts such episodes and marks them in `episodes.csv` (column `failed`).
+    pub failed: bool,
 }
 
 /// An episodic environment with continuous observations and actions.

@@ -105,6 +105,24 @@ pub enum Error {
         /// The run folder.
         dir: PathBuf,
     },
+    /// Another process holds the run folder's lock (or it cannot be taken).
+    #[error(transparent)]
+    RunFolderLock(#[from] atomic_file::LockError),
+    /// The replay buffer at its capacity would not fit in the machine's memory.
+    #[error(
+        "invalid setting `buffer_size`: {capacity} transitions of {bytes_per_transition} bytes \
+         need {need_gib:.1} GiB at capacity, the machine has {have_gib:.1} GiB"
+    )]
+    ReplayTooLarge {
+        /// Requested capacity.
+        capacity: usize,
+        /// Bytes one stored transition takes.
+        bytes_per_transition: usize,
+        /// GiB the full buffer needs.
+        need_gib: f64,
+        /// GiB of memory the machine has.
+        have_gib: f64,
+    },
     /// The rayon thread pool could not be built.
     #[error("cannot build a thread pool with {threads} threads")]
     ThreadPool {

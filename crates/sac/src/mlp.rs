@@ -185,6 +185,14 @@ impl<T: Scalar> Mlp<T> {
         sizes.windows(2).map(|w| w[0] * w[1] + w[1]).sum()
     }
 
+    /// [`Mlp::param_count`], or `None` if it does not fit in a `usize` (widths read from a
+    /// file).
+    pub fn checked_param_count(sizes: &[usize]) -> Option<usize> {
+        sizes.windows(2).try_fold(0usize, |acc, w| {
+            w[0].checked_mul(w[1])?.checked_add(w[1])?.checked_add(acc)
+        })
+    }
+
     /// Layer widths `[n_in, hidden.., n_out]`.
     pub fn sizes(&self) -> &[usize] {
         &self.sizes

@@ -90,6 +90,7 @@ impl Env for Pendulum {
             reward: -cost,
             terminated: false,
             truncated: self.steps >= PENDULUM_MAX_STEPS,
+            failed: false,
         })
     }
 }

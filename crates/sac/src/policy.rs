@@ -118,14 +118,20 @@ impl Policy {
     pub fn load(path: &Path) -> Result<Self> {
         let (meta, mut r) = checkpoint::open::<PolicyMeta>(path, "policy")?;
         let s = &meta.sizes;
-        if s.len() < 2 || s[0] != meta.obs_dim || s[s.len() - 1] != 2 * meta.act_dim {
+        let n_out = meta.act_dim.checked_mul(2);
+        if s.len() < 2 || s[0] != meta.obs_dim || s.last().copied() != n_out {
             return Err(Error::ShapeMismatch {
                 what: "policy network sizes",
                 found: format!("{s:?}"),
-                expected: format!("[{}, .., {}]", meta.obs_dim, 2 * meta.act_dim),
+                expected: format!("[{}, .., 2 x {}]", meta.obs_dim, meta.act_dim),
             });
         }
-        let params = r.f32("actor", Mlp::<f32>::param_count(s))?;
+        let n = Mlp::<f32>::checked_param_count(s).ok_or_else(|| Error::ShapeMismatch {
+            what: "policy network sizes",
+            found: format!("{s:?}"),
+            expected: "widths whose parameter count fits in memory".into(),
+        })?;
+        let params = r.f32("actor", n)?;
         let actor = Mlp::from_params(s, meta.activation, params)?;
         let normalizer = match meta.normalizer {
             Some(nm) => Some(ObsNormalizer {

@@ -128,6 +128,25 @@ impl Default for SacSettings {
     }
 }
 
+/// Most hidden layers a network may have.
+pub const MAX_HIDDEN_LAYERS: usize = 8;
+/// Widest hidden layer (8 layers of this width are about 470 MB per network in `f32`).
+pub const MAX_HIDDEN_WIDTH: usize = 4096;
+/// Largest replay capacity in transitions; the trainer also checks the buffer's size at
+/// capacity against the machine's memory.
+pub const MAX_BUFFER_SIZE: usize = 100_000_000;
+/// Largest mini-batch.
+pub const MAX_BATCH_SIZE: usize = 65_536;
+/// Most gradient steps per training round.
+pub const MAX_GRADIENT_STEPS: usize = 10_000;
+/// Most threads for the network math (more than any machine this runs on has cores; a count
+/// above the machine's cores still gives the same results, only slower).
+pub const MAX_THREADS: usize = 256;
+/// Most episodes of one evaluation.
+pub const MAX_EVAL_EPISODES: usize = 100_000;
+/// Longest moving window of the progress report's mean return.
+pub const MAX_MEAN_RETURN_WINDOW: usize = 1_000_000;
+
 /// Factor on the actor's output-layer weights when [`SacSettings::initial_log_std`] is set:
 /// small enough that the initial means are near zero for normalized observations, not zero so
 /// that the first gradients reach the hidden layers.
@@ -156,10 +175,19 @@ impl SacSettings {
     /// # Errors
     /// [`Error::InvalidSetting`] naming the first bad setting.
     pub fn validate(&self) -> Result<()> {
-        if self.hidden_sizes.is_empty() || self.hidden_sizes.contains(&0) {
+        if self.hidden_sizes.is_empty()
+            || self.hidden_sizes.len() > MAX_HIDDEN_LAYERS
+            || !self
+                .hidden_sizes
+                .iter()
+                .all(|w| (1..=MAX_HIDDEN_WIDTH).contains(w))
+        {
             return Err(invalid(
                 "hidden_sizes",
-                "needs at least one layer, all widths > 0",
+                format!(
+                    "{:?}: needs 1 to {MAX_HIDDEN_LAYERS} layers, each 1 to {MAX_HIDDEN_WIDTH} wide",
+                    self.hidden_sizes
+                ),
             ));
         }
         let pos = |name, x: f64| {
@@ -196,14 +224,14 @@ impl SacSettings {
         if !(self.tau > 0.0 && self.tau <= 1.0) {
             return Err(invalid("tau", "must be in (0, 1]"));
         }
-        for (name, v) in [
-            ("buffer_size", self.buffer_size),
-            ("batch_size", self.batch_size),
-            ("gradient_steps", self.gradient_steps),
-            ("threads", self.threads),
+        for (name, v, max) in [
+            ("buffer_size", self.buffer_size, MAX_BUFFER_SIZE),
+            ("batch_size", self.batch_size, MAX_BATCH_SIZE),
+            ("gradient_steps", self.gradient_steps, MAX_GRADIENT_STEPS),
+            ("threads", self.threads, MAX_THREADS),
         ] {
-            if v == 0 {
-                return Err(invalid(name, "must be >= 1"));
+            if !(1..=max).contains(&v) {
+                return Err(invalid(name, format!("{v}: must be in 1..={max}")));
             }
         }
         if self.target_update_interval == 0 || self.train_freq == 0 {
@@ -286,8 +314,23 @@ impl TrainSettings {
                 "must be >= 1",
             ));
         }
-        if self.mean_return_window == 0 {
-            return Err(invalid("mean_return_window", "must be >= 1"));
+        if !(1..=MAX_MEAN_RETURN_WINDOW).contains(&self.mean_return_window) {
+            return Err(invalid(
+                "mean_return_window",
+                format!(
+                    "{}: must be in 1..={MAX_MEAN_RETURN_WINDOW}",
+                    self.mean_return_window
+                ),
+            ));
+        }
+        if self.eval_episodes > MAX_EVAL_EPISODES {
+            return Err(invalid(
+                "eval_episodes",
+                format!(
+                    "{}: must be at most {MAX_EVAL_EPISODES}",
+                    self.eval_episodes
+                ),
+            ));
         }
         Ok(())
     }
@@ -338,5 +381,43 @@ mod tests {
         let back = SacSettings::from_toml_str(&toml::to_string(&s).unwrap()).unwrap();
         assert_eq!(back, s);
         assert!(TrainSettings::from_toml_str("total_stepz = 1").is_err());
+    }
+
+    /// Sizes that would exhaust the machine are refused with the setting's name and its range.
+    #[test]
+    fn sizes_and_threads_have_upper_bounds() {
+        for (text, name) in [
+            ("threads = 100000", "threads"),
+            ("hidden_sizes = [65536, 65536]", "hidden_sizes"),
+            (
+                "hidden_sizes = [64, 64, 64, 64, 64, 64, 64, 64, 64]",
+                "hidden_sizes",
+            ),
+            ("batch_size = 1000000000000", "batch_size"),
+            ("buffer_size = 1000000000000", "buffer_size"),
+            ("gradient_steps = 1000000", "gradient_steps"),
+        ] {
+            let e = SacSettings::from_toml_str(text).unwrap_err();
+            assert!(
+                matches!(e, Error::InvalidSetting { name: n, .. } if n == name),
+                "{text}: {e}"
+            );
+            assert!(
+                e.to_string().contains("must be") || e.to_string().contains("needs"),
+                "{e}"
+            );
+        }
+        let ok = SacSettings::from_toml_str("threads = 256\nhidden_sizes = [4096]").unwrap();
+        assert_eq!(ok.threads, MAX_THREADS);
+        for (text, name) in [
+            ("eval_episodes = 1000000000000000", "eval_episodes"),
+            ("mean_return_window = 100000000", "mean_return_window"),
+        ] {
+            let e = TrainSettings::from_toml_str(text).unwrap_err();
+            assert!(
+                matches!(e, Error::InvalidSetting { name: n, .. } if n == name),
+                "{text}: {e}"
+            );
+        }
     }
 }

@@ -3,7 +3,7 @@
 //!
 //! A run folder holds `checkpoint.sac` (full state, kind `trainer`), `policy.sacp` (policy-only
 //! export written with every checkpoint), `episodes.csv`
-//! (`env_steps,episode,return,length,terminated`), `losses.csv`
+//! (`env_steps,episode,return,length,terminated,failed`), `losses.csv`
 //! (`env_steps,updates,critic_loss,actor_loss,alpha,alpha_loss,entropy,mean_q`, means over
 //! `log_losses_every_updates` updates) and `eval.csv`
 //! (`env_steps,episodes,mean_return,std_return,min_return,max_return`).
@@ -11,13 +11,21 @@
 //! Checkpoints are taken at the first episode end after each `checkpoint_every_steps` steps, so
 //! that [`Trainer::resume`] restarts at an episode boundary and, with the replay buffer saved,
 //! continues exactly as the uninterrupted run would have (same thread count). Log rows written
-//! after the checkpoint by a killed run are dropped on resume.
+//! after the checkpoint by a killed run are dropped on resume, and the policy export is rewritten
+//! from the checkpoint (a run killed between the two files left it one checkpoint behind).
+//!
+//! A trainer holds the run folder's lock (`atomic-file`'s [`DirLock`]) while it lives, so a
+//! second trainer on the same folder is refused instead of fusing its logs into the first's.
+//! Taking the lock also removes the temporary files of writers killed half-way. A fresh run
+//! removes the checkpoint and policy of a run that was there before, so a later resume cannot
+//! continue another run's weights under this run's logs.
 
 use std::fs::{File, OpenOptions};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use atomic_file::DirLock;
 use serde::{Deserialize, Serialize};
 
 use crate::agent::AgentMeta;
@@ -44,6 +52,8 @@ pub struct EpisodeRecord {
     pub length: u64,
     /// Ended by termination (not truncation).
     pub terminated: bool,
+    /// Ended because the environment failed (see [`Step::failed`]).
+    pub failed: bool,
 }
 
 /// Result of a deterministic evaluation.
@@ -109,6 +119,9 @@ pub struct TrainSummary {
     pub episodes: u64,
     /// Gradient updates in total.
     pub updates: u64,
+    /// Training episodes that ended because the environment failed ([`Step::failed`]), in
+    /// total.
+    pub failed_episodes: u64,
     /// Final deterministic evaluation (if `eval_episodes > 0`).
     pub final_eval: Option<EvalRecord>,
     /// Wall time of this `run` call in seconds.
@@ -125,6 +138,8 @@ struct LossWindow {
 struct LoopState {
     env_steps: u64,
     episodes: u64,
+    #[serde(default)]
+    failed_episodes: u64,
     next_eval_step: u64,
     next_checkpoint_step: u64,
     recent_returns: Vec<f64>,
@@ -160,7 +175,11 @@ struct Logs {
     eval: BufWriter<File>,
 }
 
-const EPISODES_HEADER: &str = "env_steps,episode,return,length,terminated";
+const EPISODES_HEADER: &str = "env_steps,episode,return,length,terminated,failed";
+/// The header of `episodes.csv` before the `failed` column; a resumed run's file is migrated.
+const EPISODES_HEADER_WITHOUT_FAILED: &str = "env_steps,episode,return,length,terminated";
+/// The fixed temporary name older checkpoint writers used; removed with the other leftovers.
+const LEGACY_CHECKPOINT_TEMPORARY: &str = "checkpoint.sac.tmp";
 const LOSSES_HEADER: &str =
     "env_steps,updates,critic_loss,actor_loss,alpha,alpha_loss,entropy,mean_q";
 const EVAL_HEADER: &str = "env_steps,episodes,mean_return,std_return,min_return,max_return";
@@ -187,6 +206,7 @@ fn truncate_log(path: &Path, max_step: u64) -> Result<()> {
     let Ok(text) = std::fs::read_to_string(path) else {
         return Ok(());
     };
+    let migrate = text.lines().next() == Some(EPISODES_HEADER_WITHOUT_FAILED);
     let mut out = String::with_capacity(text.len());
     for (i, line) in text.lines().enumerate() {
         let keep = i == 0
@@ -196,11 +216,57 @@ fn truncate_log(path: &Path, max_step: u64) -> Result<()> {
                 .and_then(|s| s.parse::<u64>().ok())
                 .is_some_and(|s| s <= max_step);
         if keep {
-            out.push_str(line);
+            match (migrate, i) {
+                (true, 0) => out.push_str(EPISODES_HEADER),
+                (true, _) => {
+                    out.push_str(line);
+                    out.push_str(",0");
+                }
+                (false, _) => out.push_str(line),
+            }
             out.push('\n');
         }
     }
     atomic_file::write_atomic(path, out.as_bytes()).map_err(|e| Error::io(path, e))
+}
+
+/// Takes the run folder's lock and removes what writers killed half-way left in it.
+fn lock_run_folder(run_dir: &Path) -> Result<DirLock> {
+    let lock = DirLock::try_acquire(run_dir)?;
+    atomic_file::remove_stale_temporaries(run_dir, &[LEGACY_CHECKPOINT_TEMPORARY])
+        .map_err(|e| Error::io(run_dir, e))?;
+    Ok(lock)
+}
+
+/// Refuses a replay capacity whose buffer, once full, would not fit in the machine's memory
+/// (`MemTotal` of `/proc/meminfo`; not checked where that is not readable).
+fn check_replay_fits(capacity: usize, obs_dim: usize, act_dim: usize) -> Result<()> {
+    let per = obs_dim
+        .saturating_mul(2)
+        .saturating_add(act_dim)
+        .saturating_add(2)
+        .saturating_mul(std::mem::size_of::<f32>());
+    let need = capacity.saturating_mul(per) as f64;
+    let Some(have) = total_memory_bytes() else {
+        return Ok(());
+    };
+    if need > have as f64 {
+        let gib = |b: f64| b / f64::from(1u32 << 30);
+        return Err(Error::ReplayTooLarge {
+            capacity,
+            bytes_per_transition: per,
+            need_gib: gib(need),
+            have_gib: gib(have as f64),
+        });
+    }
+    Ok(())
+}
+
+fn total_memory_bytes() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemTotal:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    kib.checked_mul(1024)
 }
 
 fn finite(v: &[f64]) -> bool {
@@ -219,6 +285,7 @@ pub fn eval_seed(run_seed: u64, i: u64) -> u64 {
 
 /// Runs SAC on an environment, with logs and checkpoints in a run folder.
 pub struct Trainer<E: Env> {
+    _lock: DirLock,
     env: E,
     agent: Agent,
     buffer: ReplayBuffer,
@@ -242,10 +309,12 @@ impl<E: Env> std::fmt::Debug for Trainer<E> {
 }
 
 impl<E: Env> Trainer<E> {
-    /// A fresh run in `run_dir` (created; existing logs there are overwritten).
+    /// A fresh run in `run_dir` (created; the logs, checkpoint and policy of a run that was
+    /// there are replaced). Every setting is checked before anything is written.
     ///
     /// # Errors
-    /// Invalid settings, I/O errors.
+    /// Invalid settings, [`Error::ReplayTooLarge`], [`Error::RunFolderLock`] if another process
+    /// trains in `run_dir`, I/O errors.
     pub fn new(
         sac: &SacSettings,
         train: &TrainSettings,
@@ -255,15 +324,25 @@ impl<E: Env> Trainer<E> {
     ) -> Result<Self> {
         train.validate()?;
         let run_dir = run_dir.into();
-        std::fs::create_dir_all(&run_dir).map_err(|e| Error::io(&run_dir, e))?;
         let (od, ad) = (env.observation_dim(), env.action_dim());
+        check_replay_fits(sac.buffer_size, od, ad)?;
         let agent = Agent::new(sac, od, ad, seed)?;
+        std::fs::create_dir_all(&run_dir).map_err(|e| Error::io(&run_dir, e))?;
+        let lock = lock_run_folder(&run_dir)?;
+        for name in [CHECKPOINT_FILE, POLICY_FILE] {
+            let p = run_dir.join(name);
+            match std::fs::remove_file(&p) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(Error::io(&p, e)),
+                _ => {}
+            }
+        }
         let logs = Logs {
             episodes: open_log(&run_dir.join("episodes.csv"), EPISODES_HEADER, true)?,
             losses: open_log(&run_dir.join("losses.csv"), LOSSES_HEADER, true)?,
             eval: open_log(&run_dir.join("eval.csv"), EVAL_HEADER, true)?,
         };
         Ok(Self {
+            _lock: lock,
             env,
             buffer: ReplayBuffer::new(od, ad, sac.buffer_size),
             agent,
@@ -272,6 +351,7 @@ impl<E: Env> Trainer<E> {
             state: LoopState {
                 env_steps: 0,
                 episodes: 0,
+                failed_episodes: 0,
                 next_eval_step: train.eval_every_steps,
                 next_checkpoint_step: train.checkpoint_every_steps,
                 recent_returns: Vec::new(),
@@ -287,9 +367,10 @@ impl<E: Env> Trainer<E> {
 
     /// Continues the run in `run_dir` from its checkpoint. `train` overrides the saved loop
     /// settings (e.g. a larger `total_steps`); the agent settings always come from the
-    /// checkpoint.
+    /// checkpoint. The policy export is rewritten from the checkpoint.
     ///
     /// # Errors
+    /// [`Error::RunFolderLock`] if another process trains in `run_dir`,
     /// [`Error::NoCheckpoint`], the checkpoint errors of [`Agent::load`], and
     /// [`Error::ShapeMismatch`] if `env` has other dimensions than the checkpointed run.
     pub fn resume(
@@ -302,6 +383,7 @@ impl<E: Env> Trainer<E> {
         if !path.exists() {
             return Err(Error::NoCheckpoint { dir: run_dir });
         }
+        let lock = lock_run_folder(&run_dir)?;
         let (meta, mut r) = checkpoint::open::<TrainerMeta>(&path, "trainer")?;
         let agent = Agent::from_parts(meta.agent, &mut r)?;
         agent.check_dims(env.observation_dim(), env.action_dim())?;
@@ -309,9 +391,18 @@ impl<E: Env> Trainer<E> {
         let buffer = match &meta.replay {
             Some(rm) => {
                 let n = rm.len;
-                let obs = r.f32("replay_obs", n * od)?;
-                let next_obs = r.f32("replay_next_obs", n * od)?;
-                let action = r.f32("replay_action", n * ad)?;
+                let too_large = || Error::ShapeMismatch {
+                    what: "replay buffer length",
+                    found: n.to_string(),
+                    expected: "a length whose arrays fit in memory".into(),
+                };
+                let (n_obs, n_act) = (
+                    n.checked_mul(od).ok_or_else(too_large)?,
+                    n.checked_mul(ad).ok_or_else(too_large)?,
+                );
+                let obs = r.f32("replay_obs", n_obs)?;
+                let next_obs = r.f32("replay_next_obs", n_obs)?;
+                let action = r.f32("replay_action", n_act)?;
                 let reward = r.f32("replay_reward", n)?;
                 let term = r.f32("replay_terminated", n)?;
                 ReplayBuffer::from_parts(
@@ -329,8 +420,10 @@ impl<E: Env> Trainer<E> {
             None => ReplayBuffer::new(od, ad, agent.settings().buffer_size),
         };
         r.finish()?;
+        check_replay_fits(agent.settings().buffer_size, od, ad)?;
         let settings = train.cloned().unwrap_or(meta.train);
         settings.validate()?;
+        agent.policy().save(&run_dir.join(POLICY_FILE))?;
         let step = meta.state.env_steps;
         for name in ["episodes.csv", "losses.csv", "eval.csv"] {
             truncate_log(&run_dir.join(name), step)?;
@@ -341,6 +434,7 @@ impl<E: Env> Trainer<E> {
             eval: open_log(&run_dir.join("eval.csv"), EVAL_HEADER, false)?,
         };
         Ok(Self {
+            _lock: lock,
             env,
             agent,
             buffer,
@@ -529,6 +623,7 @@ impl<E: Env> Trainer<E> {
                 reward: 0.0,
                 terminated: false,
                 truncated: false,
+                failed: false,
             })?;
             self.agent.observe(&obs);
             self.episode = Some(Episode {
@@ -598,18 +693,21 @@ impl<E: Env> Trainer<E> {
                 ret,
                 length: len,
                 terminated: s.terminated,
+                failed: s.failed,
             };
             writeln!(
                 self.logs.episodes,
-                "{},{},{},{},{}",
+                "{},{},{},{},{},{}",
                 rec.env_steps,
                 rec.episode,
                 rec.ret,
                 rec.length,
-                u8::from(rec.terminated)
+                u8::from(rec.terminated),
+                u8::from(rec.failed)
             )
             .map_err(self.log_io("episodes.csv"))?;
             self.state.episodes += 1;
+            self.state.failed_episodes += u64::from(rec.failed);
             self.state.recent_returns.push(ret);
             let w = self.settings.mean_return_window;
             if self.state.recent_returns.len() > w {
@@ -681,6 +779,7 @@ impl<E: Env> Trainer<E> {
             env_steps: self.state.env_steps,
             episodes: self.state.episodes,
             updates: self.agent.updates(),
+            failed_episodes: self.state.failed_episodes,
             final_eval,
             wall_s: start.elapsed().as_secs_f64(),
         })

@@ -219,6 +219,7 @@ fn checkpoints_of_other_kind_version_shape_or_corrupt_are_rejected() {
     settings.eval_every_steps = 0;
     let mut t = Trainer::new(&small(1), &settings, Pendulum::new(), 2, tmp.path()).unwrap();
     t.run(&mut ()).unwrap();
+    drop(t); // the run ends: its folder's lock is released
     let ckpt = tmp.path().join(CHECKPOINT_FILE);
     // Another environment shape.
     let e = Trainer::resume(tmp.path(), Wider(Pendulum::new()), None).unwrap_err();
@@ -303,6 +304,7 @@ impl Env for Cliff {
             reward: if fall { -10.0 } else { 1.0 },
             terminated: fall,
             truncated: !fall && self.t >= 10,
+            failed: false,
         })
     }
 }
