@@ -119,6 +119,60 @@ pub enum Error {
         /// Found length.
         got: usize,
     },
+    /// A trajectory's sample times do not increase strictly (reversed or repeated time).
+    #[error(
+        "trajectory {context}: `{field}.t_s` does not increase at sample {index}: {t_s} s after {previous_s} s"
+    )]
+    NonIncreasingTime {
+        /// Which trajectory.
+        context: String,
+        /// `coarse` or `fine`.
+        field: String,
+        /// The sample whose time is not after the previous one.
+        index: usize,
+        /// Its time, s.
+        t_s: f64,
+        /// The previous sample's time, s.
+        previous_s: f64,
+    },
+    /// A trajectory's `joint_names` are not the robot's joints in the robot's order.
+    #[error(
+        "trajectory {context}: joint_names[{index}] is `{found}`, expected `{expected}` (the robot's joint order): {reason}"
+    )]
+    JointNames {
+        /// Which trajectory.
+        context: String,
+        /// Position in `joint_names`.
+        index: usize,
+        /// The name in the file.
+        found: String,
+        /// The robot's joint at that position.
+        expected: String,
+        /// A permuted order, or a joint the robot does not have.
+        reason: String,
+    },
+    /// A joint angle lies far outside the robot's joint limits (e.g. an angle in degrees).
+    #[error(
+        "trajectory {context}: `{field}.q_rad` sample {sample}, joint `{joint}`: {value_rad} rad is outside the joint's limits [{lower_rad}, {upper_rad}] rad by more than {tolerance_rad} rad (an angle in degrees?)"
+    )]
+    JointOutOfLimits {
+        /// Which trajectory.
+        context: String,
+        /// `coarse` or `fine`.
+        field: String,
+        /// Sample index.
+        sample: usize,
+        /// The joint's name.
+        joint: String,
+        /// The angle in the file, rad.
+        value_rad: f64,
+        /// The joint's lower limit, rad.
+        lower_rad: f64,
+        /// The joint's upper limit, rad.
+        upper_rad: f64,
+        /// The tolerance allowed beyond the limits, rad.
+        tolerance_rad: f64,
+    },
     /// A trajectory contains a NaN or infinite number.
     #[error("trajectory {context}: field `{field}` contains a non-finite number")]
     NonFinite {

@@ -31,5 +31,7 @@ pub use settings::{
 };
 pub use solution::{PlanarKnot, Solution, SqpProgress, solve, solve_with_progress};
 pub use sqp::{SolveStats, SolveStatus, SolveTiming};
-pub use trajectory::{JOINT_NAMES, JumpTrajectory, NUM_JOINTS, SCHEMA_VERSION, Samples};
+pub use trajectory::{
+    JOINT_LIMIT_TOLERANCE_RAD, JOINT_NAMES, JumpTrajectory, NUM_JOINTS, SCHEMA_VERSION, Samples,
+};
 pub use transcription::{JumpGoal, Phase};

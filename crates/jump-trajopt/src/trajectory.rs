@@ -160,9 +160,49 @@ impl Samples {
                 field: name.into(),
             });
         }
+        for (index, w) in self.t_s.windows(2).enumerate() {
+            if w[1] <= w[0] {
+                return Err(Error::NonIncreasingTime {
+                    context: context.into(),
+                    field: name.into(),
+                    index: index + 1,
+                    t_s: w[1],
+                    previous_s: w[0],
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Every joint angle inside `robot`'s limits widened by [`JOINT_LIMIT_TOLERANCE_RAD`].
+    fn check_limits(&self, robot: &Robot, context: &str, name: &str) -> Result<()> {
+        for (sample, q) in self.q_rad.iter().enumerate() {
+            for (&id, &value_rad) in JointId::ALL.iter().zip(q) {
+                let j = robot.joint(id);
+                if value_rad < j.lower_rad - JOINT_LIMIT_TOLERANCE_RAD
+                    || value_rad > j.upper_rad + JOINT_LIMIT_TOLERANCE_RAD
+                {
+                    return Err(Error::JointOutOfLimits {
+                        context: context.into(),
+                        field: name.into(),
+                        sample,
+                        joint: j.name.clone(),
+                        value_rad,
+                        lower_rad: j.lower_rad,
+                        upper_rad: j.upper_rad,
+                        tolerance_rad: JOINT_LIMIT_TOLERANCE_RAD,
+                    });
+                }
+            }
+        }
         Ok(())
     }
 }
+
+/// How far (rad) a trajectory's joint angle may lie outside the robot's joint limits before
+/// [`JumpTrajectory::check_robot`] refuses it: room for the interpolation of the `fine` samples
+/// between limit-respecting knots, far below the error of an angle written in degrees.
+pub const JOINT_LIMIT_TOLERANCE_RAD: f64 = 0.1;
 
 /// A jump trajectory as stored under `assets/trajectories/`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -180,7 +220,8 @@ pub struct JumpTrajectory {
     pub peak_voltage_v: f64,
     /// Peak total electrical power, W.
     pub peak_power_w: f64,
-    /// Joint names, [`JOINT_NAMES`].
+    /// Joint names: the robot's, in [`JointId::ALL`] order ([`JOINT_NAMES`] for the A1);
+    /// checked by [`Self::check_robot`].
     pub joint_names: Vec<String>,
     /// End times of the three phases, s.
     pub phase_end_s: [f64; 3],
@@ -457,8 +498,9 @@ impl JumpTrajectory {
     ///
     /// # Errors
     /// [`Error::Io`], [`Error::Json`], [`Error::UnknownSchemaVersion`] (checked before the rest is
-    /// parsed), [`Error::ShapeMismatch`] (series of unequal length, wrong joint count) or
-    /// [`Error::NonFinite`].
+    /// parsed), [`Error::ShapeMismatch`] (series of unequal length, wrong joint count),
+    /// [`Error::NonFinite`] or [`Error::NonIncreasingTime`]. What depends on the robot (joint
+    /// names, joint limits) is checked by [`Self::check_robot`].
     pub fn load(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
         let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
@@ -502,6 +544,40 @@ impl JumpTrajectory {
         t.coarse.check(&ctx, "coarse")?;
         t.fine.check(&ctx, "fine")?;
         Ok(t)
+    }
+
+    /// Checks the file against the robot it is used with: `joint_names` must be `robot`'s
+    /// joints in [`JointId::ALL`] order (another robot's names or a permuted order are refused,
+    /// since every 12-vector of the file is read in that order), and every joint angle of
+    /// `coarse` and `fine` must lie inside the robot's limits widened by
+    /// [`JOINT_LIMIT_TOLERANCE_RAD`]. `context` names the file in errors.
+    ///
+    /// # Errors
+    /// [`Error::JointNames`] naming the first wrong entry, [`Error::JointOutOfLimits`] naming
+    /// the samples' field, the sample and the joint.
+    pub fn check_robot(&self, robot: &Robot, context: &str) -> Result<()> {
+        for (index, (found, &id)) in self.joint_names.iter().zip(&JointId::ALL).enumerate() {
+            let expected = &robot.joint(id).name;
+            if found == expected {
+                continue;
+            }
+            let reason = match robot.joint_id(found) {
+                Some(other) => format!(
+                    "the order is permuted (`{found}` is the robot's joint {})",
+                    other.index()
+                ),
+                None => format!("`{found}` is not a joint of robot `{}`", robot.name()),
+            };
+            return Err(Error::JointNames {
+                context: context.into(),
+                index,
+                found: found.clone(),
+                expected: expected.clone(),
+                reason,
+            });
+        }
+        self.coarse.check_limits(robot, context, "coarse")?;
+        self.fine.check_limits(robot, context, "fine")
     }
 
     /// The planar state at the first sample: `[x, z, pitch, thigh_F, calf_F, thigh_R, calf_R]`.
