@@ -123,18 +123,23 @@ pub const MAX_ACCEPTED_VIOLATION: f64 = 1e-5;
 /// even if not proven optimal.
 ///
 /// # Errors
-/// [`Error::InvalidReference`] if the trajectory is infeasible, is not sampled at 1 ms, or has
-/// no flight phase.
+/// [`Error::InvalidSetting`] for a `max_violation` that is NaN or negative;
+/// [`Error::InvalidReference`] if the file does not fit `robot` (its `joint_names` are not the
+/// robot's joints in order, or a joint angle lies far outside the joint's limits:
+/// [`jump_trajopt::JumpTrajectory::check_robot`]), or if the trajectory is infeasible, is not
+/// sampled at 1 ms, or has no flight phase.
 pub fn from_trajectory(
     robot: &Robot,
     name: &str,
     t: &jump_trajopt::JumpTrajectory,
     max_violation: f64,
 ) -> Result<JumpReference> {
+    check_max_violation(max_violation)?;
     let bad = |reason: String| Error::InvalidReference {
         name: name.to_owned(),
         reason,
     };
+    t.check_robot(robot, name).map_err(|e| bad(e.to_string()))?;
     if t.status != jump_trajopt::SolveStatus::Converged
         && (t.stats.violation_inf.is_nan() || t.stats.violation_inf > max_violation)
     {
@@ -177,13 +182,27 @@ pub fn from_trajectory(
     Ok(r)
 }
 
+/// A `max_violation` (constraint violation, max norm) must be a number >= 0; infinity accepts
+/// every stopped solve.
+fn check_max_violation(max_violation: f64) -> Result<()> {
+    if max_violation.is_nan() || max_violation < 0.0 {
+        return Err(Error::InvalidSetting {
+            field: "max_violation",
+            reason: format!("{max_violation} must be a number >= 0"),
+        });
+    }
+    Ok(())
+}
+
 /// Loads every `*.json` trajectory file in `dir` (sorted by file name) as references, each
 /// accepted as in [`from_trajectory`] with `max_violation`; `dir` may also be one file.
 ///
 /// # Errors
-/// [`Error::Library`] naming the file for an unreadable or invalid file (unknown schema
-/// version, wrong shapes), [`Error::InvalidReference`] for a file that cannot be tracked, and
-/// an error if the folder holds no trajectory.
+/// [`Error::InvalidSetting`] for a NaN or negative `max_violation`; [`Error::Library`] naming
+/// the file for an unreadable or invalid file (unknown schema version, wrong shapes, time not
+/// increasing, another robot's or a permuted `joint_names`, joint angles far outside the
+/// robot's limits), [`Error::InvalidReference`] for a file that cannot be tracked, and an error
+/// if the folder holds no trajectory.
 pub fn load_library(
     robot: &Robot,
     dir: &std::path::Path,
@@ -198,7 +217,7 @@ pub fn load_library(
 /// references. Unreadable or malformed files are still errors.
 ///
 /// # Errors
-/// As [`load_library`], and an error if no file is usable.
+/// As [`load_library`], and an error if no file is usable (with each file's reason).
 pub fn load_library_skipping(
     robot: &Robot,
     dir: &std::path::Path,
@@ -213,6 +232,7 @@ fn load_each(
     max_violation: f64,
     skip_unsolved: bool,
 ) -> Result<(Vec<JumpReference>, Vec<String>)> {
+    check_max_violation(max_violation)?;
     let library_error = |path: &std::path::Path, reason: String| Error::Library {
         path: path.display().to_string(),
         reason,
@@ -231,6 +251,10 @@ fn load_each(
     for p in &files {
         let t =
             jump_trajopt::JumpTrajectory::load(p).map_err(|e| library_error(p, e.to_string()))?;
+        // A file of another robot (or a permuted joint order, or angles in degrees) is
+        // malformed for this one: an error, never left out as unsolved.
+        t.check_robot(robot, &p.display().to_string())
+            .map_err(|e| library_error(p, e.to_string()))?;
         let name = p
             .file_stem()
             .map_or("trajectory".into(), |s| s.to_string_lossy().into_owned());
@@ -241,10 +265,15 @@ fn load_each(
         }
     }
     if refs.is_empty() {
-        let reason = format!(
-            "no usable *.json trajectory file ({} left out)",
-            skipped.len()
-        );
+        let reason = if skipped.is_empty() {
+            "no *.json trajectory file".to_owned()
+        } else {
+            format!(
+                "no usable *.json trajectory file; all {} left out: {}",
+                skipped.len(),
+                skipped.join("; ")
+            )
+        };
         return Err(library_error(dir, reason));
     }
     Ok((refs, skipped))
