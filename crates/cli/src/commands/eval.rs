@@ -50,7 +50,7 @@ pub(crate) struct EvalArgs {
     /// Make the simulated motors obey these limits as physics (e.g. voltage-and-power).
     #[arg(long)]
     plant_limits: Option<String>,
-    /// Episodes.
+    /// Episodes (at least 1).
     #[arg(long, default_value_t = 100)]
     episodes: usize,
     /// First episode seed (episode i uses seed + i).
@@ -62,7 +62,8 @@ pub(crate) struct EvalArgs {
     /// Folder of trajectory files [default: assets/trajectories, or the run's].
     #[arg(long)]
     trajectories: Option<PathBuf>,
-    /// Track non-converged trajectories whose constraint violation (max norm) is at most this.
+    /// Track non-converged trajectories whose constraint violation (max norm) is at most this
+    /// (a number >= 0).
     #[arg(long, default_value_t = jump_env::MAX_ACCEPTED_VIOLATION)]
     max_violation: f64,
     /// Environment settings (TOML, the fields of `jump_env::EnvSettings`, e.g.
@@ -124,6 +125,18 @@ fn run_defaults(dir: &std::path::Path) -> anyhow::Result<RunDefaults> {
 }
 
 pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
+    // Refused before anything is read or written: an evaluation of no episode would write an
+    // empty summary.
+    anyhow::ensure!(
+        args.episodes >= 1,
+        "--episodes {}: evaluate at least one episode",
+        args.episodes
+    );
+    anyhow::ensure!(
+        args.max_violation >= 0.0,
+        "--max-violation {}: must be a number >= 0 (a constraint violation, max norm)",
+        args.max_violation
+    );
     let from_run = args.run.as_deref().map(run_defaults).transpose()?;
     let noise_name = args
         .noise

@@ -80,6 +80,7 @@ fn trajectory_platform(robot: &Robot, traj: &JumpTrajectory) -> Option<Obstacle>
 
 fn from_trajectory(robot: &Robot, path: &Path) -> anyhow::Result<Jump> {
     let traj = JumpTrajectory::load(path).with_context(|| format!("reading {}", path.display()))?;
+    traj.check_robot(robot, &path.display().to_string())?;
     let s = &traj.fine;
     let frames = s
         .trunk
