@@ -52,7 +52,7 @@ eval_episodes = 5
 checkpoint_every_steps = 1000
 progress_every_steps = 100
 TOML
-$j train --config "$demo/train.toml" --out "$demo/train"
+$j train --overwrite --config "$demo/train.toml" --out "$demo/train"   # a fresh smoke run each time
 $j eval --max-violation 1e-3 --trajectories "$demo/trajectories" --noise blocks-5cm --episodes 20 \
   --policy "$demo/train/policy.sacp" --out "$demo/eval-policy-blocks5"
 

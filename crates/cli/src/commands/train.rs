@@ -1,6 +1,11 @@
 //! `jumpctl train --config configs/<name>.toml`: Soft Actor-Critic on the jump environment (or on
 //! Pendulum, to check an installation), with a progress bar, CSV logs, periodic deterministic
 //! evaluation and checkpoints in the run folder; `--resume` continues a stopped run.
+//!
+//! A run folder belongs to one run: starting a run where one exists needs `--overwrite`, a
+//! resume keeps the run's seed and recorded config (a changed config needs
+//! `--allow-config-change`), every setting is checked before anything is written, and the
+//! trainer holds the folder's lock while it runs.
 
 use std::path::{Path, PathBuf};
 
@@ -76,9 +81,10 @@ impl Default for JumpConfig {
 /// Arguments of `jumpctl train`.
 #[derive(clap::Args, Debug)]
 pub(crate) struct TrainArgs {
-    /// Experiment config (TOML).
+    /// Experiment config (TOML). Optional with `--resume`: the run folder's recorded
+    /// `config.toml` is used.
     #[arg(long)]
-    config: PathBuf,
+    config: Option<PathBuf>,
     /// Run folder (default: `runs/<config stem>-seed<seed>`).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -86,8 +92,17 @@ pub(crate) struct TrainArgs {
     #[arg(long)]
     seed: Option<u64>,
     /// Continue the run in the run folder from its last checkpoint.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "overwrite")]
     resume: bool,
+    /// Start a new run in a folder that holds one (its logs, checkpoint and policy are
+    /// replaced).
+    #[arg(long)]
+    overwrite: bool,
+    /// With `--resume` and `--config`: accept a config that differs from the run's recorded one
+    /// (other than `[train] total_steps`). The recorded one is kept as
+    /// `config.before-<steps>.toml`.
+    #[arg(long, requires = "resume")]
+    allow_config_change: bool,
     /// Override the config's `[train] total_steps` (e.g. to extend a run with `--resume`).
     #[arg(long)]
     total_steps: Option<u64>,
@@ -159,12 +174,23 @@ impl Observer for Bar {
 /// folder records as `config.toml`, without the `base` key.
 pub(crate) fn load_config(path: &Path) -> anyhow::Result<TrainConfig> {
     let merged = read_with_bases(path, &mut Vec::new())?;
+    let has_env = merged.contains_key("env");
     let cfg: TrainConfig = merged
         .try_into()
         .with_context(|| format!("parsing {}", path.display()))?;
+    if !has_env {
+        bail!(
+            "{}: no `env` key: set env = \"jump\" (the jump environment) or \
+             env = \"pendulum\" (a quick check of the installation)",
+            path.display()
+        );
+    }
     cfg.train
         .validate()
         .with_context(|| format!("{}: [train]", path.display()))?;
+    cfg.sac
+        .validate()
+        .with_context(|| format!("{}: [sac]", path.display()))?;
     Ok(cfg)
 }
 
@@ -218,27 +244,174 @@ fn merge_into(into: &mut toml::Table, over: toml::Table) {
 }
 
 pub(crate) fn run(args: &TrainArgs) -> anyhow::Result<()> {
-    let mut cfg = load_config(&args.config)?;
-    if let Some(s) = args.seed {
-        cfg.seed = s;
+    let (cfg, out, start) = plan(args)?;
+    match cfg.env {
+        EnvKind::Pendulum => train(&cfg, Pendulum::new(), &out, &start),
+        EnvKind::Jump => train_jump(&cfg, &out, &start),
     }
-    if let Some(n) = args.total_steps {
+}
+
+/// How a run starts: fresh, or resumed (with the recorded config it replaces, if it changed).
+enum Start {
+    Fresh,
+    Resume { replaced: Option<String> },
+}
+
+/// Files whose presence means a folder holds a run.
+const RUN_FILES: [&str; 5] = [
+    sac::CHECKPOINT_FILE,
+    sac::POLICY_FILE,
+    "config.toml",
+    "episodes.csv",
+    "run.json",
+];
+
+/// Reads and checks everything `train` needs before anything is written: the config (given or
+/// recorded), the overrides, and the state of the run folder.
+fn plan(args: &TrainArgs) -> anyhow::Result<(TrainConfig, PathBuf, Start)> {
+    let given = match &args.config {
+        Some(p) => Some(load_config(p)?),
+        None if args.resume => None,
+        None => bail!("--config is needed to start a run (only --resume can do without it)"),
+    };
+    let out = match (&args.out, &args.config, &given) {
+        (Some(o), _, _) => o.clone(),
+        (None, Some(path), Some(cfg)) => {
+            let stem = path
+                .file_stem()
+                .map_or("run".into(), |s| s.to_string_lossy().into_owned());
+            PathBuf::from(format!("runs/{stem}-seed{}", args.seed.unwrap_or(cfg.seed)))
+        }
+        _ => bail!("--resume without --config needs --out (the run folder)"),
+    };
+    if args.resume {
+        plan_resume(args, given, out)
+    } else {
+        let Some(mut cfg) = given else {
+            bail!("--config is needed to start a run");
+        };
+        let existing: Vec<&str> = RUN_FILES
+            .into_iter()
+            .filter(|f| out.join(f).exists())
+            .collect();
+        if !existing.is_empty() && !args.overwrite {
+            bail!(
+                "{} already holds a run ({}): continue it with --resume, or start over with \
+                 --overwrite (which replaces its logs, checkpoint and policy)",
+                out.display(),
+                existing.join(", ")
+            );
+        }
+        if let Some(s) = args.seed {
+            cfg.seed = s;
+        }
+        apply_total_steps(&mut cfg, args.total_steps)?;
+        Ok((cfg, out, Start::Fresh))
+    }
+}
+
+fn apply_total_steps(cfg: &mut TrainConfig, total: Option<u64>) -> anyhow::Result<()> {
+    if let Some(n) = total {
         cfg.train.total_steps = n;
         cfg.train
             .validate()
             .with_context(|| format!("--total-steps {n}"))?;
     }
-    let stem = args
-        .config
-        .file_stem()
-        .map_or("run".into(), |s| s.to_string_lossy().into_owned());
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("runs/{stem}-seed{}", cfg.seed)));
-    match cfg.env {
-        EnvKind::Pendulum => train(&cfg, Pendulum::new(), &out, args.resume),
-        EnvKind::Jump => train_jump(&cfg, &out, args.resume),
+    Ok(())
+}
+
+fn plan_resume(
+    args: &TrainArgs,
+    given: Option<TrainConfig>,
+    out: PathBuf,
+) -> anyhow::Result<(TrainConfig, PathBuf, Start)> {
+    if !out.join(sac::CHECKPOINT_FILE).exists() {
+        bail!(
+            "{}: no {} to resume from (start the run without --resume)",
+            out.display(),
+            sac::CHECKPOINT_FILE
+        );
+    }
+    let recorded_path = out.join("config.toml");
+    let recorded = load_config(&recorded_path)
+        .with_context(|| format!("the run's recorded config {}", recorded_path.display()))?;
+    if let Some(s) = args.seed
+        && s != recorded.seed
+    {
+        bail!(
+            "--seed {s}: the run in {} has seed {}; a resumed run keeps its seed (start a new \
+             run in another folder for another seed)",
+            out.display(),
+            recorded.seed
+        );
+    }
+    let (mut cfg, replaced) = match given {
+        None => (recorded, None),
+        Some(mut cfg) => {
+            cfg.seed = recorded.seed;
+            let changed = config_changes(&recorded, &cfg)?;
+            if changed.is_empty() {
+                (cfg, None)
+            } else if args.allow_config_change {
+                let old = std::fs::read_to_string(&recorded_path)
+                    .with_context(|| format!("reading {}", recorded_path.display()))?;
+                (cfg, Some(old))
+            } else {
+                bail!(
+                    "{} differs from the run's recorded config {} in {}: resume with the \
+                     recorded config (leave out --config), or pass --allow-config-change",
+                    args.config
+                        .as_deref()
+                        .map_or("--config".into(), |p| p.display().to_string()),
+                    recorded_path.display(),
+                    changed.join(", ")
+                );
+            }
+        }
+    };
+    apply_total_steps(&mut cfg, args.total_steps)?;
+    Ok((cfg, out, Start::Resume { replaced }))
+}
+
+/// The dotted keys in which two configs differ, `[train] total_steps` (which a resume may
+/// extend) left out.
+fn config_changes(a: &TrainConfig, b: &TrainConfig) -> anyhow::Result<Vec<String>> {
+    let table = |c: &TrainConfig| -> anyhow::Result<toml::Value> {
+        let mut v = toml::Value::try_from(c).context("serializing a config")?;
+        if let Some(t) = v.get_mut("train").and_then(toml::Value::as_table_mut) {
+            t.remove("total_steps");
+        }
+        Ok(v)
+    };
+    let mut out = Vec::new();
+    diff_keys("", &table(a)?, &table(b)?, &mut out);
+    Ok(out)
+}
+
+fn diff_keys(prefix: &str, a: &toml::Value, b: &toml::Value, out: &mut Vec<String>) {
+    match (a, b) {
+        (toml::Value::Table(ta), toml::Value::Table(tb)) => {
+            let mut keys: Vec<&String> = ta.keys().chain(tb.keys()).collect();
+            keys.sort();
+            keys.dedup();
+            for k in keys {
+                let name = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                match (ta.get(k), tb.get(k)) {
+                    (Some(x), Some(y)) => diff_keys(&name, x, y, out),
+                    _ => out.push(name),
+                }
+            }
+        }
+        _ if a != b => out.push(if prefix.is_empty() {
+            "(the whole config)".into()
+        } else {
+            prefix.to_owned()
+        }),
+        _ => {}
     }
 }
 
@@ -268,7 +441,7 @@ pub(crate) fn jump_env_settings(cfg: &TrainConfig) -> anyhow::Result<jump_env::E
 }
 
 #[cfg(feature = "mujoco")]
-fn train_jump(cfg: &TrainConfig, out: &Path, resume: bool) -> anyhow::Result<()> {
+fn train_jump(cfg: &TrainConfig, out: &Path, start: &Start) -> anyhow::Result<()> {
     let settings = jump_env_settings(cfg)?;
     let robot = a1_model::Robot::a1();
     let (refs, skipped) =
@@ -283,30 +456,46 @@ fn train_jump(cfg: &TrainConfig, out: &Path, resume: bool) -> anyhow::Result<()>
         eprintln!("warning: left out: {s}");
     }
     let env = jump_env::JumpEnv::new(settings, refs)?;
-    train(cfg, env, out, resume)
+    train(cfg, env, out, start)
 }
 
 #[cfg(not(feature = "mujoco"))]
-fn train_jump(_cfg: &TrainConfig, _out: &Path, _resume: bool) -> anyhow::Result<()> {
+fn train_jump(_cfg: &TrainConfig, _out: &Path, _start: &Start) -> anyhow::Result<()> {
     bail!("env = \"jump\" needs the simulator: build jumpctl with `--features mujoco`")
 }
 
-fn train<E: Env>(cfg: &TrainConfig, env: E, out: &Path, resume: bool) -> anyhow::Result<()> {
+fn train<E: Env>(cfg: &TrainConfig, env: E, out: &Path, start: &Start) -> anyhow::Result<()> {
+    let resolved = toml::to_string_pretty(cfg).context("serializing the resolved config")?;
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let mut trainer = if resume {
-        Trainer::resume(out, env, Some(&cfg.train))
-            .with_context(|| format!("resuming from {}", out.display()))?
-    } else {
-        let resolved = toml::to_string_pretty(cfg).context("serializing the resolved config")?;
-        write_atomic(&out.join("config.toml"), resolved.as_bytes())?;
-        let meta = format!(
-            "{{\"git_revision\": {:?}, \"seed\": {}, \"jumpctl\": {:?}}}\n",
-            git_revision().unwrap_or_else(|| "unknown".into()),
-            cfg.seed,
-            env!("CARGO_PKG_VERSION")
-        );
-        write_atomic(&out.join("run.json"), meta.as_bytes())?;
-        Trainer::new(&cfg.sac, &cfg.train, env, cfg.seed, out).context("starting the run")?
+    // The trainer takes the folder's lock before it writes; the config is recorded after that.
+    let mut trainer = match start {
+        Start::Resume { replaced } => {
+            let t = Trainer::resume(out, env, Some(&cfg.train))
+                .with_context(|| format!("resuming from {}", out.display()))?;
+            if let Some(old) = replaced {
+                let keep = out.join(format!("config.before-{}.toml", t.env_steps()));
+                write_atomic(&keep, old.as_bytes())?;
+                write_atomic(&out.join("config.toml"), resolved.as_bytes())?;
+                eprintln!(
+                    "the run continues under the new config; the recorded one is kept as {}",
+                    keep.display()
+                );
+            }
+            t
+        }
+        Start::Fresh => {
+            let t = Trainer::new(&cfg.sac, &cfg.train, env, cfg.seed, out)
+                .context("starting the run")?;
+            write_atomic(&out.join("config.toml"), resolved.as_bytes())?;
+            let meta = format!(
+                "{{\"git_revision\": {:?}, \"seed\": {}, \"jumpctl\": {:?}}}\n",
+                git_revision().unwrap_or_else(|| "unknown".into()),
+                cfg.seed,
+                env!("CARGO_PKG_VERSION")
+            );
+            write_atomic(&out.join("run.json"), meta.as_bytes())?;
+            t
+        }
     };
     let bar = ProgressBar::new(cfg.train.total_steps);
     bar.set_style(
@@ -324,6 +513,20 @@ fn train<E: Env>(cfg: &TrainConfig, env: E, out: &Path, resume: bool) -> anyhow:
         summary.updates,
         out.display()
     );
+    if summary.failed_episodes > 0 {
+        eprintln!(
+            "warning: {} of {} training episodes ended with the simulation failing (marked in \
+             episodes.csv, column `failed`)",
+            summary.failed_episodes, summary.episodes
+        );
+        if summary.failed_episodes == summary.episodes {
+            bail!(
+                "every training episode ended with the simulation failing: the scene or the \
+                 settings are unstable, and the run in {} learned nothing",
+                out.display()
+            );
+        }
+    }
     let e = trainer
         .evaluate(cfg.train.eval_episodes.max(1))
         .context("final evaluation")?;
@@ -388,6 +591,28 @@ mod tests {
         let d = write(dir.path(), "d.toml", "base = 7\n");
         let err = format!("{:#}", load_config(&d).unwrap_err());
         assert!(err.contains("`base` must be a string"), "{err}");
+    }
+
+    #[test]
+    fn config_changes_name_the_differing_keys_and_ignore_the_total_steps() {
+        let a = TrainConfig {
+            env: EnvKind::Jump,
+            ..TrainConfig::default()
+        };
+        let mut b = a.clone();
+        b.train.total_steps += 1000;
+        assert!(config_changes(&a, &b).unwrap().is_empty());
+        b.sac.batch_size = 7;
+        b.jump.noise = Some("blocks-10cm".into());
+        b.jump.env = serde_json::json!({"physics_steps_per_action": 1000});
+        assert_eq!(
+            config_changes(&a, &b).unwrap(),
+            [
+                "jump.env.physics_steps_per_action",
+                "jump.noise",
+                "sac.batch_size"
+            ]
+        );
     }
 
     #[test]
