@@ -35,3 +35,16 @@ def test_gap_bad_input(tmp_path):
     bad.write_text("time_s,q0\n0.0,1.0\n")
     with pytest.raises(ValueError):
         analyze_gap(bad)
+
+
+def test_a_window_that_does_not_fit_the_log_is_a_value_error(tmp_path):
+    """Issue 29, point 3: a window that does not fit the log is an ordinary ValueError (not a
+    PanicException, which `except Exception` does not catch) naming the window and the log's
+    duration and rate."""
+    log = tmp_path / "short.csv"
+    record_gap_log(log, settings={"duration_s": 0.5, "seed": 3})
+    for window_s, says in [(1e19, "longer than the log"), (1e-9, "at least 2 rows")]:
+        with pytest.raises(ValueError, match="window_s") as info:
+            analyze_gap(log, settings={"compare": {"window_s": window_s}})
+        text = str(info.value)
+        assert says in text and "0.500 s" in text and "1000.0 Hz" in text, text
