@@ -48,6 +48,37 @@ impl Policy {
         }
     }
 
+    /// A policy from an actor network (`obs_dim -> 2 * act_dim`: the means, then the log-stds)
+    /// and an optional observation normalizer.
+    ///
+    /// # Errors
+    /// [`Error::ShapeMismatch`] if the actor's output is not `2 * act_dim` wide, `act_dim` is 0,
+    /// or the normalizer's width is not the actor's input width.
+    pub fn from_parts(
+        actor: Mlp<f32>,
+        act_dim: usize,
+        normalizer: Option<ObsNormalizer>,
+    ) -> Result<Self> {
+        if act_dim == 0 || actor.n_out() != 2 * act_dim {
+            return Err(Error::ShapeMismatch {
+                what: "policy network output width",
+                found: actor.n_out().to_string(),
+                expected: format!("2 x {act_dim} (act_dim > 0)"),
+            });
+        }
+        if let Some(n) = &normalizer {
+            let (m, s) = (n.mean.len(), n.m2.len());
+            if m != actor.n_in() || s != actor.n_in() {
+                return Err(Error::ShapeMismatch {
+                    what: "normalizer width",
+                    found: format!("mean {m}, m2 {s}"),
+                    expected: actor.n_in().to_string(),
+                });
+            }
+        }
+        Ok(Self::new(actor, act_dim, normalizer))
+    }
+
     /// Observation width.
     pub fn obs_dim(&self) -> usize {
         self.actor.n_in()
@@ -61,6 +92,11 @@ impl Policy {
     /// The actor network.
     pub fn actor(&self) -> &Mlp<f32> {
         &self.actor
+    }
+
+    /// The observation normalizer, if the policy has one.
+    pub fn normalizer(&self) -> Option<&ObsNormalizer> {
+        self.normalizer.as_ref()
     }
 
     /// The deterministic action for `obs`.
