@@ -30,6 +30,9 @@ enum Command {
     Render(commands::render::RenderArgs),
     /// Optimize one jump (`--x --z`) or the 13-jump library (`--all`) into trajectory files.
     Trajopt(commands::trajopt::TrajoptArgs),
+    /// Write a policy (a run folder's or a `.sacp` file) as an ONNX model, its observation
+    /// normalization included.
+    Export(commands::export::ExportArgs),
     /// Evaluate the feed-forward baseline or a trained policy on the jump library.
     #[cfg(feature = "mujoco")]
     Eval(commands::eval::EvalArgs),
@@ -65,6 +68,7 @@ fn main() -> anyhow::Result<()> {
         Command::Report(args) => commands::report::run(&args),
         Command::Plot(args) => commands::plot::run(&args),
         Command::Render(args) => commands::render::run(&args),
+        Command::Export(args) => commands::export::run(&args),
         #[cfg(feature = "mujoco")]
         Command::Eval(args) => commands::eval::run(&args),
         #[cfg(feature = "mujoco")]

@@ -4,6 +4,7 @@
 pub(crate) mod bench;
 #[cfg(feature = "mujoco")]
 pub(crate) mod eval;
+pub(crate) mod export;
 pub(crate) mod fs;
 #[cfg(feature = "mujoco")]
 pub(crate) mod gap;
