@@ -30,12 +30,22 @@ fi
 # 2. Python dependencies, pinned; a stamp names exactly what was installed.
 base_reqs=("maturin==1.16.0" "numpy==2.4.6" "gymnasium==1.4.0" "pytest==9.2.0")
 sb3_reqs=("stable-baselines3==2.9.2")
+onnx_reqs=("onnxruntime==1.32.0") # test_onnx_export.py: runs `jumpctl export`'s models
 stamp_base="$venv/.a1jump-base-$(echo "${base_reqs[*]}" | sha1sum | cut -c1-12)"
 stamp_sb3="$venv/.a1jump-sb3-$(echo "${sb3_reqs[*]}" | sha1sum | cut -c1-12)"
+stamp_onnx="$venv/.a1jump-onnx-$(echo "${onnx_reqs[*]}" | sha1sum | cut -c1-12)"
 if [[ ! -f "$stamp_base" ]]; then
   echo "python-tests: installing ${base_reqs[*]}"
   "${pip[@]}" install "${base_reqs[@]}"
   touch "$stamp_base"
+fi
+if [[ ! -f "$stamp_onnx" ]]; then
+  echo "python-tests: installing ${onnx_reqs[*]}"
+  if "${pip[@]}" install "${onnx_reqs[@]}"; then
+    touch "$stamp_onnx"
+  else
+    echo "python-tests: WARNING: onnxruntime could not be installed; the ONNX export test will be skipped" >&2
+  fi
 fi
 if [[ -n "${A1JUMP_NO_TORCH:-}" ]]; then
   echo "python-tests: A1JUMP_NO_TORCH set: torch and stable-baselines3 not installed"
@@ -59,11 +69,14 @@ echo "python-tests: maturin build --release"
   --target-dir "$root/target/maturin" --out "$wheels"
 "${pip[@]}" install --force-reinstall --no-deps "$wheels"/a1jump-*.whl
 
-# 4. The Rust side of the comparisons: a small example binary that runs jump-env and
-#    motor-limits directly (cargo's own target dir and profile).
-echo "python-tests: cargo build -p jump-py --example reference"
+# 4. The Rust side of the comparisons: a small example binary that runs jump-env, motor-limits
+#    and sac's policies directly, and jumpctl itself (`export`; cargo's own target dir and
+#    profile).
+echo "python-tests: cargo build -p jump-py --example reference; cargo build -p cli"
 cargo build --quiet -p jump-py --example reference
+cargo build --quiet -p cli --bin jumpctl
 export A1JUMP_REFERENCE_BIN="$root/target/debug/examples/reference"
+export A1JUMP_JUMPCTL_BIN="$root/target/debug/jumpctl"
 
 # 5. The tests.
 echo "python-tests: pytest"

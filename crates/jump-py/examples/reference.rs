@@ -13,6 +13,14 @@
 //!
 //! `limits` input: `{"mode", "params" ("a1" or "a1-lab-gear"), "tau": [[n floats], ...],
 //! "qdot": [[n floats], ...]}`; output: `{"tau": [[n floats], ...]}`, each row limited.
+//!
+//! `policy-act` input: `{"policy": path of a .sacp file, "observations": [[obs_dim floats],
+//! ...]}`; output: `{"actions": [[act_dim floats], ...]}` (`sac::Policy::act`).
+//!
+//! `random-policy` input: `{"path", "sizes": [obs_dim, .., 2 act_dim], "activation": "tanh" |
+//! "relu", "seed", "normalizer": null | {"clip", "observations": [[obs_dim floats], ...]}}`
+//! writes a policy file with random weights (`sac::Mlp::new`) and, if asked, a normalizer fed
+//! those observations; output: `{}`.
 
 use std::path::PathBuf;
 
@@ -21,7 +29,7 @@ use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
 use jump_env::{EnvSettings, JumpEnv, JumpReference, NoisePreset};
 use motor_limits::{LimitMode, MotorModel, MotorParams};
-use sac::Env;
+use sac::{Activation, Env, Mlp, ObsNormalizer, Policy, Rng};
 use serde::{Deserialize, Serialize};
 
 #[derive(Parser)]
@@ -36,6 +44,10 @@ enum Command {
     Rollout { input: PathBuf, output: PathBuf },
     /// Rows of torques through the motor limits.
     Limits { input: PathBuf, output: PathBuf },
+    /// Actions of a policy file for rows of observations.
+    PolicyAct { input: PathBuf, output: PathBuf },
+    /// Writes a policy file with random weights.
+    RandomPolicy { input: PathBuf, output: PathBuf },
 }
 
 #[derive(Deserialize)]
@@ -75,6 +87,60 @@ struct LimitsInput {
 #[derive(Serialize)]
 struct LimitsOutput {
     tau: Vec<Vec<f64>>,
+}
+
+#[derive(Deserialize)]
+struct PolicyActInput {
+    policy: PathBuf,
+    observations: Vec<Vec<f64>>,
+}
+
+#[derive(Serialize)]
+struct PolicyActOutput {
+    actions: Vec<Vec<f64>>,
+}
+
+#[derive(Deserialize)]
+struct NormalizerInput {
+    clip: f64,
+    observations: Vec<Vec<f64>>,
+}
+
+#[derive(Deserialize)]
+struct RandomPolicyInput {
+    path: PathBuf,
+    sizes: Vec<usize>,
+    activation: Activation,
+    seed: u64,
+    normalizer: Option<NormalizerInput>,
+}
+
+fn policy_act(input: PolicyActInput) -> Result<PolicyActOutput> {
+    let policy = Policy::load(&input.policy)
+        .with_context(|| format!("reading {}", input.policy.display()))?;
+    let actions = input
+        .observations
+        .iter()
+        .map(|o| policy.act(o))
+        .collect::<sac::Result<_>>()?;
+    Ok(PolicyActOutput { actions })
+}
+
+fn random_policy(input: RandomPolicyInput) -> Result<serde_json::Value> {
+    let s = &input.sizes;
+    if s.len() < 2 || s.contains(&0) || !s[s.len() - 1].is_multiple_of(2) {
+        bail!("sizes {s:?}: want [obs_dim, .., 2 act_dim], all positive");
+    }
+    let actor = Mlp::<f32>::new(s, input.activation, &mut Rng::new(input.seed));
+    let normalizer = input.normalizer.map(|n| {
+        let mut norm = ObsNormalizer::new(s[0], n.clip);
+        for o in &n.observations {
+            norm.update(o);
+        }
+        norm
+    });
+    Policy::from_parts(actor, s[s.len() - 1] / 2, normalizer)?.save(&input.path)?;
+    Ok(serde_json::json!({}))
 }
 
 fn rollout(input: RolloutInput) -> Result<RolloutOutput> {
@@ -143,6 +209,18 @@ fn main() -> Result<()> {
             let text = std::fs::read_to_string(&input)
                 .with_context(|| format!("reading {}", input.display()))?;
             let out = limits(serde_json::from_str(&text)?)?;
+            (input, output, serde_json::to_string(&out)?)
+        }
+        Command::PolicyAct { input, output } => {
+            let text = std::fs::read_to_string(&input)
+                .with_context(|| format!("reading {}", input.display()))?;
+            let out = policy_act(serde_json::from_str(&text)?)?;
+            (input, output, serde_json::to_string(&out)?)
+        }
+        Command::RandomPolicy { input, output } => {
+            let text = std::fs::read_to_string(&input)
+                .with_context(|| format!("reading {}", input.display()))?;
+            let out = random_policy(serde_json::from_str(&text)?)?;
             (input, output, serde_json::to_string(&out)?)
         }
     };
