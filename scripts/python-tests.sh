@@ -31,13 +31,23 @@ fi
 base_reqs=("maturin==1.16.0" "numpy==2.4.6" "gymnasium==1.4.0" "pytest==9.2.0")
 sb3_reqs=("stable-baselines3==2.9.2")
 onnx_reqs=("onnxruntime==1.32.0") # test_onnx_export.py: runs `jumpctl export`'s models
+sweep_reqs=("ray==2.61.0")         # a1jump.sweep and test_sweep.py: runs on a local Ray instance
 stamp_base="$venv/.a1jump-base-$(echo "${base_reqs[*]}" | sha1sum | cut -c1-12)"
 stamp_sb3="$venv/.a1jump-sb3-$(echo "${sb3_reqs[*]}" | sha1sum | cut -c1-12)"
 stamp_onnx="$venv/.a1jump-onnx-$(echo "${onnx_reqs[*]}" | sha1sum | cut -c1-12)"
+stamp_sweep="$venv/.a1jump-sweep-$(echo "${sweep_reqs[*]}" | sha1sum | cut -c1-12)"
 if [[ ! -f "$stamp_base" ]]; then
   echo "python-tests: installing ${base_reqs[*]}"
   "${pip[@]}" install "${base_reqs[@]}"
   touch "$stamp_base"
+fi
+if [[ ! -f "$stamp_sweep" ]]; then
+  echo "python-tests: installing ${sweep_reqs[*]}"
+  if "${pip[@]}" install "${sweep_reqs[@]}"; then
+    touch "$stamp_sweep"
+  else
+    echo "python-tests: WARNING: ray could not be installed; the sweep tests will be skipped" >&2
+  fi
 fi
 if [[ ! -f "$stamp_onnx" ]]; then
   echo "python-tests: installing ${onnx_reqs[*]}"

@@ -13,6 +13,9 @@
 * :func:`record_gap_log`, :func:`analyze_gap` -- the model-gap workflow: record a simulated
   "measured" log with hidden effects, find and fit the effect a log shows.
 
+* :mod:`a1jump.sweep` -- training sweeps (configs x seeds x overrides) as Ray tasks running
+  ``jumpctl train``; imported on its own (``from a1jump import sweep``), it needs ``ray``.
+
 ``JumpEnv(render_mode="rgb_array").render()`` draws the current state from the side (an
 ``HxWx3`` uint8 array); the vector env has no ``render()`` images.
 """
