@@ -1,0 +1,1 @@
+jumpctl plot training --group 'SAC, low gains=runs/results/blocks-10cm-low-fast-seed0' --metric rolling --baseline 'feed-forward, low gains=runs/results/eval-ff-blocks-10cm-low' --title 'SAC at 50 Hz, blocks-10cm, low gains (blocks-10cm-low)' --out docs/results/training-blocks-10cm-low-rolling.png
