@@ -623,4 +623,53 @@ mod tests {
         let err = format!("{:#}", load_config(&child).unwrap_err());
         assert!(err.contains("sede"), "{err}");
     }
+
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig {
+            cases: 256, failure_persistence: None, ..Default::default()
+        })]
+
+        /// Random values (numbers, strings, arrays, tables, huge and non-finite ones) for any key
+        /// of an experiment config: the reader accepts them or names the problem, never panics,
+        /// and what it accepts is within the settings' ranges.
+        #[test]
+        fn random_values_for_any_config_key_are_read_or_refused(
+            key in proptest::sample::select(vec![
+                "seed", "env", "base", "sac.threads", "sac.hidden_sizes", "sac.batch_size",
+                "sac.buffer_size", "sac.learning_rate", "sac.gamma", "sac.train_freq",
+                "train.total_steps", "train.eval_episodes", "train.mean_return_window",
+                "train.progress_every_steps", "jump.noise", "jump.gains", "jump.max_violation",
+                "jump.trajectories", "jump.env", "jump.env.physics_steps_per_action",
+            ]),
+            value in prop_oneof![
+                any::<i64>().prop_map(|v| v.to_string()),
+                any::<f64>().prop_map(|v| format!("{v:?}")),
+                Just("nan".to_owned()),
+                Just("-inf".to_owned()),
+                Just("18446744073709551615".to_owned()),
+                proptest::collection::vec(any::<i32>(), 0..10).prop_map(|v| format!("{v:?}")),
+                "[a-z./\"-]{0,12}".prop_map(|s| format!("\"{s}\"")),
+                Just("{ a = 1 }".to_owned()),
+            ],
+        ) {
+            let dir = tempfile::tempdir().unwrap();
+            let (table, leaf) = match key.rsplit_once('.') {
+                Some((t, l)) => (Some(t), l),
+                None => (None, key),
+            };
+            let text = match table {
+                None => format!("env = \"pendulum\"\n{leaf} = {value}\n"),
+                Some(t) => format!("env = \"pendulum\"\n[{t}]\n{leaf} = {value}\n"),
+            };
+            let path = write(dir.path(), "c.toml", &text);
+            if let Ok(cfg) = load_config(&path) {
+                prop_assert!(cfg.sac.validate().is_ok());
+                prop_assert!(cfg.train.validate().is_ok());
+                prop_assert!(cfg.sac.threads <= sac::MAX_THREADS);
+                prop_assert!(cfg.train.eval_episodes <= sac::MAX_EVAL_EPISODES);
+            }
+        }
+    }
 }
