@@ -83,6 +83,18 @@ fn eval_refuses_zero_episodes_and_a_nan_max_violation_before_writing() {
         "{err}"
     );
     assert!(!out.exists());
+    let err = fails(&jumpctl(&[
+        "eval",
+        "--episodes",
+        "1000000000000000",
+        "--out",
+        p(&out),
+    ]));
+    assert!(
+        err.contains("--episodes 1000000000000000") && err.contains("at most 100000"),
+        "{err}"
+    );
+    assert!(!out.exists());
     for bad in ["NaN", "-1"] {
         let flag = format!("--max-violation={bad}");
         let err = fails(&jumpctl(&[

@@ -133,6 +133,12 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         args.episodes
     );
     anyhow::ensure!(
+        args.episodes <= sac::MAX_EVAL_EPISODES,
+        "--episodes {}: at most {} episodes per evaluation",
+        args.episodes,
+        sac::MAX_EVAL_EPISODES
+    );
+    anyhow::ensure!(
         args.max_violation >= 0.0,
         "--max-violation {}: must be a number >= 0 (a constraint violation, max norm)",
         args.max_violation
