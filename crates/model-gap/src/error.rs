@@ -142,6 +142,19 @@ pub enum Error {
         /// The previous row's time.
         previous_s: f64,
     },
+    /// A log (or its decompressed text) is larger than the reader accepts.
+    #[error(
+        "{path}: the log {what} more than {limit_bytes} bytes (ReadOptions::max_bytes); split \
+         it, or raise the limit"
+    )]
+    LogTooLarge {
+        /// The file.
+        path: std::path::PathBuf,
+        /// "is" (plain text) or "decompresses to" (gzip).
+        what: &'static str,
+        /// The limit.
+        limit_bytes: u64,
+    },
     /// More rows were corrupt than the reader was allowed to skip.
     #[error("{skipped} corrupt rows exceed the allowed maximum {max}; first: {first}")]
     TooManyCorruptRows {

@@ -123,6 +123,33 @@ fn a_gzip_compressed_log_is_read_like_the_plain_one() {
     assert_eq!(a, b);
     assert_eq!(b.log.samples.len(), 50);
 
+    // A small file that decompresses beyond the limit (a gzip bomb) is refused once the limit
+    // is reached, as is a plain log larger than it.
+    let mut enc = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::best());
+    enc.write_all(&vec![b'0'; 1 << 20]).unwrap();
+    let compressed = enc.finish().unwrap();
+    let bomb = dir.path().join("bomb.csv.gz");
+    std::fs::write(&bomb, &compressed).unwrap();
+    // a limit above the compressed file's size, far below what it expands to
+    let limit = 2 * compressed.len() as u64;
+    let plain_len = std::fs::metadata(&plain).unwrap().len();
+    assert!(limit < plain_len && limit < 1 << 20, "{limit} {plain_len}");
+    let limited = ReadOptions {
+        max_bytes: limit,
+        ..ReadOptions::default()
+    };
+    let text = read_log(&bomb, &limited).unwrap_err().to_string();
+    assert!(
+        text.contains("bomb.csv.gz")
+            && text.contains(&format!("decompresses to more than {limit} bytes")),
+        "{text}"
+    );
+    let text = read_log(&plain, &limited).unwrap_err().to_string();
+    assert!(
+        text.contains(&format!("is more than {limit} bytes")),
+        "{text}"
+    );
+
     // A truncated gzip stream names the file and the decompression.
     let bytes = std::fs::read(&gz).unwrap();
     let cut = dir.path().join("cut.csv.gz");

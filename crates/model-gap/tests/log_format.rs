@@ -129,6 +129,7 @@ fn corrupt_rows_fail_strictly_and_are_skipped_and_counted_on_request() {
     let tight = ReadOptions {
         skip_corrupt_rows: true,
         max_skipped_rows: 1,
+        ..ReadOptions::default()
     };
     assert!(matches!(
         read_log(fixture("corrupt_rows.csv"), &tight).unwrap_err(),

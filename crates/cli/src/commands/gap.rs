@@ -60,6 +60,7 @@ pub(crate) fn run(args: &GapArgs) -> anyhow::Result<()> {
     let options = ReadOptions {
         skip_corrupt_rows: args.skip_corrupt_rows,
         max_skipped_rows: args.max_skipped_rows,
+        ..ReadOptions::default()
     };
     let mut logs = Vec::new();
     let mut skipped: Vec<SkippedRow> = Vec::new();

@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 
-pub use read::{LoadedLog, ReadOptions, SkippedRow, parse_log, read_log};
+pub use read::{LoadedLog, MAX_LOG_BYTES, ReadOptions, SkippedRow, parse_log, read_log};
 pub use schema::{
     EXTRA_PREFIX, SCHEMA_MAGIC, SCHEMA_VERSION, SUPPORTED_SCHEMA_VERSIONS, header, joint_label,
 };

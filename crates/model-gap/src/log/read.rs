@@ -23,13 +23,20 @@ pub struct ReadOptions {
     pub skip_corrupt_rows: bool,
     /// With `skip_corrupt_rows`, fail anyway when more rows than this are corrupt. Default 100.
     pub max_skipped_rows: usize,
+    /// Largest log text read, plain or after gzip decompression (so a small compressed file
+    /// cannot expand without bound). Default [`MAX_LOG_BYTES`].
+    pub max_bytes: u64,
 }
+
+/// Default [`ReadOptions::max_bytes`]: 4 GiB, about two hours of the recorder's 1 kHz rows.
+pub const MAX_LOG_BYTES: u64 = 4 << 30;
 
 impl Default for ReadOptions {
     fn default() -> Self {
         Self {
             skip_corrupt_rows: false,
             max_skipped_rows: 100,
+            max_bytes: MAX_LOG_BYTES,
         }
     }
 }
@@ -65,16 +72,34 @@ const GZIP_MAGIC: [u8; 2] = [0x1f, 0x8b];
 /// is not UTF-8 (naming the line), and every format error of [`parse_log`].
 pub fn read_log(path: impl AsRef<Path>, options: &ReadOptions) -> Result<LoadedLog> {
     let path = path.as_ref();
+    let too_large = |what| Error::LogTooLarge {
+        path: path.to_owned(),
+        what,
+        limit_bytes: options.max_bytes,
+    };
+    let size = std::fs::metadata(path)
+        .map_err(|e| Error::io(path, e))?
+        .len();
+    if size > options.max_bytes {
+        return Err(too_large("is"));
+    }
     let raw = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     let bytes = if raw.starts_with(&GZIP_MAGIC) {
         let mut out = Vec::new();
-        std::io::Read::read_to_end(&mut flate2::read::MultiGzDecoder::new(&raw[..]), &mut out)
-            .map_err(|e| {
-                Error::io(
-                    path,
-                    std::io::Error::new(e.kind(), format!("decompressing gzip: {e}")),
-                )
-            })?;
+        let decoder = flate2::read::MultiGzDecoder::new(&raw[..]);
+        std::io::Read::read_to_end(
+            &mut std::io::Read::take(decoder, options.max_bytes.saturating_add(1)),
+            &mut out,
+        )
+        .map_err(|e| {
+            Error::io(
+                path,
+                std::io::Error::new(e.kind(), format!("decompressing gzip: {e}")),
+            )
+        })?;
+        if out.len() as u64 > options.max_bytes {
+            return Err(too_large("decompresses to"));
+        }
         out
     } else {
         raw
