@@ -41,31 +41,26 @@ if [[ ! -f "$stamp_base" ]]; then
   "${pip[@]}" install "${base_reqs[@]}"
   touch "$stamp_base"
 fi
-if [[ ! -f "$stamp_sweep" ]]; then
-  echo "python-tests: installing ${sweep_reqs[*]}"
-  if "${pip[@]}" install "${sweep_reqs[@]}"; then
-    touch "$stamp_sweep"
+# An optional group: installed once (its stamp), or skipped with a warning naming the tests
+# that will then report themselves skipped.
+install_optional() { # stamp what-is-skipped requirement...
+  local stamp="$1" skipped="$2"
+  shift 2
+  [[ -f "$stamp" ]] && return 0
+  echo "python-tests: installing $*"
+  if "${pip[@]}" install "$@"; then
+    touch "$stamp"
   else
-    echo "python-tests: WARNING: ray could not be installed; the sweep tests will be skipped" >&2
+    echo "python-tests: WARNING: $* could not be installed; $skipped will be skipped" >&2
   fi
-fi
-if [[ ! -f "$stamp_onnx" ]]; then
-  echo "python-tests: installing ${onnx_reqs[*]}"
-  if "${pip[@]}" install "${onnx_reqs[@]}"; then
-    touch "$stamp_onnx"
-  else
-    echo "python-tests: WARNING: onnxruntime could not be installed; the ONNX export test will be skipped" >&2
-  fi
-fi
+}
+install_optional "$stamp_sweep" "the sweep tests" "${sweep_reqs[@]}"
+install_optional "$stamp_onnx" "the ONNX export test" "${onnx_reqs[@]}"
 if [[ -n "${A1JUMP_NO_TORCH:-}" ]]; then
   echo "python-tests: A1JUMP_NO_TORCH set: torch and stable-baselines3 not installed"
-elif [[ ! -f "$stamp_sb3" ]]; then
-  echo "python-tests: installing ${sb3_reqs[*]} (with torch from PyPI: large, once)"
-  if "${pip[@]}" install "${sb3_reqs[@]}"; then
-    touch "$stamp_sb3"
-  else
-    echo "python-tests: WARNING: stable-baselines3/torch could not be installed; the SB3 smoke test will be skipped" >&2
-  fi
+else
+  # with torch from PyPI: large, once
+  install_optional "$stamp_sb3" "the SB3 smoke test" "${sb3_reqs[@]}"
 fi
 
 # 3. Build the extension with maturin in its own target dir (maturin configures pyo3 for an
