@@ -15,11 +15,11 @@ use model_gap::{EffectKind, Outcome};
 
 /// Measured: payload 1.688 kg (-15.6 %, CI 1.658-1.719, so the interval misses 2.0), x 0.0603 m
 /// (+7.8 %), y -0.0172 m (2.2 mm off), z 0.0026 m (truth 0), held-out gap removed 99.3 %,
-/// nothing else named. With only the default 4 Levenberg-Marquardt iterations for the four
-/// parameters the mass stopped at 1.47 kg and a second round named a tiny, wrong
-/// `encoder-offset-fr-hip` (-0.0015 rad); companions now get 2 more iterations each. The mass
-/// bias is an open weakness (the round-2 refits reach 1.84 kg: the fit stops on its tolerance in
-/// a valley of correlated mass and position).
+/// nothing else named. A candidate with companions gets 2 more Levenberg-Marquardt iterations
+/// per companion: with the default 4 for the four parameters the mass stops at 1.47 kg and the
+/// workflow's second identification pass names a tiny, wrong `encoder-offset-fr-hip`
+/// (-0.0015 rad). The mass bias is an open weakness (the second pass's refits reach 1.84 kg: the
+/// fit stops on its tolerance in a valley of correlated mass and position).
 #[test]
 fn an_off_centre_payload_is_named_with_its_position() {
     let (mass, x, y) = (2.0, 0.056, -0.015);
