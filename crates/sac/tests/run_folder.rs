@@ -31,6 +31,12 @@ fn loop_settings(total: u64) -> TrainSettings {
     }
 }
 
+/// A finished Pendulum run of `steps` steps in `dir` (its trainer dropped, the lock released).
+fn finished_run(dir: &Path, seed: u64, steps: u64) {
+    let mut t = Trainer::new(&small(), &loop_settings(steps), Pendulum::new(), seed, dir).unwrap();
+    t.run(&mut ()).unwrap();
+}
+
 fn names(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
@@ -89,16 +95,7 @@ fn a_second_trainer_on_a_folder_in_use_is_refused_and_the_first_run_is_untouched
 #[test]
 fn a_fresh_run_removes_the_previous_runs_checkpoint_and_policy() {
     let tmp = tempfile::tempdir().unwrap();
-    let mut old = Trainer::new(
-        &small(),
-        &loop_settings(400),
-        Pendulum::new(),
-        1,
-        tmp.path(),
-    )
-    .unwrap();
-    old.run(&mut ()).unwrap();
-    drop(old);
+    finished_run(tmp.path(), 1, 400);
     assert!(tmp.path().join(CHECKPOINT_FILE).exists());
     let fresh = Trainer::new(
         &small(),
@@ -120,13 +117,9 @@ fn resuming_removes_leftover_temporaries_and_brings_the_policy_up_to_the_checkpo
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
     // A policy from another agent stands for the export a kill left one checkpoint behind.
-    let mut other = Trainer::new(&small(), &loop_settings(200), Pendulum::new(), 9, dir).unwrap();
-    other.run(&mut ()).unwrap();
-    drop(other);
+    finished_run(dir, 9, 200);
     let stale_policy = std::fs::read(dir.join(POLICY_FILE)).unwrap();
-    let mut run = Trainer::new(&small(), &loop_settings(400), Pendulum::new(), 1, dir).unwrap();
-    run.run(&mut ()).unwrap();
-    drop(run);
+    finished_run(dir, 1, 400);
     std::fs::write(dir.join(POLICY_FILE), &stale_policy).unwrap();
     // what killed writers leave: the per-process temporary and the old fixed name
     std::fs::write(dir.join(".checkpoint.sac.tmp-4000001"), vec![0u8; 4096]).unwrap();
@@ -210,16 +203,7 @@ fn episodes_the_environment_failed_are_marked_and_counted() {
 #[test]
 fn a_resumed_run_adds_the_failed_column_to_an_older_episode_log() {
     let tmp = tempfile::tempdir().unwrap();
-    let mut t = Trainer::new(
-        &small(),
-        &loop_settings(400),
-        Pendulum::new(),
-        1,
-        tmp.path(),
-    )
-    .unwrap();
-    t.run(&mut ()).unwrap();
-    drop(t);
+    finished_run(tmp.path(), 1, 400);
     let path = tmp.path().join("episodes.csv");
     let text = std::fs::read_to_string(&path).unwrap();
     let older: String = text
