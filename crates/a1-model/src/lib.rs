@@ -6,6 +6,7 @@ mod kinematics;
 mod names;
 mod planar;
 mod robot;
+mod state;
 mod urdf;
 
 pub use error::{Error, Result};
@@ -14,3 +15,4 @@ pub use kinematics::IK_LIMIT_TOL_RAD;
 pub use names::JointNameMap;
 pub use planar::PlanarParams;
 pub use robot::{A1_URDF, A1_URDF_PATH, HOME_LEG_RAD, JointInfo, LegGeometry, LinkInfo, Robot};
+pub use state::RobotState;

@@ -19,26 +19,26 @@
 //!    `unstable` flag in its [`EpisodeReport`].
 
 use a1_model::{Leg, NUM_JOINTS, Robot};
-use jump_control::{FootOffsets, JointState, Phase, ReferenceSample, TrackingController};
+use jump_runner::{
+    ACTION_DIM, Event, JumpRunner, OBSERVATION_DIM, Observation, RobotIo, Run, RunnerSettings,
+    Stage, Tick,
+};
 use motor_limits::MotorModel;
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sac::{Env, Step};
 use serde::{Deserialize, Serialize};
-use sim_mujoco::{Block, InitialState, Platform, RobotState, Scene, SceneSettings, Sim};
+use sim_mujoco::{Block, InitialState, Platform, RobotState, Scene, SceneSettings};
 
 use crate::error::{Error, Result};
 use crate::noise::NoiseSample;
-use crate::observation::{HISTORY_LEN, OBSERVATION_DIM, STATE_DIM, StateValues};
+use crate::plant::SimPlant;
 use crate::reference::JumpReference;
 use crate::settings::{EnvSettings, OrientationError, RewardTiming};
 use crate::trace::{
     EpisodeTrace, TRACE_SCHEMA_VERSION, TraceLimits, TraceMeta, TracePhase, TraceRow,
 };
-
-/// Number of action components: a 3-D offset per foot.
-pub const ACTION_DIM: usize = 12;
 
 /// What happened in one episode.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -93,23 +93,16 @@ struct Episode {
     seed: u64,
     reference: usize,
     noise: NoiseSample,
-    sim: Sim,
+    plant: SimPlant,
     state: RobotState,
-    k: usize,
-    x0: f64,
-    start_features: [f64; STATE_DIM],
-    goal_features: [f64; STATE_DIM],
-    history: Vec<[f64; STATE_DIM]>,
+    run: Run,
+    obs: Observation,
     peak_voltage_v: f64,
     peak_power_w: f64,
-    policy_steps: usize,
     tick: usize,
     trace: Option<EpisodeTrace>,
-    unstable_at_start: bool,
-    /// Commanded torques, newest first (only with a plant delay).
-    delay_line: std::collections::VecDeque<[f64; NUM_JOINTS]>,
-    /// The previous policy step's offsets (m), where a ramp starts.
-    last_offsets_m: [f64; ACTION_DIM],
+    /// The error to the goal at the trajectory's end, once reached.
+    at_end: Option<PoseError>,
     start_redraws: u32,
 }
 
@@ -119,8 +112,7 @@ pub struct JumpEnv {
     robot: Robot,
     references: Vec<JumpReference>,
     fixed_reference: Option<usize>,
-    controller: TrackingController,
-    landing: TrackingController,
+    runner: JumpRunner,
     motors: MotorModel,
     plant_motors: MotorModel,
     episode: Option<Episode>,
@@ -157,14 +149,22 @@ impl JumpEnv {
             r.validate()?;
         }
         let robot = Robot::a1();
-        let controller =
-            TrackingController::new(robot.clone(), settings.controller).map_err(Error::Control)?;
         let mut landing_settings = settings.controller;
         landing_settings.cartesian_enabled = false;
         landing_settings.joint.kp_nm_per_rad = settings.landing.kp_nm_per_rad;
         landing_settings.joint.kd_nm_s_per_rad = settings.landing.kd_nm_s_per_rad;
-        let landing =
-            TrackingController::new(robot.clone(), landing_settings).map_err(Error::Control)?;
+        let runner = JumpRunner::new(
+            robot.clone(),
+            settings.controller,
+            landing_settings,
+            RunnerSettings {
+                physics_steps_per_action: settings.physics_steps_per_action,
+                ramp_offsets: settings.ramp_offsets,
+                landing_ticks: (settings.landing.settle_s * 1000.0).round() as usize,
+                settle_ticks: (settings.pre_settle_s * 1000.0).round() as usize,
+                settle_gain_start: settings.settle_gain_start,
+            },
+        )?;
         let motors = MotorModel::new(settings.controller.motor).map_err(Error::Limits)?;
         let plant_motors = MotorModel::new(
             settings
@@ -178,8 +178,7 @@ impl JumpEnv {
             robot,
             references,
             fixed_reference: None,
-            controller,
-            landing,
+            runner,
             motors,
             plant_motors,
             episode: None,
@@ -231,6 +230,11 @@ impl JumpEnv {
             .as_ref()
             .map(|e| &e.state)
             .or(self.last_state.as_ref())
+    }
+
+    /// The runner whose ticks the episodes are made of (the loop a robot would run).
+    pub fn runner(&self) -> &JumpRunner {
+        &self.runner
     }
 
     /// The scene of the current (or last) episode: blocks, platform, mass scales.
@@ -350,7 +354,7 @@ impl JumpEnv {
             None => rng.random_range(0..self.references.len()),
         };
         let mut start_redraws = 0;
-        let (noise, sim, state, unstable_at_start, blocks, platform) = loop {
+        let (noise, mut plant, state, unstable_at_start, blocks, platform) = loop {
             let noise = self.settings.noise.draw(rng.random());
             let started = self.settle(reference, &noise)?;
             if started.4 || tilt_rad(&started.1.base_quat) <= self.settings.max_start_tilt_rad {
@@ -367,14 +371,18 @@ impl JumpEnv {
                 });
             }
         };
-        let start = self.references[reference].start;
-        let goal = self.references[reference].goal;
-        let landing_q = self.references[reference].landing_q_rad;
-        let x0 = start.x_m;
-        let mut start_features = [0.0; STATE_DIM];
-        StateValues::from_sim(&state, x0).write(&mut start_features);
-        let mut goal_features = [0.0; STATE_DIM];
-        StateValues::goal(&self.robot, &goal, x0, &landing_q).write(&mut goal_features);
+        let r = &self.references[reference];
+        let (goal, landing_q) = (r.goal, r.landing_q_rad);
+        let obs = Observation::new(&self.robot, &state, &goal, &landing_q, r.start.x_m);
+        let mut run = self.runner.start(r);
+        if unstable_at_start {
+            run.lose();
+        }
+        plant.set_actuation(
+            &self.settings.plant_actuation,
+            self.settings.plant_limits,
+            self.plant_motors,
+        )?;
         let trace = self.record_trace.then(|| {
             let r = &self.references[reference];
             let flight_start_s = r.flight_start_index as f64 * 1e-3;
@@ -408,37 +416,32 @@ impl JumpEnv {
             seed,
             reference,
             noise,
-            sim,
+            plant,
             state,
-            k: 0,
-            x0,
-            start_features,
-            goal_features,
-            history: vec![start_features; HISTORY_LEN],
+            run,
+            obs,
             peak_voltage_v: 0.0,
             peak_power_w: 0.0,
-            policy_steps: 0,
             tick: 0,
             trace,
-            unstable_at_start,
-            delay_line: std::collections::VecDeque::new(),
-            last_offsets_m: [0.0; ACTION_DIM],
+            at_end: None,
             start_redraws,
         });
         Ok(self.observation())
     }
 
     /// Builds the scene of `noise` for reference `reference`, places the robot on its blocks and
-    /// runs the pre-settle: the first sample's joint and Cartesian PD with gains ramping from
+    /// runs the runner's settle (the first sample's joint and Cartesian PD with gains ramping from
     /// `settle_gain_start` to 1 over the first half of `pre_settle_s`, plus the sample's
-    /// feed-forward torque, through the controller's motor limits. Returns the simulator, its
-    /// state, the blocks, the platform and whether it became unstable.
+    /// feed-forward torque, through the controller's motor limits) on the ideal plant: the
+    /// plant's actuator effects start with the trajectory. Returns the plant, its state, the
+    /// blocks, the platform and whether it became unstable.
     #[allow(clippy::type_complexity)]
     fn settle(
         &mut self,
         reference: usize,
         noise: &NoiseSample,
-    ) -> Result<(Sim, RobotState, Vec<Block>, Option<Platform>, bool)> {
+    ) -> Result<(SimPlant, RobotState, Vec<Block>, Option<Platform>, bool)> {
         let (first, base, rot, scene) = {
             let r = &self.references[reference];
             let (base, rot, feet) = self.start_pose(r, &noise.block_heights_m);
@@ -468,51 +471,17 @@ impl JumpEnv {
         };
         sim.reset(&init).map_err(Error::Sim)?;
         let mut state = sim.state();
-        let settle_steps = (self.settings.pre_settle_s * 1000.0).round() as usize;
-        let ramp_steps = (settle_steps / 2).max(1);
-        let g0 = self.settings.settle_gain_start;
-        let mode = self.settings.controller.limit_mode;
-        let mut unstable = false;
-        for t in 0..settle_steps {
-            let out = self
-                .controller
-                .compute(&first, &joint_state(&state), None, Phase::Contact)
-                .map_err(Error::Control)?;
-            let g = g0 + (1.0 - g0) * (t as f64 / ramp_steps as f64).min(1.0);
-            let mut torque = out.torque_nm;
-            if g < 1.0 {
-                // The PD part scaled, the plan's feed-forward torque kept.
-                torque = std::array::from_fn(|i| {
-                    g * (out.requested_torque_nm[i] - first.torque_nm[i]) + first.torque_nm[i]
-                });
-                self.controller
-                    .motors()
-                    .apply(mode, &mut torque, &state.qdot)
-                    .map_err(Error::Limits)?;
-            }
-            match sim.step(&torque) {
-                Ok(()) => sim.read_state(&mut state),
-                // The episode is lost before it starts: the first step ends it with the flag.
-                Err(sim_mujoco::Error::Unstable { .. }) => {
-                    unstable = true;
-                    break;
-                }
-                Err(other) => return Err(Error::Sim(other)),
-            }
-        }
-        Ok((sim, state, blocks, platform, unstable))
+        let mut plant = SimPlant::ideal(sim, self.settings.controller.motor.torque_limit_nm);
+        let stable = self
+            .runner
+            .settle(&self.references[reference], &mut plant, &mut state)?;
+        Ok((plant, state, blocks, platform, !stable))
     }
 
     fn observation(&self) -> Vec<f64> {
-        let mut obs = Vec::with_capacity(OBSERVATION_DIM);
-        if let Some(e) = &self.episode {
-            obs.extend_from_slice(&e.start_features);
-            obs.extend_from_slice(&e.goal_features);
-            for h in &e.history {
-                obs.extend_from_slice(h);
-            }
-        }
-        obs
+        self.episode
+            .as_ref()
+            .map_or_else(Vec::new, |e| e.obs.to_vec())
     }
 
     /// One policy step (see the module docs). `action` has [`ACTION_DIM`] values in `[-1, 1]`
@@ -532,57 +501,32 @@ impl JumpEnv {
                 reason: format!("component {i} is {}", action[i]),
             });
         }
+        let action: [f64; ACTION_DIM] = std::array::from_fn(|i| action[i]);
         let Some(mut e) = self.episode.take() else {
             return Err(Error::NoEpisode);
         };
-        let bound = self.settings.controller.max_offset_m;
-        let offsets_m: [f64; ACTION_DIM] =
-            std::array::from_fn(|i| action[i].clamp(-1.0, 1.0) * bound);
-        let ramp = self.settings.ramp_offsets;
-        let last_offsets_m = e.last_offsets_m;
-        e.last_offsets_m = offsets_m;
-        let r_len;
-        let flight_start;
-        {
-            let r = &self.references[e.reference];
-            r_len = r.samples.len();
-            flight_start = r.flight_start_index;
+        self.runner.set_action(&mut e.run, &action)?;
+        // Ticks until the next decision, or to the end: flight to the end of the trajectory
+        // (where the paper's reward is taken), then the landing hold.
+        let reference = &self.references[e.reference];
+        while e.run.stage() != Stage::Done {
+            let tick = self
+                .runner
+                .tick(&mut e.run, reference, &mut e.plant, &e.state)?;
+            if tick.event != Event::Unstable {
+                e.plant
+                    .read_state(&mut e.state)
+                    .map_err(jump_runner::Error::Io)?;
+            }
+            self.record_tick(&mut e, &tick)?;
+            match tick.event {
+                Event::DecisionDue => break,
+                Event::TrajectoryEnd => e.at_end = Some(self.pose_error(&e)),
+                _ => {}
+            }
         }
-        let mut unstable = e.unstable_at_start;
-        let n = self.settings.physics_steps_per_action;
-        for j in 0..n {
-            if unstable {
-                break;
-            }
-            if e.k >= flight_start {
-                break;
-            }
-            let offsets = if ramp {
-                let f = (j + 1) as f64 / n as f64;
-                FootOffsets::from_action(&std::array::from_fn(|i| {
-                    last_offsets_m[i] + f * (offsets_m[i] - last_offsets_m[i])
-                }))
-            } else {
-                FootOffsets::from_action(&offsets_m)
-            };
-            let sample = self.references[e.reference].samples[e.k];
-            if self
-                .control_step(&mut e, &sample, Some(&offsets), Phase::Contact, false)?
-                .is_err()
-            {
-                unstable = true;
-                break;
-            }
-            e.k += 1;
-        }
-        e.policy_steps += 1;
-        if !unstable && e.k < flight_start {
-            let mut h = [0.0; STATE_DIM];
-            StateValues::from_sim(&e.state, e.x0).write(&mut h);
-            e.history.rotate_left(1);
-            if let Some(last) = e.history.last_mut() {
-                *last = h;
-            }
+        e.obs.push(&e.state);
+        if e.run.stage() != Stage::Done {
             self.episode = Some(e);
             return Ok(Step {
                 obs: self.observation(),
@@ -592,50 +536,14 @@ impl JumpEnv {
                 failed: false,
             });
         }
-        // Flight to the end of the trajectory, where the paper's reward is taken.
-        if !unstable {
-            while e.k < r_len {
-                let sample = self.references[e.reference].samples[e.k];
-                if self
-                    .control_step(&mut e, &sample, None, Phase::Flight, false)?
-                    .is_err()
-                {
-                    unstable = true;
-                    break;
-                }
-                e.k += 1;
-            }
-        }
-        let at_end = (!unstable).then(|| self.pose_error(&e));
-        // The landing hold, after which the landing metrics are measured.
-        let mut unstable_in_hold = false;
-        if !unstable {
-            let hold =
-                ReferenceSample::hold(&self.robot, self.references[e.reference].landing_q_rad);
-            for _ in 0..(self.settings.landing.settle_s * 1000.0).round() as usize {
-                if self
-                    .control_step(&mut e, &hold, None, Phase::Flight, true)?
-                    .is_err()
-                {
-                    unstable_in_hold = true;
-                    break;
-                }
-            }
-        }
-        let report = self.report(&e, at_end, unstable || unstable_in_hold);
+        let unstable = e.run.unstable_in().is_some();
+        let report = self.report(&e, e.at_end, unstable);
         if let Some(mut t) = e.trace.take() {
             t.meta.report = Some(report.clone());
             self.last_trace = Some(t);
         }
-        let mut h = [0.0; STATE_DIM];
-        StateValues::from_sim(&e.state, e.x0).write(&mut h);
-        e.history.rotate_left(1);
-        if let Some(last) = e.history.last_mut() {
-            *last = h;
-        }
-        self.episode = Some(e);
-        let obs = self.observation();
-        self.last_state = self.episode.take().map(|e| e.state);
+        let obs = e.obs.to_vec();
+        self.last_state = Some(e.state);
         let reward = report.reward;
         self.last_report = Some(report);
         Ok(Step {
@@ -643,52 +551,14 @@ impl JumpEnv {
             reward,
             terminated: true,
             truncated: false,
-            failed: unstable || unstable_in_hold,
+            failed: unstable,
         })
     }
 
-    /// One 1 kHz control step. The outer `Result` is a real error; the inner `Err(())` means
-    /// the simulator became unstable.
-    fn control_step(
-        &self,
-        e: &mut Episode,
-        sample: &ReferenceSample,
-        offsets: Option<&FootOffsets>,
-        phase: Phase,
-        landing: bool,
-    ) -> Result<std::result::Result<(), ()>> {
-        let ctl = if landing {
-            &self.landing
-        } else {
-            &self.controller
-        };
-        let js = joint_state(&e.state);
-        let out = ctl
-            .compute(sample, &js, offsets, phase)
-            .map_err(Error::Control)?;
-        let mut torque = out.torque_nm;
-        let act = &self.settings.plant_actuation;
-        if act.delay_s > 0.0 {
-            let x = act.delay_s / 1e-3;
-            let n = x.floor() as usize;
-            let f = x - n as f64;
-            e.delay_line.push_front(out.torque_nm);
-            e.delay_line.truncate(n + 2);
-            let at = |k: usize| e.delay_line.get(k).or(e.delay_line.back()).copied();
-            if let (Some(a), Some(b)) = (at(n), at(n + 1)) {
-                torque = std::array::from_fn(|i| (1.0 - f) * a[i] + f * b[i]);
-            }
-        }
-        if let Some(mode) = self.settings.plant_limits {
-            self.plant_motors
-                .apply(mode, &mut torque, &js.qdot_rad_s)
-                .map_err(Error::Limits)?;
-        }
-        if act.strength != 1.0 {
-            for t in &mut torque {
-                *t *= act.strength;
-            }
-        }
+    /// The episode's peak demands and, when recording, its trace row, for one tick.
+    fn record_tick(&self, e: &mut Episode, tick: &Tick) -> Result<()> {
+        let out = &tick.control;
+        let js = &tick.joint_state;
         let volts: [f64; NUM_JOINTS] =
             std::array::from_fn(|i| self.motors.voltage_v(out.torque_nm[i], js.qdot_rad_s[i]));
         let v = volts.iter().fold(0.0_f64, |m, &x| m.max(x.abs()));
@@ -699,18 +569,11 @@ impl JumpEnv {
         e.peak_voltage_v = e.peak_voltage_v.max(v);
         e.peak_power_w = e.peak_power_w.max(p);
         e.tick += 1;
-        let stepped = match e.sim.step(&torque) {
-            Ok(()) => {
-                e.sim.read_state(&mut e.state);
-                Ok(Ok(()))
-            }
-            Err(sim_mujoco::Error::Unstable { .. }) => Ok(Err(())),
-            Err(other) => Err(Error::Sim(other)),
-        };
         if let Some(trace) = e.trace.as_mut() {
             let s = &e.state;
             let q = s.base_quat.quaternion();
             let (roll, pitch, yaw) = s.base_quat.euler_angles();
+            let torque = *e.plant.applied_torque_nm();
             let power_applied_w = self
                 .plant_motors
                 .total_power_w(&torque, &js.qdot_rad_s)
@@ -725,12 +588,10 @@ impl JumpEnv {
             }
             trace.rows.push(TraceRow {
                 t_s: e.tick as f64 * 1e-3,
-                phase: if landing {
-                    TracePhase::Landing
-                } else if phase == Phase::Contact {
-                    TracePhase::Contact
-                } else {
-                    TracePhase::Flight
+                phase: match tick.stage {
+                    Stage::Landing => TracePhase::Landing,
+                    Stage::Contact => TracePhase::Contact,
+                    Stage::Flight | Stage::Done => TracePhase::Flight,
                 },
                 base_pos_m: [s.base_pos_world.x, s.base_pos_world.y, s.base_pos_world.z],
                 base_quat_wxyz: [q.w, q.i, q.j, q.k],
@@ -749,7 +610,7 @@ impl JumpEnv {
                 foot_force_n: s.foot_force_world.map(|v| [v.x, v.y, v.z]),
             });
         }
-        stepped
+        Ok(())
     }
 
     /// The trunk's position and orientation error to the reference's goal now.
@@ -812,7 +673,7 @@ impl JumpEnv {
             peak_voltage_v: e.peak_voltage_v,
             peak_power_w: e.peak_power_w,
             unstable,
-            policy_steps: e.policy_steps,
+            policy_steps: e.run.policy_steps(),
         }
     }
 }
@@ -820,13 +681,6 @@ impl JumpEnv {
 /// Angle between the trunk's up axis and the world's (rad).
 fn tilt_rad(q: &UnitQuaternion<f64>) -> f64 {
     (q * Vector3::z()).z.clamp(-1.0, 1.0).acos()
-}
-
-fn joint_state(s: &RobotState) -> JointState {
-    JointState {
-        q_rad: s.q,
-        qdot_rad_s: s.qdot,
-    }
 }
 
 /// The landing platform for a raised goal: its top at the reference's platform height, its

@@ -53,6 +53,9 @@ pub enum Error {
     /// The controller rejected its inputs.
     #[error("controller error")]
     Control(#[source] jump_control::Error),
+    /// The jump runner failed (a back-end error other than an instability).
+    #[error("jump runner")]
+    Runner(#[source] jump_runner::Error),
     /// The motor limits rejected their inputs.
     #[error("motor-limit error")]
     Limits(#[source] motor_limits::Error),
@@ -65,6 +68,23 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+}
+
+impl From<jump_runner::Error> for Error {
+    fn from(e: jump_runner::Error) -> Self {
+        match e {
+            jump_runner::Error::InvalidReference { name, reason } => {
+                Self::InvalidReference { name, reason }
+            }
+            jump_runner::Error::InvalidSetting { field, reason } => {
+                Self::InvalidSetting { field, reason }
+            }
+            jump_runner::Error::InvalidAction { reason } => Self::InvalidAction { reason },
+            jump_runner::Error::Control(c) => Self::Control(c),
+            jump_runner::Error::Limits(l) => Self::Limits(l),
+            other => Self::Runner(other),
+        }
+    }
 }
 
 /// Result alias of this crate.

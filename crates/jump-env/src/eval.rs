@@ -4,7 +4,9 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::env::{ACTION_DIM, EpisodeReport, JumpEnv};
+use jump_runner::ACTION_DIM;
+
+use crate::env::{EpisodeReport, JumpEnv};
 use crate::error::{Error, Result};
 use crate::reference::JumpReference;
 use crate::settings::EnvSettings;

@@ -4,17 +4,20 @@ mod env;
 mod error;
 mod eval;
 mod noise;
-mod observation;
+mod plant;
 mod reference;
 mod settings;
 mod trace;
 mod vec_env;
 
-pub use env::{ACTION_DIM, EpisodeReport, JumpEnv, episode_ticks, platform_for};
+pub use env::{EpisodeReport, JumpEnv, episode_ticks, platform_for};
 pub use error::{Error, Result};
 pub use eval::{ActionSource, EvalSummary, FeedForward, MeanStd, evaluate, run_episode};
+pub use jump_runner::{
+    ACTION_DIM, Field, HISTORY_LEN, OBSERVATION_DIM, STATE_DIM, STATE_FIELDS, field_offset,
+};
 pub use noise::{BlockLayout, NoisePreset, NoiseSample, NoiseSettings};
-pub use observation::{Field, HISTORY_LEN, OBSERVATION_DIM, STATE_DIM, STATE_FIELDS, field_offset};
+pub use plant::SimPlant;
 pub use reference::{
     JumpReference, MAX_ACCEPTED_VIOLATION, PlanarPose, from_trajectory, load_library,
     load_library_skipping,

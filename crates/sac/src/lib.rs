@@ -29,7 +29,7 @@ pub use mlp::{Activation, Mlp, MlpCache};
 pub use normalizer::ObsNormalizer;
 pub use onnx::OnnxModelInfo;
 pub use pendulum::{PENDULUM_MAX_STEPS, Pendulum};
-pub use policy::Policy;
+pub use policy::{Policy, PolicyScratch};
 pub use replay::{ObsScale, ReplayBuffer};
 pub use rng::Rng;
 pub use scalar::Scalar;

@@ -55,7 +55,13 @@ impl ObsNormalizer {
     /// Normalizes `obs` in place.
     pub fn normalize(&self, obs: &mut [f64]) {
         let (mean, inv) = self.scale();
-        for ((x, m), s) in obs.iter_mut().zip(&mean).zip(&inv) {
+        self.normalize_with(obs, &mean, &inv);
+    }
+
+    /// Normalizes `obs` in place with a [`ObsNormalizer::scale`] computed earlier (no
+    /// allocation).
+    pub fn normalize_with(&self, obs: &mut [f64], mean: &[f64], inv: &[f64]) {
+        for ((x, m), s) in obs.iter_mut().zip(mean).zip(inv) {
             *x = ((*x - m) * s).clamp(-self.clip, self.clip);
         }
     }

@@ -28,6 +28,18 @@ pub struct Policy {
     actor: Mlp<f32>,
     act_dim: usize,
     normalizer: Option<ObsNormalizer>,
+    /// The normalizer's `(mean, 1 / std)`, computed once so that inference does not allocate.
+    scale: Option<(Vec<f64>, Vec<f64>)>,
+}
+
+/// Buffers of [`Policy::act_into`], sized by [`Policy::scratch`]; with them, inference does not
+/// allocate.
+#[derive(Clone, Debug, Default)]
+pub struct PolicyScratch {
+    obs: Vec<f64>,
+    x: Vec<f32>,
+    cache: MlpCache<f32>,
+    action: Vec<f32>,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -41,10 +53,12 @@ struct PolicyMeta {
 
 impl Policy {
     pub(crate) fn new(actor: Mlp<f32>, act_dim: usize, normalizer: Option<ObsNormalizer>) -> Self {
+        let scale = normalizer.as_ref().map(ObsNormalizer::scale);
         Self {
             actor,
             act_dim,
             normalizer,
+            scale,
         }
     }
 
@@ -104,6 +118,37 @@ impl Policy {
     /// # Errors
     /// [`Error::LengthMismatch`] for a wrongly sized observation.
     pub fn act(&self, obs: &[f64]) -> Result<Vec<f64>> {
+        let mut out = vec![0.0; self.act_dim];
+        self.act_into(obs, &mut out, &mut PolicyScratch::default())?;
+        Ok(out)
+    }
+
+    /// Buffers for [`Policy::act_into`], sized for this policy.
+    pub fn scratch(&self) -> PolicyScratch {
+        let mut s = PolicyScratch {
+            obs: Vec::with_capacity(self.obs_dim()),
+            x: Vec::with_capacity(self.obs_dim()),
+            cache: MlpCache::new(),
+            action: vec![0.0; self.act_dim],
+        };
+        // One pass sizes the network's layer buffers.
+        let zeros = vec![0.0; self.obs_dim()];
+        let mut out = vec![0.0; self.act_dim];
+        let _ = self.act_into(&zeros, &mut out, &mut s);
+        s
+    }
+
+    /// [`Policy::act`] into `out` (`act_dim` values), with buffers from [`Policy::scratch`]: the
+    /// same numbers, and no allocation once the buffers are sized.
+    ///
+    /// # Errors
+    /// [`Error::LengthMismatch`] for a wrongly sized observation or output.
+    pub fn act_into(
+        &self,
+        obs: &[f64],
+        out: &mut [f64],
+        scratch: &mut PolicyScratch,
+    ) -> Result<()> {
         if obs.len() != self.obs_dim() {
             return Err(Error::LengthMismatch {
                 what: "observation",
@@ -111,16 +156,28 @@ impl Policy {
                 got: obs.len(),
             });
         }
-        let mut o = obs.to_vec();
-        if let Some(n) = &self.normalizer {
-            n.normalize(&mut o);
+        if out.len() != self.act_dim {
+            return Err(Error::LengthMismatch {
+                what: "action",
+                expected: self.act_dim,
+                got: out.len(),
+            });
         }
-        let x: Vec<f32> = o.iter().map(|&v| v as f32).collect();
-        let mut cache = MlpCache::new();
-        let head = self.actor.forward(&x, 1, &mut cache, Par::Seq);
-        let mut a = vec![0.0f32; self.act_dim];
-        squashed::deterministic(head, 1, &mut a);
-        Ok(a.iter().map(|&v| f64::from(v)).collect())
+        let s = scratch;
+        s.obs.clear();
+        s.obs.extend_from_slice(obs);
+        if let (Some(n), Some((mean, inv))) = (&self.normalizer, &self.scale) {
+            n.normalize_with(&mut s.obs, mean, inv);
+        }
+        s.x.clear();
+        s.x.extend(s.obs.iter().map(|&v| v as f32));
+        let head = self.actor.forward(&s.x, 1, &mut s.cache, Par::Seq);
+        s.action.resize(self.act_dim, 0.0);
+        squashed::deterministic(head, 1, &mut s.action);
+        for (o, &a) in out.iter_mut().zip(&s.action) {
+            *o = f64::from(a);
+        }
+        Ok(())
     }
 
     /// Writes the policy file (format in the module docs) atomically.
@@ -179,11 +236,7 @@ impl Policy {
             None => None,
         };
         r.finish()?;
-        Ok(Self {
-            actor,
-            act_dim: meta.act_dim,
-            normalizer,
-        })
+        Ok(Self::new(actor, meta.act_dim, normalizer))
     }
 
     /// Loads a policy file and checks it fits an environment.

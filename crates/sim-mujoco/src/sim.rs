@@ -10,37 +10,10 @@ use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
 use crate::error::{Error, Result};
 use crate::scene::Layout;
+pub use a1_model::RobotState;
 
 /// Speed (m/s or rad/s) above which a generalized velocity counts as an explosion.
 pub const EXPLOSION_SPEED: f64 = 1.0e3;
-
-/// The robot's state as the controller and the MDP see it. All arrays are in a1-model's joint
-/// and leg order. Frames: "world" is MuJoCo's world (z up); "body" is the trunk frame.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct RobotState {
-    /// Simulation time (s).
-    pub time_s: f64,
-    /// Trunk-frame origin in the world (m).
-    pub base_pos_world: Vector3<f64>,
-    /// Trunk orientation, world from body.
-    pub base_quat: UnitQuaternion<f64>,
-    /// Linear velocity of the trunk origin in the world frame (m/s).
-    pub base_lin_vel_world: Vector3<f64>,
-    /// Angular velocity of the trunk in the body frame (rad/s).
-    pub base_ang_vel_body: Vector3<f64>,
-    /// Joint positions (rad).
-    pub q: [f64; NUM_JOINTS],
-    /// Joint velocities (rad/s).
-    pub qdot: [f64; NUM_JOINTS],
-    /// Foot-sphere centres in the world (m).
-    pub foot_pos_world: [Vector3<f64>; NUM_LEGS],
-    /// Foot-sphere centre velocities in the world (m/s).
-    pub foot_vel_world: [Vector3<f64>; NUM_LEGS],
-    /// Whether each foot touches the floor, a block or the platform now.
-    pub foot_contact: [bool; NUM_LEGS],
-    /// Force exerted on each foot by the ground during the last step, world frame (N).
-    pub foot_force_world: [Vector3<f64>; NUM_LEGS],
-}
 
 /// Generalized accelerations of the robot at one instant (see [`Sim::accelerations`]).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -310,6 +283,12 @@ impl Sim {
         let mut s = RobotState::default();
         self.read_state(&mut s);
         s
+    }
+
+    /// The joint velocities now, a1-model order (rad/s), without allocating.
+    pub fn joint_velocities(&self) -> [f64; NUM_JOINTS] {
+        let qvel = self.data.qvel();
+        std::array::from_fn(|i| qvel[self.layout.joint_dof[i]])
     }
 
     /// Writes the robot's state into `out` without allocating.

@@ -18,9 +18,8 @@
 //! [`OBSERVATION_DIM`] = 12 x 65 = 780. The goal state is the reference's final pose at rest with
 //! its landing joint angles, feet from forward kinematics and all contacts on.
 
-use a1_model::{Leg, NUM_JOINTS, NUM_LEGS, Robot};
+use a1_model::{Leg, NUM_JOINTS, NUM_LEGS, Robot, RobotState};
 use nalgebra::{UnitQuaternion, Vector3};
-use sim_mujoco::RobotState;
 
 use crate::reference::PlanarPose;
 
@@ -105,21 +104,22 @@ pub fn field_offset(name: &str) -> Option<usize> {
 
 /// Raw (unnormalized) values of one state, before scaling.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct StateValues {
-    pub(crate) base_pos: Vector3<f64>,
-    pub(crate) base_quat: UnitQuaternion<f64>,
-    pub(crate) base_lin_vel: Vector3<f64>,
-    pub(crate) base_ang_vel: Vector3<f64>,
-    pub(crate) q: [f64; NUM_JOINTS],
-    pub(crate) qdot: [f64; NUM_JOINTS],
-    pub(crate) foot_pos: [Vector3<f64>; NUM_LEGS],
-    pub(crate) foot_vel: [Vector3<f64>; NUM_LEGS],
-    pub(crate) foot_contact: [bool; NUM_LEGS],
+#[allow(missing_docs)]
+pub struct StateValues {
+    pub base_pos: Vector3<f64>,
+    pub base_quat: UnitQuaternion<f64>,
+    pub base_lin_vel: Vector3<f64>,
+    pub base_ang_vel: Vector3<f64>,
+    pub q: [f64; NUM_JOINTS],
+    pub qdot: [f64; NUM_JOINTS],
+    pub foot_pos: [Vector3<f64>; NUM_LEGS],
+    pub foot_vel: [Vector3<f64>; NUM_LEGS],
+    pub foot_contact: [bool; NUM_LEGS],
 }
 
 impl StateValues {
-    /// From the simulator's state; `x0` is the episode's start x.
-    pub(crate) fn from_sim(s: &RobotState, x0: f64) -> Self {
+    /// From a measured state; `x0` is the episode's start x.
+    pub fn from_state(s: &RobotState, x0: f64) -> Self {
         let r_inv = s.base_quat.inverse();
         Self {
             base_pos: s.base_pos_world - Vector3::new(x0, 0.0, 0.0),
@@ -135,7 +135,7 @@ impl StateValues {
     }
 
     /// The goal: `pose` at rest, joints at `q`, feet from forward kinematics, all in contact.
-    pub(crate) fn goal(robot: &Robot, pose: &PlanarPose, x0: f64, q: &[f64; NUM_JOINTS]) -> Self {
+    pub fn goal(robot: &Robot, pose: &PlanarPose, x0: f64, q: &[f64; NUM_JOINTS]) -> Self {
         Self {
             base_pos: Vector3::new(pose.x_m - x0, 0.0, pose.z_m),
             base_quat: UnitQuaternion::from_euler_angles(0.0, pose.pitch_rad, 0.0),
@@ -150,7 +150,7 @@ impl StateValues {
     }
 
     /// Writes the normalized state into `out` (`STATE_DIM` values).
-    pub(crate) fn write(&self, out: &mut [f64]) {
+    pub fn write(&self, out: &mut [f64]) {
         debug_assert_eq!(out.len(), STATE_DIM);
         let mut quat = *self.base_quat.quaternion();
         if quat.w < 0.0 {
@@ -181,6 +181,69 @@ impl StateValues {
         self.foot_contact
             .iter()
             .for_each(|&c| put(if c { 1.0 } else { 0.0 }, fc));
+    }
+}
+
+/// The observation of one run, kept without allocation: the normalized start and goal states
+/// and the last [`HISTORY_LEN`] states at the policy's rate (initially all the start state).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Observation {
+    x0: f64,
+    start: [f64; STATE_DIM],
+    goal: [f64; STATE_DIM],
+    /// Oldest first.
+    history: [[f64; STATE_DIM]; HISTORY_LEN],
+}
+
+impl Observation {
+    /// The observation at the start of a run: `start` is the measured state after settling,
+    /// `goal` the pose to end in at rest with joints at `landing_q_rad`; positions are measured
+    /// from `x0` along x (the reference's start x).
+    pub fn new(
+        robot: &Robot,
+        start: &RobotState,
+        goal: &PlanarPose,
+        landing_q_rad: &[f64; NUM_JOINTS],
+        x0: f64,
+    ) -> Self {
+        let mut s = [0.0; STATE_DIM];
+        StateValues::from_state(start, x0).write(&mut s);
+        let mut g = [0.0; STATE_DIM];
+        StateValues::goal(robot, goal, x0, landing_q_rad).write(&mut g);
+        Self {
+            x0,
+            start: s,
+            goal: g,
+            history: [s; HISTORY_LEN],
+        }
+    }
+
+    /// Appends `state` as the newest history entry (the oldest drops out).
+    pub fn push(&mut self, state: &RobotState) {
+        self.history.rotate_left(1);
+        StateValues::from_state(state, self.x0).write(&mut self.history[HISTORY_LEN - 1]);
+    }
+
+    /// Writes the [`OBSERVATION_DIM`] values `[start, goal, h_{t-9}, ..., h_t]` into `out`.
+    ///
+    /// # Panics
+    /// If `out` is not [`OBSERVATION_DIM`] long.
+    pub fn write(&self, out: &mut [f64]) {
+        assert_eq!(out.len(), OBSERVATION_DIM, "observation buffer length");
+        let (s, rest) = out.split_at_mut(STATE_DIM);
+        let (g, h) = rest.split_at_mut(STATE_DIM);
+        s.copy_from_slice(&self.start);
+        g.copy_from_slice(&self.goal);
+        for (chunk, state) in h.chunks_exact_mut(STATE_DIM).zip(&self.history) {
+            chunk.copy_from_slice(state);
+        }
+    }
+
+    /// The observation as a new vector.
+    pub fn to_vec(&self) -> Vec<f64> {
+        let mut v = vec![0.0; OBSERVATION_DIM];
+        self.write(&mut v);
+        v
     }
 }
 
