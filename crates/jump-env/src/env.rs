@@ -82,6 +82,19 @@ pub struct EpisodeReport {
     pub policy_steps: usize,
 }
 
+/// A settled episode start, handed over by [`JumpEnv::reset_to_runner`].
+#[derive(Debug)]
+pub struct RunnerStart {
+    /// The MuJoCo back end, settled on the episode's ground.
+    pub plant: SimPlant,
+    /// The state after the settle.
+    pub state: RobotState,
+    /// The observation at the start.
+    pub observation: Observation,
+    /// Index of the reference in [`JumpEnv::references`].
+    pub reference: usize,
+}
+
 /// The trunk's error to the goal at one instant.
 #[derive(Clone, Copy, Debug)]
 struct PoseError {
@@ -428,6 +441,31 @@ impl JumpEnv {
             start_redraws,
         });
         Ok(self.observation())
+    }
+
+    /// Resets as [`JumpEnv::reset_episode`] does and hands the settled start over instead of
+    /// running it here: the MuJoCo back end (with the plant's actuator chain), the state after
+    /// the settle, the observation and the reference's index. Run it with
+    /// [`jump_runner::JumpRunner::run`] (as a robot would, `self.runner()`), or tick it yourself.
+    /// A start that became unstable while settling is an error here.
+    ///
+    /// # Errors
+    /// As [`JumpEnv::reset_episode`]; [`Error::InvalidSetting`] for a lost start.
+    pub fn reset_to_runner(&mut self, seed: u64) -> Result<RunnerStart> {
+        self.reset_episode(seed)?;
+        let e = self.episode.take().ok_or(Error::NoEpisode)?;
+        if e.run.unstable_in().is_some() {
+            return Err(Error::InvalidSetting {
+                field: "seed",
+                reason: format!("the start of seed {seed} became unstable while settling"),
+            });
+        }
+        Ok(RunnerStart {
+            plant: e.plant,
+            state: e.state,
+            observation: e.obs,
+            reference: e.reference,
+        })
     }
 
     /// Builds the scene of `noise` for reference `reference`, places the robot on its blocks and

@@ -10,7 +10,7 @@ mod settings;
 mod trace;
 mod vec_env;
 
-pub use env::{EpisodeReport, JumpEnv, episode_ticks, platform_for};
+pub use env::{EpisodeReport, JumpEnv, RunnerStart, episode_ticks, platform_for};
 pub use error::{Error, Result};
 pub use eval::{ActionSource, EvalSummary, FeedForward, MeanStd, evaluate, run_episode};
 pub use jump_runner::{

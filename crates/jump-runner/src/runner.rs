@@ -451,7 +451,8 @@ impl JumpRunner {
     /// The loop a robot runs for one jump after [`JumpRunner::settle`]: every tick reads the
     /// state, and in the tick a decision is due, appends it to `obs`'s history, asks `policy`
     /// and takes the decision, then computes and writes the torques. `obs_buf` holds
-    /// [`OBSERVATION_DIM`] values. Allocation-free.
+    /// [`OBSERVATION_DIM`] values. At the end `state` holds the state after the last tick (the
+    /// last state read, if the simulator became unstable). Allocation-free.
     ///
     /// # Errors
     /// As [`JumpRunner::tick`]; [`Error::InvalidAction`] if the policy fails.
@@ -483,6 +484,9 @@ impl JumpRunner {
             first = false;
             self.tick(&mut run, reference, io, state)?;
             ticks += 1;
+        }
+        if run.unstable_in().is_none() {
+            io.read_state(state).map_err(Error::Io)?;
         }
         Ok(RunOutcome {
             ticks,

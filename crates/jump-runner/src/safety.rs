@@ -195,6 +195,11 @@ impl<R: RobotIo> SafetyLayer<R> {
         &mut self.inner
     }
 
+    /// The wrapped back end, unwrapped.
+    pub fn into_inner(self) -> R {
+        self.inner
+    }
+
     /// Releases a latched fault and the emergency stop (an operator's decision); the watchdog
     /// starts afresh.
     pub fn clear(&mut self) {
