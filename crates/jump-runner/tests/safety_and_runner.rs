@@ -32,9 +32,9 @@ impl RobotIo for Toy {
             MotorCommand::Torque(t) => t,
             MotorCommand::Damping { kd_nm_s_per_rad } => self.qdot.map(|v| -kd_nm_s_per_rad * v),
         };
-        for i in 0..NUM_JOINTS {
-            self.qdot[i] += tau[i] * 1e-3;
-            self.q[i] += self.qdot[i] * 1e-3;
+        for ((q, v), t) in self.q.iter_mut().zip(&mut self.qdot).zip(tau) {
+            *v += t * 1e-3;
+            *q += *v * 1e-3;
         }
         self.t += 1e-3;
         self.last = Some(*command);
@@ -142,8 +142,10 @@ fn runner(steps: usize) -> (JumpRunner, JumpReference) {
 #[test]
 fn the_runner_asks_for_decisions_at_its_rate_and_ends_after_the_hold() {
     let (runner, reference) = runner(20);
-    let mut io = Toy::default();
-    io.q = Robot::a1().home_pose();
+    let mut io = Toy {
+        q: Robot::a1().home_pose(),
+        ..Toy::default()
+    };
     let mut run = runner.start(&reference);
     let state = RobotState {
         q: io.q,
