@@ -4,6 +4,7 @@ mod error;
 mod joint;
 mod kinematics;
 mod names;
+mod parts;
 mod planar;
 mod robot;
 mod state;

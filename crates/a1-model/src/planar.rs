@@ -4,7 +4,7 @@ use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::joint::{JointKind, Leg, NUM_JOINTS, NUM_LEGS};
-use crate::robot::{JointInfo, LegGeometry};
+use crate::parts::{JointInfo, LegGeometry};
 
 /// Sagittal 5-link model: trunk + front leg + rear leg, each planar leg standing for the left and
 /// right legs together.

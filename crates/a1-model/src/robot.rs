@@ -1,14 +1,7 @@
 //! The typed robot: joints, links, leg geometry, masses.
 
-use std::path::Path;
-use std::sync::OnceLock;
-
-use nalgebra::{Matrix3, Vector3};
-use serde::{Deserialize, Serialize};
-
-use crate::error::{Error, Result};
 use crate::joint::{JointId, Leg, NUM_JOINTS, NUM_LEGS};
-use crate::names::JointNameMap;
+pub use crate::parts::{JointInfo, LegGeometry, LinkInfo};
 use crate::planar::PlanarParams;
 
 /// The bundled A1 URDF (`assets/a1/a1.urdf`), as text.
@@ -19,74 +12,6 @@ pub const A1_URDF_PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../asset
 
 /// The standing pose of one leg, `[hip, thigh, calf]` in rad, used by [`Robot::home_pose`].
 pub const HOME_LEG_RAD: [f64; 3] = [0.0, 0.9, -1.8];
-
-/// One actuated joint as read from the URDF.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct JointInfo {
-    /// URDF joint name.
-    pub name: String,
-    /// URDF child link name (the body the joint moves).
-    pub child_link: String,
-    /// Lower position limit, rad.
-    pub lower_rad: f64,
-    /// Upper position limit, rad.
-    pub upper_rad: f64,
-    /// Torque limit (`<limit effort>`), N m.
-    pub effort_nm: f64,
-    /// Speed limit (`<limit velocity>`), rad/s.
-    pub velocity_rad_s: f64,
-    /// Viscous damping (`<dynamics damping>`, 0 if absent), N m s/rad.
-    pub damping_nm_s_per_rad: f64,
-    /// Coulomb friction (`<dynamics friction>`, 0 if absent), N m.
-    pub friction_nm: f64,
-}
-
-impl JointInfo {
-    /// `true` if `angle_rad` lies in `[lower_rad, upper_rad]`.
-    pub fn within_limits(&self, angle_rad: f64) -> bool {
-        angle_rad >= self.lower_rad && angle_rad <= self.upper_rad
-    }
-}
-
-/// One URDF link's mass properties.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct LinkInfo {
-    /// URDF link name.
-    pub name: String,
-    /// Mass, kg (0 for a link without `<inertial>`).
-    pub mass_kg: f64,
-    /// Centre of mass in the link frame, m.
-    pub com_m: Vector3<f64>,
-    /// Rotational inertia about the COM, in link-frame axes, kg m^2. If the URDF's
-    /// `<inertial><origin rpy>` is non-zero the tensor has been rotated into the link frame
-    /// (`R I R^T`, R from the rpy).
-    pub inertia: Matrix3<f64>,
-}
-
-/// The fixed geometry of one leg, read from the URDF joint origins.
-///
-/// At zero joint angles every leg frame is parallel to the trunk frame (leg joints carry no
-/// origin rotation), so the foot-sphere centre in the trunk frame is
-/// `hip_origin_m + Rx(q_hip) (thigh_origin_m + Ry(q_thigh) (calf_origin_m + Ry(q_calf) foot_centre_m))`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct LegGeometry {
-    /// Hip joint origin in the trunk frame, m.
-    pub hip_origin_m: Vector3<f64>,
-    /// Thigh joint origin in the hip-link frame, m (A1 FR: (0, -0.0838, 0)).
-    pub thigh_origin_m: Vector3<f64>,
-    /// Calf joint origin in the thigh-link frame, m (A1: (0, 0, -0.2)).
-    pub calf_origin_m: Vector3<f64>,
-    /// Foot-sphere centre in the calf-link frame, m (A1: (0, 0, -0.2)): the fixed calf -> foot
-    /// joint chain composed with the sphere's collision origin.
-    pub foot_centre_m: Vector3<f64>,
-}
-
-impl LegGeometry {
-    /// Thigh joint position in the trunk frame when the hip angle is 0, m.
-    pub fn thigh_joint_at_zero_hip_m(&self) -> Vector3<f64> {
-        self.hip_origin_m + self.thigh_origin_m
-    }
-}
 
 /// A quadruped with the topology trunk -> hip -> thigh -> calf -> foot per leg, loaded from URDF.
 ///
@@ -112,62 +37,6 @@ const _: fn() = || {
 };
 
 impl Robot {
-    /// The Unitree A1 from the bundled `assets/a1/a1.urdf` with the default (A1) names.
-    ///
-    /// Parsed once per process and cloned afterwards.
-    ///
-    /// # Panics
-    ///
-    /// Only if the bundled URDF is broken, which the crate's tests rule out.
-    pub fn a1() -> Robot {
-        static A1: OnceLock<Robot> = OnceLock::new();
-        A1.get_or_init(
-            || match Robot::from_urdf_str(A1_URDF, &JointNameMap::default()) {
-                Ok(robot) => robot,
-                Err(e) => panic!("the bundled assets/a1/a1.urdf does not load: {e}"),
-            },
-        )
-        .clone()
-    }
-
-    /// Parses URDF text.
-    ///
-    /// # Errors
-    ///
-    /// [`Error::MalformedUrdf`] for invalid XML/URDF (with line and column for XML syntax
-    /// errors); [`Error::DuplicateJoint`] / [`Error::DuplicateLink`] for a name declared twice,
-    /// [`Error::RepeatedMapName`] for a `names` map that gives one name to two joints or feet;
-    /// [`Error::InvalidMass`] / [`Error::InvalidInertia`] for mass properties no body has;
-    /// [`Error::MissingJoint`],
-    /// [`Error::MissingLink`], [`Error::WrongParent`], [`Error::UnsupportedJointType`],
-    /// [`Error::UnsupportedAxis`], [`Error::RotatedJointOrigin`], [`Error::FootNotOnCalf`],
-    /// [`Error::MissingFootSphere`], [`Error::InconsistentFootRadius`], [`Error::DegenerateLeg`],
-    /// [`Error::InvalidLimits`] or [`Error::NonFinite`] when the robot does not have the required
-    /// topology (see the crate docs).
-    pub fn from_urdf_str(xml: &str, names: &JointNameMap) -> Result<Robot> {
-        crate::urdf::scan(xml)?;
-        let urdf = urdf_rs::read_from_string(xml).map_err(|e| Error::MalformedUrdf {
-            line: None,
-            column: None,
-            source: Box::new(e),
-        })?;
-        crate::urdf::build(&urdf, names)
-    }
-
-    /// Reads and parses a URDF file.
-    ///
-    /// # Errors
-    ///
-    /// [`Error::Io`] if the file cannot be read, otherwise as [`Robot::from_urdf_str`].
-    pub fn from_urdf_file(path: impl AsRef<Path>, names: &JointNameMap) -> Result<Robot> {
-        let path = path.as_ref();
-        let xml = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        Robot::from_urdf_str(&xml, names)
-    }
-
     /// The URDF `<robot name>`.
     pub fn name(&self) -> &str {
         &self.name

@@ -1,14 +1,17 @@
 //! URDF (as parsed by urdf-rs) -> [`Robot`]: topology checks and unit-carrying copies.
 
 use std::collections::HashMap;
+use std::path::Path;
+use std::sync::OnceLock;
 
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 
 use crate::error::{Error, Result};
 use crate::joint::{JointId, JointKind, Leg, NUM_JOINTS, NUM_LEGS};
 use crate::names::JointNameMap;
+use crate::parts::{JointInfo, LegGeometry, LinkInfo};
 use crate::planar::{self, BodyGroup, ZeroPoseBody};
-use crate::robot::{JointInfo, LegGeometry, LinkInfo, Robot};
+use crate::robot::{A1_URDF, Robot};
 
 /// Axis tolerance (after normalization) and rpy tolerance, dimensionless / rad.
 const ANGLE_TOL: f64 = 1e-12;
@@ -500,4 +503,63 @@ pub(crate) fn build(urdf: &urdf_rs::Robot, names: &JointNameMap) -> Result<Robot
         planar,
         planar_exact,
     })
+}
+
+/// Loading a robot: the bundled A1, URDF text, a URDF file.
+impl Robot {
+    /// The Unitree A1 from the bundled `assets/a1/a1.urdf` with the default (A1) names.
+    ///
+    /// Parsed once per process and cloned afterwards.
+    ///
+    /// # Panics
+    ///
+    /// Only if the bundled URDF is broken, which the crate's tests rule out.
+    pub fn a1() -> Robot {
+        static A1: OnceLock<Robot> = OnceLock::new();
+        A1.get_or_init(
+            || match Robot::from_urdf_str(A1_URDF, &JointNameMap::default()) {
+                Ok(robot) => robot,
+                Err(e) => panic!("the bundled assets/a1/a1.urdf does not load: {e}"),
+            },
+        )
+        .clone()
+    }
+
+    /// Parses URDF text.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::MalformedUrdf`] for invalid XML/URDF (with line and column for XML syntax
+    /// errors); [`Error::DuplicateJoint`] / [`Error::DuplicateLink`] for a name declared twice,
+    /// [`Error::RepeatedMapName`] for a `names` map that gives one name to two joints or feet;
+    /// [`Error::InvalidMass`] / [`Error::InvalidInertia`] for mass properties no body has;
+    /// [`Error::MissingJoint`],
+    /// [`Error::MissingLink`], [`Error::WrongParent`], [`Error::UnsupportedJointType`],
+    /// [`Error::UnsupportedAxis`], [`Error::RotatedJointOrigin`], [`Error::FootNotOnCalf`],
+    /// [`Error::MissingFootSphere`], [`Error::InconsistentFootRadius`], [`Error::DegenerateLeg`],
+    /// [`Error::InvalidLimits`] or [`Error::NonFinite`] when the robot does not have the required
+    /// topology (see the crate docs).
+    pub fn from_urdf_str(xml: &str, names: &JointNameMap) -> Result<Robot> {
+        scan(xml)?;
+        let urdf = urdf_rs::read_from_string(xml).map_err(|e| Error::MalformedUrdf {
+            line: None,
+            column: None,
+            source: Box::new(e),
+        })?;
+        build(&urdf, names)
+    }
+
+    /// Reads and parses a URDF file.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Io`] if the file cannot be read, otherwise as [`Robot::from_urdf_str`].
+    pub fn from_urdf_file(path: impl AsRef<Path>, names: &JointNameMap) -> Result<Robot> {
+        let path = path.as_ref();
+        let xml = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Robot::from_urdf_str(&xml, names)
+    }
 }

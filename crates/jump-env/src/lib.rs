@@ -6,6 +6,7 @@ mod eval;
 mod noise;
 mod plant;
 mod reference;
+mod report;
 mod settings;
 mod trace;
 mod vec_env;

@@ -11,10 +11,10 @@ use motor_limits::LimitMode;
 use serde::{Deserialize, Serialize};
 use sim_mujoco::{Block, Platform};
 
-use crate::env::EpisodeReport;
 use crate::error::{Error, Result};
 use crate::noise::NoiseSample;
 use crate::reference::PlanarPose;
+use crate::report::EpisodeReport;
 
 /// Trace file schema version (`docs/trace-format.md`).
 pub const TRACE_SCHEMA_VERSION: u32 = 2;

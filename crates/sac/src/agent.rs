@@ -10,7 +10,7 @@ use crate::adam::{Adam, AdamConfig};
 use crate::checkpoint::{self, ArrayRef, Reader};
 use crate::learner::{Batch, Learner, UpdateConfig, UpdateStats};
 use crate::mlp::{Mlp, MlpCache};
-use crate::normalizer::ObsNormalizer;
+use crate::normalizer::{NormMeta, ObsNormalizer};
 use crate::policy::Policy;
 use crate::replay::ReplayBuffer;
 use crate::squashed::{self, LogStdBounds};
@@ -51,13 +51,6 @@ pub(crate) struct AgentMeta {
     pub(crate) rng: Rng,
     pub(crate) adam_steps: [u64; 4],
     pub(crate) normalizer: Option<NormMeta>,
-}
-
-/// Scalar normalizer state (the mean and squared deviations are stored as `f64` arrays).
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub(crate) struct NormMeta {
-    pub(crate) count: u64,
-    pub(crate) clip: f64,
 }
 
 fn update_config(s: &SacSettings, act_dim: usize) -> UpdateConfig {

@@ -2,6 +2,13 @@
 
 use serde::{Deserialize, Serialize};
 
+/// Scalar normalizer state (the mean and squared deviations are stored as `f64` arrays).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub(crate) struct NormMeta {
+    pub(crate) count: u64,
+    pub(crate) clip: f64,
+}
+
 /// Running per-component mean and variance of observations; normalizes to
 /// `clip((x - mean) / sqrt(var + 1e-8), -clip, clip)`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

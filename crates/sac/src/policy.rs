@@ -16,10 +16,9 @@ use std::path::Path;
 use faer::Par;
 use serde::{Deserialize, Serialize};
 
-use crate::agent::NormMeta;
 use crate::checkpoint::{self, ArrayRef};
 use crate::mlp::{Activation, Mlp, MlpCache};
-use crate::normalizer::ObsNormalizer;
+use crate::normalizer::{NormMeta, ObsNormalizer};
 use crate::{Error, Result, squashed};
 
 /// A deterministic policy: `obs -> tanh(mean(obs))`, actions in `[-1, 1]`.

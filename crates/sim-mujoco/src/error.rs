@@ -68,5 +68,15 @@ pub enum Error {
     },
 }
 
+impl Error {
+    /// A model element the scene needs is absent.
+    pub(crate) fn missing(kind: &'static str, name: &str) -> Self {
+        Self::MissingElement {
+            kind,
+            name: name.to_owned(),
+        }
+    }
+}
+
 /// Result alias of this crate.
 pub type Result<T> = std::result::Result<T, Error>;

@@ -2,14 +2,16 @@
 
 mod error;
 mod ffi;
+mod layout;
 mod scene;
 mod sim;
 mod version;
 
 pub use error::{Error, Result};
+pub use layout::foot_site_name;
 pub use scene::{
     Block, FLOOR_GEOM, FrictionCone, MAX_PAYLOAD_KG, PAYLOAD_BODY, PLATFORM_GEOM, Payload,
-    Platform, Scene, SceneSettings, block_geom_name, foot_site_name,
+    Platform, Scene, SceneSettings, block_geom_name,
 };
 pub use sim::{Accelerations, EXPLOSION_SPEED, InitialState, RobotState, Sim};
 pub use version::{

@@ -4,7 +4,7 @@
 
 use std::sync::Arc;
 
-use a1_model::{JointId, Leg, NUM_JOINTS, NUM_LEGS, Robot};
+use a1_model::{JointId, Leg, Robot};
 use mujoco_rs::mujoco_c::{
     _mjtGeomBase as GeomType, _mjtObjBase as Obj, mjtCone, mjtIntegrator, mjtLimited, mjtTrn,
 };
@@ -12,6 +12,7 @@ use mujoco_rs::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::layout::{Layout, foot_site_name};
 use crate::sim::Sim;
 use crate::version::check_mujoco_version;
 
@@ -288,20 +289,6 @@ impl SceneSettings {
     }
 }
 
-/// Where each robot quantity lives in the compiled model; computed once per scene.
-#[derive(Debug)]
-pub(crate) struct Layout {
-    pub(crate) free_qpos: usize,
-    pub(crate) free_dof: usize,
-    pub(crate) joint_qpos: [usize; NUM_JOINTS],
-    pub(crate) joint_dof: [usize; NUM_JOINTS],
-    /// Actuator index of each joint (equal to the joint index: actuators are added in order).
-    pub(crate) actuator: [usize; NUM_JOINTS],
-    pub(crate) trunk_body: usize,
-    pub(crate) foot_site: [usize; NUM_LEGS],
-    pub(crate) foot_geom: [usize; NUM_LEGS],
-}
-
 /// A compiled scene: the MuJoCo model plus the layout that maps it to the robot's joints and feet.
 /// Cheap to clone; the model is shared (`Arc`) by every [`Sim`] made from it.
 #[derive(Clone, Debug)]
@@ -310,11 +297,6 @@ pub struct Scene {
     layout: Arc<Layout>,
     robot: Arc<Robot>,
     settings: SceneSettings,
-}
-
-/// The name given to the foot site of `leg`.
-pub fn foot_site_name(robot: &Robot, leg: Leg) -> String {
-    format!("{}_site", robot.foot_link(leg))
 }
 
 /// The names of the scene's static geoms.
@@ -420,13 +402,6 @@ impl Scene {
     }
 }
 
-fn missing(kind: &'static str, name: &str) -> Error {
-    Error::MissingElement {
-        kind,
-        name: name.to_owned(),
-    }
-}
-
 fn edit_spec(spec: &mut MjSpec, robot: &Robot, s: &SceneSettings) -> Result<()> {
     {
         let opt = spec.option_mut();
@@ -444,7 +419,7 @@ fn edit_spec(spec: &mut MjSpec, robot: &Robot, s: &SceneSettings) -> Result<()> 
     {
         let trunk = spec
             .body_mut(robot.trunk_link())
-            .ok_or_else(|| missing("body", robot.trunk_link()))?;
+            .ok_or_else(|| Error::missing("body", robot.trunk_link()))?;
         {
             let free = trunk.add_free_joint();
             free.set_name("base_free").map_err(edit_err)?;
@@ -476,7 +451,9 @@ fn edit_spec(spec: &mut MjSpec, robot: &Robot, s: &SceneSettings) -> Result<()> 
     // Joint physics overrides.
     for id in JointId::ALL {
         let name = &robot.joint(id).name;
-        let joint = spec.joint_mut(name).ok_or_else(|| missing("joint", name))?;
+        let joint = spec
+            .joint_mut(name)
+            .ok_or_else(|| Error::missing("joint", name))?;
         joint.set_armature(s.joint_armature_kg_m2);
         if let Some(d) = s.joint_damping_nm_s_per_rad {
             joint.damping_mut()[0] = d;
@@ -501,7 +478,9 @@ fn edit_spec(spec: &mut MjSpec, robot: &Robot, s: &SceneSettings) -> Result<()> 
     for leg in Leg::ALL {
         let foot = robot.foot_link(leg);
         let site_name = foot_site_name(robot, leg);
-        let body = spec.body_mut(foot).ok_or_else(|| missing("body", foot))?;
+        let body = spec
+            .body_mut(foot)
+            .ok_or_else(|| Error::missing("body", foot))?;
         body.add_site().set_name(&site_name).map_err(edit_err)?;
     }
 
@@ -556,48 +535,5 @@ fn edit_err(e: MjEditError) -> Error {
     Error::Model {
         stage: "edit",
         message: e.to_string(),
-    }
-}
-
-impl Layout {
-    fn from_model(model: &MjModel, robot: &Robot) -> Result<Self> {
-        let id_of = |kind: &'static str, obj: Obj, name: &str| {
-            model
-                .name_to_id(obj, name)
-                .ok_or_else(|| missing(kind, name))
-        };
-        let free = id_of("joint", Obj::mjOBJ_JOINT, "base_free")?;
-        let mut joint_qpos = [0; NUM_JOINTS];
-        let mut joint_dof = [0; NUM_JOINTS];
-        let mut actuator = [0; NUM_JOINTS];
-        for id in JointId::ALL {
-            let name = &robot.joint(id).name;
-            let j = id_of("joint", Obj::mjOBJ_JOINT, name)?;
-            joint_qpos[id.index()] = model.jnt_qposadr()[j] as usize;
-            joint_dof[id.index()] = model.jnt_dofadr()[j] as usize;
-            actuator[id.index()] =
-                id_of("actuator", Obj::mjOBJ_ACTUATOR, &format!("{name}_motor"))?;
-        }
-        let mut foot_site = [0; NUM_LEGS];
-        let mut foot_geom = [0; NUM_LEGS];
-        for leg in Leg::ALL {
-            foot_site[leg.index()] = id_of("site", Obj::mjOBJ_SITE, &foot_site_name(robot, leg))?;
-            let body = id_of("body", Obj::mjOBJ_BODY, robot.foot_link(leg))?;
-            let first = model.body_geomadr()[body];
-            if model.body_geomnum()[body] < 1 || first < 0 {
-                return Err(missing("foot collision geom on body", robot.foot_link(leg)));
-            }
-            foot_geom[leg.index()] = first as usize;
-        }
-        Ok(Self {
-            free_qpos: model.jnt_qposadr()[free] as usize,
-            free_dof: model.jnt_dofadr()[free] as usize,
-            joint_qpos,
-            joint_dof,
-            actuator,
-            trunk_body: id_of("body", Obj::mjOBJ_BODY, robot.trunk_link())?,
-            foot_site,
-            foot_geom,
-        })
     }
 }

@@ -9,7 +9,7 @@ use mujoco_rs::prelude::*;
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
 use crate::error::{Error, Result};
-use crate::scene::Layout;
+use crate::layout::Layout;
 pub use a1_model::RobotState;
 
 /// Speed (m/s or rad/s) above which a generalized velocity counts as an explosion.

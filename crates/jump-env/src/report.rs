@@ -1,0 +1,48 @@
+//! [`EpisodeReport`]: what happened in one episode, as the env, the evaluation and the traces
+//! record it.
+
+use serde::{Deserialize, Serialize};
+
+use crate::noise::NoiseSample;
+
+/// What happened in one episode.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeReport {
+    /// The reset seed.
+    pub seed: u64,
+    /// Name of the reference tracked.
+    pub reference: String,
+    /// The noise drawn (after any redraws).
+    pub noise: NoiseSample,
+    /// Starts rejected (trunk tilted beyond `max_start_tilt_rad`) and drawn anew.
+    pub start_redraws: u32,
+    /// The MDP's terminal reward (see [`crate::EnvSettings::reward_timing`]); `-w` if unstable.
+    pub reward: f64,
+    /// Body position error to the goal at the end of the trajectory (m; None if the simulator
+    /// became unstable before it).
+    pub end_position_error_m: Option<f64>,
+    /// Orientation distance to the goal at the end of the trajectory (rad; the env's
+    /// [`crate::OrientationError`]; None if unstable before it).
+    pub end_orientation_error_rad: Option<f64>,
+    /// The reward's formula applied after the landing hold (`-w` if unstable).
+    pub post_hold_score: f64,
+    /// Body position error to the goal after the landing hold (m).
+    pub landing_error_m: f64,
+    /// Roll after the landing hold (deg).
+    pub final_roll_deg: f64,
+    /// Pitch after the landing hold (deg).
+    pub final_pitch_deg: f64,
+    /// Landed: within the success criteria (5 cm, 10 degrees) after the landing hold.
+    pub landed: bool,
+    /// The trunk ended the landing hold upside down (its up axis below the horizon).
+    pub flipped: bool,
+    /// Largest |V_i| demanded by the commanded torques (after the controller's limit mode,
+    /// before any plant limit) at the measured speeds over the episode (V).
+    pub peak_voltage_v: f64,
+    /// Largest total electrical power demanded by the commanded torques (W).
+    pub peak_power_w: f64,
+    /// The simulator became unstable and the episode was cut.
+    pub unstable: bool,
+    /// Policy steps taken.
+    pub policy_steps: usize,
+}
