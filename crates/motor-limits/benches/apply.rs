@@ -15,15 +15,10 @@ fn bench_apply(c: &mut Criterion) {
     // Take-off-like: big torques at speed; voltage, clip and power stages all act.
     let hard_t: [f64; 12] = std::array::from_fn(|i| if i % 2 == 0 { 45.0 } else { -38.0 });
     let hard_w: [f64; 12] = std::array::from_fn(|i| if i % 3 == 0 { 15.0 } else { -9.0 });
-    let modes = [
-        ("saturate", LimitMode::Saturate),
-        ("voltage", LimitMode::Voltage),
-        ("voltage-and-power", LimitMode::VoltageAndPower),
-    ];
     let mut group = c.benchmark_group("apply_12_motors");
-    for (name, mode) in modes {
+    for mode in LimitMode::ALL {
         for (case, t, w) in [("inactive", &calm_t, &calm_w), ("active", &hard_t, &hard_w)] {
-            group.bench_function(format!("{name}/{case}"), |b| {
+            group.bench_function(format!("{mode}/{case}"), |b| {
                 b.iter(|| {
                     let mut tau = *black_box(t);
                     let r = motors.apply(mode, &mut tau, black_box(w)).unwrap();

@@ -59,6 +59,9 @@
 //!   report powers that overflow are saturated to `±f64::MAX`.
 //! * NaN or infinite inputs: [`Error::NonFinite`] and the torques are left untouched.
 
+use std::fmt;
+use std::str::FromStr;
+
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
@@ -80,14 +83,42 @@ pub enum LimitMode {
 }
 
 impl LimitMode {
+    /// Every mode, in the order of the variants.
+    pub const ALL: [LimitMode; 3] = [Self::Saturate, Self::Voltage, Self::VoltageAndPower];
+
     /// The name used in configs and on the command line (`saturate`, `voltage`,
-    /// `voltage-and-power`).
+    /// `voltage-and-power`): its serde name, its [`fmt::Display`] and what
+    /// [`str::parse`] takes.
     pub fn name(self) -> &'static str {
         match self {
             Self::Saturate => "saturate",
             Self::Voltage => "voltage",
             Self::VoltageAndPower => "voltage-and-power",
         }
+    }
+}
+
+impl fmt::Display for LimitMode {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for LimitMode {
+    type Err = Error;
+
+    /// Parses a name of [`LimitMode::name`].
+    ///
+    /// # Errors
+    /// [`Error::UnknownLimitMode`] listing the valid names.
+    fn from_str(s: &str) -> Result<Self> {
+        Self::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| Error::UnknownLimitMode {
+                name: s.to_owned(),
+                known: Self::ALL.map(Self::name).join(", "),
+            })
     }
 }
 

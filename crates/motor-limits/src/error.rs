@@ -30,6 +30,14 @@ pub enum Error {
         /// [`crate::MAX_MOTORS`].
         max: usize,
     },
+    /// A limit-mode name that is not one of [`crate::LimitMode::name`]'s.
+    #[error("unknown limit mode '{name}' (known: {known})")]
+    UnknownLimitMode {
+        /// The name given.
+        name: String,
+        /// The valid names, comma-separated.
+        known: String,
+    },
     /// An input torque or speed is NaN or infinite.
     #[error("`{what}[{index}]` is not finite: {value}")]
     NonFinite {

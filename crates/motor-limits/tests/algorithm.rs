@@ -323,3 +323,32 @@ fn limit_mode_names_are_the_config_spelling() {
         assert_eq!(parsed, mode);
     }
 }
+
+/// Every mode's name is one string: its serde name, its `Display` and what `FromStr` takes.
+#[test]
+fn limit_mode_names_round_trip_through_from_str_display_and_serde() {
+    #[derive(serde::Serialize, serde::Deserialize, PartialEq, Debug)]
+    struct Doc {
+        mode: LimitMode,
+    }
+    for mode in LimitMode::ALL {
+        let name = mode.to_string();
+        assert_eq!(name, mode.name());
+        assert_eq!(name.parse::<LimitMode>().unwrap(), mode);
+        let text = toml::to_string(&Doc { mode }).unwrap();
+        assert_eq!(text.trim(), format!("mode = \"{name}\""));
+        assert_eq!(toml::from_str::<Doc>(&text).unwrap(), Doc { mode });
+    }
+    let err = "volt".parse::<LimitMode>().unwrap_err();
+    assert_eq!(
+        err,
+        Error::UnknownLimitMode {
+            name: "volt".into(),
+            known: "saturate, voltage, voltage-and-power".into()
+        }
+    );
+    assert_eq!(
+        err.to_string(),
+        "unknown limit mode 'volt' (known: saturate, voltage, voltage-and-power)"
+    );
+}
