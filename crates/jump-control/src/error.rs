@@ -35,6 +35,14 @@ pub enum Error {
         /// Length given.
         got: usize,
     },
+    /// A gain-set name that is not one of [`crate::GainPreset::name`]'s.
+    #[error("unknown gains '{name}' (known: {known})")]
+    UnknownGainPreset {
+        /// The name given.
+        name: String,
+        /// The valid names, comma-separated.
+        known: String,
+    },
     /// The motor limits rejected their parameters or input.
     #[error("motor limits")]
     MotorLimits(#[from] motor_limits::Error),

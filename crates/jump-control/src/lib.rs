@@ -8,4 +8,4 @@ mod settings;
 pub use controller::{ControlOutput, TorqueTerms, TrackingController};
 pub use error::{Error, Result};
 pub use reference::{FootOffsets, JointState, Phase, ReferenceSample};
-pub use settings::{CartesianGains, ControllerSettings, JointGains, JointOffsetMap};
+pub use settings::{CartesianGains, ControllerSettings, GainPreset, JointGains, JointOffsetMap};

@@ -33,6 +33,63 @@ impl JointGains {
     };
 }
 
+/// The paper's two joint gain sets by name (`high`, `low`; kebab-case in configs and on the
+/// command line).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GainPreset {
+    /// `high`: [`JointGains::HIGH`], Kp 300, Kd 3.
+    #[default]
+    High,
+    /// `low`: [`JointGains::LOW`], Kp 100, Kd 2.
+    Low,
+}
+
+impl GainPreset {
+    /// Both sets.
+    pub const ALL: [GainPreset; 2] = [Self::High, Self::Low];
+
+    /// The name: the serde name, the [`std::fmt::Display`] and what [`str::parse`] takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::High => "high",
+            Self::Low => "low",
+        }
+    }
+
+    /// The joint gains of this set.
+    pub fn joint(self) -> JointGains {
+        match self {
+            Self::High => JointGains::HIGH,
+            Self::Low => JointGains::LOW,
+        }
+    }
+}
+
+impl std::fmt::Display for GainPreset {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for GainPreset {
+    type Err = Error;
+
+    /// Parses a name of [`GainPreset::name`].
+    ///
+    /// # Errors
+    /// [`Error::UnknownGainPreset`] listing the valid names.
+    fn from_str(s: &str) -> Result<Self> {
+        Self::ALL
+            .into_iter()
+            .find(|g| g.name() == s)
+            .ok_or_else(|| Error::UnknownGainPreset {
+                name: s.to_owned(),
+                known: Self::ALL.map(Self::name).join(", "),
+            })
+    }
+}
+
 impl Default for JointGains {
     fn default() -> Self {
         Self::HIGH

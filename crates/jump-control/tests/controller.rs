@@ -4,8 +4,8 @@
 use a1_model::{Leg, Robot};
 use approx::assert_relative_eq;
 use jump_control::{
-    ControllerSettings, Error, FootOffsets, JointGains, JointOffsetMap, JointState, Phase,
-    ReferenceSample, TrackingController,
+    ControllerSettings, Error, FootOffsets, GainPreset, JointGains, JointOffsetMap, JointState,
+    Phase, ReferenceSample, TrackingController,
 };
 use motor_limits::{LimitMode, MotorModel};
 use nalgebra::Vector3;
@@ -426,4 +426,26 @@ fn settings_validate_and_parse() {
         ControllerSettings::default(),
         ControllerSettings::high_gains()
     );
+}
+
+/// Every gain set's name is one string: serde name, `Display` and `FromStr`; each names the
+/// gains of the constructor of that name.
+#[test]
+fn gain_preset_names_round_trip_through_from_str_display_and_serde() {
+    #[derive(serde::Serialize, serde::Deserialize, PartialEq, Debug)]
+    struct Doc {
+        gains: GainPreset,
+    }
+    for gains in GainPreset::ALL {
+        let name = gains.to_string();
+        assert_eq!(name, gains.name());
+        assert_eq!(name.parse::<GainPreset>().unwrap(), gains);
+        let text = toml::to_string(&Doc { gains }).unwrap();
+        assert_eq!(text.trim(), format!("gains = \"{name}\""));
+        assert_eq!(toml::from_str::<Doc>(&text).unwrap(), Doc { gains });
+    }
+    assert_eq!(GainPreset::High.joint(), ControllerSettings::high_gains().joint);
+    assert_eq!(GainPreset::Low.joint(), ControllerSettings::low_gains().joint);
+    let err = "medium".parse::<GainPreset>().unwrap_err();
+    assert_eq!(err.to_string(), "unknown gains 'medium' (known: high, low)");
 }

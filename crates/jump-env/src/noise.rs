@@ -51,7 +51,8 @@ impl NoisePreset {
         Self::FrontBlock6cm,
     ];
 
-    /// The kebab-case name.
+    /// The kebab-case name: the serde name, the [`std::fmt::Display`] and what [`str::parse`]
+    /// takes.
     pub fn name(self) -> &'static str {
         match self {
             Self::Ideal => "ideal",
@@ -97,6 +98,12 @@ pub enum BlockLayout {
     /// `per-foot`: an independent block under each foot. Diagonal pairs of unequal heights then
     /// leave a stiff-legged robot on two or three feet; the env settles it compliantly.
     PerFoot,
+}
+
+impl std::fmt::Display for NoisePreset {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 impl std::str::FromStr for NoisePreset {
@@ -210,6 +217,25 @@ impl NoiseSample {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every preset's name is one string: serde name, `Display` and `FromStr`.
+    #[test]
+    fn preset_names_round_trip_through_from_str_display_and_serde() {
+        for preset in NoisePreset::ALL {
+            let name = preset.to_string();
+            assert_eq!(name, preset.name());
+            assert_eq!(name.parse::<NoisePreset>().unwrap(), preset);
+            let json = serde_json::to_value(preset).unwrap();
+            assert_eq!(json, serde_json::Value::String(name.clone()));
+            assert_eq!(serde_json::from_value::<NoisePreset>(json).unwrap(), preset);
+        }
+        let err = "blocks-3cm".parse::<NoisePreset>().unwrap_err().to_string();
+        assert_eq!(
+            err,
+            "unknown noise preset 'blocks-3cm' (known: ideal, blocks-5cm, blocks-10cm, \
+             blocks-5cm-per-foot, blocks-10cm-per-foot, front-block-6cm)"
+        );
+    }
 
     #[test]
     fn draws_are_seeded_and_within_range() {

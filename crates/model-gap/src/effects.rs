@@ -534,3 +534,27 @@ fn in_range(kind: EffectKind, value: f64) -> std::result::Result<(), String> {
         ))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every effect's name is one string: serde name (also the overlay's key), `Display` and
+    /// `FromStr`; an unknown name lists the known ones.
+    #[test]
+    fn effect_names_round_trip_through_from_str_display_and_serde() {
+        for kind in EffectKind::ALL {
+            let name = kind.to_string();
+            assert_eq!(name, kind.name());
+            assert_eq!(name.parse::<EffectKind>().unwrap(), kind);
+            let json = serde_json::to_value(kind).unwrap();
+            assert_eq!(json, serde_json::Value::String(name.clone()));
+            assert_eq!(serde_json::from_value::<EffectKind>(json).unwrap(), kind);
+        }
+        let err = "joint-dampin".parse::<EffectKind>().unwrap_err().to_string();
+        assert!(
+            err.contains("joint-dampin") && err.contains("joint-damping, armature"),
+            "{err}"
+        );
+    }
+}

@@ -48,19 +48,46 @@ pub enum Protocol {
     Jump,
 }
 
+impl Protocol {
+    /// Every protocol.
+    pub const ALL: [Protocol; 4] = [Self::Stand, Self::Sweep, Self::Mixed, Self::Jump];
+
+    /// The kebab-case name: the serde name, the [`std::fmt::Display`] and what [`str::parse`]
+    /// takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Stand => "stand",
+            Self::Sweep => "sweep",
+            Self::Mixed => "mixed",
+            Self::Jump => "jump",
+        }
+    }
+}
+
+impl std::fmt::Display for Protocol {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 impl std::str::FromStr for Protocol {
     type Err = Error;
+
+    /// Parses a name of [`Protocol::name`].
+    ///
+    /// # Errors
+    /// [`Error::InvalidSetting`] (field `protocol`) listing the valid names.
     fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "stand" => Ok(Self::Stand),
-            "sweep" => Ok(Self::Sweep),
-            "mixed" => Ok(Self::Mixed),
-            "jump" => Ok(Self::Jump),
-            _ => Err(Error::InvalidSetting {
+        Self::ALL
+            .into_iter()
+            .find(|p| p.name() == s)
+            .ok_or_else(|| Error::InvalidSetting {
                 field: "protocol",
-                reason: format!("{s:?}: expected stand, sweep, mixed or jump"),
-            }),
-        }
+                reason: format!(
+                    "{s:?}: expected one of {}",
+                    Self::ALL.map(Self::name).join(", ")
+                ),
+            })
     }
 }
 
@@ -406,13 +433,8 @@ fn check_common(settings: &RecordSettings) -> Result<()> {
 fn add_meta(log: &mut MeasuredLog, settings: &RecordSettings, effects: &Effects) {
     log.meta
         .insert("source".into(), "jumpctl record (MuJoCo)".into());
-    log.meta.insert(
-        "protocol".into(),
-        serde_json::to_string(&settings.protocol)
-            .unwrap_or_default()
-            .trim_matches('"')
-            .to_owned(),
-    );
+    log.meta
+        .insert("protocol".into(), settings.protocol.to_string());
     log.meta.insert("plant_effects".into(), effects.to_spec());
     if settings.fixed_base {
         log.meta.insert(
@@ -438,10 +460,7 @@ fn add_jump_meta(
     log.meta.insert("trajectory".into(), reference.name.clone());
     log.meta.insert(
         "controller_limit_mode".into(),
-        serde_json::to_string(&settings.jump.controller.limit_mode)
-            .unwrap_or_default()
-            .trim_matches('"')
-            .to_owned(),
+        settings.jump.controller.limit_mode.to_string(),
     );
 }
 
@@ -679,4 +698,25 @@ pub fn record_jump_on(
     let mut log = run(settings, &mut sim, settle, ticks, &mut control)?;
     add_jump_meta(&mut log, settings, plant.effects(), reference);
     Ok(log)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every protocol's name is one string: serde name, `Display` and `FromStr`; an unknown
+    /// name lists the known ones.
+    #[test]
+    fn protocol_names_round_trip_through_from_str_display_and_serde() {
+        for p in Protocol::ALL {
+            let name = p.to_string();
+            assert_eq!(name, p.name());
+            assert_eq!(name.parse::<Protocol>().unwrap(), p);
+            let json = serde_json::to_value(p).unwrap();
+            assert_eq!(json, serde_json::Value::String(name.clone()));
+            assert_eq!(serde_json::from_value::<Protocol>(json).unwrap(), p);
+        }
+        let err = "walk".parse::<Protocol>().unwrap_err().to_string();
+        assert!(err.contains("\"walk\": expected one of stand, sweep, mixed, jump"), "{err}");
+    }
 }
