@@ -8,6 +8,7 @@
 # BIN_A/B: paths to `solve_jump` binaries, e.g. one built from an older revision in a worktree:
 #   git worktree add /tmp/base <rev> && (cd /tmp/base && CARGO_TARGET_DIR=/tmp/base-target \
 #     cargo build --release -p jump-trajopt --example solve_jump)
+# Both run the NLP interior point (through `SETTINGS`, which every build of the example reads).
 # Prints the median solve time of each (the solver's own wall time) and B/A.
 set -euo pipefail
 if [ $# -ne 5 ]; then
@@ -21,7 +22,8 @@ for b in "${bins[@]}"; do
 done
 for _ in $(seq "$n"); do
   for k in 0 1; do
-    out=$(JUMP_TRAJOPT_METHOD=interior-point RAYON_NUM_THREADS=2 QUIET=1 "${bins[$k]}" "$x" "$z" 2>&1)
+    out=$(SETTINGS='{"sqp": {"method": "interior-point"}}' RAYON_NUM_THREADS=2 QUIET=1 \
+      "${bins[$k]}" "$x" "$z" 2>&1)
     t=$(printf '%s\n' "$out" | grep -oE '[0-9.]+ s, peak' | grep -oE '^[0-9.]+') || {
       echo "$0: no solve time in the output of ${bins[$k]}:" >&2
       printf '%s\n' "$out" >&2

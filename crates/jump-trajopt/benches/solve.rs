@@ -3,7 +3,9 @@
 #![allow(clippy::needless_range_loop, clippy::unwrap_used, clippy::expect_used)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use jump_trajopt::{JumpGoal, PlanarModel, TrajoptSettings, library_goals, solve, solve_library};
+use jump_trajopt::{
+    JumpGoal, LibraryConfig, PlanarModel, TrajoptSettings, library_goals, solve, solve_library,
+};
 
 fn bench(c: &mut Criterion) {
     let m = PlanarModel::a1();
@@ -15,7 +17,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| solve(&m, &s, JumpGoal { x_m: 0.6, z_m: 0.2 }, None).unwrap())
     });
     g.bench_function("library_13_warm", |b| {
-        b.iter(|| solve_library(&m, &s, &library_goals(), true, &mut |_| {}).unwrap())
+        b.iter(|| solve_library(&m, LibraryConfig::builtin(), &s, &library_goals(), true, &mut |_| {}).unwrap())
     });
     g.finish();
 }

@@ -2,14 +2,15 @@
 //! warm-started from the previous (neighbouring) solution (`--warm`), and print per jump and the
 //! medians, with the machine load before and after. Writes no files.
 //!
-//! `cargo run --release -p jump-trajopt --example bench_library -- [--warm | --parallel] [--goals 0.6:0.2,0.7:0.3]`
+//! `cargo run --release -p jump-trajopt --example bench_library -- [--warm | --parallel] [--goals 0.6:0.2,0.7:0.3] [--method sqp|interior-point] [--qp interior-point|clarabel]`
 //! (`--parallel`: the cold jumps solved several at once on rayon's pool,
 //! `jump_trajopt::solve_library_parallel`; the per-jump wall times then overlap, so only the
 //! total wall time is a library figure, and the per-jump cpu column is the whole process's)
-//! (`SETTINGS='<json>'` overrides the settings; `JUMP_TRAJOPT_METHOD=interior-point` (or `sqp`)
-//! selects the NLP algorithm, `JUMP_TRAJOPT_QP=clarabel` clarabel as the SQP's QP solver instead
-//! of the own interior-point QP method). "qp_it" is the number of QP interior-point iterations
-//! (SQP) or of KKT factorizations (NLP interior point).
+//! (`SETTINGS='<json>'` sets the settings, e.g. the interior point's knobs
+//! `{"interior_point": {"mu_init": 1.0}}`; `--method` selects the NLP algorithm (over
+//! `sqp.method`), `--qp clarabel` clarabel as the SQP's QP solver instead of the own
+//! interior-point QP method (over `qp.backend`)). "qp_it" is the number of QP interior-point
+//! iterations (SQP) or of KKT factorizations (NLP interior point).
 #![allow(clippy::print_stdout)]
 
 use jump_trajopt::{JumpGoal, LibraryProgress, PlanarModel, TrajoptSettings, library_goals};
@@ -77,25 +78,35 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .collect(),
         None => library_goals(),
     };
-    let settings: TrajoptSettings = match std::env::var("SETTINGS") {
+    let mut settings: TrajoptSettings = match std::env::var("SETTINGS") {
         Ok(js) => serde_json::from_str(&js)?,
         Err(_) => TrajoptSettings::default(),
     };
-    let backend = std::env::var("JUMP_TRAJOPT_QP").unwrap_or_else(|_| "interior-point".into());
-    let method = std::env::var("JUMP_TRAJOPT_METHOD")
-        .unwrap_or_else(|_| format!("{:?}", settings.sqp.method).to_lowercase());
+    let flag = |name: &str| {
+        args.iter()
+            .position(|a| a == name)
+            .and_then(|i| args.get(i + 1))
+    };
+    if let Some(m) = flag("--method") {
+        settings.sqp.method = m.parse()?;
+    }
+    if let Some(b) = flag("--qp") {
+        settings.qp.backend = b.parse()?;
+    }
+    let (method, backend) = (settings.sqp.method, settings.qp.backend);
     let model = PlanarModel::a1();
+    let library = jump_trajopt::LibraryConfig::builtin();
     let load_before = load_average();
     let t0 = std::time::Instant::now();
     let cpu0 = cpu_time_s();
     let mut cpu_start = cpu0;
     let mut cpu = Vec::new();
     let sols = if parallel {
-        let sols = jump_trajopt::solve_library_parallel(&model, &settings, &goals, &|_| {})?;
+        let sols = jump_trajopt::solve_library_parallel(&model, library, &settings, &goals, &|_| {})?;
         cpu = vec![f64::NAN; sols.len()];
         sols
     } else {
-        jump_trajopt::solve_library(&model, &settings, &goals, warm, &mut |p| match p {
+        jump_trajopt::solve_library(&model, library, &settings, &goals, warm, &mut |p| match p {
             LibraryProgress::Started { .. } => cpu_start = cpu_time_s(),
             LibraryProgress::Finished { .. } => cpu.push(cpu_time_s() - cpu_start),
             LibraryProgress::Iteration { .. } => {}

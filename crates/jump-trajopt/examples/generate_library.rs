@@ -1,22 +1,29 @@
 //! Solve the 13-jump library and write it to a directory (default `assets/trajectories`):
-//! `cargo run --release -p jump-trajopt --example generate_library -- [dir] [--cold] [--goals 0.6:0.2,0.7:0.2]`
-//! (`SETTINGS='<json>'` overrides the default settings; `--goals` solves and writes only those).
+//! `cargo run --release -p jump-trajopt --example generate_library -- [dir] [--cold] [--goals 0.6:0.2,0.7:0.2] [--library-config file.toml]`
+//! (`SETTINGS='<json>'` overrides the default settings; `--goals` solves and writes only those;
+//! `--library-config` reads the per-goal settings from that file instead of the committed
+//! `assets/trajectories/library.toml`).
 #![allow(clippy::needless_range_loop, clippy::print_stdout)]
 
 use jump_trajopt::{
-    LibraryProgress, PlanarModel, TrajoptSettings, library_goals, replay, save_library,
-    solve_library,
+    LibraryConfig, LibraryProgress, PlanarModel, TrajoptSettings, library_goals, replay,
+    save_library, solve_library,
 };
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let goals_arg = args
-        .iter()
-        .position(|a| a == "--goals")
-        .and_then(|i| args.get(i + 1).cloned());
+    let flag = |name: &str| {
+        args.iter()
+            .position(|a| a == name)
+            .and_then(|i| args.get(i + 1).cloned())
+    };
+    let goals_arg = flag("--goals");
+    let library_arg = flag("--library-config");
     let dir = args
         .iter()
-        .find(|a| !a.starts_with("--") && Some(*a) != goals_arg.as_ref())
+        .find(|a| {
+            !a.starts_with("--") && Some(*a) != goals_arg.as_ref() && Some(*a) != library_arg.as_ref()
+        })
         .cloned()
         .unwrap_or("assets/trajectories".into());
     let goals = match &goals_arg {
@@ -38,8 +45,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Ok(js) => serde_json::from_str(&js)?,
         Err(_) => TrajoptSettings::default(),
     };
+    let library = match &library_arg {
+        Some(path) => LibraryConfig::load(std::path::Path::new(path))?,
+        None => LibraryConfig::builtin().clone(),
+    };
     let t0 = std::time::Instant::now();
-    let sols = solve_library(&model, &settings, &goals, warm, &mut |p| {
+    let sols = solve_library(&model, &library, &settings, &goals, warm, &mut |p| {
         if let LibraryProgress::Started { index, total, goal } = p {
             println!(
                 "[{}/{}] x = {} m, z = {} m",

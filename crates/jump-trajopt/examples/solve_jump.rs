@@ -1,4 +1,6 @@
-//! Solve one jump and print the statistics: `cargo run --release -p jump-trajopt --example solve_jump -- 0.6 0.2`
+//! Solve one jump and print the statistics: `cargo run --release -p jump-trajopt --example solve_jump -- 0.6 0.2 [--method sqp|interior-point] [--qp interior-point|clarabel]`
+//! (`SETTINGS='<json>'` sets the settings, e.g. `{"interior_point": {"mu_init": 1.0}}`;
+//! `--method` and `--qp` go over `sqp.method` and `qp.backend`; `QUIET=1` prints no iterations).
 #![allow(clippy::needless_range_loop, clippy::print_stdout)]
 
 use jump_trajopt::{JumpGoal, PlanarModel, TrajoptSettings, solve_with_progress};
@@ -8,10 +10,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
         .with_writer(std::io::stderr)
         .init();
-    let args: Vec<f64> = std::env::args()
-        .skip(1)
-        .filter_map(|a| a.parse().ok())
-        .collect();
+    let all: Vec<String> = std::env::args().skip(1).collect();
+    let flag = |name: &str| {
+        all.iter()
+            .position(|a| a == name)
+            .and_then(|i| all.get(i + 1))
+    };
+    let args: Vec<f64> = all.iter().filter_map(|a| a.parse().ok()).collect();
     let goal = JumpGoal {
         x_m: args.first().copied().unwrap_or(0.6),
         z_m: args.get(1).copied().unwrap_or(0.2),
@@ -20,6 +25,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Ok(js) => serde_json::from_str(&js)?,
         Err(_) => TrajoptSettings::default(),
     };
+    if let Some(m) = flag("--method") {
+        settings.sqp.method = m.parse()?;
+    }
+    if let Some(b) = flag("--qp") {
+        settings.qp.backend = b.parse()?;
+    }
     if std::env::var("POWER").is_ok() {
         settings.power_limit = true;
     }

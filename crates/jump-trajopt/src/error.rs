@@ -31,6 +31,16 @@ pub enum Error {
         /// What the valid range is.
         reason: &'static str,
     },
+    /// A name that is not one of a choice's names (an NLP method, a QP backend).
+    #[error("unknown {kind} '{name}' (known: {known})")]
+    UnknownName {
+        /// What was named (`"NLP method"`, `"QP backend"`).
+        kind: &'static str,
+        /// The name given.
+        name: String,
+        /// The valid names, comma-separated.
+        known: String,
+    },
     /// The goal is outside the range this optimizer accepts.
     #[error("goal (x = {x_m} m, z = {z_m} m) is outside the reachable range {range}")]
     GoalOutOfRange {
@@ -85,6 +95,15 @@ pub enum Error {
         /// The I/O error.
         #[source]
         source: std::io::Error,
+    },
+    /// A library config (per-goal settings, `assets/trajectories/library.toml`) cannot be
+    /// read, does not parse, or holds a bad value.
+    #[error("library config {origin}: {reason}")]
+    LibraryConfig {
+        /// The file (or what the text came from).
+        origin: String,
+        /// What is wrong, with the key.
+        reason: String,
     },
     /// A trajectory file is not valid JSON for the format.
     #[error("trajectory file {path}: invalid JSON: {source}")]

@@ -29,6 +29,9 @@
 //!   `violation_tol` and the scaled dual infeasibility and complementarity (IPOPT's scaling
 //!   with `s_max = 100`) below `barrier_tol`.
 //!
+//! The numbers above are the defaults of [`InteriorPointSettings`] (`[interior_point]`:
+//! initial barrier, its decrease, `dc`, the cost scale, the dissection and the analysis cache).
+//!
 //! Fixed variables (`x_lo == x_up`) stay at their value (an identity row in the KKT system).
 
 use std::time::Instant;
@@ -37,17 +40,12 @@ use faer::sparse::Pair;
 
 use crate::error::{Error, Result};
 use crate::qp::ldl::{Ldl, OrderedPattern};
-use crate::settings::SqpSettings;
+use crate::settings::{InteriorPointSettings, SqpSettings};
 use crate::sqp::{SolveStats, SolveStatus, SolveTiming, SqpResult, violation};
 use crate::transcription::Transcription;
 use crate::transcription::eval::Triplets;
 
-/// Initial barrier parameter (IPOPT: 0.1; here 10, i.e. 1e-2 of the cost scale: with 0.1 the
-/// iterates jammed at the pitch and calf bounds for 100+ iterations on the (0.7, 0.4) jump).
-const MU_INIT: f64 = 10.0;
 const KAPPA_EPS: f64 = 10.0;
-const KAPPA_MU: f64 = 0.2;
-const THETA_MU: f64 = 1.5;
 const TAU_MIN: f64 = 0.99;
 const BOUND_PUSH: f64 = 1e-2;
 /// Bounds closer than this (relative) make a variable fixed (at its lower bound).
@@ -69,9 +67,6 @@ const DELTA_W_MAX: f64 = 1e40;
 const KAPPA_W_MINUS: f64 = 1.0 / 3.0;
 const KAPPA_W_PLUS: f64 = 8.0;
 const KAPPA_W_PLUS_FIRST: f64 = 100.0;
-const DELTA_C: f64 = 1e-9;
-/// Default cost scale (see [`Problem::obj_scale`]).
-const OBJ_SCALE: f64 = 1e3;
 /// Refinement steps per KKT solve (at most).
 const REFINE_STEPS: usize = 3;
 /// A KKT solve is accurate enough when `|r|_inf / (min(|x|_inf, 1e6 |b|_inf) + |b|_inf)` is below
@@ -79,7 +74,7 @@ const REFINE_STEPS: usize = 3;
 /// refinement step per iteration for the same iterates on the flat jumps.
 const REFINE_RATIO: f64 = 1e-10;
 /// KKT systems at least this large are ordered by a one-level nested dissection and factored on
-/// two threads (`JUMP_TRAJOPT_DISSECT=0` turns it off for A/B runs).
+/// two threads (unless [`InteriorPointSettings::nested_dissection`] is off).
 const DISSECT_MIN_DIM: usize = 2000;
 /// The dissected order is taken only if its factorization needs at most this many times the
 /// multiply-adds of one AMD order of the whole pattern (both are analysed, on two threads).
@@ -214,7 +209,7 @@ pub(crate) struct Kkt {
 
 /// What [`Kkt::new`] analyses: the sizes (`n` primal variables, `n_eq` equality rows, `n_ineq`
 /// inequality rows), the Hessian's upper-triangle pattern `(hr, hc)`, the Jacobian triplets with
-/// their row kinds, and the fixed variables.
+/// their row kinds, the fixed variables, and whether a large system may be dissected.
 #[derive(Clone, Copy)]
 struct KktInputs<'a> {
     n: usize,
@@ -225,6 +220,7 @@ struct KktInputs<'a> {
     jac: &'a Triplets,
     kinds: &'a [RowKind],
     fixed: &'a [bool],
+    nested_dissection: bool,
 }
 
 /// An owned copy of the pattern parts of [`KktInputs`]: two problems with equal keys have the
@@ -239,6 +235,7 @@ struct KktKey {
     jac_cols: Vec<usize>,
     kinds: Vec<RowKind>,
     fixed: Vec<bool>,
+    nested_dissection: bool,
 }
 
 impl KktKey {
@@ -253,6 +250,7 @@ impl KktKey {
             jac_cols: i.jac.cols.clone(),
             kinds: i.kinds.to_vec(),
             fixed: i.fixed.to_vec(),
+            nested_dissection: i.nested_dissection,
         }
     }
 
@@ -266,6 +264,7 @@ impl KktKey {
             && self.jac_cols == i.jac.cols
             && self.kinds == i.kinds
             && self.fixed == i.fixed
+            && self.nested_dissection == i.nested_dissection
     }
 }
 
@@ -275,7 +274,7 @@ impl KktKey {
 /// more share a second), so each pattern is analysed once per process instead of once per
 /// solve: about 45 ms of a 0.3-0.9 s solve. A clone of the stored analysis is what
 /// [`Kkt::new`] would build for the same inputs (it is deterministic), so the iterates do not
-/// depend on the cache (`JUMP_TRAJOPT_KKT_CACHE=0` turns it off for A/B runs).
+/// depend on the cache ([`InteriorPointSettings::kkt_cache`] off bypasses it).
 pub(crate) struct KktCache {
     entries: std::sync::Mutex<Vec<(KktKey, Kkt)>>,
 }
@@ -338,6 +337,7 @@ impl Kkt {
             jac,
             kinds,
             fixed,
+            nested_dissection,
         } = *inputs;
         let setup = |reason: String| Error::QpSetup { reason };
         let dim = n + n_eq;
@@ -377,7 +377,7 @@ impl Kkt {
         }
         // one-level nested dissection by position along the trajectory (the variables and rows
         // are in knot order): the two halves factor on two threads (`Ldl::set_split`)
-        let dissect = dim >= DISSECT_MIN_DIM && env_override("JUMP_TRAJOPT_DISSECT", 1.0) != 0.0;
+        let dissect = dim >= DISSECT_MIN_DIM && nested_dissection;
         let analyse = |p: &OrderedPattern| Ldl::new(p.symbolic.col_ptr(), p.symbolic.row_idx());
         let (pattern, split, mut ldl) = if dissect {
             let mut side: Vec<bool> = (0..dim).map(|i| i >= n / 2).collect();
@@ -667,35 +667,32 @@ struct Direction {
     dy: Vec<f64>,
 }
 
-/// A constant overridden by the environment variable `name` for A/B runs
-/// (`docs/decisions/trajopt-solver.md` lists them), when it holds a number.
-fn env_override(name: &str, default: f64) -> f64 {
-    std::env::var(name)
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
-}
-
 /// Solve the transcription from `x0` (see the module documentation).
 pub(crate) fn run(
     tr: &Transcription,
     x0: Vec<f64>,
     progress: &mut dyn FnMut(usize, f64, f64),
 ) -> Result<SqpResult> {
-    let obj_scale = env_override("JUMP_TRAJOPT_OBJ_SCALE", OBJ_SCALE);
-    run_nlp(tr, &tr.settings.sqp, obj_scale, x0, progress)
+    run_nlp(
+        tr,
+        &tr.settings.sqp,
+        &tr.settings.interior_point,
+        x0,
+        progress,
+    )
 }
 
-/// Solve any [`Nlp`] from `x0` with the limits and tolerances of `st`, the cost multiplied by
-/// `obj_scale` inside the algorithm.
+/// Solve any [`Nlp`] from `x0` with the limits and tolerances of `st` and the knobs of `ip`
+/// (the cost multiplied by `ip.obj_scale` inside the algorithm).
 pub(crate) fn run_nlp(
     tr: &dyn Nlp,
     st: &SqpSettings,
-    obj_scale: f64,
+    ip: &InteriorPointSettings,
     x0: Vec<f64>,
     progress: &mut dyn FnMut(usize, f64, f64),
 ) -> Result<SqpResult> {
     let start = Instant::now();
+    let obj_scale = ip.obj_scale;
     let (x_lo, x_up, c_lo, c_up) = tr.bounds();
     let (n, m) = (tr.n(), c_lo.len());
     if x0.len() != n || x_lo.len() != n || x_up.len() != n || c_up.len() != m {
@@ -805,7 +802,7 @@ pub(crate) fn run_nlp(
         fixed,
         obj_scale,
     };
-    let delta_c = env_override("JUMP_TRAJOPT_DELTA_C", DELTA_C);
+    let delta_c = ip.delta_c;
     let nw = n + n_in;
     let mut timing = SolveTiming::default();
 
@@ -853,8 +850,9 @@ pub(crate) fn run_nlp(
         jac: &jac,
         kinds: &pb.kinds,
         fixed: &pb.fixed,
+        nested_dissection: ip.nested_dissection,
     };
-    let mut kkt = if env_override("JUMP_TRAJOPT_KKT_CACHE", 1.0) != 0.0 {
+    let mut kkt = if ip.kkt_cache {
         KKT_CACHE.get(&inputs)?.0
     } else {
         Kkt::new(&inputs)?
@@ -864,13 +862,10 @@ pub(crate) fn run_nlp(
     // multipliers of all rows, in row order (the Hessian takes them so); inequality rows
     // multiply c_r(x) - s_r
     let mut y = vec![0.0; m];
-    let mut mu = env_override("JUMP_TRAJOPT_MU0", MU_INIT);
+    let mut mu = ip.mu_init;
     let mu_min = st.barrier_tol / 10.0;
-    // the barrier decrease `mu <- max(mu_min, min(kappa mu, mu^theta))` (overrides for A/B runs)
-    let (kappa_mu, theta_mu) = (
-        env_override("JUMP_TRAJOPT_KAPPA_MU", KAPPA_MU),
-        env_override("JUMP_TRAJOPT_THETA_MU", THETA_MU),
-    );
+    // the barrier decrease `mu <- max(mu_min, min(kappa mu, mu^theta))`
+    let (kappa_mu, theta_mu) = (ip.kappa_mu, ip.theta_mu);
     let mut tau = TAU_MIN.max(1.0 - mu);
     let mut filter: Vec<(f64, f64)> = Vec::new();
     let theta_init = pb.theta(&c, &w);
@@ -1296,6 +1291,15 @@ pub(crate) fn run_nlp(
 mod tests {
     use super::*;
 
+    /// The default knobs with the cost unscaled (the textbook problems' curvatures are of
+    /// order 1 already).
+    fn unscaled() -> InteriorPointSettings {
+        InteriorPointSettings {
+            obj_scale: 1.0,
+            ..InteriorPointSettings::default()
+        }
+    }
+
     /// Hock-Schittkowski problem 71 (the IPOPT tutorial problem): nonconvex, one inequality,
     /// one equality, bounds.
     struct Hs071 {
@@ -1440,6 +1444,7 @@ mod tests {
                 jac,
                 kinds,
                 fixed,
+                nested_dissection: true,
             }
         }
         let get = |cache: &KktCache, n: usize, fixed: &[bool]| {
@@ -1492,7 +1497,7 @@ mod tests {
             barrier_tol: 1e-8,
             ..SqpSettings::default()
         };
-        let res = run_nlp(&p, &st, 1.0, vec![1.0, 5.0, 5.0, 1.0], &mut |_, _, _| {}).unwrap();
+        let res = run_nlp(&p, &st, &unscaled(), vec![1.0, 5.0, 5.0, 1.0], &mut |_, _, _| {}).unwrap();
         assert_eq!(res.status, SolveStatus::Converged);
         let want = [1.0, 4.742_999_63, 3.821_149_98, 1.379_408_29];
         for (a, b) in res.x.iter().zip(&want) {
@@ -1523,7 +1528,7 @@ mod tests {
             barrier_tol: 1e-8,
             ..SqpSettings::default()
         };
-        let res = run_nlp(&p, &st, 1.0, vec![1.0, 5.0, 5.0, 1.0], &mut |_, _, _| {}).unwrap();
+        let res = run_nlp(&p, &st, &unscaled(), vec![1.0, 5.0, 5.0, 1.0], &mut |_, _, _| {}).unwrap();
         assert_eq!(res.status, SolveStatus::Converged);
         assert!(
             (res.stats.cost - 17.014_017_3).abs() < 1e-6,
@@ -1578,11 +1583,11 @@ mod tests {
             max_iterations: 60,
             ..SqpSettings::default()
         };
-        let res = run_nlp(&p, &st, 1.0, vec![0.5, 0.5], &mut |_, _, _| {}).unwrap();
+        let res = run_nlp(&p, &st, &unscaled(), vec![0.5, 0.5], &mut |_, _, _| {}).unwrap();
         assert_ne!(res.status, SolveStatus::Converged);
         assert!(res.stats.violation_inf > 0.9, "{}", res.stats.violation_inf);
         assert!(res.x.iter().all(|v| (0.0..=1.0).contains(v)), "{:?}", res.x);
         // wrong sizes are an error
-        assert!(run_nlp(&p, &st, 1.0, vec![0.5], &mut |_, _, _| {}).is_err());
+        assert!(run_nlp(&p, &st, &unscaled(), vec![0.5], &mut |_, _, _| {}).is_err());
     }
 }

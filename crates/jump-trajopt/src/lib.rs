@@ -5,6 +5,7 @@
 mod error;
 mod interior;
 mod library;
+mod library_config;
 mod model;
 mod motor;
 mod qp;
@@ -17,17 +18,16 @@ mod transcription;
 
 pub use error::{Error, Result};
 pub use library::{
-    HIGH_JUMP_POWER_HEADROOM_W, INTERIOR_POINT_JOINT_ACCEL_SQ,
-    INTERIOR_POINT_LIFTOFF_UNLOAD_N_PER_S, LIBRARY_GOALS, LIFTOFF_UNLOAD_N_PER_S, LibraryProgress,
-    library_goals, library_settings, save_library, solve_library, solve_library_parallel,
-    trajectory_file_name,
+    LIBRARY_GOALS, LibraryProgress, library_goals, library_settings, save_library, solve_library,
+    solve_library_parallel, trajectory_file_name,
 };
+pub use library_config::{GoalOverrides, InteriorPointOverrides, LibraryConfig};
 pub use model::{FOOT_FRONT, FOOT_REAR, NQ, NU, PlanarModel, PointSet, RigidBodyTerms};
 pub use qp::QpBackend;
 pub use replay::{ReplayFeedback, ReplayReport, local_defects_rad, replay, replay_with_feedback};
 pub use settings::{
-    Collocation, CostWeights, HessianApproximation, MinNormalForces, NlpMethod, PhaseDurations,
-    SqpSettings, TrajoptSettings,
+    Collocation, CostWeights, HessianApproximation, InteriorPointSettings, MinNormalForces,
+    NlpMethod, PhaseDurations, QpSettings, SqpSettings, TrajoptSettings,
 };
 pub use solution::{PlanarKnot, Solution, SqpProgress, solve, solve_with_progress};
 pub use sqp::{SolveStats, SolveStatus, SolveTiming};

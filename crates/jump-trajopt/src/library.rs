@@ -3,8 +3,9 @@
 use std::path::{Path, PathBuf};
 
 use crate::error::Result;
+use crate::library_config::LibraryConfig;
 use crate::model::PlanarModel;
-use crate::settings::{NlpMethod, TrajoptSettings};
+use crate::settings::TrajoptSettings;
 use crate::solution::{Solution, solve_with_progress};
 use crate::trajectory::JumpTrajectory;
 use crate::transcription::JumpGoal;
@@ -36,27 +37,12 @@ pub fn library_goals() -> Vec<JumpGoal> {
         .collect()
 }
 
-/// Power the highest library jump leaves to the tracking controller's feedback, W (see
-/// [`library_settings`]).
-pub const HIGH_JUMP_POWER_HEADROOM_W: f64 = 100.0;
-
-/// Unloading rate before lift-off of the library jumps that need it, N/s (see
-/// [`library_settings`]; 10 kN/s is infeasible on (0.7, 0.4)).
-pub const LIFTOFF_UNLOAD_N_PER_S: f64 = 20_000.0;
-
-/// Weight of the squared joint accelerations for library jumps planned by the NLP interior
-/// point, s^3/rad^2 (see [`library_settings`]).
-pub const INTERIOR_POINT_JOINT_ACCEL_SQ: f64 = 1e-7;
-
-/// Unloading rate before lift-off of (0.8, 0.2) when the NLP interior point plans it, N/s (see
-/// [`library_settings`]).
-pub const INTERIOR_POINT_LIFTOFF_UNLOAD_N_PER_S: f64 = 10_000.0;
-
-/// The settings one library goal is solved with: `base`, except for four. The highest jump,
-/// (0.7, 0.4), which gets a 0.4 s rear-leg push (0.1 s longer), plans 100 W below the battery's
-/// power limit ([`HIGH_JUMP_POWER_HEADROOM_W`]), bounds each motor's torque rate at 2500 N m/s
-/// and unloads each foot at 20 kN/s towards its lift-off (the last two only where `base` leaves
-/// them unset).
+/// The settings one library goal is solved with: `base` with the committed library file's
+/// overrides for `goal` ([`LibraryConfig::builtin`], `assets/trajectories/library.toml`; see
+/// [`LibraryConfig::settings`]). Four goals have their own. The highest jump, (0.7, 0.4), gets a
+/// 0.4 s rear-leg push (0.1 s longer), plans 100 W below the battery's power limit, bounds each
+/// motor's torque rate at 2500 N m/s and unloads each foot at 20 kN/s towards its lift-off (the
+/// last two only where `base` leaves them unset).
 ///
 /// Why: on the default settings that plan uses the whole 1290 W through the push, so the
 /// tracked robot's feedback is cut by the controller's power stage, which scales every torque;
@@ -64,13 +50,14 @@ pub const INTERIOR_POINT_LIFTOFF_UNLOAD_N_PER_S: f64 = 10_000.0;
 /// by touchdown and flips it over on the platform. With these four changes it lands in MuJoCo
 /// with both gain sets (crate and `assets/trajectories/README.md`).
 ///
-/// And (0.7, 0.3) is solved by the NLP interior point ([`NlpMethod::InteriorPoint`]): since the
-/// optimizer counts the hip motors' power the SQP stalls on it at a violation of 1.2e-6 (300
-/// iterations, warm) to 8.4e-5 (cold), while the interior point converges cold to 1.1e-8 in 49
-/// iterations, and that plan also lands in MuJoCo with the low gains (the SQP's does not).
+/// And (0.7, 0.3) is solved by the NLP interior point
+/// ([`crate::NlpMethod::InteriorPoint`]): since the optimizer counts the hip motors' power the
+/// SQP stalls on it at a violation of 1.2e-6 (300 iterations, warm) to 8.4e-5 (cold), while the
+/// interior point converges cold to 1.1e-8 in 49 iterations, and that plan also lands in MuJoCo
+/// with the low gains (the SQP's does not).
 ///
-/// (0.6, 0.3) and (0.8, 0.2) unload each foot at [`LIFTOFF_UNLOAD_N_PER_S`] towards its lift-off
-/// (where `base` leaves it unset). The default (0.6, 0.3) plan ends the rear-leg push at about
+/// (0.6, 0.3) and (0.8, 0.2) unload each foot at 20 kN/s towards its lift-off (where `base`
+/// leaves it unset). The default (0.6, 0.3) plan ends the rear-leg push at about
 /// 120 N per A1 foot and cuts it to zero at the flight knot; MuJoCo's compliant foot cannot let
 /// go at once (the rear feet stay loaded 3 ms into the planned flight, 110 N falling to 30 N),
 /// and that impulse behind the centre of mass pitches the trunk nose-down: started at the plan's
@@ -82,38 +69,15 @@ pub const INTERIOR_POINT_LIFTOFF_UNLOAD_N_PER_S: f64 = 10_000.0;
 /// (with low gains 2.7 cm instead of 20 cm); costs +6 % and +5 %
 /// (`assets/trajectories/README.md`).
 ///
-/// When `base` plans with the NLP interior point ([`NlpMethod::effective`], so the environment
-/// variable `JUMP_TRAJOPT_METHOD` counts), every jump also gets a small cost on the joint
-/// accelerations ([`INTERIOR_POINT_JOINT_ACCEL_SQ`], where `base`'s weight is 0, i.e. off), and
-/// (0.8, 0.2) unloads at [`INTERIOR_POINT_LIFTOFF_UNLOAD_N_PER_S`] (where `base` leaves it unset).
+/// When `base` plans with the NLP interior point (`sqp.method`), every jump also gets a small
+/// cost on the joint accelerations (1e-7 s^3/rad^2, where `base`'s weight is 0, i.e. off), and
+/// (0.8, 0.2) unloads at 10 kN/s (where `base` leaves it unset).
 /// Why (docs/decisions/trajopt-solver.md, "NLP interior point"): without the acceleration cost the
 /// interior point's flat and 0.1 m plans "ring" at the midpoints and replay open loop 0.25-0.37 rad
 /// off in pitch (with it: 0.009-0.023 rad, +0.3-0.9 % cost); with 20 kN/s its (0.8, 0.2) plan lands
 /// 16.4 degrees nose-up in MuJoCo (with 10 kN/s: 0.6 degrees).
 pub fn library_settings(base: &TrajoptSettings, goal: JumpGoal) -> TrajoptSettings {
-    let mut s = base.clone();
-    let is = |x: f64, z: f64| (goal.x_m - x).abs() < 1e-9 && (goal.z_m - z).abs() < 1e-9;
-    if is(0.7, 0.3) {
-        s.sqp.method = NlpMethod::InteriorPoint;
-    }
-    if is(0.6, 0.3) || is(0.8, 0.2) {
-        s.liftoff_unload_n_per_s = base.liftoff_unload_n_per_s.or(Some(LIFTOFF_UNLOAD_N_PER_S));
-    }
-    if is(0.7, 0.4) {
-        s.phases.rear_contact_s = 0.4;
-        s.motor.battery_power_w = base.motor.battery_power_w - HIGH_JUMP_POWER_HEADROOM_W;
-        s.torque_rate_limit_nm_per_s = base.torque_rate_limit_nm_per_s.or(Some(2500.0));
-        s.liftoff_unload_n_per_s = base.liftoff_unload_n_per_s.or(Some(LIFTOFF_UNLOAD_N_PER_S));
-    }
-    if NlpMethod::effective(base.sqp.method) == NlpMethod::InteriorPoint {
-        if base.weights.joint_accel_sq == 0.0 {
-            s.weights.joint_accel_sq = INTERIOR_POINT_JOINT_ACCEL_SQ;
-        }
-        if is(0.8, 0.2) && base.liftoff_unload_n_per_s.is_none() {
-            s.liftoff_unload_n_per_s = Some(INTERIOR_POINT_LIFTOFF_UNLOAD_N_PER_S);
-        }
-    }
-    s
+    LibraryConfig::builtin().settings(base, goal)
 }
 
 /// Progress of a library solve.
@@ -146,7 +110,8 @@ pub enum LibraryProgress {
     },
 }
 
-/// Solve every goal in order, each with [`library_settings`]`(settings, goal)`. With
+/// Solve every goal in order, each with `library.settings(settings, goal)` (the committed
+/// library's per-goal settings with [`LibraryConfig::builtin`]). With
 /// `warm_start`, each jump starts from the previous solution (shifted to the new goal) when that
 /// one is feasible (violation <= 1e-4), on the same time grid and solved by the same method,
 /// else from the cold guess.
@@ -155,6 +120,7 @@ pub enum LibraryProgress {
 /// As [`crate::solve`] (bad settings or goals). Non-converged jumps are returned with their status.
 pub fn solve_library(
     model: &PlanarModel,
+    library: &LibraryConfig,
     settings: &TrajoptSettings,
     goals: &[JumpGoal],
     warm_start: bool,
@@ -165,7 +131,7 @@ pub fn solve_library(
     let total = goals.len();
     for (index, &goal) in goals.iter().enumerate() {
         progress(LibraryProgress::Started { index, total, goal });
-        let goal_settings = library_settings(settings, goal);
+        let goal_settings = library.settings(settings, goal);
         let ws = if warm_start {
             usable_warm_start(previous.as_ref(), out.last(), &goal_settings)
         } else {
@@ -188,7 +154,7 @@ pub fn solve_library(
 /// Solves the jumps of `goals` each from the cold guess, two or more at once: the jumps share
 /// rayon's thread pool with their own parallel parts (the knot rows of the Jacobian and Hessian,
 /// the dissected KKT factorization), so while one jump is in a serial step another one uses
-/// the idle core. Same per-jump settings ([`library_settings`]) and the same solutions as
+/// the idle core. Same per-jump settings (`library.settings`) and the same solutions as
 /// [`solve_library`] with `warm_start = false` (each solve is independent of the others and of
 /// the thread count). `progress` is called from the worker threads (`Iteration` events of
 /// different jumps interleave); the solutions come back in the order of `goals`.
@@ -197,6 +163,7 @@ pub fn solve_library(
 /// The first error of any jump's solve (bad settings or goal).
 pub fn solve_library_parallel(
     model: &PlanarModel,
+    library: &LibraryConfig,
     settings: &TrajoptSettings,
     goals: &[JumpGoal],
     progress: &(dyn Fn(LibraryProgress) + Sync),
@@ -216,7 +183,7 @@ pub fn solve_library_parallel(
     let solve_one = |index: usize| -> Result<Solution> {
         let goal = goals[index];
         progress(LibraryProgress::Started { index, total, goal });
-        let goal_settings = library_settings(settings, goal);
+        let goal_settings = library.settings(settings, goal);
         let sol = solve_with_progress(model, &goal_settings, goal, None, &mut |p| {
             progress(LibraryProgress::Iteration {
                 index,
@@ -296,6 +263,7 @@ pub fn save_library(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::settings::NlpMethod;
 
     #[test]
     fn only_four_jumps_get_their_own_settings() {
@@ -311,7 +279,7 @@ mod tests {
             }
             if [(0.6, 0.3), (0.8, 0.2)].contains(&(goal.x_m, goal.z_m)) {
                 let mut want = base.clone();
-                want.liftoff_unload_n_per_s = Some(LIFTOFF_UNLOAD_N_PER_S);
+                want.liftoff_unload_n_per_s = Some(20_000.0);
                 assert_eq!(s, want, "{goal:?}");
                 continue;
             }
@@ -348,12 +316,12 @@ mod tests {
             let s = library_settings(&base, goal);
             assert!(s.validate().is_ok());
             assert_eq!(
-                s.weights.joint_accel_sq, INTERIOR_POINT_JOINT_ACCEL_SQ,
+                s.weights.joint_accel_sq, 1e-7,
                 "{goal:?}"
             );
             let unload = match (goal.x_m, goal.z_m) {
-                (0.8, 0.2) => Some(INTERIOR_POINT_LIFTOFF_UNLOAD_N_PER_S),
-                (0.6, 0.3) | (0.7, 0.4) => Some(LIFTOFF_UNLOAD_N_PER_S),
+                (0.8, 0.2) => Some(10_000.0),
+                (0.6, 0.3) | (0.7, 0.4) => Some(20_000.0),
                 _ => None,
             };
             assert_eq!(s.liftoff_unload_n_per_s, unload, "{goal:?}");
@@ -382,9 +350,10 @@ mod tests {
             JumpGoal { x_m: 0.5, z_m: 0.1 },
             JumpGoal { x_m: 0.7, z_m: 0.0 },
         ];
-        let serial = solve_library(&model, &s, &goals, false, &mut |_| {}).unwrap();
+        let library = LibraryConfig::builtin();
+        let serial = solve_library(&model, library, &s, &goals, false, &mut |_| {}).unwrap();
         let finished = std::sync::atomic::AtomicUsize::new(0);
-        let parallel = solve_library_parallel(&model, &s, &goals, &|p| {
+        let parallel = solve_library_parallel(&model, library, &s, &goals, &|p| {
             if let LibraryProgress::Finished { .. } = p {
                 finished.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
             }

@@ -1,4 +1,7 @@
-//! Settings of the transcription and the SQP solver.
+//! Settings of the transcription and the NLP solvers (SQP and its QP, interior point).
+
+use std::fmt;
+use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
@@ -111,14 +114,101 @@ pub enum NlpMethod {
 }
 
 impl NlpMethod {
-    /// The method a solve with `configured` uses: the environment variable
-    /// `JUMP_TRAJOPT_METHOD` = `sqp` | `interior-point` overrides the setting (for A/B
-    /// benchmarks); any other value, or none, keeps it.
-    pub fn effective(configured: NlpMethod) -> NlpMethod {
-        match std::env::var("JUMP_TRAJOPT_METHOD").as_deref() {
-            Ok("sqp") => NlpMethod::Sqp,
-            Ok("interior-point") => NlpMethod::InteriorPoint,
-            _ => configured,
+    /// Every method.
+    pub const ALL: [NlpMethod; 2] = [Self::Sqp, Self::InteriorPoint];
+
+    /// The name (`sqp`, `interior-point`): the serde name, the [`fmt::Display`] and what
+    /// [`str::parse`] takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Sqp => "sqp",
+            Self::InteriorPoint => "interior-point",
+        }
+    }
+}
+
+impl fmt::Display for NlpMethod {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for NlpMethod {
+    type Err = Error;
+
+    /// Parses a name of [`NlpMethod::name`].
+    ///
+    /// # Errors
+    /// [`Error::UnknownName`] listing the valid names.
+    fn from_str(s: &str) -> Result<Self> {
+        parse_name("NLP method", s, &Self::ALL, |m| m.name())
+    }
+}
+
+/// The variant of `all` whose name is `s`, or [`Error::UnknownName`] listing the names.
+pub(crate) fn parse_name<T: Copy>(
+    kind: &'static str,
+    s: &str,
+    all: &[T],
+    name: impl Fn(T) -> &'static str,
+) -> Result<T> {
+    all.iter()
+        .copied()
+        .find(|&v| name(v) == s)
+        .ok_or_else(|| Error::UnknownName {
+            kind,
+            name: s.to_owned(),
+            known: all.iter().map(|&v| name(v)).collect::<Vec<_>>().join(", "),
+        })
+}
+
+/// The QP solver of the SQP's iterations (`[qp]`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct QpSettings {
+    /// `interior-point` (this crate's, the default) or `clarabel` (reference and option).
+    pub backend: crate::QpBackend,
+}
+
+/// Knobs of the NLP interior point (`sqp.method = "interior-point"`; `[interior_point]`). The
+/// defaults are the tuned values (`docs/decisions/trajopt-solver.md`, "NLP interior point");
+/// the others are for A/B runs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct InteriorPointSettings {
+    /// Initial barrier parameter `mu` (IPOPT: 0.1; here 10, i.e. 1e-2 of the cost scale: with
+    /// 0.1 the iterates jammed at the pitch and calf bounds for 100+ iterations on the
+    /// (0.7, 0.4) jump).
+    pub mu_init: f64,
+    /// Factor of the barrier decrease `mu <- max(barrier_tol / 10, min(kappa_mu mu,
+    /// mu^theta_mu))`, in (0, 1).
+    pub kappa_mu: f64,
+    /// Exponent of the barrier decrease, in (1, 2).
+    pub theta_mu: f64,
+    /// Regularization `-delta_c I` of the equality block of the KKT matrix (keeps it
+    /// quasi-definite-like for the static ordering: the linearized contact rows can be
+    /// dependent); a negative value means `|delta_c| mu^(1/4)`.
+    pub delta_c: f64,
+    /// The cost is multiplied by this inside the algorithm (> 0).
+    pub obj_scale: f64,
+    /// Order KKT systems of at least 2000 rows by a one-level nested dissection along the
+    /// trajectory and factor the two halves on two threads (off: one AMD order).
+    pub nested_dissection: bool,
+    /// Reuse the KKT analysis (ordering, symbolic factor) of an earlier solve of the same
+    /// pattern in this process; the iterates do not depend on it.
+    pub kkt_cache: bool,
+}
+
+impl Default for InteriorPointSettings {
+    fn default() -> Self {
+        Self {
+            mu_init: 10.0,
+            kappa_mu: 0.2,
+            theta_mu: 1.5,
+            delta_c: 1e-9,
+            obj_scale: 1e3,
+            nested_dissection: true,
+            kkt_cache: true,
         }
     }
 }
@@ -163,12 +253,10 @@ pub struct SqpSettings {
     /// Largest penalty; a linearization still infeasible there for 5 iterations means
     /// [`crate::SolveStatus::Infeasible`].
     pub max_penalty: f64,
-    /// The QP solver of each iteration: `interior-point` (this crate's, the default) or
-    /// `clarabel` (the environment variable `JUMP_TRAJOPT_QP` overrides it).
-    pub qp: crate::QpBackend,
-    /// The NLP algorithm: `sqp` or `interior-point` (the environment variable
-    /// `JUMP_TRAJOPT_METHOD` overrides it, for A/B benchmarks). The interior point uses
-    /// `max_iterations`, `violation_tol` and `barrier_tol`; the other fields are the SQP's.
+    /// The NLP algorithm: `sqp` or `interior-point`. The interior point uses
+    /// `max_iterations`, `violation_tol` and `barrier_tol` (and its own knobs,
+    /// [`TrajoptSettings::interior_point`]); the other fields are the SQP's (its QP solver is
+    /// [`TrajoptSettings::qp`]).
     pub method: NlpMethod,
     /// Interior point: converged when the violation is below `violation_tol` and the scaled dual
     /// infeasibility and complementarity (IPOPT's `E_0` without the primal part) are below this.
@@ -191,7 +279,6 @@ impl Default for SqpSettings {
             plain_qp: true,
             initial_penalty: 100.0,
             max_penalty: 1e6,
-            qp: crate::QpBackend::InteriorPoint,
             method: NlpMethod::Sqp,
             barrier_tol: 1e-6,
         }
@@ -283,6 +370,10 @@ pub struct TrajoptSettings {
     pub weights: CostWeights,
     /// Solver settings.
     pub sqp: SqpSettings,
+    /// The SQP's QP solver.
+    pub qp: QpSettings,
+    /// Knobs of the NLP interior point.
+    pub interior_point: InteriorPointSettings,
 }
 
 impl Default for TrajoptSettings {
@@ -312,6 +403,8 @@ impl Default for TrajoptSettings {
             motor: motor_limits::MotorParams::a1(),
             weights: CostWeights::default(),
             sqp: SqpSettings::default(),
+            qp: QpSettings::default(),
+            interior_point: InteriorPointSettings::default(),
         }
     }
 }
@@ -474,6 +567,37 @@ impl TrajoptSettings {
             s.min_step > 0.0 && s.min_step < 1.0,
             "must lie in (0, 1)",
         )?;
+        let ip = &self.interior_point;
+        check(
+            "interior_point.mu_init",
+            ip.mu_init,
+            ip.mu_init > 0.0,
+            "must be > 0",
+        )?;
+        check(
+            "interior_point.kappa_mu",
+            ip.kappa_mu,
+            ip.kappa_mu > 0.0 && ip.kappa_mu < 1.0,
+            "must lie in (0, 1)",
+        )?;
+        check(
+            "interior_point.theta_mu",
+            ip.theta_mu,
+            ip.theta_mu > 1.0 && ip.theta_mu < 2.0,
+            "must lie in (1, 2)",
+        )?;
+        check(
+            "interior_point.delta_c",
+            ip.delta_c,
+            true,
+            "must be finite",
+        )?;
+        check(
+            "interior_point.obj_scale",
+            ip.obj_scale,
+            ip.obj_scale > 0.0,
+            "must be > 0",
+        )?;
         for v in self
             .initial_joints_rad
             .iter()
@@ -549,6 +673,82 @@ mod tests {
         }
         s.torque_rate_limit_nm_per_s = Some(2500.0);
         assert!(s.validate().is_ok());
+    }
+
+    /// Every method's and QP backend's name is one string: serde name, `Display`, `FromStr`.
+    #[test]
+    fn method_and_backend_names_round_trip_through_from_str_display_and_serde() {
+        for m in NlpMethod::ALL {
+            let name = m.to_string();
+            assert_eq!(name, m.name());
+            assert_eq!(name.parse::<NlpMethod>().unwrap(), m);
+            let json = serde_json::to_value(m).unwrap();
+            assert_eq!(json, serde_json::Value::String(name));
+            assert_eq!(serde_json::from_value::<NlpMethod>(json).unwrap(), m);
+        }
+        for b in crate::QpBackend::ALL {
+            let name = b.to_string();
+            assert_eq!(name, b.name());
+            assert_eq!(name.parse::<crate::QpBackend>().unwrap(), b);
+            let json = serde_json::to_value(b).unwrap();
+            assert_eq!(json, serde_json::Value::String(name));
+            assert_eq!(serde_json::from_value::<crate::QpBackend>(json).unwrap(), b);
+        }
+        assert_eq!(
+            "ipopt".parse::<NlpMethod>().unwrap_err().to_string(),
+            "unknown NLP method 'ipopt' (known: sqp, interior-point)"
+        );
+        assert_eq!(
+            "osqp".parse::<crate::QpBackend>().unwrap_err().to_string(),
+            "unknown QP backend 'osqp' (known: interior-point, clarabel)"
+        );
+    }
+
+    /// The solver sections: defaults as the solvers' tuned constants, unknown keys refused,
+    /// out-of-range knobs refused by `validate`.
+    #[test]
+    fn solver_sections_parse_and_validate() {
+        let s: TrajoptSettings = serde_json::from_str(
+            r#"{"qp": {"backend": "clarabel"}, "interior_point": {"mu_init": 0.1, "kkt_cache": false}}"#,
+        )
+        .unwrap();
+        assert_eq!(s.qp.backend, crate::QpBackend::Clarabel);
+        assert_eq!(s.interior_point.mu_init, 0.1);
+        assert!(!s.interior_point.kkt_cache);
+        assert_eq!(s.interior_point.kappa_mu, 0.2);
+        assert_eq!(s.interior_point.theta_mu, 1.5);
+        assert_eq!(s.interior_point.delta_c, 1e-9);
+        assert_eq!(s.interior_point.obj_scale, 1e3);
+        assert!(s.interior_point.nested_dissection);
+        assert!(s.validate().is_ok());
+        for unknown in [
+            r#"{"interior_point": {"mu0": 1.0}}"#,
+            r#"{"qp": {"solver": "clarabel"}}"#,
+            r#"{"sqp": {"qp": "clarabel"}}"#,
+        ] {
+            assert!(serde_json::from_str::<TrajoptSettings>(unknown).is_err(), "{unknown}");
+        }
+        for (field, bad) in [
+            ("interior_point.mu_init", 0.0),
+            ("interior_point.kappa_mu", 1.0),
+            ("interior_point.theta_mu", 2.0),
+            ("interior_point.obj_scale", -1.0),
+            ("interior_point.delta_c", f64::NAN),
+        ] {
+            let mut s = TrajoptSettings::default();
+            let ip = &mut s.interior_point;
+            match field {
+                "interior_point.mu_init" => ip.mu_init = bad,
+                "interior_point.kappa_mu" => ip.kappa_mu = bad,
+                "interior_point.theta_mu" => ip.theta_mu = bad,
+                "interior_point.obj_scale" => ip.obj_scale = bad,
+                _ => ip.delta_c = bad,
+            }
+            assert!(
+                matches!(s.validate(), Err(Error::InvalidSetting { name, .. }) if name == field),
+                "{field}"
+            );
+        }
     }
 
     #[test]

@@ -161,7 +161,7 @@ fn solve_here(
             violation_inf,
         });
     };
-    let res = match NlpMethod::effective(settings.sqp.method) {
+    let res = match settings.sqp.method {
         NlpMethod::InteriorPoint => interior::run(&tr, x0, &mut report)?,
         _ => sqp::run(&tr, x0, &mut report)?,
     };

@@ -188,7 +188,7 @@ pub(crate) fn run(
     timing.jacobian_s += t.elapsed().as_secs_f64();
     let (hr, hc) = tr.hessian_pattern();
     let elastic = tr.nonlinear_rows();
-    let backend = tr.settings.sqp.qp.or_env();
+    let backend = tr.settings.qp.backend;
     let mut qp = QpSolver::new(
         tr.n, &elastic, &tr.c_lo, &tr.c_up, &tr.x_lo, &tr.x_up, &jac.rows, &jac.cols, &hr, &hc,
         backend,

@@ -143,7 +143,7 @@ fn platform_jump_converges_cold() {
 fn unloaded_liftoff_jump_converges_cold() {
     let goal = JumpGoal { x_m: 0.8, z_m: 0.2 };
     let mut s = interior_point();
-    s.liftoff_unload_n_per_s = Some(jump_trajopt::LIFTOFF_UNLOAD_N_PER_S);
+    s.liftoff_unload_n_per_s = Some(20_000.0);
     let sol = solve(&PlanarModel::a1(), &s, goal, None).unwrap();
     assert_converged(&sol);
     assert!(sol.stats.cost < 7.04, "cost {}", sol.stats.cost);

@@ -6,8 +6,8 @@ use std::path::PathBuf;
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use jump_trajopt::{
-    JumpGoal, LibraryProgress, NlpMethod, PlanarModel, Solution, TrajoptSettings, library_goals,
-    library_settings, save_library, solve_library, solve_library_parallel,
+    JumpGoal, LibraryConfig, LibraryProgress, NlpMethod, PlanarModel, Solution, TrajoptSettings,
+    library_goals, save_library, solve_library, solve_library_parallel,
 };
 
 /// Arguments of `jumpctl trajopt`.
@@ -28,13 +28,25 @@ pub(crate) struct TrajoptArgs {
     /// Optimizer settings (TOML); defaults otherwise.
     #[arg(long)]
     settings: Option<PathBuf>,
-    /// Also constrain the battery power (1290 W) in the optimizer.
+    /// The library's per-goal settings (TOML, the format of `assets/trajectories/library.toml`)
+    /// [default: that committed file, compiled in].
     #[arg(long)]
-    power_limit: bool,
+    library_config: Option<PathBuf>,
+    /// Constrain the battery power (1290 W) in the optimizer: `yes` or `no` (also `true`,
+    /// `false`; a bare `--power-limit` means yes) [default: the settings file's
+    /// `power_limit`, which is on by default].
+    #[arg(
+        long,
+        value_name = "yes|no",
+        num_args = 0..=1,
+        default_missing_value = "yes",
+        value_parser = clap::builder::BoolishValueParser::new()
+    )]
+    power_limit: Option<bool>,
     /// The NLP method, over the settings file's `[sqp] method`: `sqp` (the default) or
     /// `interior-point` (several times faster; see `docs/decisions/trajopt-solver.md`).
-    #[arg(long, value_parser = ["sqp", "interior-point"])]
-    method: Option<String>,
+    #[arg(long, value_name = "sqp|interior-point")]
+    method: Option<NlpMethod>,
     /// Start every jump from the cold guess instead of its neighbour's solution; the jumps are
     /// then solved several at once (`jump_trajopt::solve_library_parallel`, same solutions).
     #[arg(long)]
@@ -51,14 +63,16 @@ pub(crate) fn run(args: &TrajoptArgs) -> anyhow::Result<()> {
         }
         None => TrajoptSettings::default(),
     };
-    if args.power_limit {
-        settings.power_limit = true;
+    if let Some(on) = args.power_limit {
+        settings.power_limit = on;
     }
-    match args.method.as_deref() {
-        Some("sqp") => settings.sqp.method = NlpMethod::Sqp,
-        Some("interior-point") => settings.sqp.method = NlpMethod::InteriorPoint,
-        _ => {}
+    if let Some(method) = args.method {
+        settings.sqp.method = method;
     }
+    let library = match &args.library_config {
+        Some(p) => LibraryConfig::load(p)?,
+        None => LibraryConfig::builtin().clone(),
+    };
     let goals = match (args.all, args.x) {
         (true, _) => library_goals(),
         (false, Some(x)) => vec![JumpGoal {
@@ -69,15 +83,16 @@ pub(crate) fn run(args: &TrajoptArgs) -> anyhow::Result<()> {
     };
     let bound = |b: Option<f64>| b.map_or("off".to_string(), |v| format!("{v}"));
     for goal in &goals {
-        let own = library_settings(&settings, *goal);
+        let own = library.settings(&settings, *goal);
         if own != settings {
             eprintln!(
                 "note: x {:.2} m, z {:.2} m is solved with its own library settings (method {:?}, \
                  rear-leg push {} s, planned power {} W, torque rate {} N m/s, unloading {} N/s, \
-                 joint-acceleration weight {}; see jump_trajopt::library_settings)",
+                 joint-acceleration weight {}; from the library config, by default \
+                 assets/trajectories/library.toml)",
                 goal.x_m,
                 goal.z_m,
-                NlpMethod::effective(own.sqp.method),
+                own.sqp.method,
                 own.phases.rear_contact_s,
                 own.motor.battery_power_w,
                 bound(own.torque_rate_limit_nm_per_s),
@@ -95,7 +110,7 @@ pub(crate) fn run(args: &TrajoptArgs) -> anyhow::Result<()> {
     );
     let wall = std::time::Instant::now();
     let solutions: Vec<Solution> = if args.no_warm_start {
-        solve_library_parallel(&model, &settings, &goals, &|p| {
+        solve_library_parallel(&model, &library, &settings, &goals, &|p| {
             if let LibraryProgress::Finished { index, .. } = p {
                 let g = goals[index];
                 bar.set_message(format!("x {:.2} m, z {:.2} m done", g.x_m, g.z_m));
@@ -103,7 +118,7 @@ pub(crate) fn run(args: &TrajoptArgs) -> anyhow::Result<()> {
             }
         })
     } else {
-        solve_library(&model, &settings, &goals, true, &mut |p| match p {
+        solve_library(&model, &library, &settings, &goals, true, &mut |p| match p {
             LibraryProgress::Started { goal, .. } => {
                 bar.set_message(format!("x {:.2} m, z {:.2} m", goal.x_m, goal.z_m));
             }
@@ -151,4 +166,48 @@ pub(crate) fn run(args: &TrajoptArgs) -> anyhow::Result<()> {
         println!("  {}", p.display());
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    use super::*;
+
+    #[derive(clap::Parser)]
+    struct Cmd {
+        #[command(flatten)]
+        args: TrajoptArgs,
+    }
+
+    fn parse(flags: &[&str]) -> Result<TrajoptArgs, clap::Error> {
+        Cmd::try_parse_from(std::iter::once("trajopt").chain(flags.iter().copied())).map(|c| c.args)
+    }
+
+    /// `--power-limit` says yes or no; a bare flag is yes; absent keeps the settings' value.
+    #[test]
+    fn power_limit_takes_yes_and_no() {
+        for (flags, want) in [
+            (&["--all"][..], None),
+            (&["--all", "--power-limit"][..], Some(true)),
+            (&["--power-limit", "--all"][..], Some(true)),
+            (&["--all", "--power-limit", "yes"][..], Some(true)),
+            (&["--all", "--power-limit", "true"][..], Some(true)),
+            (&["--all", "--power-limit", "no"][..], Some(false)),
+            (&["--all", "--power-limit=false"][..], Some(false)),
+        ] {
+            assert_eq!(parse(flags).unwrap().power_limit, want, "{flags:?}");
+        }
+        assert!(parse(&["--all", "--power-limit", "maybe"]).is_err());
+    }
+
+    /// `--method` parses through `NlpMethod`'s `FromStr`; a wrong name lists the valid ones.
+    #[test]
+    fn method_parses_through_the_one_from_str() {
+        for m in NlpMethod::ALL {
+            assert_eq!(parse(&["--all", "--method", m.name()]).unwrap().method, Some(m));
+        }
+        let err = parse(&["--all", "--method", "newton"]).err().unwrap().to_string();
+        assert!(err.contains("sqp, interior-point"), "{err}");
+    }
 }

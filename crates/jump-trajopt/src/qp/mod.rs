@@ -12,8 +12,8 @@
 //! Both backends get the same data (clarabel's `A x + s = b`, `s` in zero x nonnegative cones).
 //! When the own solver fails (stalled, iteration limit, numerical error) on an elastic QP, which
 //! the SQP has no fallback for, the same QP goes to clarabel.
-//! The backend is `SqpSettings::qp` ([`QpBackend::InteriorPoint`] by default); the environment
-//! variable `JUMP_TRAJOPT_QP=clarabel` (or `interior-point`) overrides it, for A/B benchmarks.
+//! The backend is `TrajoptSettings::qp` (`[qp] backend`, [`QpBackend::InteriorPoint`] by
+//! default).
 
 pub(crate) mod ipm;
 pub(crate) mod ldl;
@@ -37,13 +37,34 @@ pub enum QpBackend {
 }
 
 impl QpBackend {
-    /// The backend named by `JUMP_TRAJOPT_QP` (`clarabel` or `interior-point`), else `self`.
-    pub(crate) fn or_env(self) -> Self {
-        match std::env::var("JUMP_TRAJOPT_QP").as_deref() {
-            Ok("clarabel") => Self::Clarabel,
-            Ok("interior-point") => Self::InteriorPoint,
-            _ => self,
+    /// Every backend.
+    pub const ALL: [QpBackend; 2] = [Self::InteriorPoint, Self::Clarabel];
+
+    /// The name (`interior-point`, `clarabel`): the serde name, the [`std::fmt::Display`] and
+    /// what [`str::parse`] takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::InteriorPoint => "interior-point",
+            Self::Clarabel => "clarabel",
         }
+    }
+}
+
+impl std::fmt::Display for QpBackend {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for QpBackend {
+    type Err = Error;
+
+    /// Parses a name of [`QpBackend::name`].
+    ///
+    /// # Errors
+    /// [`Error::UnknownName`] listing the valid names.
+    fn from_str(s: &str) -> Result<Self> {
+        crate::settings::parse_name("QP backend", s, &Self::ALL, |b| b.name())
     }
 }
 
