@@ -18,8 +18,9 @@ fn main() {
     let mut s = EnvSettings::default();
     for a in &args[1..] {
         match a.as_str() {
-            "saturate" => s.controller.limit_mode = motor_limits::LimitMode::Saturate,
-            "voltage" => s.controller.limit_mode = motor_limits::LimitMode::Voltage,
+            mode if mode.parse::<motor_limits::LimitMode>().is_ok() => {
+                s.controller.limit_mode = mode.parse().unwrap();
+            }
             other => {
                 if let Some(v) = other.strip_prefix("friction=") {
                     s.scene.foot_friction = v.parse().unwrap();

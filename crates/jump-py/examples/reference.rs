@@ -53,8 +53,8 @@ enum Command {
 #[derive(Deserialize)]
 struct RolloutInput {
     seed: u64,
-    /// A preset name as `NoisePreset::from_str` takes it (its serde names differ: "blocks5cm").
-    noise: String,
+    /// A preset name (`ideal`, `blocks-10cm`, ...).
+    noise: NoisePreset,
     limit_mode: LimitMode,
     plant_limits: Option<LimitMode>,
     hold_seconds: f64,
@@ -145,7 +145,7 @@ fn random_policy(input: RandomPolicyInput) -> Result<serde_json::Value> {
 
 fn rollout(input: RolloutInput) -> Result<RolloutOutput> {
     let mut settings = EnvSettings {
-        noise: input.noise.parse::<NoisePreset>()?.settings(),
+        noise: input.noise.settings(),
         plant_limits: input.plant_limits,
         ..EnvSettings::default()
     };

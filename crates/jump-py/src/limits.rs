@@ -1,12 +1,12 @@
 //! `apply_limits`: motor-limits' [`motor_limits::MotorModel::apply`] over numpy arrays.
 
-use motor_limits::{MAX_MOTORS, MotorModel};
+use motor_limits::{LimitMode, MAX_MOTORS, MotorModel};
 use numpy::{IntoPyArray, PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 
 use crate::arrays::to_vec;
 use crate::errors::{Error, Result};
-use crate::settings::{limit_mode, motor_params};
+use crate::settings::motor_params;
 
 /// Limits torques `tau` (N m) at joint speeds `qdot` (rad/s): shape `(n,)` for one robot or
 /// `(batch, n)` for a batch of robots (each row limited on its own), `n <= 64`. Returns the
@@ -21,7 +21,7 @@ pub(crate) fn apply_limits<'py>(
     params: Option<&str>,
     params_json: Option<&str>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let mode = limit_mode(mode)?;
+    let mode: LimitMode = mode.parse().map_err(Error::Limits)?;
     let model = MotorModel::new(motor_params(params, params_json)?).map_err(Error::Limits)?;
     let (mut torque, shape) = to_vec(&tau);
     let (speed, speed_shape) = to_vec(&qdot);

@@ -1,13 +1,13 @@
 //! The extension module `a1jump._a1jump`: classes, functions and constants.
 
 use jump_env::{ACTION_DIM, HISTORY_LEN, NoisePreset, OBSERVATION_DIM, STATE_DIM, STATE_FIELDS};
+use motor_limits::LimitMode;
 use pyo3::prelude::*;
 
 use crate::env::PyJumpEnv;
 use crate::errors::SimulationError;
 use crate::gap::{analyze_gap_json, record_gap_log};
 use crate::limits::apply_limits;
-use crate::settings::{LIMIT_MODES, limit_mode_name};
 use crate::trajopt::solve_jump_json;
 use crate::vec_env::PyJumpVecEnv;
 
@@ -39,7 +39,7 @@ fn _a1jump(m: &Bound<'_, PyModule>) -> PyResult<()> {
         "NOISE_PRESETS",
         NoisePreset::ALL.map(NoisePreset::name).to_vec(),
     )?;
-    m.add("LIMIT_MODES", LIMIT_MODES.map(limit_mode_name).to_vec())?;
+    m.add("LIMIT_MODES", LimitMode::ALL.map(LimitMode::name).to_vec())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

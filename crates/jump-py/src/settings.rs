@@ -6,38 +6,10 @@ use a1_model::Robot;
 use jump_env::{EnvSettings, JumpReference, NoisePreset};
 use jump_trajopt::JumpTrajectory;
 use motor_limits::{LimitMode, MotorParams};
+use serde::Serialize;
 use serde::de::DeserializeOwned;
-use serde::de::IntoDeserializer;
-use serde::de::value::Error as ValueError;
-use serde::{Deserialize, Serialize};
 
 use crate::errors::{Error, Result};
-
-/// The limit modes, kebab-case, in the order of [`LIMIT_MODES`].
-pub(crate) const LIMIT_MODES: [LimitMode; 3] = [
-    LimitMode::Saturate,
-    LimitMode::Voltage,
-    LimitMode::VoltageAndPower,
-];
-
-/// The kebab-case name of `mode` (its serde name).
-pub(crate) fn limit_mode_name(mode: LimitMode) -> String {
-    serde_json::to_value(mode)
-        .ok()
-        .and_then(|v| v.as_str().map(str::to_owned))
-        .unwrap_or_default()
-}
-
-/// Parses a kebab-case limit mode name ("saturate", "voltage", "voltage-and-power").
-pub(crate) fn limit_mode(name: &str) -> Result<LimitMode> {
-    LimitMode::deserialize(IntoDeserializer::<ValueError>::into_deserializer(name)).map_err(|_| {
-        Error::UnknownName {
-            kind: "limit mode",
-            name: name.to_owned(),
-            known: LIMIT_MODES.map(limit_mode_name).join(", "),
-        }
-    })
-}
 
 /// Motor parameters: a preset name ("a1", "a1-lab-gear") or a JSON object of
 /// [`MotorParams`] fields (missing fields keep the A1's values).
@@ -148,12 +120,12 @@ impl EnvArgs<'_> {
             settings.noise = name.parse::<NoisePreset>()?.settings();
         }
         if let Some(name) = self.limit_mode {
-            settings.controller.limit_mode = limit_mode(name)?;
+            settings.controller.limit_mode = name.parse::<LimitMode>()?;
         }
         if let Some(name) = self.plant_limits {
             settings.plant_limits = match name {
                 "none" => None,
-                other => Some(limit_mode(other)?),
+                other => Some(other.parse::<LimitMode>()?),
             };
         }
         settings.validate()?;

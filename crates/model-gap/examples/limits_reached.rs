@@ -25,7 +25,7 @@ fn main() {
         let traj = args.next().expect("trajectory file");
         rs.jump.jumps = args.next().map_or(1, |s| s.parse().unwrap());
         let limits = args.next().unwrap_or_else(|| "voltage-and-power".into());
-        rs.jump.controller.limit_mode = serde_json::from_str(&format!("{limits:?}")).unwrap();
+        rs.jump.controller.limit_mode = limits.parse().unwrap();
         record_jump(
             &rs,
             &load_jump_reference(traj).unwrap(),

@@ -28,7 +28,7 @@ fn main() {
         rs.log_contacts = false;
     }
     if let Ok(l) = std::env::var("LIMITS") {
-        rs.jump.controller.limit_mode = serde_json::from_str(&format!("{l:?}")).unwrap();
+        rs.jump.controller.limit_mode = l.parse().unwrap();
     }
     let log = match std::env::var("TRAJ") {
         Ok(path) => {

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
-use jump_control::ControllerSettings;
+use jump_control::{ControllerSettings, GainPreset};
 use jump_env::{
     ActionSource, EnvSettings, EvalSummary, FeedForward, JumpEnv, NoisePreset, evaluate,
     load_library_skipping, run_episode,
@@ -14,15 +14,6 @@ use jump_env::{
 use motor_limits::LimitMode;
 
 use crate::commands::fs::write_atomic;
-
-/// The paper's joint gain sets.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub(crate) enum Gains {
-    /// Kp 300, Kd 3.
-    High,
-    /// Kp 100, Kd 2.
-    Low,
-}
 
 /// Arguments of `jumpctl eval`.
 #[derive(clap::Args, Debug)]
@@ -39,17 +30,18 @@ pub(crate) struct EvalArgs {
     /// Noise preset: ideal, blocks-5cm, blocks-10cm, blocks-5cm-per-foot, blocks-10cm-per-foot,
     /// front-block-6cm [default: ideal, or the run's].
     #[arg(long)]
-    noise: Option<String>,
-    /// Joint gains [default: high, or the run's].
-    #[arg(long, value_enum)]
-    gains: Option<Gains>,
+    noise: Option<NoisePreset>,
+    /// Joint gains: high (Kp 300, Kd 3) or low (Kp 100, Kd 2) [default: high, or the run's].
+    #[arg(long)]
+    gains: Option<GainPreset>,
     /// Motor limits of the controller: saturate, voltage, voltage-and-power [default:
     /// voltage-and-power, or the run's].
     #[arg(long)]
-    limits: Option<String>,
-    /// Make the simulated motors obey these limits as physics (e.g. voltage-and-power).
+    limits: Option<LimitMode>,
+    /// Make the simulated motors obey these limits as physics (saturate, voltage,
+    /// voltage-and-power).
     #[arg(long)]
-    plant_limits: Option<String>,
+    plant_limits: Option<LimitMode>,
     /// Episodes (at least 1).
     #[arg(long, default_value_t = 100)]
     episodes: usize,
@@ -91,17 +83,11 @@ pub(crate) struct EvalArgs {
     out: Option<PathBuf>,
 }
 
-fn parse_mode(s: &str) -> anyhow::Result<LimitMode> {
-    toml::Value::String(s.to_owned())
-        .try_into()
-        .with_context(|| format!("unknown limit mode '{s}' (saturate, voltage, voltage-and-power)"))
-}
-
-/// What `--run` brings: the run's environment, noise name, gains and trajectory folder.
+/// What `--run` brings: the run's environment, noise preset, gains and trajectory folder.
 struct RunDefaults {
     env: EnvSettings,
-    noise: Option<String>,
-    gains: Option<Gains>,
+    noise: Option<NoisePreset>,
+    gains: Option<GainPreset>,
     trajectories: PathBuf,
 }
 
@@ -111,14 +97,11 @@ fn run_defaults(dir: &std::path::Path) -> anyhow::Result<RunDefaults> {
         .with_context(|| format!("--run {}: reading the run's config", dir.display()))?;
     let env = crate::commands::train::jump_env_settings(&cfg)
         .with_context(|| format!("--run {}: the run's environment", path.display()))?;
-    let gains = match cfg.jump.gains.as_deref() {
-        Some("low") => Some(Gains::Low),
-        Some(_) => Some(Gains::High),
-        None => None,
-    };
+    let (noise, gains) = crate::commands::train::jump_presets(&cfg)
+        .with_context(|| format!("--run {}: the run's [jump] presets", path.display()))?;
     Ok(RunDefaults {
         env,
-        noise: cfg.jump.noise.clone(),
+        noise,
         gains,
         trajectories: cfg.jump.trajectories.clone(),
     })
@@ -144,18 +127,16 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         args.max_violation
     );
     let from_run = args.run.as_deref().map(run_defaults).transpose()?;
-    let noise_name = args
+    let noise = args
         .noise
-        .clone()
-        .or_else(|| from_run.as_ref().and_then(|r| r.noise.clone()))
-        .unwrap_or_else(|| "ideal".into());
-    let noise: NoisePreset = noise_name.parse()?;
+        .or_else(|| from_run.as_ref().and_then(|r| r.noise))
+        .unwrap_or(NoisePreset::Ideal);
     // A run without `gains` in [jump] keeps the joint gains of its own [jump.env.controller].
     let run_keeps_its_gains = from_run.as_ref().is_some_and(|r| r.gains.is_none());
     let gains = args
         .gains
         .or_else(|| from_run.as_ref().and_then(|r| r.gains))
-        .unwrap_or(Gains::High);
+        .unwrap_or(GainPreset::High);
     let trajectories = args
         .trajectories
         .clone()
@@ -165,7 +146,7 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         Some(dir) => dir.join(sac::POLICY_FILE).to_string_lossy().into_owned(),
         None => args.policy.clone(),
     };
-    let plant_limits = args.plant_limits.as_deref().map(parse_mode).transpose()?;
+    let plant_limits = args.plant_limits;
     let base = match (&args.env_settings, from_run) {
         (_, Some(r)) => r.env,
         (None, None) => EnvSettings::default(),
@@ -181,13 +162,10 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     // (offset bound, Cartesian gains, motor constants) from the base settings.
     let mut controller = base.controller;
     if args.gains.is_some() || !run_keeps_its_gains {
-        controller.joint = match gains {
-            Gains::High => ControllerSettings::high_gains().joint,
-            Gains::Low => ControllerSettings::low_gains().joint,
-        };
+        controller.joint = gains.joint();
     }
-    if let Some(l) = &args.limits {
-        controller.limit_mode = parse_mode(l)?;
+    if let Some(l) = args.limits {
+        controller.limit_mode = l;
     } else if args.run.is_none() {
         controller.limit_mode = LimitMode::VoltageAndPower;
     }
@@ -267,7 +245,7 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         noise.name(),
         gains_label,
         controller.limit_mode.name(),
-        args.plant_limits.as_deref().unwrap_or("ideal motors"),
+        args.plant_limits.map_or("ideal motors", LimitMode::name),
         s.episodes,
         refs.len(),
         args.seed,

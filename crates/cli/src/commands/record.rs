@@ -20,7 +20,7 @@ pub(crate) struct RecordArgs {
     /// then a faster sweep; experimental), or `jump` (a jump-trajopt trajectory, --trajectory,
     /// tracked by the paper's tracking controller, then a landing hold).
     #[arg(long, default_value = "sweep")]
-    protocol: String,
+    protocol: Protocol,
     /// Trajectory file for `--protocol jump` (e.g. assets/trajectories/jump_x0.50_z0.00.json;
     /// flat-ground jumps only).
     #[arg(long)]
@@ -29,7 +29,7 @@ pub(crate) struct RecordArgs {
     /// clip only, default: a hidden voltage or power limit then binds in the plant), `voltage`
     /// or `voltage-and-power` (the controller believes the A1's 21.5 V / 1290 W).
     #[arg(long, default_value = "saturate")]
-    controller_limits: String,
+    controller_limits: LimitMode,
     /// Duration (s) of stand/sweep/mixed (a jump lasts as long as its trajectory plus 0.2 s
     /// lead-in and the landing hold).
     #[arg(long, default_value_t = 4.0)]
@@ -78,19 +78,8 @@ pub(crate) struct RecordArgs {
     kd: f64,
 }
 
-fn limit_mode(s: &str) -> anyhow::Result<LimitMode> {
-    match s {
-        "saturate" => Ok(LimitMode::Saturate),
-        "voltage" => Ok(LimitMode::Voltage),
-        "voltage-and-power" => Ok(LimitMode::VoltageAndPower),
-        _ => anyhow::bail!(
-            "--controller-limits {s:?}: expected saturate, voltage or voltage-and-power"
-        ),
-    }
-}
-
 pub(crate) fn run(args: &RecordArgs) -> anyhow::Result<()> {
-    let protocol: Protocol = args.protocol.parse().context("parsing --protocol")?;
+    let protocol = args.protocol;
     anyhow::ensure!(
         args.noise_scale.is_finite() && args.noise_scale >= 0.0,
         "--noise-scale must be >= 0, got {}",
@@ -109,7 +98,7 @@ pub(crate) fn run(args: &RecordArgs) -> anyhow::Result<()> {
         fixed_base: args.fixed_base,
         ..RecordSettings::default()
     };
-    settings.jump.controller.limit_mode = limit_mode(&args.controller_limits)?;
+    settings.jump.controller.limit_mode = args.controller_limits;
     settings.jump.landing_hold_s = args.landing_hold_s;
     settings.jump.jumps = args.jumps;
     anyhow::ensure!(

@@ -357,7 +357,10 @@ mod tests {
                     path.display()
                 );
                 assert!(
-                    matches!(cfg.jump.gains.as_deref(), None | Some("high" | "low")),
+                    cfg.jump
+                        .gains
+                        .as_deref()
+                        .is_none_or(|g| g.parse::<jump_control::GainPreset>().is_ok()),
                     "{}",
                     path.display()
                 );
@@ -371,8 +374,7 @@ mod tests {
                     let stem = stem.strip_suffix("-capped").unwrap_or(stem);
                     let stem = stem.strip_suffix("-bandit").unwrap_or(stem);
                     if let Some(mode) = stem.strip_prefix("ablation-") {
-                        let want: motor_limits::LimitMode =
-                            toml::Value::String(mode.to_owned()).try_into().unwrap();
+                        let want: motor_limits::LimitMode = mode.parse().unwrap();
                         assert_eq!(s.controller.limit_mode, want, "{}", path.display());
                     }
                 }

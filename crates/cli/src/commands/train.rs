@@ -415,24 +415,40 @@ fn diff_keys(prefix: &str, a: &toml::Value, b: &toml::Value, out: &mut Vec<Strin
     }
 }
 
+/// The `noise` and `gains` presets `[jump]` names, parsed.
+///
+/// # Errors
+/// A name that is not a preset's, with the valid names.
+#[cfg(feature = "mujoco")]
+pub(crate) fn jump_presets(
+    cfg: &TrainConfig,
+) -> anyhow::Result<(
+    Option<jump_env::NoisePreset>,
+    Option<jump_control::GainPreset>,
+)> {
+    let noise = cfg.jump.noise.as_deref().map(str::parse).transpose()?;
+    let gains = cfg
+        .jump
+        .gains
+        .as_deref()
+        .map(str::parse)
+        .transpose()
+        .context("[jump] gains")?;
+    Ok((noise, gains))
+}
+
 /// The environment settings of a jump run: `[jump.env]` with the `noise`, `gains` and
 /// `model_overlay` of `[jump]` applied (what `jumpctl train` builds, and `jumpctl eval --run`).
 #[cfg(feature = "mujoco")]
 pub(crate) fn jump_env_settings(cfg: &TrainConfig) -> anyhow::Result<jump_env::EnvSettings> {
     let mut settings: jump_env::EnvSettings = serde_json::from_value(cfg.jump.env.clone())
         .context("[jump.env]: not valid environment settings")?;
-    if let Some(n) = &cfg.jump.noise {
-        settings.noise = n.parse::<jump_env::NoisePreset>()?.settings();
+    let (noise, gains) = jump_presets(cfg)?;
+    if let Some(n) = noise {
+        settings.noise = n.settings();
     }
-    match cfg.jump.gains.as_deref() {
-        None => {}
-        Some("high") => {
-            settings.controller.joint = jump_control::ControllerSettings::high_gains().joint
-        }
-        Some("low") => {
-            settings.controller.joint = jump_control::ControllerSettings::low_gains().joint
-        }
-        Some(other) => bail!("[jump] gains = {other:?}: use \"high\" or \"low\""),
+    if let Some(g) = gains {
+        settings.controller.joint = g.joint();
     }
     if let Some(p) = &cfg.jump.model_overlay {
         settings = crate::commands::overlay::apply(&settings, p, cfg.jump.partial_overlay)?;
