@@ -17,7 +17,17 @@ fn bench(c: &mut Criterion) {
         b.iter(|| solve(&m, &s, JumpGoal { x_m: 0.6, z_m: 0.2 }, None).unwrap())
     });
     g.bench_function("library_13_warm", |b| {
-        b.iter(|| solve_library(&m, LibraryConfig::builtin(), &s, &library_goals(), true, &mut |_| {}).unwrap())
+        b.iter(|| {
+            solve_library(
+                &m,
+                LibraryConfig::builtin(),
+                &s,
+                &library_goals(),
+                true,
+                &mut |_| {},
+            )
+            .unwrap()
+        })
     });
     g.finish();
 }

@@ -102,7 +102,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut cpu_start = cpu0;
     let mut cpu = Vec::new();
     let sols = if parallel {
-        let sols = jump_trajopt::solve_library_parallel(&model, library, &settings, &goals, &|_| {})?;
+        let sols =
+            jump_trajopt::solve_library_parallel(&model, library, &settings, &goals, &|_| {})?;
         cpu = vec![f64::NAN; sols.len()];
         sols
     } else {

@@ -22,7 +22,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let dir = args
         .iter()
         .find(|a| {
-            !a.starts_with("--") && Some(*a) != goals_arg.as_ref() && Some(*a) != library_arg.as_ref()
+            !a.starts_with("--")
+                && Some(*a) != goals_arg.as_ref()
+                && Some(*a) != library_arg.as_ref()
         })
         .cloned()
         .unwrap_or("assets/trajectories".into());

@@ -1497,7 +1497,14 @@ mod tests {
             barrier_tol: 1e-8,
             ..SqpSettings::default()
         };
-        let res = run_nlp(&p, &st, &unscaled(), vec![1.0, 5.0, 5.0, 1.0], &mut |_, _, _| {}).unwrap();
+        let res = run_nlp(
+            &p,
+            &st,
+            &unscaled(),
+            vec![1.0, 5.0, 5.0, 1.0],
+            &mut |_, _, _| {},
+        )
+        .unwrap();
         assert_eq!(res.status, SolveStatus::Converged);
         let want = [1.0, 4.742_999_63, 3.821_149_98, 1.379_408_29];
         for (a, b) in res.x.iter().zip(&want) {
@@ -1528,7 +1535,14 @@ mod tests {
             barrier_tol: 1e-8,
             ..SqpSettings::default()
         };
-        let res = run_nlp(&p, &st, &unscaled(), vec![1.0, 5.0, 5.0, 1.0], &mut |_, _, _| {}).unwrap();
+        let res = run_nlp(
+            &p,
+            &st,
+            &unscaled(),
+            vec![1.0, 5.0, 5.0, 1.0],
+            &mut |_, _, _| {},
+        )
+        .unwrap();
         assert_eq!(res.status, SolveStatus::Converged);
         assert!(
             (res.stats.cost - 17.014_017_3).abs() < 1e-6,

@@ -315,10 +315,7 @@ mod tests {
         for goal in library_goals() {
             let s = library_settings(&base, goal);
             assert!(s.validate().is_ok());
-            assert_eq!(
-                s.weights.joint_accel_sq, 1e-7,
-                "{goal:?}"
-            );
+            assert_eq!(s.weights.joint_accel_sq, 1e-7, "{goal:?}");
             let unload = match (goal.x_m, goal.z_m) {
                 (0.8, 0.2) => Some(10_000.0),
                 (0.6, 0.3) | (0.7, 0.4) => Some(20_000.0),

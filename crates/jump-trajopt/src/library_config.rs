@@ -79,7 +79,10 @@ impl GoalOverrides {
             ("z_m", Some(self.z_m)),
             ("rear_contact_s", self.rear_contact_s),
             ("power_headroom_w", self.power_headroom_w),
-            ("torque_rate_limit_nm_per_s", self.torque_rate_limit_nm_per_s),
+            (
+                "torque_rate_limit_nm_per_s",
+                self.torque_rate_limit_nm_per_s,
+            ),
             ("liftoff_unload_n_per_s", self.liftoff_unload_n_per_s),
         ]
     }
@@ -148,10 +151,12 @@ impl LibraryConfig {
                         )));
                     }
                 }
-                if goals[..i]
-                    .iter()
-                    .any(|h| h.matches(JumpGoal { x_m: g.x_m, z_m: g.z_m }))
-                {
+                if goals[..i].iter().any(|h| {
+                    h.matches(JumpGoal {
+                        x_m: g.x_m,
+                        z_m: g.z_m,
+                    })
+                }) {
                     return Err(bad(format!(
                         "[[{section}]]: goal x_m = {}, z_m = {} is listed twice",
                         g.x_m, g.z_m
@@ -273,7 +278,10 @@ mod tests {
             }
         }
         // a goal outside the library keeps the base (plus the interior point's weight)
-        let off = JumpGoal { x_m: 0.65, z_m: 0.1 };
+        let off = JumpGoal {
+            x_m: 0.65,
+            z_m: 0.1,
+        };
         assert_eq!(config.settings(&sqp, off), sqp);
     }
 
@@ -285,7 +293,10 @@ mod tests {
                 .to_string()
         };
         let unknown = err("[[goal]]\nx_m = 0.7\nz_m = 0.3\nmethd = \"sqp\"\n");
-        assert!(unknown.contains("test.toml") && unknown.contains("methd"), "{unknown}");
+        assert!(
+            unknown.contains("test.toml") && unknown.contains("methd"),
+            "{unknown}"
+        );
         let method = err("[[goal]]\nx_m = 0.7\nz_m = 0.3\nmethod = \"ipopt\"\n");
         assert!(method.contains("ipopt"), "{method}");
         let negative = err("[[goal]]\nx_m = 0.7\nz_m = 0.3\npower_headroom_w = -5.0\n");
@@ -305,6 +316,9 @@ mod tests {
     fn a_config_round_trips_through_toml() {
         let config = LibraryConfig::builtin();
         let text = toml::to_string(config).unwrap();
-        assert_eq!(&LibraryConfig::from_toml_str(&text, "again").unwrap(), config);
+        assert_eq!(
+            &LibraryConfig::from_toml_str(&text, "again").unwrap(),
+            config
+        );
     }
 }

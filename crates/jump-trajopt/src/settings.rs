@@ -586,12 +586,7 @@ impl TrajoptSettings {
             ip.theta_mu > 1.0 && ip.theta_mu < 2.0,
             "must lie in (1, 2)",
         )?;
-        check(
-            "interior_point.delta_c",
-            ip.delta_c,
-            true,
-            "must be finite",
-        )?;
+        check("interior_point.delta_c", ip.delta_c, true, "must be finite")?;
         check(
             "interior_point.obj_scale",
             ip.obj_scale,
@@ -726,7 +721,10 @@ mod tests {
             r#"{"qp": {"solver": "clarabel"}}"#,
             r#"{"sqp": {"qp": "clarabel"}}"#,
         ] {
-            assert!(serde_json::from_str::<TrajoptSettings>(unknown).is_err(), "{unknown}");
+            assert!(
+                serde_json::from_str::<TrajoptSettings>(unknown).is_err(),
+                "{unknown}"
+            );
         }
         for (field, bad) in [
             ("interior_point.mu_init", 0.0),

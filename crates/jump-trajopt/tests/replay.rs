@@ -64,7 +64,14 @@ fn the_interior_point_library_replays_open_loop_within_2_cm() {
     let mut settings = TrajoptSettings::default();
     settings.sqp.method = jump_trajopt::NlpMethod::InteriorPoint;
     let goals = jump_trajopt::library_goals();
-    let sols = jump_trajopt::solve_library_parallel(&m, jump_trajopt::LibraryConfig::builtin(), &settings, &goals, &|_| {}).unwrap();
+    let sols = jump_trajopt::solve_library_parallel(
+        &m,
+        jump_trajopt::LibraryConfig::builtin(),
+        &settings,
+        &goals,
+        &|_| {},
+    )
+    .unwrap();
     let mut worst = (0.0_f64, 0.0_f64);
     for (goal, sol) in goals.iter().zip(&sols) {
         assert_eq!(sol.status, jump_trajopt::SolveStatus::Converged, "{goal:?}");

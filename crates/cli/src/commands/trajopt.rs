@@ -118,21 +118,28 @@ pub(crate) fn run(args: &TrajoptArgs) -> anyhow::Result<()> {
             }
         })
     } else {
-        solve_library(&model, &library, &settings, &goals, true, &mut |p| match p {
-            LibraryProgress::Started { goal, .. } => {
-                bar.set_message(format!("x {:.2} m, z {:.2} m", goal.x_m, goal.z_m));
-            }
-            LibraryProgress::Iteration {
-                iteration,
-                violation_inf,
-                ..
-            } => {
-                bar.set_message(format!(
-                    "iteration {iteration}, violation {violation_inf:.1e}"
-                ));
-            }
-            LibraryProgress::Finished { .. } => bar.inc(1),
-        })
+        solve_library(
+            &model,
+            &library,
+            &settings,
+            &goals,
+            true,
+            &mut |p| match p {
+                LibraryProgress::Started { goal, .. } => {
+                    bar.set_message(format!("x {:.2} m, z {:.2} m", goal.x_m, goal.z_m));
+                }
+                LibraryProgress::Iteration {
+                    iteration,
+                    violation_inf,
+                    ..
+                } => {
+                    bar.set_message(format!(
+                        "iteration {iteration}, violation {violation_inf:.1e}"
+                    ));
+                }
+                LibraryProgress::Finished { .. } => bar.inc(1),
+            },
+        )
     }
     .context("optimizing")?;
     let wall_s = wall.elapsed().as_secs_f64();
@@ -205,9 +212,15 @@ mod tests {
     #[test]
     fn method_parses_through_the_one_from_str() {
         for m in NlpMethod::ALL {
-            assert_eq!(parse(&["--all", "--method", m.name()]).unwrap().method, Some(m));
+            assert_eq!(
+                parse(&["--all", "--method", m.name()]).unwrap().method,
+                Some(m)
+            );
         }
-        let err = parse(&["--all", "--method", "newton"]).err().unwrap().to_string();
+        let err = parse(&["--all", "--method", "newton"])
+            .err()
+            .unwrap()
+            .to_string();
         assert!(err.contains("sqp, interior-point"), "{err}");
     }
 }
