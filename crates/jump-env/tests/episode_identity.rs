@@ -132,13 +132,27 @@ fn cases() -> Vec<Case> {
     };
     plant.plant_actuation.delay_s = 0.0025;
     plant.plant_actuation.strength = 0.9;
-    let policy =
-        sac::Policy::load(&root().join("assets/policies/blocks-10cm-low.sacp")).unwrap();
+    let policy = sac::Policy::load(&root().join("assets/policies/blocks-10cm-low.sacp")).unwrap();
     let runs: Vec<(&str, EnvSettings, Vec<u64>, Actions)> = vec![
         ("ideal-high-zero", ideal, vec![1], Actions::Zero),
-        ("blocks-10cm-low-zero", low.clone(), vec![2, 3], Actions::Zero),
-        ("blocks-10cm-plant-random", plant, vec![4], Actions::Random(7)),
-        ("blocks-10cm-low-policy", low, vec![5], Actions::Policy(policy)),
+        (
+            "blocks-10cm-low-zero",
+            low.clone(),
+            vec![2, 3],
+            Actions::Zero,
+        ),
+        (
+            "blocks-10cm-plant-random",
+            plant,
+            vec![4],
+            Actions::Random(7),
+        ),
+        (
+            "blocks-10cm-low-policy",
+            low,
+            vec![5],
+            Actions::Policy(policy),
+        ),
     ];
     let mut out = Vec::new();
     for (name, settings, seeds, actions) in runs {
