@@ -444,8 +444,14 @@ fn gain_preset_names_round_trip_through_from_str_display_and_serde() {
         assert_eq!(text.trim(), format!("gains = \"{name}\""));
         assert_eq!(toml::from_str::<Doc>(&text).unwrap(), Doc { gains });
     }
-    assert_eq!(GainPreset::High.joint(), ControllerSettings::high_gains().joint);
-    assert_eq!(GainPreset::Low.joint(), ControllerSettings::low_gains().joint);
+    assert_eq!(
+        GainPreset::High.joint(),
+        ControllerSettings::high_gains().joint
+    );
+    assert_eq!(
+        GainPreset::Low.joint(),
+        ControllerSettings::low_gains().joint
+    );
     let err = "medium".parse::<GainPreset>().unwrap_err();
     assert_eq!(err.to_string(), "unknown gains 'medium' (known: high, low)");
 }

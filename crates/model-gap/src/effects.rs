@@ -551,7 +551,10 @@ mod tests {
             assert_eq!(json, serde_json::Value::String(name.clone()));
             assert_eq!(serde_json::from_value::<EffectKind>(json).unwrap(), kind);
         }
-        let err = "joint-dampin".parse::<EffectKind>().unwrap_err().to_string();
+        let err = "joint-dampin"
+            .parse::<EffectKind>()
+            .unwrap_err()
+            .to_string();
         assert!(
             err.contains("joint-dampin") && err.contains("joint-damping, armature"),
             "{err}"

@@ -717,6 +717,9 @@ mod tests {
             assert_eq!(serde_json::from_value::<Protocol>(json).unwrap(), p);
         }
         let err = "walk".parse::<Protocol>().unwrap_err().to_string();
-        assert!(err.contains("\"walk\": expected one of stand, sweep, mixed, jump"), "{err}");
+        assert!(
+            err.contains("\"walk\": expected one of stand, sweep, mixed, jump"),
+            "{err}"
+        );
     }
 }
