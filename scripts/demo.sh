@@ -21,9 +21,9 @@ mkdir -p "$demo"
 echo "== the robot stands (1 s)"
 $j stand --seconds 1 --every 0.25
 
-echo "== the committed policy against the feed-forward baseline, 0-10 cm blocks, 20 episodes each"
-$j eval --noise blocks-10cm --gains high --episodes 20 --seed 0 --out "$demo/eval-baseline-blocks10"
-$j eval --policy assets/policies/blocks-10cm-high.sacp --noise blocks-10cm --gains high \
+echo "== the committed policy against the feed-forward baseline, 0-10 cm blocks, low gains, 20 episodes each"
+$j eval --noise blocks-10cm --gains low --episodes 20 --seed 0 --out "$demo/eval-baseline-blocks10"
+$j eval --policy assets/policies/blocks-10cm-low.sacp --noise blocks-10cm --gains low \
   --episodes 20 --seed 0 --out "$demo/eval-committed-blocks10"
 
 echo "== optimize a jump: 0.6 m forward onto flat ground"
@@ -57,8 +57,8 @@ $j eval --max-violation 1e-3 --trajectories "$demo/trajectories" --noise blocks-
   --policy "$demo/train/policy.sacp" --out "$demo/eval-policy-blocks5"
 
 $j report --out "$demo/REPORT.md" --command "scripts/demo.sh" \
-  --eval "feed-forward, library, blocks 0-10 cm=$demo/eval-baseline-blocks10" \
-         "committed 50 Hz policy, library, blocks 0-10 cm=$demo/eval-committed-blocks10" \
+  --eval "feed-forward, library, blocks 0-10 cm, low gains=$demo/eval-baseline-blocks10" \
+         "committed 50 Hz policy, library, blocks 0-10 cm, low gains=$demo/eval-committed-blocks10" \
          "baseline, ideal=$demo/eval-baseline-ideal" "baseline, blocks 5 cm=$demo/eval-baseline-blocks5" \
          "SAC 2000 steps, blocks 5 cm=$demo/eval-policy-blocks5" \
   --train "$demo/train"

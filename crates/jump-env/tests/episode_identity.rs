@@ -132,7 +132,10 @@ fn cases() -> Vec<Case> {
     };
     plant.plant_actuation.delay_s = 0.0025;
     plant.plant_actuation.strength = 0.9;
-    let policy = sac::Policy::load(&root().join("assets/policies/blocks-10cm-low.sacp")).unwrap();
+    let policy = sac::Policy::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/blocks-10cm-low-650k.sacp"),
+    )
+    .unwrap();
     let runs: Vec<(&str, EnvSettings, Vec<u64>, Actions)> = vec![
         ("ideal-high-zero", ideal, vec![1], Actions::Zero),
         (
