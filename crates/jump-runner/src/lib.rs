@@ -4,8 +4,8 @@ mod error;
 mod io;
 mod observation;
 mod reference;
-mod runner;
-mod safety;
+pub mod runner;
+pub mod safety;
 
 pub use error::{Error, Result};
 pub use io::{IoError, MotorCommand, RobotIo};
