@@ -12,12 +12,14 @@
 //! `cargo bench -p jump-env --bench tick_latency` (needs libmujoco on LD_LIBRARY_PATH).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::print_stdout)]
 
-use std::path::Path;
 use std::time::Instant;
 
 use a1_model::RobotState;
 use jump_control::ControllerSettings;
-use jump_env::{EnvSettings, JumpEnv, NoisePreset, OBSERVATION_DIM, SimPlant};
+use jump_env::{NoisePreset, OBSERVATION_DIM, SimPlant};
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 use jump_runner::{IoError, MotorCommand, RobotIo, SacOffsets, SafetyLayer, SafetySettings};
 
 /// Timestamps of every tick (preallocated, so timing does not allocate).
@@ -61,21 +63,9 @@ fn percentiles(mut v: Vec<f64>) -> [f64; 3] {
 }
 
 fn main() {
-    let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
-    let robot = a1_model::Robot::a1();
-    let library = jump_env::load_library(
-        &robot,
-        &root.join("assets/trajectories"),
-        jump_env::MAX_ACCEPTED_VIOLATION,
-    )
-    .unwrap();
-    let mut settings = EnvSettings {
-        noise: NoisePreset::Blocks10cm.settings(),
-        ..EnvSettings::default()
-    };
-    settings.controller = ControllerSettings::low_gains();
-    let policy = sac::Policy::load(&root.join("assets/policies/blocks-10cm-low.sacp")).unwrap();
-    let mut env = JumpEnv::new(settings, library).unwrap();
+    let policy =
+        sac::Policy::load(&common::root().join("assets/policies/blocks-10cm-low.sacp")).unwrap();
+    let mut env = common::env(NoisePreset::Blocks10cm, ControllerSettings::low_gains());
     let runner = env.runner().clone();
     let limit = runner.controller().motors().torque_limit_nm();
     let episodes: u64 = 21;

@@ -11,12 +11,13 @@
 
 use std::path::{Path, PathBuf};
 
-use a1_model::Robot;
 use jump_env::{ACTION_DIM, EnvSettings, EpisodeTrace, JumpEnv, NoisePreset};
 use motor_limits::LimitMode;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
+
+mod common;
 
 #[derive(Debug, PartialEq, Serialize, Deserialize)]
 struct Case {
@@ -27,10 +28,6 @@ struct Case {
     /// FNV-1a over the bits of every number and flag of every trace row.
     trace_hash: String,
     rows: usize,
-}
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
 fn fixture_path() -> PathBuf {
@@ -108,13 +105,7 @@ fn run(env: &mut JumpEnv, seed: u64, actions: &Actions) -> (String, String, usiz
 }
 
 fn cases() -> Vec<Case> {
-    let robot = Robot::a1();
-    let library = jump_env::load_library(
-        &robot,
-        &root().join("assets/trajectories"),
-        jump_env::MAX_ACCEPTED_VIOLATION,
-    )
-    .unwrap();
+    let library = common::library();
     let ideal = EnvSettings {
         noise: NoisePreset::Ideal.settings(),
         ..EnvSettings::default()
@@ -192,18 +183,10 @@ fn episodes_equal_the_recorded_ones_bit_for_bit() {
 
 #[test]
 fn recording_a_trace_does_not_change_the_episode() {
-    let robot = Robot::a1();
-    let library = jump_env::load_library(
-        &robot,
-        &root().join("assets/trajectories"),
-        jump_env::MAX_ACCEPTED_VIOLATION,
-    )
-    .unwrap();
-    let settings = EnvSettings {
-        noise: NoisePreset::Blocks10cm.settings(),
-        ..EnvSettings::default()
-    };
-    let mut env = JumpEnv::new(settings, library).unwrap();
+    let mut env = common::env(
+        NoisePreset::Blocks10cm,
+        jump_control::ControllerSettings::high_gains(),
+    );
     let reports: Vec<String> = [false, true]
         .into_iter()
         .map(|on| {

@@ -7,11 +7,9 @@
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::path::Path;
 
-use a1_model::Robot;
 use jump_control::ControllerSettings;
-use jump_env::{EnvSettings, JumpEnv, NoisePreset, OBSERVATION_DIM, RunnerStart, SimPlant};
+use jump_env::{JumpEnv, NoisePreset, OBSERVATION_DIM, RunnerStart, SimPlant};
 use jump_runner::{OffsetPolicy, RunOutcome, SacOffsets, SafetyLayer, SafetySettings, ZeroOffsets};
 
 /// Counts the allocations of the threads that ask for it; forwards everything to `System`.
@@ -57,24 +55,11 @@ fn allocations<T>(f: impl FnOnce() -> T) -> (T, u64) {
     (out, COUNT.with(Cell::get))
 }
 
-fn root() -> &'static Path {
-    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
-}
+mod common;
+use common::root;
 
 fn env(gains: ControllerSettings) -> JumpEnv {
-    let robot = Robot::a1();
-    let library = jump_env::load_library(
-        &robot,
-        &root().join("assets/trajectories"),
-        jump_env::MAX_ACCEPTED_VIOLATION,
-    )
-    .unwrap();
-    let mut settings = EnvSettings {
-        noise: NoisePreset::Blocks10cm.settings(),
-        ..EnvSettings::default()
-    };
-    settings.controller = gains;
-    JumpEnv::new(settings, library).unwrap()
+    common::env(NoisePreset::Blocks10cm, gains)
 }
 
 fn low_policy() -> sac::Policy {

@@ -5,11 +5,9 @@
 //! below 0.5 rad/s within 0.75 s (measured: 0.52-0.53 s from the push-off's peak torque), with no torque above the motors' limit at any tick.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::print_stdout)]
 
-use std::path::Path;
-
 use a1_model::{NUM_JOINTS, RobotState};
 use jump_control::ControllerSettings;
-use jump_env::{EnvSettings, JumpEnv, NoisePreset, OBSERVATION_DIM, RunnerStart, SimPlant};
+use jump_env::{JumpEnv, NoisePreset, OBSERVATION_DIM, RunnerStart, SimPlant};
 use jump_runner::{
     EStop, Error, Fault, IoError, MotorCommand, RobotIo, SafetyLayer, SafetySettings, ZeroOffsets,
 };
@@ -84,21 +82,10 @@ impl RobotIo for Injector {
     }
 }
 
+mod common;
+
 fn start() -> (JumpEnv, RunnerStart) {
-    let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
-    let robot = a1_model::Robot::a1();
-    let library = jump_env::load_library(
-        &robot,
-        &root.join("assets/trajectories"),
-        jump_env::MAX_ACCEPTED_VIOLATION,
-    )
-    .unwrap();
-    let mut settings = EnvSettings {
-        noise: NoisePreset::Ideal.settings(),
-        ..EnvSettings::default()
-    };
-    settings.controller = ControllerSettings::high_gains();
-    let mut env = JumpEnv::new(settings, library).unwrap();
+    let mut env = common::env(NoisePreset::Ideal, ControllerSettings::high_gains());
     env.set_fixed_reference(Some(0)).unwrap();
     let s = env.reset_to_runner(0).unwrap();
     (env, s)
