@@ -38,9 +38,10 @@ pub struct SafetySettings {
 }
 
 impl SafetySettings {
-    /// For the A1 at 1 kHz: the motors' 33.5 N m torque limit, 30 rad/s (above the 21 rad/s
-    /// no-load speed at the joint, so only a runaway trips it), a tick late by 3 ms, 5 stale
-    /// reads, and a damping of 2 N m s/rad.
+    /// For the A1 at 1 kHz: `torque_limit_nm` from the motor model
+    /// (`motor_limits::MotorModel::torque_limit_nm`, where the A1's numbers live), 30 rad/s
+    /// (above the motors' no-load speed at the joint, so only a runaway trips it), a tick late
+    /// by 3 ms, 5 stale reads, and a damping of 2 N m s/rad.
     pub fn a1(torque_limit_nm: f64) -> Self {
         Self {
             torque_limit_nm,
