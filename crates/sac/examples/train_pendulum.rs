@@ -60,6 +60,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         progress_every_steps: 2000,
         log_losses_every_updates: 500,
         mean_return_window: 10,
+        num_envs: 1,
     };
     let mut finals = Vec::new();
     for &seed in &seeds {

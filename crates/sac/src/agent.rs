@@ -41,6 +41,69 @@ impl std::fmt::Debug for Agent {
     }
 }
 
+/// The actor's action for `obs` (normalized first): `tanh(mean)` without `eps`, else the
+/// squashed Gaussian's sample for the standard normal noise `eps`.
+fn actor_action(
+    actor: &Mlp<f32>,
+    normalizer: Option<&ObsNormalizer>,
+    log_std: LogStdBounds,
+    obs: &[f64],
+    eps: Option<&[f32]>,
+    cache: &mut MlpCache<f32>,
+) -> Vec<f64> {
+    let mut o = obs.to_vec();
+    if let Some(n) = normalizer {
+        n.normalize(&mut o);
+    }
+    let x: Vec<f32> = o.iter().map(|&v| v as f32).collect();
+    let ad = actor.n_out() / 2;
+    let head = actor.forward(&x, 1, cache, Par::Seq);
+    let mut a = vec![0.0f32; ad];
+    match eps {
+        None => squashed::deterministic(head, 1, &mut a),
+        Some(eps) => {
+            let mut lp = [0.0f32];
+            squashed::sample(head, eps, 1, log_std, &mut a, &mut lp);
+        }
+    }
+    a.iter().map(|&v| f64::from(v)).collect()
+}
+
+/// The agent's exploring policy, frozen: what a trainer's environment threads act with during
+/// a round (see [`crate::TrainSettings::num_envs`]).
+#[derive(Clone, Debug)]
+pub(crate) struct Explorer {
+    actor: Mlp<f32>,
+    normalizer: Option<ObsNormalizer>,
+    log_std: LogStdBounds,
+    act_dim: usize,
+    episode_noise: bool,
+}
+
+impl Explorer {
+    /// Action width.
+    pub(crate) fn act_dim(&self) -> usize {
+        self.act_dim
+    }
+
+    /// Whether one noise draw is held for a whole episode (`SacSettings::episode_noise`).
+    pub(crate) fn episode_noise(&self) -> bool {
+        self.episode_noise
+    }
+
+    /// The sampled action for `obs` and the standard normal noise `eps` (as [`Agent::act`]).
+    pub(crate) fn act(&self, obs: &[f64], eps: &[f32], cache: &mut MlpCache<f32>) -> Vec<f64> {
+        actor_action(
+            &self.actor,
+            self.normalizer.as_ref(),
+            self.log_std,
+            obs,
+            Some(eps),
+            cache,
+        )
+    }
+}
+
 /// Scalar agent state stored in checkpoint headers.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub(crate) struct AgentMeta {
@@ -139,6 +202,13 @@ impl Agent {
         });
     }
 
+    /// Exchanges the episode's held exploration noise with `other`: a trainer that runs several
+    /// environments keeps each episode's noise (see [`Agent::begin_episode`]) beside it and
+    /// swaps it in for that episode's actions.
+    pub(crate) fn swap_held_noise(&mut self, other: &mut Option<Vec<f32>>) {
+        std::mem::swap(&mut self.held_eps, other);
+    }
+
     /// Settings the agent was built with.
     pub fn settings(&self) -> &SacSettings {
         &self.settings
@@ -201,32 +271,39 @@ impl Agent {
     /// [`Error::LengthMismatch`] for a wrongly sized observation.
     pub fn act(&mut self, obs: &[f64], deterministic: bool) -> Result<Vec<f64>> {
         self.check_obs(obs)?;
-        let mut o = obs.to_vec();
-        if let Some(n) = &self.normalizer {
-            n.normalize(&mut o);
-        }
-        let x: Vec<f32> = o.iter().map(|&v| v as f32).collect();
-        let ad = self.act_dim();
-        let head = self
-            .learner
-            .actor
-            .forward(&x, 1, &mut self.act_cache, Par::Seq);
-        let mut a = vec![0.0f32; ad];
-        if deterministic {
-            squashed::deterministic(head, 1, &mut a);
+        let eps = if deterministic {
+            None
         } else {
-            let eps = match &self.held_eps {
+            Some(match &self.held_eps {
                 Some(held) => held.clone(),
                 None => {
-                    let mut eps = vec![0.0f32; ad];
+                    let mut eps = vec![0.0f32; self.act_dim()];
                     self.rng.fill_normal(&mut eps);
                     eps
                 }
-            };
-            let mut lp = [0.0f32];
-            squashed::sample(head, &eps, 1, self.learner.config.log_std, &mut a, &mut lp);
+            })
+        };
+        Ok(actor_action(
+            &self.learner.actor,
+            self.normalizer.as_ref(),
+            self.learner.config.log_std,
+            obs,
+            eps.as_deref(),
+            &mut self.act_cache,
+        ))
+    }
+
+    /// A frozen copy of the actor and the normalizer that samples exploring actions as
+    /// [`Agent::act`] does, with noise the caller draws (on another thread, from another
+    /// stream).
+    pub(crate) fn explorer(&self) -> Explorer {
+        Explorer {
+            actor: self.learner.actor.clone(),
+            normalizer: self.normalizer.clone(),
+            log_std: self.learner.config.log_std,
+            act_dim: self.act_dim(),
+            episode_noise: self.settings.episode_noise,
         }
-        Ok(a.iter().map(|&v| f64::from(v)).collect())
     }
 
     /// A uniformly random action in `[-1, 1]^act_dim` (the initial exploration), drawn from the

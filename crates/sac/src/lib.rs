@@ -34,9 +34,9 @@ pub use replay::{ObsScale, ReplayBuffer};
 pub use rng::Rng;
 pub use scalar::Scalar;
 pub use settings::{
-    HEAD_INIT_SCALE, MAX_BATCH_SIZE, MAX_BUFFER_SIZE, MAX_EVAL_EPISODES, MAX_GRADIENT_STEPS,
-    MAX_HIDDEN_LAYERS, MAX_HIDDEN_WIDTH, MAX_MEAN_RETURN_WINDOW, MAX_THREADS, SacSettings,
-    TrainSettings,
+    HEAD_INIT_SCALE, MAX_BATCH_SIZE, MAX_BUFFER_SIZE, MAX_ENVS, MAX_EVAL_EPISODES,
+    MAX_GRADIENT_STEPS, MAX_HIDDEN_LAYERS, MAX_HIDDEN_WIDTH, MAX_MEAN_RETURN_WINDOW, MAX_THREADS,
+    SacSettings, TrainSettings,
 };
 pub use trainer::{
     CHECKPOINT_FILE, EpisodeRecord, EvalRecord, Observer, POLICY_FILE, Progress, TrainSummary,

@@ -144,6 +144,9 @@ pub const MAX_GRADIENT_STEPS: usize = 10_000;
 pub const MAX_THREADS: usize = 256;
 /// Most episodes of one evaluation.
 pub const MAX_EVAL_EPISODES: usize = 100_000;
+/// Most parallel environments of a trainer (one thread each; far more than a machine has
+/// cores, and a bound on the threads and memory an absurd setting would ask for).
+pub const MAX_ENVS: usize = 256;
 /// Longest moving window of the progress report's mean return.
 pub const MAX_MEAN_RETURN_WINDOW: usize = 1_000_000;
 
@@ -269,6 +272,12 @@ pub struct TrainSettings {
     pub log_losses_every_updates: u64,
     /// Episodes in the moving mean return of the progress report.
     pub mean_return_window: usize,
+    /// Environments stepped in parallel, one thread each (the trainer then needs this many
+    /// environments). Each round steps every environment once, in a fixed order, and then does
+    /// the updates due for those steps, so a run is reproducible for a given count, and a resume
+    /// continues exactly with the same count. Evaluations and checkpoints wait until every
+    /// environment has finished its episode.
+    pub num_envs: usize,
 }
 
 impl Default for TrainSettings {
@@ -282,6 +291,7 @@ impl Default for TrainSettings {
             progress_every_steps: 1000,
             log_losses_every_updates: 1000,
             mean_return_window: 20,
+            num_envs: 1,
         }
     }
 }
@@ -321,6 +331,12 @@ impl TrainSettings {
                     "{}: must be in 1..={MAX_MEAN_RETURN_WINDOW}",
                     self.mean_return_window
                 ),
+            ));
+        }
+        if !(1..=MAX_ENVS).contains(&self.num_envs) {
+            return Err(invalid(
+                "num_envs",
+                format!("{}: must be in 1..={MAX_ENVS}", self.num_envs),
             ));
         }
         if self.eval_episodes > MAX_EVAL_EPISODES {

@@ -14,6 +14,14 @@
 //! after the checkpoint by a killed run are dropped on resume, and the policy export is rewritten
 //! from the checkpoint (a run killed between the two files left it one checkpoint behind).
 //!
+//! With `num_envs` > 1 ([`TrainSettings::num_envs`]) the loop runs in rounds: every environment
+//! runs one whole episode on a thread of its own, acting with the exploring policy as it was at
+//! the round's start, while the calling thread stores the previous round's transitions and does
+//! their updates. The updates are the same in number and order as one environment's would be
+//! (every `train_freq` stored steps); what differs is that a round's actions come from a policy
+//! one round old. A run is reproducible for a given `num_envs`, and its evaluations and
+//! checkpoints fall between rounds, with nothing in flight, so a resume continues exactly.
+//!
 //! A trainer holds the run folder's lock (`atomic-file`'s [`DirLock`]) while it lives, so a
 //! second trainer on the same folder is refused instead of fusing its logs into the first's.
 //! Taking the lock also removes the temporary files of writers killed half-way. A fresh run
@@ -164,9 +172,13 @@ struct TrainerMeta {
 }
 
 struct Episode {
+    /// Index of the episode (its seed is `episode_seed(run_seed, index)`).
+    index: u64,
     obs: Vec<f64>,
     ret: f64,
     len: u64,
+    /// The episode's held exploration noise (see [`Agent::begin_episode`]).
+    noise: Option<Vec<f32>>,
 }
 
 struct Logs {
@@ -283,17 +295,23 @@ pub fn eval_seed(run_seed: u64, i: u64) -> u64 {
     Rng::derived(run_seed ^ 0xE7A1_0000_0000_0002, i).next_u64()
 }
 
-/// Runs SAC on an environment, with logs and checkpoints in a run folder.
+/// Runs SAC on one environment or several stepped in parallel
+/// ([`TrainSettings::num_envs`]), with logs and checkpoints in a run folder.
 pub struct Trainer<E: Env> {
     _lock: DirLock,
-    env: E,
+    envs: Vec<E>,
     agent: Agent,
     buffer: ReplayBuffer,
     settings: TrainSettings,
     seed: u64,
     run_dir: PathBuf,
     state: LoopState,
-    episode: Option<Episode>,
+    /// The episode in progress in each environment.
+    episodes: Vec<Option<Episode>>,
+    /// Episodes started so far (the next one's index).
+    started: u64,
+    /// The round collected and not yet stored (several environments).
+    pending: Option<Collected>,
     logs: Logs,
     last_update: Option<UpdateStats>,
 }
@@ -304,8 +322,87 @@ impl<E: Env> std::fmt::Debug for Trainer<E> {
             .field("run_dir", &self.run_dir)
             .field("env_steps", &self.state.env_steps)
             .field("episodes", &self.state.episodes)
+            .field("num_envs", &self.envs.len())
             .finish_non_exhaustive()
     }
+}
+
+/// Checks that a trainer got as many environments as its settings ask for.
+fn check_env_count(train: &TrainSettings, got: usize) -> Result<()> {
+    if got == train.num_envs {
+        return Ok(());
+    }
+    Err(Error::InvalidSetting {
+        name: "num_envs",
+        reason: format!(
+            "{} environments are asked for, but the trainer was given {got}",
+            train.num_envs
+        ),
+    })
+}
+
+/// The observation and action widths the environments share.
+fn env_dims<E: Env>(envs: &[E]) -> Result<(usize, usize)> {
+    let Some(first) = envs.first() else {
+        return Err(Error::InvalidSetting {
+            name: "num_envs",
+            reason: "the trainer was given no environment".into(),
+        });
+    };
+    let dims = (first.observation_dim(), first.action_dim());
+    for (i, e) in envs.iter().enumerate().skip(1) {
+        if (e.observation_dim(), e.action_dim()) != dims {
+            return Err(Error::ShapeMismatch {
+                what: "environment dimensions",
+                found: format!(
+                    "environment {i}: observation {}, action {}",
+                    e.observation_dim(),
+                    e.action_dim()
+                ),
+                expected: format!(
+                    "those of environment 0: observation {}, action {}",
+                    dims.0, dims.1
+                ),
+            });
+        }
+    }
+    Ok(dims)
+}
+
+/// Runs `job` on every environment that has one, in parallel: the first on the calling thread,
+/// each other one on a thread of its own. Returns the results in environment order.
+fn par_envs<E, J, T, F>(envs: &mut [E], jobs: Vec<Option<J>>, f: F) -> Vec<Option<T>>
+where
+    E: Send,
+    J: Send,
+    T: Send,
+    F: Fn(&mut E, J) -> T + Sync,
+{
+    let mut out: Vec<Option<T>> = Vec::with_capacity(envs.len());
+    out.resize_with(envs.len(), || None);
+    std::thread::scope(|scope| {
+        let f = &f;
+        let mut local = None;
+        let mut handles = Vec::new();
+        for (i, (env, job)) in envs.iter_mut().zip(jobs).enumerate() {
+            let Some(job) = job else { continue };
+            if local.is_none() {
+                local = Some((i, env, job));
+            } else {
+                handles.push((i, scope.spawn(move || f(env, job))));
+            }
+        }
+        if let Some((i, env, job)) = local {
+            out[i] = Some(f(env, job));
+        }
+        for (i, h) in handles {
+            match h.join() {
+                Ok(t) => out[i] = Some(t),
+                Err(panic) => std::panic::resume_unwind(panic),
+            }
+        }
+    });
+    out
 }
 
 impl<E: Env> Trainer<E> {
@@ -322,9 +419,25 @@ impl<E: Env> Trainer<E> {
         seed: u64,
         run_dir: impl Into<PathBuf>,
     ) -> Result<Self> {
+        Self::with_envs(sac, train, vec![env], seed, run_dir)
+    }
+
+    /// A fresh run on `train.num_envs` environments stepped in parallel (as [`Trainer::new`]).
+    ///
+    /// # Errors
+    /// As [`Trainer::new`], and [`Error::InvalidSetting`] if `envs` does not hold
+    /// `train.num_envs` environments, [`Error::ShapeMismatch`] if their dimensions differ.
+    pub fn with_envs(
+        sac: &SacSettings,
+        train: &TrainSettings,
+        envs: Vec<E>,
+        seed: u64,
+        run_dir: impl Into<PathBuf>,
+    ) -> Result<Self> {
         train.validate()?;
+        check_env_count(train, envs.len())?;
         let run_dir = run_dir.into();
-        let (od, ad) = (env.observation_dim(), env.action_dim());
+        let (od, ad) = env_dims(&envs)?;
         check_replay_fits(sac.buffer_size, od, ad)?;
         let agent = Agent::new(sac, od, ad, seed)?;
         std::fs::create_dir_all(&run_dir).map_err(|e| Error::io(&run_dir, e))?;
@@ -341,9 +454,10 @@ impl<E: Env> Trainer<E> {
             losses: open_log(&run_dir.join("losses.csv"), LOSSES_HEADER, true)?,
             eval: open_log(&run_dir.join("eval.csv"), EVAL_HEADER, true)?,
         };
+        let n = envs.len();
         Ok(Self {
             _lock: lock,
-            env,
+            envs,
             buffer: ReplayBuffer::new(od, ad, sac.buffer_size),
             agent,
             settings: train.clone(),
@@ -359,7 +473,9 @@ impl<E: Env> Trainer<E> {
                 losses: LossWindow::default(),
             },
             run_dir,
-            episode: None,
+            episodes: (0..n).map(|_| None).collect(),
+            started: 0,
+            pending: None,
             logs,
             last_update: None,
         })
@@ -378,6 +494,22 @@ impl<E: Env> Trainer<E> {
         env: E,
         train: Option<&TrainSettings>,
     ) -> Result<Self> {
+        Self::resume_with_envs(run_dir, vec![env], train)
+    }
+
+    /// Continues the run in `run_dir` on several environments (as [`Trainer::resume`]). The run
+    /// continues exactly as the uninterrupted one would have when the environment count is the
+    /// one it was checkpointed with.
+    ///
+    /// # Errors
+    /// As [`Trainer::resume`], and [`Error::InvalidSetting`] if `envs` does not hold as many
+    /// environments as the (saved or given) settings' `num_envs`.
+    pub fn resume_with_envs(
+        run_dir: impl Into<PathBuf>,
+        envs: Vec<E>,
+        train: Option<&TrainSettings>,
+    ) -> Result<Self> {
+        let (env_od, env_ad) = env_dims(&envs)?;
         let run_dir = run_dir.into();
         let path = run_dir.join(CHECKPOINT_FILE);
         if !path.exists() {
@@ -386,7 +518,7 @@ impl<E: Env> Trainer<E> {
         let lock = lock_run_folder(&run_dir)?;
         let (meta, mut r) = checkpoint::open::<TrainerMeta>(&path, "trainer")?;
         let agent = Agent::from_parts(meta.agent, &mut r)?;
-        agent.check_dims(env.observation_dim(), env.action_dim())?;
+        agent.check_dims(env_od, env_ad)?;
         let (od, ad) = (agent.obs_dim(), agent.act_dim());
         let buffer = match &meta.replay {
             Some(rm) => {
@@ -423,6 +555,7 @@ impl<E: Env> Trainer<E> {
         check_replay_fits(agent.settings().buffer_size, od, ad)?;
         let settings = train.cloned().unwrap_or(meta.train);
         settings.validate()?;
+        check_env_count(&settings, envs.len())?;
         agent.policy().save(&run_dir.join(POLICY_FILE))?;
         let step = meta.state.env_steps;
         for name in ["episodes.csv", "losses.csv", "eval.csv"] {
@@ -433,16 +566,19 @@ impl<E: Env> Trainer<E> {
             losses: open_log(&run_dir.join("losses.csv"), LOSSES_HEADER, false)?,
             eval: open_log(&run_dir.join("eval.csv"), EVAL_HEADER, false)?,
         };
+        let n = envs.len();
         Ok(Self {
             _lock: lock,
-            env,
+            envs,
             agent,
             buffer,
             settings,
             seed: meta.seed,
             run_dir,
+            started: meta.state.episodes,
             state: meta.state,
-            episode: None,
+            episodes: (0..n).map(|_| None).collect(),
+            pending: None,
             logs,
             last_update: None,
         })
@@ -458,9 +594,14 @@ impl<E: Env> Trainer<E> {
         &self.buffer
     }
 
-    /// The environment.
+    /// The (first) environment.
     pub fn env(&self) -> &E {
-        &self.env
+        &self.envs[0]
+    }
+
+    /// The environments, in the order each round steps them.
+    pub fn envs(&self) -> &[E] {
+        &self.envs
     }
 
     /// Environment steps so far.
@@ -478,96 +619,83 @@ impl<E: Env> Trainer<E> {
         &self.run_dir
     }
 
-    fn env_err(e: E::Error) -> Error {
-        Error::Env {
-            source: Box::new(e),
-        }
-    }
-
-    fn check_step(&self, step: &Step) -> Result<()> {
-        if step.obs.len() != self.agent.obs_dim() {
-            return Err(Error::LengthMismatch {
-                what: "observation from the environment",
-                expected: self.agent.obs_dim(),
-                got: step.obs.len(),
-            });
-        }
-        if !finite(&step.obs) {
-            return Err(Error::NonFinite {
-                what: "observation",
-                step: self.state.env_steps,
-            });
-        }
-        if !step.reward.is_finite() {
-            return Err(Error::NonFinite {
-                what: "reward",
-                step: self.state.env_steps,
-            });
-        }
-        Ok(())
-    }
-
-    /// Runs `episodes` deterministic episodes on the evaluation seeds (the training episode in
-    /// progress, if any, is abandoned). Needs an environment that ends its episodes.
-    ///
-    /// # Errors
-    /// Environment errors, non-finite observations.
-    pub fn evaluate(&mut self, episodes: usize) -> Result<EvalRecord> {
-        self.episode = None;
-        let policy = self.agent.policy();
-        let mut rets = Vec::with_capacity(episodes);
-        for i in 0..episodes {
-            let mut obs = self
-                .env
-                .reset(eval_seed(self.seed, i as u64))
-                .map_err(Self::env_err)?;
-            let mut ret = 0.0;
-            loop {
-                let a = policy.act(&obs)?;
-                let s = self.env.step(&a).map_err(Self::env_err)?;
-                self.check_step(&s)?;
-                ret += s.reward;
-                obs = s.obs;
-                if s.terminated || s.truncated {
-                    break;
-                }
-            }
-            rets.push(ret);
-        }
-        let n = rets.len().max(1) as f64;
-        let mean = rets.iter().sum::<f64>() / n;
-        let std = (rets.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / n).sqrt();
-        Ok(EvalRecord {
-            env_steps: self.state.env_steps,
-            episodes,
-            mean_return: mean,
-            std_return: std,
-            min_return: rets.iter().copied().fold(f64::INFINITY, f64::min),
-            max_return: rets.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-        })
-    }
-
     fn log_io(&self, name: &str) -> impl Fn(std::io::Error) -> Error + '_ {
         let p = self.run_dir.join(name);
         move |e| Error::io(&p, e)
     }
 
-    fn record_eval(&mut self, observer: &mut dyn Observer) -> Result<EvalRecord> {
-        let ev = self.evaluate(self.settings.eval_episodes)?;
+    /// Whether an evaluation or a checkpoint is due (they run once every environment has
+    /// finished its episode; no new episode starts meanwhile).
+    fn bookkeeping_due(&self) -> bool {
+        let t = self.state.env_steps;
+        let (e, c) = (
+            self.settings.eval_every_steps,
+            self.settings.checkpoint_every_steps,
+        );
+        (e > 0 && t >= self.state.next_eval_step) || (c > 0 && t >= self.state.next_checkpoint_step)
+    }
+
+    /// Adds one update's diagnostics to the loss window, writing a `losses.csv` row when it is
+    /// full.
+    fn log_update(&mut self, st: UpdateStats) -> Result<()> {
+        self.last_update = Some(st);
+        let t = self.state.env_steps;
+        let w = &mut self.state.losses;
+        w.n += 1;
+        w.sum.critic_loss += st.critic_loss;
+        w.sum.actor_loss += st.actor_loss;
+        w.sum.alpha += st.alpha;
+        w.sum.alpha_loss += st.alpha_loss;
+        w.sum.entropy += st.entropy;
+        w.sum.mean_q += st.mean_q;
+        if w.n >= self.settings.log_losses_every_updates {
+            let n = w.n as f64;
+            let m = w.sum;
+            writeln!(
+                self.logs.losses,
+                "{t},{},{},{},{},{},{},{}",
+                self.agent.updates(),
+                m.critic_loss / n,
+                m.actor_loss / n,
+                m.alpha / n,
+                m.alpha_loss / n,
+                m.entropy / n,
+                m.mean_q / n
+            )
+            .map_err(self.log_io("losses.csv"))?;
+            self.state.losses = LossWindow::default();
+        }
+        Ok(())
+    }
+
+    /// Logs a finished training episode.
+    fn finish_episode(&mut self, rec: &EpisodeRecord, observer: &mut dyn Observer) -> Result<()> {
         writeln!(
-            self.logs.eval,
+            self.logs.episodes,
             "{},{},{},{},{},{}",
-            ev.env_steps, ev.episodes, ev.mean_return, ev.std_return, ev.min_return, ev.max_return
+            rec.env_steps,
+            rec.episode,
+            rec.ret,
+            rec.length,
+            u8::from(rec.terminated),
+            u8::from(rec.failed)
         )
-        .map_err(self.log_io("eval.csv"))?;
-        self.logs.eval.flush().map_err(self.log_io("eval.csv"))?;
-        self.state.last_eval = Some(ev.clone());
-        observer.on_eval(&ev);
-        Ok(ev)
+        .map_err(self.log_io("episodes.csv"))?;
+        self.state.episodes += 1;
+        self.state.failed_episodes += u64::from(rec.failed);
+        self.state.recent_returns.push(rec.ret);
+        let w = self.settings.mean_return_window;
+        if self.state.recent_returns.len() > w {
+            let extra = self.state.recent_returns.len() - w;
+            self.state.recent_returns.drain(..extra);
+        }
+        observer.on_episode(rec);
+        Ok(())
     }
 
     /// Writes `checkpoint.sac` and `policy.sacp` into the run folder (atomically) after flushing
-    /// the logs. Returns the checkpoint path.
+    /// the logs. Returns the checkpoint path. (With several environments, a round collected and
+    /// not yet stored is not in it; [`Trainer::run`] checkpoints when none is.)
     ///
     /// # Errors
     /// I/O errors.
@@ -607,149 +735,352 @@ impl<E: Env> Trainer<E> {
         self.agent.policy().save(&self.run_dir.join(POLICY_FILE))?;
         Ok(path)
     }
+}
 
-    /// One environment step (resetting first if no episode is running), the gradient updates
-    /// due after it, and the episode-end bookkeeping (logs, evaluation, checkpoint).
+impl<E: Env + Send> Trainer<E> {
+    /// Runs `episodes` deterministic episodes on the evaluation seeds, spread over the
+    /// environments (episode `i` on environment `i % num_envs`; the result does not depend on
+    /// the count). Training episodes in progress are abandoned. Needs an environment that ends
+    /// its episodes.
+    ///
+    /// # Errors
+    /// Environment errors, non-finite observations.
+    pub fn evaluate(&mut self, episodes: usize) -> Result<EvalRecord> {
+        self.abandon_episodes();
+        let policy = self.agent.policy();
+        let (od, steps, seed) = (self.agent.obs_dim(), self.state.env_steps, self.seed);
+        let n = self.envs.len();
+        let jobs = (0..n)
+            .map(|k| Some((k..episodes).step_by(n).collect::<Vec<_>>()))
+            .collect();
+        let per_env = par_envs(&mut self.envs, jobs, |env, ids: Vec<usize>| {
+            ids.into_iter()
+                .map(|i| {
+                    Ok((
+                        i,
+                        eval_episode(env, &policy, eval_seed(seed, i as u64), od, steps)?,
+                    ))
+                })
+                .collect::<Result<Vec<_>>>()
+        });
+        let mut rets = vec![0.0; episodes];
+        for r in per_env.into_iter().flatten() {
+            for (i, ret) in r? {
+                rets[i] = ret;
+            }
+        }
+        let n = rets.len().max(1) as f64;
+        let mean = rets.iter().sum::<f64>() / n;
+        let std = (rets.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / n).sqrt();
+        Ok(EvalRecord {
+            env_steps: self.state.env_steps,
+            episodes,
+            mean_return: mean,
+            std_return: std,
+            min_return: rets.iter().copied().fold(f64::INFINITY, f64::min),
+            max_return: rets.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        })
+    }
+
+    /// Drops the training episodes in progress (and a collected round not yet stored); the
+    /// next ones reuse their seeds.
+    fn abandon_episodes(&mut self) {
+        for ep in &mut self.episodes {
+            *ep = None;
+        }
+        self.pending = None;
+        self.started = self.state.episodes;
+    }
+
+    fn record_eval(&mut self, observer: &mut dyn Observer) -> Result<EvalRecord> {
+        let ev = self.evaluate(self.settings.eval_episodes)?;
+        writeln!(
+            self.logs.eval,
+            "{},{},{},{},{},{}",
+            ev.env_steps, ev.episodes, ev.mean_return, ev.std_return, ev.min_return, ev.max_return
+        )
+        .map_err(self.log_io("eval.csv"))?;
+        self.logs.eval.flush().map_err(self.log_io("eval.csv"))?;
+        self.state.last_eval = Some(ev.clone());
+        observer.on_eval(&ev);
+        Ok(ev)
+    }
+
+    /// With one environment: one environment step (starting an episode first if none runs), the
+    /// gradient updates due after it, and the episode-end bookkeeping (logs, evaluation,
+    /// checkpoint). With several: one round of whole episodes, one in every environment, while
+    /// the previous round's transitions are stored and learned from (see
+    /// [`TrainSettings::num_envs`]); [`Trainer::run`] stores the last round at its end.
     ///
     /// # Errors
     /// Environment errors, non-finite observations or rewards, I/O errors.
     pub fn step(&mut self, observer: &mut dyn Observer) -> Result<()> {
-        if self.episode.is_none() {
-            let seed = episode_seed(self.seed, self.state.episodes);
-            let obs = self.env.reset(seed).map_err(Self::env_err)?;
-            self.agent.begin_episode();
-            self.check_step(&Step {
-                obs: obs.clone(),
-                reward: 0.0,
-                terminated: false,
-                truncated: false,
-                failed: false,
-            })?;
-            self.agent.observe(&obs);
-            self.episode = Some(Episode {
-                obs,
-                ret: 0.0,
-                len: 0,
-            });
-        }
-        let sac = self.agent.settings().clone();
-        let Some(ep) = self.episode.as_mut() else {
-            return Ok(());
-        };
-        let action = if self.state.env_steps < sac.learning_starts && sac.random_initial_actions {
-            self.agent.random_action()
+        if self.envs.len() == 1 {
+            self.one_step(observer)
         } else {
-            self.agent.act(&ep.obs, false)?
-        };
-        let s = self.env.step(&action).map_err(Self::env_err)?;
-        self.check_step(&s)?;
-        let Some(ep) = self.episode.as_mut() else {
-            return Ok(());
-        };
-        self.buffer
-            .push(&ep.obs, &action, s.reward, &s.obs, s.terminated)?;
-        self.agent.observe(&s.obs);
-        ep.ret += s.reward;
-        ep.len += 1;
-        ep.obs.clone_from(&s.obs);
-        let (ret, len) = (ep.ret, ep.len);
-        self.state.env_steps += 1;
-        let t = self.state.env_steps;
-        if t > sac.learning_starts && t.is_multiple_of(sac.train_freq) {
-            for _ in 0..sac.gradient_steps {
-                let st = self.agent.update(&self.buffer)?;
-                self.last_update = Some(st);
-                let w = &mut self.state.losses;
-                w.n += 1;
-                w.sum.critic_loss += st.critic_loss;
-                w.sum.actor_loss += st.actor_loss;
-                w.sum.alpha += st.alpha;
-                w.sum.alpha_loss += st.alpha_loss;
-                w.sum.entropy += st.entropy;
-                w.sum.mean_q += st.mean_q;
-                if w.n >= self.settings.log_losses_every_updates {
-                    let n = w.n as f64;
-                    let m = w.sum;
-                    writeln!(
-                        self.logs.losses,
-                        "{t},{},{},{},{},{},{},{}",
-                        self.agent.updates(),
-                        m.critic_loss / n,
-                        m.actor_loss / n,
-                        m.alpha / n,
-                        m.alpha_loss / n,
-                        m.entropy / n,
-                        m.mean_q / n
-                    )
-                    .map_err(self.log_io("losses.csv"))?;
-                    self.state.losses = LossWindow::default();
-                }
-            }
+            self.episode_round(observer)
         }
-        if s.terminated || s.truncated {
-            let rec = EpisodeRecord {
-                env_steps: t,
-                episode: self.state.episodes,
-                ret,
-                length: len,
-                terminated: s.terminated,
-                failed: s.failed,
+    }
+
+    /// A round of the several-environment schedule. The environments each run a whole episode,
+    /// in parallel, acting with the exploring policy as it is when the round begins and with
+    /// noise from their episode's own random stream (so nothing depends on the threads' timing).
+    /// Meanwhile the calling thread stores the previous round's transitions, in environment
+    /// order, each followed by the updates due after it (as one environment would have had
+    /// them). When an evaluation or a checkpoint is due after that, the round just collected is
+    /// stored too and they run with no round in flight, which is where a resume starts again.
+    fn episode_round(&mut self, observer: &mut dyn Observer) -> Result<()> {
+        let sac = self.agent.settings();
+        let random = self.state.env_steps < sac.learning_starts && sac.random_initial_actions;
+        let explorer = self.agent.explorer();
+        let first = self.started;
+        let n = self.envs.len();
+        let jobs = (first..).take(n).map(Some).collect();
+        self.started += n as u64;
+        let seed = self.seed;
+        let mut envs = std::mem::take(&mut self.envs);
+        let previous = self.pending.take();
+        let (collected, stored) = std::thread::scope(|scope| {
+            let collect = scope.spawn(|| {
+                par_envs(&mut envs, jobs, |env, index: u64| {
+                    explore_episode(env, &explorer, seed, index, random)
+                })
+            });
+            let stored = match previous {
+                Some(round) => self.store_round(round, observer),
+                None => Ok(()),
             };
-            writeln!(
-                self.logs.episodes,
-                "{},{},{},{},{},{}",
-                rec.env_steps,
-                rec.episode,
-                rec.ret,
-                rec.length,
-                u8::from(rec.terminated),
-                u8::from(rec.failed)
-            )
-            .map_err(self.log_io("episodes.csv"))?;
-            self.state.episodes += 1;
-            self.state.failed_episodes += u64::from(rec.failed);
-            self.state.recent_returns.push(ret);
-            let w = self.settings.mean_return_window;
-            if self.state.recent_returns.len() > w {
-                let extra = self.state.recent_returns.len() - w;
-                self.state.recent_returns.drain(..extra);
-            }
-            self.episode = None;
-            observer.on_episode(&rec);
-            let every = self.settings.eval_every_steps;
-            if every > 0 && t >= self.state.next_eval_step {
-                while self.state.next_eval_step <= t {
-                    self.state.next_eval_step += every;
+            (collect.join(), stored)
+        });
+        self.envs = envs;
+        let collected = collected.unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        stored?;
+        self.pending = Some(Collected {
+            first,
+            episodes: collected,
+        });
+        if self.bookkeeping_due() {
+            self.finish_rounds(observer)?;
+            self.run_due_bookkeeping(observer)?;
+        }
+        Ok(())
+    }
+
+    /// Stores the round in flight (the several-environment schedule), if any.
+    fn finish_rounds(&mut self, observer: &mut dyn Observer) -> Result<()> {
+        if let Some(round) = self.pending.take() {
+            self.store_round(round, observer)?;
+        }
+        // Episodes cut off by the step budget are not counted; their seeds are used again.
+        self.started = self.state.episodes;
+        Ok(())
+    }
+
+    /// Stores a collected round's transitions in environment order, each followed by the
+    /// updates due after it; transitions beyond `total_steps` are dropped with their episodes.
+    fn store_round(&mut self, round: Collected, observer: &mut dyn Observer) -> Result<()> {
+        let sac = self.agent.settings().clone();
+        let od = self.agent.obs_dim();
+        for (index, ep) in (round.first..).zip(round.episodes.into_iter().flatten()) {
+            let ep = ep?;
+            check_obs(&ep.first_obs, 0.0, od, self.state.env_steps)?;
+            self.agent.observe(&ep.first_obs);
+            let mut obs = &ep.first_obs;
+            let (mut ret, mut len) = (0.0, 0);
+            for (i, (action, s)) in ep.steps.iter().enumerate() {
+                if self.state.env_steps >= self.settings.total_steps {
+                    return Ok(());
                 }
-                self.record_eval(observer)?;
-            }
-            let every = self.settings.checkpoint_every_steps;
-            if every > 0 && t >= self.state.next_checkpoint_step {
-                while self.state.next_checkpoint_step <= t {
-                    self.state.next_checkpoint_step += every;
+                check_step(s, od, self.state.env_steps)?;
+                self.buffer
+                    .push(obs, action, s.reward, &s.obs, s.terminated)?;
+                self.agent.observe(&s.obs);
+                obs = &s.obs;
+                ret += s.reward;
+                len += 1;
+                self.state.env_steps += 1;
+                let t = self.state.env_steps;
+                if t > sac.learning_starts && t.is_multiple_of(sac.train_freq) {
+                    for _ in 0..sac.gradient_steps {
+                        let st = self.agent.update(&self.buffer)?;
+                        self.log_update(st)?;
+                    }
                 }
-                let p = self.save_checkpoint()?;
-                observer.on_checkpoint(t, &p);
+                if i + 1 == ep.steps.len() && (s.terminated || s.truncated) {
+                    let rec = EpisodeRecord {
+                        env_steps: t,
+                        episode: index,
+                        ret,
+                        length: len,
+                        terminated: s.terminated,
+                        failed: s.failed,
+                    };
+                    self.finish_episode(&rec, observer)?;
+                }
             }
         }
         Ok(())
     }
 
-    /// Trains until `total_steps`, then evaluates (if `eval_episodes > 0`) and writes the final
-    /// checkpoint. An episode still running at the end is dropped.
+    /// One step of the one environment (a new episode first if none runs, unless an evaluation
+    /// or a checkpoint is due), its updates and the episode-end bookkeeping.
+    fn one_step(&mut self, observer: &mut dyn Observer) -> Result<()> {
+        let max_steps = 1;
+        let n = self.envs.len();
+        let due = self.bookkeeping_due();
+        let mut stepping = vec![false; n];
+        let mut count = 0;
+        for (k, s) in stepping.iter_mut().enumerate() {
+            if count < max_steps && (self.episodes[k].is_some() || !due) {
+                *s = true;
+                count += 1;
+            }
+        }
+        self.start_episodes(&stepping)?;
+        let sac = self.agent.settings().clone();
+        let mut actions: Vec<Option<Vec<f64>>> = vec![None; n];
+        for k in (0..n).filter(|&k| stepping[k]) {
+            let Some(ep) = self.episodes[k].as_mut() else {
+                continue;
+            };
+            let a = if self.state.env_steps < sac.learning_starts && sac.random_initial_actions {
+                self.agent.random_action()
+            } else {
+                self.agent.swap_held_noise(&mut ep.noise);
+                let a = self.agent.act(&ep.obs, false);
+                self.agent.swap_held_noise(&mut ep.noise);
+                a?
+            };
+            actions[k] = Some(a);
+        }
+        let jobs = actions
+            .iter()
+            .map(|a| a.as_ref().map(|a| a.as_slice()))
+            .collect();
+        let results = par_envs(&mut self.envs, jobs, |env, a: &[f64]| env.step(a));
+        let od = self.agent.obs_dim();
+        for (k, (r, a)) in results.into_iter().zip(&actions).enumerate() {
+            let (Some(r), Some(action)) = (r, a) else {
+                continue;
+            };
+            let s = r.map_err(env_err::<E>)?;
+            check_step(&s, od, self.state.env_steps)?;
+            let Some(ep) = self.episodes[k].as_mut() else {
+                continue;
+            };
+            self.buffer
+                .push(&ep.obs, action, s.reward, &s.obs, s.terminated)?;
+            self.agent.observe(&s.obs);
+            ep.ret += s.reward;
+            ep.len += 1;
+            ep.obs.clone_from(&s.obs);
+            let (index, ret, len) = (ep.index, ep.ret, ep.len);
+            self.state.env_steps += 1;
+            let t = self.state.env_steps;
+            if t > sac.learning_starts && t.is_multiple_of(sac.train_freq) {
+                for _ in 0..sac.gradient_steps {
+                    let st = self.agent.update(&self.buffer)?;
+                    self.log_update(st)?;
+                }
+            }
+            if s.terminated || s.truncated {
+                self.episodes[k] = None;
+                let rec = EpisodeRecord {
+                    env_steps: t,
+                    episode: index,
+                    ret,
+                    length: len,
+                    terminated: s.terminated,
+                    failed: s.failed,
+                };
+                self.finish_episode(&rec, observer)?;
+            }
+        }
+        if self.episodes.iter().all(Option::is_none) {
+            self.run_due_bookkeeping(observer)?;
+        }
+        Ok(())
+    }
+
+    /// Starts an episode in every stepping environment that has none: the resets run in
+    /// parallel, then each episode draws its exploration noise, in environment order.
+    fn start_episodes(&mut self, stepping: &[bool]) -> Result<()> {
+        let mut jobs = Vec::with_capacity(stepping.len());
+        for (k, &s) in stepping.iter().enumerate() {
+            if s && self.episodes[k].is_none() {
+                jobs.push(Some(self.started));
+                self.started += 1;
+            } else {
+                jobs.push(None);
+            }
+        }
+        let seed = self.seed;
+        let obs = par_envs(&mut self.envs, jobs.clone(), |env, index: u64| {
+            env.reset(episode_seed(seed, index))
+        });
+        let od = self.agent.obs_dim();
+        for (k, (o, index)) in obs.into_iter().zip(jobs).enumerate() {
+            let (Some(o), Some(index)) = (o, index) else {
+                continue;
+            };
+            let obs = o.map_err(env_err::<E>)?;
+            self.agent.begin_episode();
+            check_obs(&obs, 0.0, od, self.state.env_steps)?;
+            self.agent.observe(&obs);
+            let mut noise = None;
+            self.agent.swap_held_noise(&mut noise);
+            self.episodes[k] = Some(Episode {
+                index,
+                obs,
+                ret: 0.0,
+                len: 0,
+                noise,
+            });
+        }
+        Ok(())
+    }
+
+    /// The evaluation and the checkpoint whose step has come (every environment is idle).
+    fn run_due_bookkeeping(&mut self, observer: &mut dyn Observer) -> Result<()> {
+        let t = self.state.env_steps;
+        let every = self.settings.eval_every_steps;
+        if every > 0 && t >= self.state.next_eval_step {
+            while self.state.next_eval_step <= t {
+                self.state.next_eval_step += every;
+            }
+            self.record_eval(observer)?;
+        }
+        let every = self.settings.checkpoint_every_steps;
+        if every > 0 && t >= self.state.next_checkpoint_step {
+            while self.state.next_checkpoint_step <= t {
+                self.state.next_checkpoint_step += every;
+            }
+            let p = self.save_checkpoint()?;
+            observer.on_checkpoint(t, &p);
+        }
+        Ok(())
+    }
+
+    /// Trains until `total_steps` (with several environments, the transitions of the last
+    /// rounds beyond it are dropped), then evaluates (if `eval_episodes > 0`) and writes the final checkpoint.
+    /// Episodes still running at the end are dropped.
     ///
     /// # Errors
     /// As [`Trainer::step`].
     pub fn run(&mut self, observer: &mut dyn Observer) -> Result<TrainSummary> {
         let start = Instant::now();
         let mut last = (Instant::now(), self.state.env_steps, self.agent.updates());
+        let every = self.settings.progress_every_steps;
+        let mut next_progress = (self.state.env_steps / every + 1) * every;
         while self.state.env_steps < self.settings.total_steps {
             self.step(observer)?;
-            if self
-                .state
-                .env_steps
-                .is_multiple_of(self.settings.progress_every_steps)
-            {
+            if self.state.env_steps >= self.settings.total_steps {
+                self.finish_rounds(observer)?;
+            }
+            if self.state.env_steps >= next_progress {
+                while next_progress <= self.state.env_steps {
+                    next_progress += every;
+                }
                 let dt = last.0.elapsed().as_secs_f64().max(1e-9);
                 let rr = &self.state.recent_returns;
                 let p = Progress {
@@ -783,5 +1114,124 @@ impl<E: Env> Trainer<E> {
             final_eval,
             wall_s: start.elapsed().as_secs_f64(),
         })
+    }
+}
+
+fn env_err<E: Env>(e: E::Error) -> Error {
+    Error::Env {
+        source: Box::new(e),
+    }
+}
+
+/// Checks an observation (and reward) from the environment at training step `step`.
+fn check_obs(obs: &[f64], reward: f64, obs_dim: usize, step: u64) -> Result<()> {
+    if obs.len() != obs_dim {
+        return Err(Error::LengthMismatch {
+            what: "observation from the environment",
+            expected: obs_dim,
+            got: obs.len(),
+        });
+    }
+    if !finite(obs) {
+        return Err(Error::NonFinite {
+            what: "observation",
+            step,
+        });
+    }
+    if !reward.is_finite() {
+        return Err(Error::NonFinite {
+            what: "reward",
+            step,
+        });
+    }
+    Ok(())
+}
+
+fn check_step(s: &Step, obs_dim: usize, step: u64) -> Result<()> {
+    check_obs(&s.obs, s.reward, obs_dim, step)
+}
+
+/// A round of the several-environment schedule: one episode per environment, in order.
+struct Collected {
+    /// Index of the first environment's episode (the others follow).
+    first: u64,
+    episodes: Vec<Option<Result<Explored>>>,
+}
+
+/// One exploring episode, collected by an environment thread.
+struct Explored {
+    first_obs: Vec<f64>,
+    /// Each step's action and what the environment returned.
+    steps: Vec<(Vec<f64>, Step)>,
+}
+
+/// Seed of the exploration noise of training episode `k` when environments run in parallel.
+fn noise_seed(run_seed: u64, k: u64) -> u64 {
+    Rng::derived(run_seed ^ 0x0015_E000_0000_0003, k).next_u64()
+}
+
+/// Training episode `index` of a run on one environment thread: reset on its seed, then act with
+/// `explorer` (or uniformly at random while `random`) until the episode ends.
+fn explore_episode<E: Env>(
+    env: &mut E,
+    explorer: &crate::agent::Explorer,
+    run_seed: u64,
+    index: u64,
+    random: bool,
+) -> Result<Explored> {
+    let first_obs = env
+        .reset(episode_seed(run_seed, index))
+        .map_err(env_err::<E>)?;
+    let mut rng = Rng::new(noise_seed(run_seed, index));
+    let ad = explorer.act_dim();
+    let mut eps = vec![0.0f32; ad];
+    if explorer.episode_noise() {
+        rng.fill_normal(&mut eps);
+    }
+    let mut cache = crate::mlp::MlpCache::new();
+    let mut steps: Vec<(Vec<f64>, Step)> = Vec::new();
+    loop {
+        let obs = steps.last().map_or(&first_obs, |(_, s)| &s.obs);
+        let action = if random {
+            (0..ad).map(|_| rng.uniform_in(-1.0, 1.0)).collect()
+        } else {
+            if !explorer.episode_noise() {
+                rng.fill_normal(&mut eps);
+            }
+            explorer.act(obs, &eps, &mut cache)
+        };
+        if !finite(obs) {
+            // The merge reports it, at its exact step.
+            break;
+        }
+        let s = env.step(&action).map_err(env_err::<E>)?;
+        let end = s.terminated || s.truncated;
+        steps.push((action, s));
+        if end {
+            break;
+        }
+    }
+    Ok(Explored { first_obs, steps })
+}
+
+/// One deterministic episode of `policy` from `seed`; its return.
+fn eval_episode<E: Env>(
+    env: &mut E,
+    policy: &crate::Policy,
+    seed: u64,
+    obs_dim: usize,
+    step: u64,
+) -> Result<f64> {
+    let mut obs = env.reset(seed).map_err(env_err::<E>)?;
+    let mut ret = 0.0;
+    loop {
+        let a = policy.act(&obs)?;
+        let s = env.step(&a).map_err(env_err::<E>)?;
+        check_step(&s, obs_dim, step)?;
+        ret += s.reward;
+        obs = s.obs;
+        if s.terminated || s.truncated {
+            return Ok(ret);
+        }
     }
 }

@@ -28,6 +28,7 @@ fn loop_settings(total: u64) -> TrainSettings {
         progress_every_steps: 100,
         log_losses_every_updates: 50,
         mean_return_window: 5,
+        num_envs: 1,
     }
 }
 

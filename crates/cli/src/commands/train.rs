@@ -246,7 +246,10 @@ fn merge_into(into: &mut toml::Table, over: toml::Table) {
 pub(crate) fn run(args: &TrainArgs) -> anyhow::Result<()> {
     let (cfg, out, start) = plan(args)?;
     match cfg.env {
-        EnvKind::Pendulum => train(&cfg, Pendulum::new(), &out, &start),
+        EnvKind::Pendulum => {
+            let envs = (0..cfg.train.num_envs).map(|_| Pendulum::new()).collect();
+            train(&cfg, envs, &out, &start)
+        }
         EnvKind::Jump => train_jump(&cfg, &out, &start),
     }
 }
@@ -471,8 +474,10 @@ fn train_jump(cfg: &TrainConfig, out: &Path, start: &Start) -> anyhow::Result<()
     for s in &skipped {
         eprintln!("warning: left out: {s}");
     }
-    let env = jump_env::JumpEnv::new(settings, refs)?;
-    train(cfg, env, out, start)
+    let envs = (0..cfg.train.num_envs)
+        .map(|_| jump_env::JumpEnv::new(settings.clone(), refs.clone()))
+        .collect::<Result<Vec<_>, _>>()?;
+    train(cfg, envs, out, start)
 }
 
 #[cfg(not(feature = "mujoco"))]
@@ -480,13 +485,18 @@ fn train_jump(_cfg: &TrainConfig, _out: &Path, _start: &Start) -> anyhow::Result
     bail!("env = \"jump\" needs the simulator: build jumpctl with `--features mujoco`")
 }
 
-fn train<E: Env>(cfg: &TrainConfig, env: E, out: &Path, start: &Start) -> anyhow::Result<()> {
+fn train<E: Env + Send>(
+    cfg: &TrainConfig,
+    envs: Vec<E>,
+    out: &Path,
+    start: &Start,
+) -> anyhow::Result<()> {
     let resolved = toml::to_string_pretty(cfg).context("serializing the resolved config")?;
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     // The trainer takes the folder's lock before it writes; the config is recorded after that.
     let mut trainer = match start {
         Start::Resume { replaced } => {
-            let t = Trainer::resume(out, env, Some(&cfg.train))
+            let t = Trainer::resume_with_envs(out, envs, Some(&cfg.train))
                 .with_context(|| format!("resuming from {}", out.display()))?;
             if let Some(old) = replaced {
                 let keep = out.join(format!("config.before-{}.toml", t.env_steps()));
@@ -500,7 +510,7 @@ fn train<E: Env>(cfg: &TrainConfig, env: E, out: &Path, start: &Start) -> anyhow
             t
         }
         Start::Fresh => {
-            let t = Trainer::new(&cfg.sac, &cfg.train, env, cfg.seed, out)
+            let t = Trainer::with_envs(&cfg.sac, &cfg.train, envs, cfg.seed, out)
                 .context("starting the run")?;
             write_atomic(&out.join("config.toml"), resolved.as_bytes())?;
             let meta = format!(
