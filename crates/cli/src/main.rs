@@ -36,6 +36,10 @@ enum Command {
     /// Evaluate the feed-forward baseline or a trained policy on the jump library.
     #[cfg(feature = "mujoco")]
     Eval(commands::eval::EvalArgs),
+    /// Plan one jump on demand (`--x --z`), track it in MuJoCo, and write the trajectory, the
+    /// report, the trace and a picture.
+    #[cfg(feature = "mujoco")]
+    Jump(commands::jump::JumpArgs),
     /// Hold the home pose with a joint PD in MuJoCo and print base height and foot forces.
     #[cfg(feature = "mujoco")]
     Stand(commands::stand::StandArgs),
@@ -71,6 +75,8 @@ fn main() -> anyhow::Result<()> {
         Command::Export(args) => commands::export::run(&args),
         #[cfg(feature = "mujoco")]
         Command::Eval(args) => commands::eval::run(&args),
+        #[cfg(feature = "mujoco")]
+        Command::Jump(args) => commands::jump::run(&args),
         #[cfg(feature = "mujoco")]
         Command::Stand(args) => commands::stand::run(&args),
         #[cfg(feature = "mujoco")]

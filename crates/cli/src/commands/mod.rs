@@ -9,6 +9,8 @@ pub(crate) mod fs;
 #[cfg(feature = "mujoco")]
 pub(crate) mod gap;
 #[cfg(feature = "mujoco")]
+pub(crate) mod jump;
+#[cfg(feature = "mujoco")]
 pub(crate) mod overlay;
 pub(crate) mod plot;
 #[cfg(feature = "mujoco")]

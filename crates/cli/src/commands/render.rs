@@ -206,6 +206,32 @@ fn from_trace(path: &Path) -> anyhow::Result<Jump> {
     })
 }
 
+/// Draws the snapshot strip (`frames` snapshots, default view) of an episode trace into
+/// `out_png`; returns the strip's size in pixels.
+///
+/// # Errors
+/// As `jumpctl render --trace`.
+pub(crate) fn strip_of_trace(
+    robot: &Robot,
+    trace: &Path,
+    frames: usize,
+    out_png: &Path,
+) -> anyhow::Result<(u32, u32)> {
+    let jump = from_trace(trace)?;
+    let strip = snapshot_strip(
+        robot,
+        &jump.frames,
+        &jump.obstacles,
+        frames,
+        &View::default(),
+    )
+    .with_context(|| format!("drawing the strip of {}", trace.display()))?;
+    strip
+        .write_png(out_png)
+        .with_context(|| format!("writing {}", out_png.display()))?;
+    Ok((strip.width, strip.height))
+}
+
 fn read_view(args: &RenderArgs) -> anyhow::Result<View> {
     let mut view = match &args.view {
         Some(p) => toml::from_str(
