@@ -202,13 +202,6 @@ impl Agent {
         });
     }
 
-    /// Exchanges the episode's held exploration noise with `other`: a trainer that runs several
-    /// environments keeps each episode's noise (see [`Agent::begin_episode`]) beside it and
-    /// swaps it in for that episode's actions.
-    pub(crate) fn swap_held_noise(&mut self, other: &mut Option<Vec<f32>>) {
-        std::mem::swap(&mut self.held_eps, other);
-    }
-
     /// Settings the agent was built with.
     pub fn settings(&self) -> &SacSettings {
         &self.settings

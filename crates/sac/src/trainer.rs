@@ -177,8 +177,6 @@ struct Episode {
     obs: Vec<f64>,
     ret: f64,
     len: u64,
-    /// The episode's held exploration noise (see [`Agent::begin_episode`]).
-    noise: Option<Vec<f32>>,
 }
 
 struct Logs {
@@ -306,8 +304,8 @@ pub struct Trainer<E: Env> {
     seed: u64,
     run_dir: PathBuf,
     state: LoopState,
-    /// The episode in progress in each environment.
-    episodes: Vec<Option<Episode>>,
+    /// The episode in progress (one environment; several run whole episodes per round).
+    episode: Option<Episode>,
     /// Episodes started so far (the next one's index).
     started: u64,
     /// The round collected and not yet stored (several environments).
@@ -454,7 +452,6 @@ impl<E: Env> Trainer<E> {
             losses: open_log(&run_dir.join("losses.csv"), LOSSES_HEADER, true)?,
             eval: open_log(&run_dir.join("eval.csv"), EVAL_HEADER, true)?,
         };
-        let n = envs.len();
         Ok(Self {
             _lock: lock,
             envs,
@@ -473,7 +470,7 @@ impl<E: Env> Trainer<E> {
                 losses: LossWindow::default(),
             },
             run_dir,
-            episodes: (0..n).map(|_| None).collect(),
+            episode: None,
             started: 0,
             pending: None,
             logs,
@@ -566,7 +563,6 @@ impl<E: Env> Trainer<E> {
             losses: open_log(&run_dir.join("losses.csv"), LOSSES_HEADER, false)?,
             eval: open_log(&run_dir.join("eval.csv"), EVAL_HEADER, false)?,
         };
-        let n = envs.len();
         Ok(Self {
             _lock: lock,
             envs,
@@ -577,7 +573,7 @@ impl<E: Env> Trainer<E> {
             run_dir,
             started: meta.state.episodes,
             state: meta.state,
-            episodes: (0..n).map(|_| None).collect(),
+            episode: None,
             pending: None,
             logs,
             last_update: None,
@@ -785,9 +781,7 @@ impl<E: Env + Send> Trainer<E> {
     /// Drops the training episodes in progress (and a collected round not yet stored); the
     /// next ones reuse their seeds.
     fn abandon_episodes(&mut self) {
-        for ep in &mut self.episodes {
-            *ep = None;
-        }
+        self.episode = None;
         self.pending = None;
         self.started = self.state.episodes;
     }
@@ -922,120 +916,64 @@ impl<E: Env + Send> Trainer<E> {
         Ok(())
     }
 
-    /// One step of the one environment (a new episode first if none runs, unless an evaluation
-    /// or a checkpoint is due), its updates and the episode-end bookkeeping.
+    /// One step of the one environment (a new episode first if none runs), its updates and the
+    /// episode-end bookkeeping.
     fn one_step(&mut self, observer: &mut dyn Observer) -> Result<()> {
-        let max_steps = 1;
-        let n = self.envs.len();
-        let due = self.bookkeeping_due();
-        let mut stepping = vec![false; n];
-        let mut count = 0;
-        for (k, s) in stepping.iter_mut().enumerate() {
-            if count < max_steps && (self.episodes[k].is_some() || !due) {
-                *s = true;
-                count += 1;
-            }
-        }
-        self.start_episodes(&stepping)?;
-        let sac = self.agent.settings().clone();
-        let mut actions: Vec<Option<Vec<f64>>> = vec![None; n];
-        for k in (0..n).filter(|&k| stepping[k]) {
-            let Some(ep) = self.episodes[k].as_mut() else {
-                continue;
-            };
-            let a = if self.state.env_steps < sac.learning_starts && sac.random_initial_actions {
-                self.agent.random_action()
-            } else {
-                self.agent.swap_held_noise(&mut ep.noise);
-                let a = self.agent.act(&ep.obs, false);
-                self.agent.swap_held_noise(&mut ep.noise);
-                a?
-            };
-            actions[k] = Some(a);
-        }
-        let jobs = actions
-            .iter()
-            .map(|a| a.as_ref().map(|a| a.as_slice()))
-            .collect();
-        let results = par_envs(&mut self.envs, jobs, |env, a: &[f64]| env.step(a));
         let od = self.agent.obs_dim();
-        for (k, (r, a)) in results.into_iter().zip(&actions).enumerate() {
-            let (Some(r), Some(action)) = (r, a) else {
-                continue;
-            };
-            let s = r.map_err(env_err::<E>)?;
-            check_step(&s, od, self.state.env_steps)?;
-            let Some(ep) = self.episodes[k].as_mut() else {
-                continue;
-            };
-            self.buffer
-                .push(&ep.obs, action, s.reward, &s.obs, s.terminated)?;
-            self.agent.observe(&s.obs);
-            ep.ret += s.reward;
-            ep.len += 1;
-            ep.obs.clone_from(&s.obs);
-            let (index, ret, len) = (ep.index, ep.ret, ep.len);
-            self.state.env_steps += 1;
-            let t = self.state.env_steps;
-            if t > sac.learning_starts && t.is_multiple_of(sac.train_freq) {
-                for _ in 0..sac.gradient_steps {
-                    let st = self.agent.update(&self.buffer)?;
-                    self.log_update(st)?;
-                }
-            }
-            if s.terminated || s.truncated {
-                self.episodes[k] = None;
-                let rec = EpisodeRecord {
-                    env_steps: t,
-                    episode: index,
-                    ret,
-                    length: len,
-                    terminated: s.terminated,
-                    failed: s.failed,
-                };
-                self.finish_episode(&rec, observer)?;
-            }
-        }
-        if self.episodes.iter().all(Option::is_none) {
-            self.run_due_bookkeeping(observer)?;
-        }
-        Ok(())
-    }
-
-    /// Starts an episode in every stepping environment that has none: the resets run in
-    /// parallel, then each episode draws its exploration noise, in environment order.
-    fn start_episodes(&mut self, stepping: &[bool]) -> Result<()> {
-        let mut jobs = Vec::with_capacity(stepping.len());
-        for (k, &s) in stepping.iter().enumerate() {
-            if s && self.episodes[k].is_none() {
-                jobs.push(Some(self.started));
-                self.started += 1;
-            } else {
-                jobs.push(None);
-            }
-        }
-        let seed = self.seed;
-        let obs = par_envs(&mut self.envs, jobs.clone(), |env, index: u64| {
-            env.reset(episode_seed(seed, index))
-        });
-        let od = self.agent.obs_dim();
-        for (k, (o, index)) in obs.into_iter().zip(jobs).enumerate() {
-            let (Some(o), Some(index)) = (o, index) else {
-                continue;
-            };
-            let obs = o.map_err(env_err::<E>)?;
+        if self.episode.is_none() {
+            let index = self.started;
+            self.started += 1;
+            let obs = self.envs[0]
+                .reset(episode_seed(self.seed, index))
+                .map_err(env_err::<E>)?;
             self.agent.begin_episode();
             check_obs(&obs, 0.0, od, self.state.env_steps)?;
             self.agent.observe(&obs);
-            let mut noise = None;
-            self.agent.swap_held_noise(&mut noise);
-            self.episodes[k] = Some(Episode {
+            self.episode = Some(Episode {
                 index,
                 obs,
                 ret: 0.0,
                 len: 0,
-                noise,
             });
+        }
+        let sac = self.agent.settings().clone();
+        let Some(ep) = self.episode.as_mut() else {
+            return Ok(());
+        };
+        let action = if self.state.env_steps < sac.learning_starts && sac.random_initial_actions {
+            self.agent.random_action()
+        } else {
+            self.agent.act(&ep.obs, false)?
+        };
+        let s = self.envs[0].step(&action).map_err(env_err::<E>)?;
+        check_step(&s, od, self.state.env_steps)?;
+        self.buffer
+            .push(&ep.obs, &action, s.reward, &s.obs, s.terminated)?;
+        self.agent.observe(&s.obs);
+        ep.ret += s.reward;
+        ep.len += 1;
+        ep.obs.clone_from(&s.obs);
+        let (index, ret, len) = (ep.index, ep.ret, ep.len);
+        self.state.env_steps += 1;
+        let t = self.state.env_steps;
+        if t > sac.learning_starts && t.is_multiple_of(sac.train_freq) {
+            for _ in 0..sac.gradient_steps {
+                let st = self.agent.update(&self.buffer)?;
+                self.log_update(st)?;
+            }
+        }
+        if s.terminated || s.truncated {
+            self.episode = None;
+            let rec = EpisodeRecord {
+                env_steps: t,
+                episode: index,
+                ret,
+                length: len,
+                terminated: s.terminated,
+                failed: s.failed,
+            };
+            self.finish_episode(&rec, observer)?;
+            self.run_due_bookkeeping(observer)?;
         }
         Ok(())
     }
