@@ -7,6 +7,24 @@ pub const NUM_JOINTS: usize = 12;
 /// Number of legs.
 pub const NUM_LEGS: usize = 4;
 
+/// The Unitree/A1 joint names in [`JointId::ALL`] order (`"FR_hip_joint"`, `"FR_thigh_joint"`,
+/// ..., `"RL_calf_joint"`): [`JointId::unitree_name`] of each joint, and the default joint names
+/// of a [`crate::JointNameMap`]. Another robot's URDF names are its [`crate::Robot`]'s.
+pub const JOINT_NAMES: [&str; NUM_JOINTS] = [
+    "FR_hip_joint",
+    "FR_thigh_joint",
+    "FR_calf_joint",
+    "FL_hip_joint",
+    "FL_thigh_joint",
+    "FL_calf_joint",
+    "RR_hip_joint",
+    "RR_thigh_joint",
+    "RR_calf_joint",
+    "RL_hip_joint",
+    "RL_thigh_joint",
+    "RL_calf_joint",
+];
+
 /// One of the four legs, in Unitree order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -160,9 +178,16 @@ impl JointId {
         }
     }
 
-    /// Unitree/A1 joint name, e.g. `"FR_hip_joint"`.
+    /// Unitree/A1 joint name, e.g. `"FR_hip_joint"` (its entry of [`JOINT_NAMES`]).
     pub fn unitree_name(self) -> String {
-        format!("{}_{}_joint", self.leg.prefix(), self.kind.name())
+        JOINT_NAMES[self.index()].to_owned()
+    }
+
+    /// [`JointId::unitree_name`] without its `_joint` suffix, e.g. `"FR_hip"` (the joint part
+    /// of the trace files' column names).
+    pub fn short_name(self) -> &'static str {
+        let name = JOINT_NAMES[self.index()];
+        name.strip_suffix("_joint").unwrap_or(name)
     }
 }
 
@@ -182,6 +207,12 @@ mod tests {
             JointId::new(Leg::FrontLeft, JointKind::Thigh)
         );
         assert_eq!(JointId::ALL[4].unitree_name(), "FL_thigh_joint");
+        assert_eq!(JointId::ALL[4].short_name(), "FL_thigh");
+        // the names are the leg prefix and the kind's name
+        for id in JointId::ALL {
+            let want = format!("{}_{}_joint", id.leg.prefix(), id.kind.name());
+            assert_eq!(JOINT_NAMES[id.index()], want);
+        }
         for (i, leg) in Leg::ALL.iter().enumerate() {
             assert_eq!(leg.index(), i);
             assert_eq!(Leg::from_index(i), Some(*leg));

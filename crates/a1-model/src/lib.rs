@@ -11,9 +11,9 @@ mod state;
 mod urdf;
 
 pub use error::{Error, Result};
-pub use joint::{JointId, JointKind, Leg, NUM_JOINTS, NUM_LEGS};
+pub use joint::{JOINT_NAMES, JointId, JointKind, Leg, NUM_JOINTS, NUM_LEGS};
 pub use kinematics::IK_LIMIT_TOL_RAD;
 pub use names::JointNameMap;
 pub use planar::PlanarParams;
 pub use robot::{A1_URDF, A1_URDF_PATH, HOME_LEG_RAD, JointInfo, LegGeometry, LinkInfo, Robot};
-pub use state::RobotState;
+pub use state::{PlanarPose, RobotState};

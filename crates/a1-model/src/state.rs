@@ -1,8 +1,10 @@
 //! [`RobotState`]: what a robot's sensors report at one instant, in this crate's joint and leg
 //! order. A simulator fills it (sim-mujoco) and so would a hardware driver; the controller, the
-//! observation and the jump runner read it.
+//! observation and the jump runner read it. [`PlanarPose`]: the trunk's pose in the sagittal
+//! plane (a jump's start and goal).
 
 use nalgebra::{UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
 
 use crate::joint::{NUM_JOINTS, NUM_LEGS};
 
@@ -33,4 +35,15 @@ pub struct RobotState {
     pub foot_contact: [bool; NUM_LEGS],
     /// Force exerted on each foot by the ground during the last step, world frame (N).
     pub foot_force_world: [Vector3<f64>; NUM_LEGS],
+}
+
+/// A sagittal body pose: trunk-frame origin (x, z) in the world and pitch about +y.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct PlanarPose {
+    /// Forward position (m).
+    pub x_m: f64,
+    /// Height (m).
+    pub z_m: f64,
+    /// Pitch about +y (rad; positive = nose down).
+    pub pitch_rad: f64,
 }

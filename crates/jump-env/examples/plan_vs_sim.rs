@@ -6,8 +6,8 @@
 //! `cargo run --release -p jump-env --example plan_vs_sim -- assets/trajectories/jump_x0.60_z0.20.json [saturate|voltage|friction=|armature=|impratio=|noslip=|nojointloss|elliptic|pyramidal|landing_kp=|landing_kd=|solref=]`
 #![allow(clippy::print_stdout, clippy::unwrap_used, clippy::expect_used)]
 
+use jump_data::JumpTrajectory;
 use jump_env::{EnvSettings, FeedForward, JumpEnv, from_trajectory, run_episode};
-use jump_trajopt::JumpTrajectory;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();

@@ -12,8 +12,8 @@
 #![allow(clippy::print_stdout, clippy::unwrap_used, clippy::expect_used)]
 
 use jump_control::{JointState, Phase, TrackingController};
+use jump_data::JumpTrajectory;
 use jump_env::{EnvSettings, from_trajectory};
-use jump_trajopt::JumpTrajectory;
 use nalgebra::{UnitQuaternion, Vector3};
 
 fn main() {

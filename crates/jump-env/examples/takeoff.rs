@@ -7,8 +7,8 @@
 //! `cargo run --release -p jump-env --example takeoff -- assets/trajectories/*.json`
 #![allow(clippy::print_stdout, clippy::unwrap_used, clippy::expect_used)]
 
+use jump_data::JumpTrajectory;
 use jump_env::{EnvSettings, FeedForward, JumpEnv, from_trajectory, run_episode};
-use jump_trajopt::JumpTrajectory;
 
 fn main() {
     for path in std::env::args().skip(1) {

@@ -19,6 +19,10 @@
 //!    `unstable` flag in its [`EpisodeReport`].
 
 use a1_model::{Leg, NUM_JOINTS, Robot};
+use jump_data::{
+    Block, EpisodeReport, EpisodeTrace, NoiseSample, Platform, TRACE_SCHEMA_VERSION, TraceLimits,
+    TraceMeta, TracePhase, TraceRow,
+};
 use jump_runner::{
     ACTION_DIM, Event, JumpRunner, OBSERVATION_DIM, Observation, RobotIo, Run, RunnerSettings,
     Stage, Tick,
@@ -28,17 +32,12 @@ use nalgebra::{UnitQuaternion, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sac::{Env, Step};
-use sim_mujoco::{Block, InitialState, Platform, RobotState, Scene, SceneSettings};
+use sim_mujoco::{InitialState, RobotState, Scene, SceneSettings};
 
 use crate::error::{Error, Result};
-use crate::noise::NoiseSample;
 use crate::plant::SimPlant;
 use crate::reference::JumpReference;
-pub use crate::report::EpisodeReport;
 use crate::settings::{EnvSettings, OrientationError, RewardTiming};
-use crate::trace::{
-    EpisodeTrace, TRACE_SCHEMA_VERSION, TraceLimits, TraceMeta, TracePhase, TraceRow,
-};
 
 /// A settled episode start, handed over by [`JumpEnv::reset_to_runner`].
 #[derive(Debug)]
@@ -682,12 +681,7 @@ fn tilt_rad(q: &UnitQuaternion<f64>) -> f64 {
 /// The landing platform for a raised goal: its top at the reference's platform height, its
 /// near edge 5 cm behind the rear feet of the landing pose.
 pub fn platform_for(robot: &Robot, r: &JumpReference) -> Platform {
-    let rot = UnitQuaternion::from_euler_angles(0.0, r.goal.pitch_rad, 0.0);
-    let rear = Leg::ALL
-        .iter()
-        .map(|leg| (rot * robot.foot_position(*leg, &leg.of(&r.landing_q_rad))).x)
-        .fold(f64::INFINITY, f64::min);
-    Platform::new(r.goal.x_m + rear - 0.05, r.platform_height_m)
+    Platform::behind_landing(robot, &r.goal, &r.landing_q_rad, r.platform_height_m)
 }
 
 impl Env for JumpEnv {

@@ -59,15 +59,6 @@ pub enum Error {
     /// The motor limits rejected their inputs.
     #[error("motor-limit error")]
     Limits(#[source] motor_limits::Error),
-    /// Writing a trace file failed.
-    #[error("cannot write {path}")]
-    Io {
-        /// The file.
-        path: std::path::PathBuf,
-        /// The cause.
-        #[source]
-        source: std::io::Error,
-    },
 }
 
 impl From<jump_runner::Error> for Error {

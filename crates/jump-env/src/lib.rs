@@ -6,18 +6,21 @@ mod eval;
 mod noise;
 mod plant;
 mod reference;
-mod report;
 mod settings;
-mod trace;
 mod vec_env;
 
-pub use env::{EpisodeReport, JumpEnv, RunnerStart, episode_ticks, platform_for};
+pub use env::{JumpEnv, RunnerStart, episode_ticks, platform_for};
 pub use error::{Error, Result};
-pub use eval::{ActionSource, EvalSummary, FeedForward, MeanStd, evaluate, run_episode};
+pub use eval::{ActionSource, FeedForward, evaluate, run_episode};
+// The records an episode and an evaluation produce are jump-data's (read without the simulator).
+pub use jump_data::{
+    EpisodeReport, EpisodeTrace, EvalSummary, MeanStd, NoiseSample, TRACE_SCHEMA_VERSION,
+    TraceLimits, TraceMeta, TracePhase, TraceRow, trace_csv_header,
+};
 pub use jump_runner::{
     ACTION_DIM, Field, HISTORY_LEN, OBSERVATION_DIM, STATE_DIM, STATE_FIELDS, field_offset,
 };
-pub use noise::{BlockLayout, NoisePreset, NoiseSample, NoiseSettings};
+pub use noise::{BlockLayout, NoisePreset, NoiseSettings};
 pub use plant::SimPlant;
 pub use reference::{
     JumpReference, MAX_ACCEPTED_VIOLATION, PlanarPose, from_trajectory, load_library,
@@ -25,9 +28,5 @@ pub use reference::{
 };
 pub use settings::{
     EnvSettings, LandingSettings, OrientationError, PlantActuation, RewardTiming, SuccessCriteria,
-};
-pub use trace::{
-    EpisodeTrace, TRACE_SCHEMA_VERSION, TraceLimits, TraceMeta, TracePhase, TraceRow,
-    trace_csv_header,
 };
 pub use vec_env::VecJumpEnv;

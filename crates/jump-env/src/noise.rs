@@ -11,6 +11,8 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use jump_data::NoiseSample;
+
 use crate::error::{Error, Result};
 
 /// The paper's noise settings by name (kebab-case in configs and on the command line).
@@ -190,28 +192,6 @@ impl NoiseSettings {
             inertia_scale,
         }
     }
-}
-
-/// One episode's noise.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct NoiseSample {
-    /// Height of the block under each foot (m), a1-model leg order; 0 = no block. With the
-    /// front-rear layout the two front (and the two rear) heights are equal and stand for one
-    /// block under the pair.
-    pub block_heights_m: [f64; NUM_LEGS],
-    /// Trunk mass scale.
-    pub mass_scale: f64,
-    /// Trunk inertia scale.
-    pub inertia_scale: f64,
-}
-
-impl NoiseSample {
-    /// No noise at all.
-    pub const NONE: NoiseSample = NoiseSample {
-        block_heights_m: [0.0; NUM_LEGS],
-        mass_scale: 1.0,
-        inertia_scale: 1.0,
-    };
 }
 
 #[cfg(test)]

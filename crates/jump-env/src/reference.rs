@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 /// Largest constraint violation (max norm) of a non-converged trajectory that is still tracked.
 pub const MAX_ACCEPTED_VIOLATION: f64 = 1e-5;
 
-/// Converts an optimized trajectory of `jump-trajopt` (its 1 ms `fine` samples) into a reference.
+/// Converts an optimized trajectory file (its 1 ms `fine` samples) into a reference.
 /// Foot references are recomputed from the joint references with `robot`'s kinematics
 /// (`p_d = FK(q_d)`, `v_d = J(q_d) qdot_d`), the same kinematics the controller measures with.
 ///
@@ -23,12 +23,12 @@ pub const MAX_ACCEPTED_VIOLATION: f64 = 1e-5;
 /// [`Error::InvalidSetting`] for a `max_violation` that is NaN or negative;
 /// [`Error::InvalidReference`] if the file does not fit `robot` (its `joint_names` are not the
 /// robot's joints in order, or a joint angle lies far outside the joint's limits:
-/// [`jump_trajopt::JumpTrajectory::check_robot`]), or if the trajectory is infeasible, is not
+/// [`jump_data::JumpTrajectory::check_robot`]), or if the trajectory is infeasible, is not
 /// sampled at 1 ms, or has no flight phase.
 pub fn from_trajectory(
     robot: &Robot,
     name: &str,
-    t: &jump_trajopt::JumpTrajectory,
+    t: &jump_data::JumpTrajectory,
     max_violation: f64,
 ) -> Result<JumpReference> {
     check_max_violation(max_violation)?;
@@ -37,7 +37,7 @@ pub fn from_trajectory(
         reason,
     };
     t.check_robot(robot, name).map_err(|e| bad(e.to_string()))?;
-    if t.status != jump_trajopt::SolveStatus::Converged
+    if t.status != jump_data::SolveStatus::Converged
         && (t.stats.violation_inf.is_nan() || t.stats.violation_inf > max_violation)
     {
         return Err(bad(format!(
@@ -58,7 +58,7 @@ pub fn from_trajectory(
     let flight_start_index = f
         .phase
         .iter()
-        .position(|p| *p == jump_trajopt::Phase::Flight)
+        .position(|p| *p == jump_data::Phase::Flight)
         .ok_or_else(|| bad("no flight phase".into()))?;
     let pose = |p: [f64; 3]| PlanarPose {
         x_m: p[0],
@@ -146,8 +146,7 @@ fn load_each(
     files.sort();
     let (mut refs, mut skipped) = (Vec::new(), Vec::new());
     for p in &files {
-        let t =
-            jump_trajopt::JumpTrajectory::load(p).map_err(|e| library_error(p, e.to_string()))?;
+        let t = jump_data::JumpTrajectory::load(p).map_err(|e| library_error(p, e.to_string()))?;
         // A file of another robot (or a permuted joint order, or angles in degrees) is
         // malformed for this one: an error, never left out as unsolved.
         t.check_robot(robot, &p.display().to_string())

@@ -27,9 +27,12 @@ pub enum Error {
     /// The environment refused its settings or inputs, or the simulator failed.
     #[error(transparent)]
     Env(#[from] jump_env::Error),
-    /// The trajectory optimizer or its file format refused its inputs.
+    /// The trajectory optimizer refused its inputs.
     #[error(transparent)]
     Trajopt(#[from] jump_trajopt::Error),
+    /// A trajectory file could not be read or is malformed.
+    #[error(transparent)]
+    Data(#[from] jump_data::Error),
     /// The model-gap workflow failed: an unreadable or malformed log, a bad effect spec or
     /// setting, or the simulator.
     #[error(transparent)]
@@ -134,9 +137,16 @@ impl From<Error> for PyErr {
                 _ => PyValueError::new_err(text),
             },
             Error::Trajopt(t) => match t {
-                jump_trajopt::Error::Io { .. } => PyOSError::new_err(text),
+                jump_trajopt::Error::Io { .. }
+                | jump_trajopt::Error::Trajectory(jump_data::Error::Io { .. }) => {
+                    PyOSError::new_err(text)
+                }
                 jump_trajopt::Error::QpSetup { .. }
                 | jump_trajopt::Error::SparseAssembly { .. } => PyRuntimeError::new_err(text),
+                _ => PyValueError::new_err(text),
+            },
+            Error::Data(d) => match d {
+                jump_data::Error::Io { .. } => PyOSError::new_err(text),
                 _ => PyValueError::new_err(text),
             },
             Error::Gap(g) => match g {

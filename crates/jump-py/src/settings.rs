@@ -3,8 +3,8 @@
 use std::path::PathBuf;
 
 use a1_model::Robot;
+use jump_data::JumpTrajectory;
 use jump_env::{EnvSettings, JumpReference, NoisePreset};
-use jump_trajopt::JumpTrajectory;
 use motor_limits::{LimitMode, MotorParams};
 use serde::Serialize;
 use serde::de::DeserializeOwned;

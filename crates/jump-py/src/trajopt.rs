@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use a1_model::Robot;
-use jump_trajopt::{JumpGoal, JumpTrajectory, PlanarModel, TrajoptSettings, solve};
+use jump_trajopt::{JumpGoal, PlanarModel, TrajoptSettings, solve};
 use pyo3::prelude::*;
 
 use crate::errors::{Error, Result};
@@ -27,7 +27,7 @@ pub(crate) fn solve_jump_json(
     let json = py.detach(|| -> Result<String> {
         let solution = solve(&PlanarModel::a1(), &settings, JumpGoal { x_m, z_m }, None)?;
         if let Some(path) = &save_path {
-            JumpTrajectory::from_solution(&Robot::a1(), &solution, 0.001)?.save(path)?;
+            solution.to_trajectory(&Robot::a1(), 0.001)?.save(path)?;
         }
         serde_json::to_string(&solution).map_err(|source| Error::Settings {
             what: "solution",

@@ -1,22 +1,12 @@
 //! The reference a jump tracks: 1 kHz controller samples plus where the body starts and should
 //! end, and when the flight phase begins. (jump-env loads them from the optimizer's files.)
 
+pub use a1_model::PlanarPose;
 use a1_model::{NUM_JOINTS, Robot};
 use jump_control::ReferenceSample;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-
-/// A sagittal body pose: trunk-frame origin (x, z) in the world and pitch about +y.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct PlanarPose {
-    /// Forward position (m).
-    pub x_m: f64,
-    /// Height (m).
-    pub z_m: f64,
-    /// Pitch about +y (rad; positive = nose down).
-    pub pitch_rad: f64,
-}
 
 /// What an episode tracks.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

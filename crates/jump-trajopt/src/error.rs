@@ -1,6 +1,6 @@
 //! Error type of the crate.
 //!
-//! `Err` means malformed input (bad settings, wrong shapes, unreadable files). A solve that does not
+//! `Err` means malformed input (bad settings, wrong shapes, unwritable files). A solve that does not
 //! converge is *not* an error: it returns a [`crate::Solution`] whose status says so.
 
 use std::path::PathBuf;
@@ -87,10 +87,10 @@ pub enum Error {
         /// The message of faer.
         reason: String,
     },
-    /// A trajectory file could not be read or written.
-    #[error("trajectory file {path}: {source}")]
+    /// The library's folder could not be created.
+    #[error("trajectory folder {path}: {source}")]
     Io {
-        /// The file.
+        /// The folder.
         path: PathBuf,
         /// The I/O error.
         #[source]
@@ -105,101 +105,9 @@ pub enum Error {
         /// What is wrong, with the key.
         reason: String,
     },
-    /// A trajectory file is not valid JSON for the format.
-    #[error("trajectory file {path}: invalid JSON: {source}")]
-    Json {
-        /// The file.
-        path: PathBuf,
-        /// The parse error.
-        #[source]
-        source: serde_json::Error,
-    },
-    /// A trajectory file has a schema version this loader does not know.
-    #[error(
-        "trajectory file {path}: schema version {found} is not supported (this build reads {supported})"
-    )]
-    UnknownSchemaVersion {
-        /// The file.
-        path: PathBuf,
-        /// Version found in the file.
-        found: u32,
-        /// Version this build reads.
-        supported: u32,
-    },
-    /// A field of a trajectory has the wrong shape.
-    #[error("trajectory {context}: field `{field}` has {got} entries, expected {expected}")]
-    ShapeMismatch {
-        /// Which trajectory (file path or description).
-        context: String,
-        /// The field.
-        field: String,
-        /// Expected length.
-        expected: usize,
-        /// Found length.
-        got: usize,
-    },
-    /// A trajectory's sample times do not increase strictly (reversed or repeated time).
-    #[error(
-        "trajectory {context}: `{field}.t_s` does not increase at sample {index}: {t_s} s after {previous_s} s"
-    )]
-    NonIncreasingTime {
-        /// Which trajectory.
-        context: String,
-        /// `coarse` or `fine`.
-        field: String,
-        /// The sample whose time is not after the previous one.
-        index: usize,
-        /// Its time, s.
-        t_s: f64,
-        /// The previous sample's time, s.
-        previous_s: f64,
-    },
-    /// A trajectory's `joint_names` are not the robot's joints in the robot's order.
-    #[error(
-        "trajectory {context}: joint_names[{index}] is `{found}`, expected `{expected}` (the robot's joint order): {reason}"
-    )]
-    JointNames {
-        /// Which trajectory.
-        context: String,
-        /// Position in `joint_names`.
-        index: usize,
-        /// The name in the file.
-        found: String,
-        /// The robot's joint at that position.
-        expected: String,
-        /// A permuted order, or a joint the robot does not have.
-        reason: String,
-    },
-    /// A joint angle lies far outside the robot's joint limits (e.g. an angle in degrees).
-    #[error(
-        "trajectory {context}: `{field}.q_rad` sample {sample}, joint `{joint}`: {value_rad} rad is outside the joint's limits [{lower_rad}, {upper_rad}] rad by more than {tolerance_rad} rad (an angle in degrees?)"
-    )]
-    JointOutOfLimits {
-        /// Which trajectory.
-        context: String,
-        /// `coarse` or `fine`.
-        field: String,
-        /// Sample index.
-        sample: usize,
-        /// The joint's name.
-        joint: String,
-        /// The angle in the file, rad.
-        value_rad: f64,
-        /// The joint's lower limit, rad.
-        lower_rad: f64,
-        /// The joint's upper limit, rad.
-        upper_rad: f64,
-        /// The tolerance allowed beyond the limits, rad.
-        tolerance_rad: f64,
-    },
-    /// A trajectory contains a NaN or infinite number.
-    #[error("trajectory {context}: field `{field}` contains a non-finite number")]
-    NonFinite {
-        /// Which trajectory.
-        context: String,
-        /// The field.
-        field: String,
-    },
+    /// A trajectory file could not be written (or read): its format's error, naming the file.
+    #[error(transparent)]
+    Trajectory(#[from] jump_data::Error),
 }
 
 /// Result alias of this crate.

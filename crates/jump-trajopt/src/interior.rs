@@ -41,9 +41,10 @@ use faer::sparse::Pair;
 use crate::error::{Error, Result};
 use crate::qp::ldl::{Ldl, OrderedPattern};
 use crate::settings::{InteriorPointSettings, SqpSettings};
-use crate::sqp::{SolveStats, SolveStatus, SolveTiming, SqpResult, violation};
+use crate::sqp::{SqpResult, violation};
 use crate::transcription::Transcription;
 use crate::transcription::eval::Triplets;
+use jump_data::{SolveStats, SolveStatus, SolveTiming};
 
 const KAPPA_EPS: f64 = 10.0;
 const TAU_MIN: f64 = 0.99;

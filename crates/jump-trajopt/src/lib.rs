@@ -30,8 +30,12 @@ pub use settings::{
     NlpMethod, PhaseDurations, QpSettings, SqpSettings, TrajoptSettings,
 };
 pub use solution::{PlanarKnot, Solution, SqpProgress, solve, solve_with_progress};
-pub use sqp::{SolveStats, SolveStatus, SolveTiming};
-pub use trajectory::{
-    JOINT_LIMIT_TOLERANCE_RAD, JOINT_NAMES, JumpTrajectory, NUM_JOINTS, SCHEMA_VERSION, Samples,
+pub use transcription::GOAL_RANGE;
+// The trajectory file and the solver outcome it records are jump-data's (the format crate the
+// env and the tools read without this optimizer); re-exported so that a plan's types come from
+// one place.
+pub use a1_model::{JOINT_NAMES, NUM_JOINTS};
+pub use jump_data::{
+    JOINT_LIMIT_TOLERANCE_RAD, JumpGoal, JumpTrajectory, Phase, PlanLimits, SCHEMA_VERSION,
+    Samples, SolveStats, SolveStatus, SolveTiming,
 };
-pub use transcription::{JumpGoal, Phase};

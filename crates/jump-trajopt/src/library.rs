@@ -7,8 +7,7 @@ use crate::library_config::LibraryConfig;
 use crate::model::PlanarModel;
 use crate::settings::TrajoptSettings;
 use crate::solution::{Solution, solve_with_progress};
-use crate::trajectory::JumpTrajectory;
-use crate::transcription::JumpGoal;
+use jump_data::JumpGoal;
 
 /// The 13 goals (x, z) in m: flat 0.5-0.8; onto 0.1 m at 0.5-0.7; 0.2 m at 0.6-0.8; 0.3 m at
 /// 0.6-0.7; 0.4 m at 0.7 (higher platforms need longer jumps: the platform edge must stay ahead
@@ -238,7 +237,8 @@ pub fn trajectory_file_name(goal: &JumpGoal) -> String {
     format!("jump_x{:.2}_z{:.2}.json", goal.x_m, goal.z_m)
 }
 
-/// Write each solution as a [`JumpTrajectory`] (1 ms fine grid) into `dir`; returns the paths.
+/// Write each solution as a [`jump_data::JumpTrajectory`] (1 ms fine grid) into `dir`;
+/// returns the paths.
 ///
 /// # Errors
 /// I/O errors.
@@ -254,7 +254,7 @@ pub fn save_library(
     let mut paths = Vec::new();
     for sol in solutions {
         let path = dir.join(trajectory_file_name(&sol.goal));
-        JumpTrajectory::from_solution(robot, sol, 0.001)?.save(&path)?;
+        sol.to_trajectory(robot, 0.001)?.save(&path)?;
         paths.push(path);
     }
     Ok(paths)

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::settings::{NlpMethod, TrajoptSettings};
-use crate::transcription::JumpGoal;
+use jump_data::JumpGoal;
 
 /// The committed library file.
 const BUILTIN_TOML: &str = include_str!("../../../assets/trajectories/library.toml");

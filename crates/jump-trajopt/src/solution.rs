@@ -6,8 +6,9 @@ use crate::error::{Error, Result};
 use crate::interior;
 use crate::model::{NQ, NU, PlanarModel};
 use crate::settings::{NlpMethod, TrajoptSettings};
-use crate::sqp::{self, SolveStats, SolveStatus};
-use crate::transcription::{JumpGoal, Phase, Transcription};
+use crate::sqp;
+use crate::transcription::Transcription;
+use jump_data::{JumpGoal, Phase, PlanLimits, SolveStats, SolveStatus};
 
 /// One knot of the optimized planar trajectory.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -53,6 +54,9 @@ pub struct Solution {
     /// Largest distance of a stance foot from its initial position during contact, m (the
     /// O(dt^2) drift of the velocity-level contact constraint).
     pub max_foot_drift_m: f64,
+    /// The motor limits and platform margin of the settings it was planned with (written into
+    /// the trajectory file).
+    pub planned_with: PlanLimits,
 }
 
 /// Progress of a solve, reported once per SQP iteration.
@@ -69,7 +73,7 @@ pub struct SqpProgress {
 /// Optimize one jump from the cold initial guess (or from `warm_start`).
 ///
 /// # Errors
-/// Invalid settings, phase durations off the grid, a goal outside [`JumpGoal::RANGE`], a warm
+/// Invalid settings, phase durations off the grid, a goal outside [`crate::GOAL_RANGE`], a warm
 /// start of another grid, or a QP set-up failure. Non-convergence is `Ok` with a status.
 pub fn solve(
     model: &PlanarModel,
@@ -262,5 +266,11 @@ fn unpack(tr: &Transcription, x: &[f64], status: SolveStatus, stats: SolveStats)
         peak_voltage_v,
         peak_power_w,
         max_foot_drift_m,
+        planned_with: PlanLimits {
+            motor: tr.settings.motor,
+            voltage_limit: tr.settings.voltage_limit,
+            power_limit: tr.settings.power_limit,
+            platform_margin_m: tr.settings.platform_margin_m,
+        },
     }
 }

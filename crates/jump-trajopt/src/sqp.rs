@@ -39,56 +39,7 @@ use crate::qp::{QpOutcome, QpSolver};
 use crate::settings::HessianApproximation;
 use crate::transcription::Transcription;
 use crate::transcription::eval::Triplets;
-
-/// Why the solver stopped.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-#[non_exhaustive]
-pub enum SolveStatus {
-    /// Constraint violation below `violation_tol` and step below `step_tol`.
-    Converged,
-    /// The iteration limit was reached first.
-    MaxIterations,
-    /// A linearization was infeasible and the violation could not be reduced: the goal is most
-    /// likely not reachable with these limits.
-    Infeasible,
-    /// The line search found no acceptable step (or the QP solver failed numerically).
-    Stalled,
-}
-
-/// Per-solve statistics.
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct SolveStats {
-    /// SQP iterations performed.
-    pub iterations: usize,
-    /// Interior-point iterations of all QPs.
-    pub qp_iterations: u64,
-    /// Max-norm (infinity norm) of the constraint violation at the returned point, in the rows'
-    /// natural units (N and N m for dynamics rows, m/s for contact, m for clearance, V, W, rad,
-    /// rad/s for the integration rows).
-    pub violation_inf: f64,
-    /// Cost at the returned point.
-    pub cost: f64,
-    /// Wall-clock time of the solve, s.
-    pub solve_time_s: f64,
-    /// Where the time went, s (sums over the iterations).
-    #[serde(default)]
-    pub timing: SolveTiming,
-}
-
-/// Wall-clock time per section of a solve, s.
-#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct SolveTiming {
-    /// Constraint values and exact Jacobians (dual numbers).
-    pub jacobian_s: f64,
-    /// Lagrangian Hessian blocks and their convexification.
-    pub hessian_s: f64,
-    /// QP assembly and clarabel solves (including second-order corrections).
-    pub qp_s: f64,
-    /// Merit evaluations of the line search (constraint values only).
-    pub line_search_s: f64,
-}
+use jump_data::{SolveStats, SolveStatus, SolveTiming};
 
 /// After a failed plain QP, the elastic QP is used for this many iterations before the plain
 /// one is tried again (a failed plain QP costs a whole extra QP solve).

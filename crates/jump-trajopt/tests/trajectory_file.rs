@@ -1,9 +1,10 @@
 //! The trajectory file: 12-joint mapping, 10 ms and 1 ms grids, round trip, loader errors.
 #![allow(clippy::needless_range_loop, clippy::unwrap_used, clippy::expect_used)]
 
+use jump_data::Error;
 use jump_trajopt::{
-    Error, JOINT_NAMES, JumpGoal, JumpTrajectory, PlanarModel, SCHEMA_VERSION, Solution,
-    TrajoptSettings, solve,
+    JOINT_NAMES, JumpGoal, JumpTrajectory, PlanarModel, SCHEMA_VERSION, Solution, TrajoptSettings,
+    solve,
 };
 
 fn quick_solution() -> Solution {
@@ -22,8 +23,17 @@ fn quick_solution() -> Solution {
 fn twelve_joint_mapping_and_grids() {
     let m = PlanarModel::a1();
     let sol = quick_solution();
-    let t = JumpTrajectory::from_solution(&a1_model::Robot::a1(), &sol, 0.001).unwrap();
+    let t = sol.to_trajectory(&a1_model::Robot::a1(), 0.001).unwrap();
     assert_eq!(t.schema_version, SCHEMA_VERSION);
+    // the file records the motor limits and the platform margin it was planned with
+    let planned = t.planned_with.expect("limits recorded");
+    assert_eq!(planned, sol.planned_with);
+    assert_eq!(planned.motor, motor_limits::MotorParams::a1());
+    assert!(planned.voltage_limit && planned.power_limit);
+    assert_eq!(
+        planned.platform_margin_m,
+        TrajoptSettings::default().platform_margin_m
+    );
     assert_eq!(t.joint_names, JOINT_NAMES);
     assert_eq!(t.coarse.len(), 121);
     assert_eq!(t.fine.len(), 1201);
@@ -115,8 +125,9 @@ fn twelve_joint_mapping_and_grids() {
 
 #[test]
 fn save_load_round_trip_and_loader_errors() {
-    let t =
-        JumpTrajectory::from_solution(&a1_model::Robot::a1(), &quick_solution(), 0.001).unwrap();
+    let t = quick_solution()
+        .to_trajectory(&a1_model::Robot::a1(), 0.001)
+        .unwrap();
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("jump.json");
     t.save(&path).unwrap();
@@ -154,6 +165,16 @@ fn save_load_round_trip_and_loader_errors() {
 
     let err = JumpTrajectory::load(dir.path().join("missing.json")).unwrap_err();
     assert!(matches!(err, Error::Io { .. }));
+}
+
+/// The committed files, written before the limits were recorded, still load (without them).
+#[test]
+fn committed_files_without_planned_limits_load() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../assets/trajectories/jump_x0.60_z0.20.json");
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(!text.contains("planned_with"));
+    assert_eq!(JumpTrajectory::load(&path).unwrap().planned_with, None);
 }
 
 /// The committed library keeps all twelve motors, hips included, within the battery power at

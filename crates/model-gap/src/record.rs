@@ -537,7 +537,7 @@ pub fn record_on(settings: &RecordSettings, plant: &Plant) -> Result<MeasuredLog
     Ok(log)
 }
 
-/// Loads a jump-trajopt trajectory file (`assets/trajectories/*.json`) as a reference, accepted
+/// Loads a trajectory file (`assets/trajectories/*.json`) as a reference, accepted
 /// as by jump-env ([`jump_env::from_trajectory`] with [`jump_env::MAX_ACCEPTED_VIOLATION`]).
 ///
 /// # Errors
@@ -548,7 +548,7 @@ pub fn load_jump_reference(path: impl AsRef<Path>) -> Result<JumpReference> {
         path: path.to_path_buf(),
         message,
     };
-    let t = jump_trajopt::JumpTrajectory::load(path).map_err(|e| bad(e.to_string()))?;
+    let t = jump_data::JumpTrajectory::load(path).map_err(|e| bad(e.to_string()))?;
     let name = path
         .file_stem()
         .map_or("trajectory".into(), |s| s.to_string_lossy().into_owned());

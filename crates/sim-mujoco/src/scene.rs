@@ -11,70 +11,12 @@ use mujoco_rs::mujoco_c::{
 use mujoco_rs::prelude::*;
 use serde::{Deserialize, Serialize};
 
+pub use jump_data::{Block, Platform};
+
 use crate::error::{Error, Result};
 use crate::layout::{Layout, foot_site_name};
 use crate::sim::Sim;
 use crate::version::check_mujoco_version;
-
-/// A box standing on the floor, e.g. under one foot. Its top is at `height_m`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Block {
-    /// Centre of the block in the world x-y plane (m).
-    pub center_xy_m: [f64; 2],
-    /// Half extents in x and y (m).
-    #[serde(default = "Block::default_half_size")]
-    pub half_size_xy_m: [f64; 2],
-    /// Height of the top face above the floor (m); must be > 0.
-    pub height_m: f64,
-}
-
-impl Block {
-    fn default_half_size() -> [f64; 2] {
-        [0.05, 0.05]
-    }
-
-    /// A 0.1 m x 0.1 m block of the given height centred at `center_xy_m`.
-    pub fn new(center_xy_m: [f64; 2], height_m: f64) -> Self {
-        Self {
-            center_xy_m,
-            half_size_xy_m: Self::default_half_size(),
-            height_m,
-        }
-    }
-}
-
-/// A landing platform: a box whose top is at `height_m`, starting at `near_edge_x_m` in x.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Platform {
-    /// x of the edge facing the robot (m).
-    pub near_edge_x_m: f64,
-    /// Height of the top face (m); must be > 0.
-    pub height_m: f64,
-    /// Extent in x (m).
-    #[serde(default = "Platform::default_extent")]
-    pub length_m: f64,
-    /// Extent in y, centred on y = 0 (m).
-    #[serde(default = "Platform::default_extent")]
-    pub width_m: f64,
-}
-
-impl Platform {
-    fn default_extent() -> f64 {
-        1.0
-    }
-
-    /// A 1 m x 1 m platform.
-    pub fn new(near_edge_x_m: f64, height_m: f64) -> Self {
-        Self {
-            near_edge_x_m,
-            height_m,
-            length_m: Self::default_extent(),
-            width_m: Self::default_extent(),
-        }
-    }
-}
 
 /// Largest [`Payload::mass_kg`] a scene accepts (kg): about 1.6 times the A1's own 12.45 kg,
 /// well above what its motors can stand up with (Unitree rates the A1 for about 5 kg).

@@ -160,7 +160,7 @@ pub(crate) fn run(args: &BenchArgs) -> anyhow::Result<()> {
         "bench assumes the A1 layout (free base first)"
     );
     let robot = a1_model::Robot::a1();
-    let traj = jump_trajopt::JumpTrajectory::load(&args.trajectory)
+    let traj = jump_data::JumpTrajectory::load(&args.trajectory)
         .with_context(|| format!("loading {}", args.trajectory.display()))?;
     let reference = jump_env::from_trajectory(&robot, "bench", &traj, f64::INFINITY)?;
     let refs = vec![reference];

@@ -6,10 +6,10 @@
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-use a1_model::{Leg, NUM_JOINTS, Robot};
+use a1_model::{JointId, NUM_JOINTS, PlanarPose, Robot};
 use anyhow::{Context, bail};
+use jump_data::{Block, JumpTrajectory, Platform};
 use jump_render::{Frame, Obstacle, View, render_sequence, snapshot_strip, write_gif};
-use jump_trajopt::JumpTrajectory;
 use serde::Deserialize;
 
 /// Arguments of `jumpctl render`.
@@ -58,24 +58,21 @@ struct Jump {
     obstacles: Vec<Obstacle>,
 }
 
-/// The landing platform for a raised goal, as jump-env places it (`jump_env::platform_for`,
-/// which needs the simulator feature): top at the goal height, near edge 5 cm behind the rear
-/// feet of the landing pose, 1 m long.
+/// The landing platform for a raised goal, as jump-env places it
+/// (`jump_data::Platform::behind_landing`).
 fn trajectory_platform(robot: &Robot, traj: &JumpTrajectory) -> Option<Obstacle> {
     if traj.goal.z_m <= 0.0 {
         return None;
     }
     let q = traj.fine.q_rad.last()?;
-    let [x, _, pitch] = traj.landing_trunk;
-    let (s, c) = pitch.sin_cos();
-    let rear = Leg::ALL
-        .iter()
-        .map(|leg| {
-            let p = robot.foot_position(*leg, &leg.of(q));
-            c * p.x + s * p.z // x of Ry(pitch) p
-        })
-        .fold(f64::INFINITY, f64::min);
-    Some(Obstacle::platform(x + rear - 0.05, 1.0, traj.goal.z_m))
+    let [x_m, z_m, pitch_rad] = traj.landing_trunk;
+    let goal = PlanarPose {
+        x_m,
+        z_m,
+        pitch_rad,
+    };
+    let p = Platform::behind_landing(robot, &goal, q, traj.goal.z_m);
+    Some(Obstacle::platform(p.near_edge_x_m, p.length_m, p.height_m))
 }
 
 fn from_trajectory(robot: &Robot, path: &Path) -> anyhow::Result<Jump> {
@@ -96,27 +93,13 @@ fn from_trajectory(robot: &Robot, path: &Path) -> anyhow::Result<Jump> {
     })
 }
 
-#[derive(Deserialize)]
-struct SidecarBlock {
-    center_xy_m: [f64; 2],
-    half_size_xy_m: [f64; 2],
-    height_m: f64,
-}
-
-#[derive(Deserialize)]
-struct SidecarPlatform {
-    near_edge_x_m: f64,
-    height_m: f64,
-    length_m: f64,
-}
-
 /// The part of the trace's JSON sidecar that the picture needs (other fields are ignored).
 #[derive(Deserialize)]
 struct SidecarScene {
     #[serde(default)]
-    blocks: Vec<SidecarBlock>,
+    blocks: Vec<Block>,
     #[serde(default)]
-    platform: Option<SidecarPlatform>,
+    platform: Option<Platform>,
 }
 
 fn from_trace(path: &Path) -> anyhow::Result<Jump> {
@@ -158,9 +141,9 @@ fn from_trace(path: &Path) -> anyhow::Result<Jump> {
     .into_iter()
     .map(column)
     .collect::<anyhow::Result<_>>()?;
-    let joints: Vec<usize> = jump_trajopt::JOINT_NAMES
+    let joints: Vec<usize> = JointId::ALL
         .iter()
-        .map(|j| column(&format!("q_{}_rad", j.trim_end_matches("_joint"))))
+        .map(|j| column(&format!("q_{}_rad", j.short_name())))
         .collect::<anyhow::Result<_>>()?;
     let t_col = column("t_s")?;
     let mut frames = Vec::new();

@@ -5,7 +5,8 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, bail};
+use anyhow::Context;
+use jump_data::EvalSummary;
 
 use crate::commands::fs::write_atomic;
 use crate::commands::plot::command_line;
@@ -45,7 +46,7 @@ fn read(path: &Path) -> anyhow::Result<String> {
     std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))
 }
 
-/// One evaluation (a summary.json of `jumpctl eval`).
+/// One evaluation: the columns of the table from a summary.json of `jumpctl eval`.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct EvalRow {
     /// Policy column.
@@ -80,45 +81,19 @@ pub(crate) fn read_eval(spec: &str) -> anyhow::Result<EvalRow> {
     };
     let (policy, setting) = label.split_once('@').unwrap_or((label, "-"));
     let path = Path::new(dir).join("summary.json");
-    let v: serde_json::Value = serde_json::from_str(&read(&path)?)
-        .with_context(|| format!("parsing {}", path.display()))?;
-    let num = |keys: &[&str]| -> anyhow::Result<f64> {
-        let x = keys.iter().fold(&v, |v, k| &v[*k]);
-        match x.as_f64() {
-            Some(f) if f.is_finite() => Ok(f),
-            _ => bail!(
-                "{}: `{}` is {x}, not a finite number",
-                path.display(),
-                keys.join(".")
-            ),
-        }
-    };
-    let int = |key: &str| -> anyhow::Result<u64> {
-        v[key]
-            .as_u64()
-            .with_context(|| format!("{}: `{key}` is {}, not a count", path.display(), v[key]))
-    };
+    let s = EvalSummary::load(&path)?;
     Ok(EvalRow {
         policy: policy.to_owned(),
         setting: setting.to_owned(),
-        episodes: int("episodes")?,
-        reward: (num(&["reward", "mean"])?, num(&["reward", "std"])?),
-        post_hold_score: (
-            num(&["post_hold_score", "mean"])?,
-            num(&["post_hold_score", "std"])?,
-        ),
-        landed_rate: num(&["landed_rate"])?,
-        flips: int("flips")?,
-        landing_error_m: (
-            num(&["landing_error_m", "mean"])?,
-            num(&["landing_error_m", "std"])?,
-        ),
-        peak_voltage_v: (
-            num(&["peak_voltage_v", "mean"])?,
-            num(&["max_peak_voltage_v"])?,
-        ),
-        peak_power_w: (num(&["peak_power_w", "mean"])?, num(&["max_peak_power_w"])?),
-        unstable: int("unstable")?,
+        episodes: s.episodes as u64,
+        reward: (s.reward.mean, s.reward.std),
+        post_hold_score: (s.post_hold_score.mean, s.post_hold_score.std),
+        landed_rate: s.landed_rate,
+        flips: s.flips as u64,
+        landing_error_m: (s.landing_error_m.mean, s.landing_error_m.std),
+        peak_voltage_v: (s.peak_voltage_v.mean, s.max_peak_voltage_v),
+        peak_power_w: (s.peak_power_w.mean, s.max_peak_power_w),
+        unstable: s.unstable as u64,
     })
 }
 
@@ -311,7 +286,8 @@ mod tests {
             "landing_error_m": {"mean": 0.071, "std": 0.02},
             "peak_voltage_v": {"mean": 20.1, "std": 1.0}, "max_peak_voltage_v": 21.5,
             "peak_power_w": {"mean": 1100.0, "std": 50.0}, "max_peak_power_w": 1290.0,
-            "unstable": 2}"#;
+            "end_position_error_m": {"mean": 0.05, "std": 0.01},
+            "unstable": 2, "start_redraws": 0}"#;
         std::fs::write(dir.path().join("summary.json"), s).unwrap();
         let spec = format!("learned@blocks-10cm={}", dir.path().display());
         let r = read_eval(&spec).unwrap();
@@ -333,7 +309,10 @@ mod tests {
         )
         .unwrap();
         let e = read_eval(&spec).unwrap_err().to_string();
-        assert!(e.contains("summary.json: `landed_rate` is null"), "{e}");
+        assert!(
+            e.contains("summary.json: invalid JSON: missing field `landed_rate`"),
+            "{e}"
+        );
     }
 
     /// Every experiment config in the repository parses as `jumpctl train --config` reads it

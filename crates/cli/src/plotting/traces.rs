@@ -1,49 +1,13 @@
 //! Episode traces written by `jumpctl eval --traces N` (`docs/trace-format.md`): the columns a
-//! Figs. 7-9 style plot needs, and the sidecar's limits and phase times.
+//! Figs. 7-9 style plot needs, and the sidecar's limits and phase times (jump-data's
+//! [`TraceMeta`]).
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, bail};
-use serde::Deserialize;
+use anyhow::Context;
+use jump_data::TraceMeta;
 
 use crate::commands::plot::plotting::table::Table;
-
-/// The trace schema versions this reader understands: 2 added the foot positions and forces,
-/// columns this reader does not use, so version-1 traces still plot.
-pub(crate) const SCHEMA_VERSIONS: [u32; 2] = [1, 2];
-
-/// The limits block of the sidecar.
-#[derive(Clone, Debug, Deserialize)]
-pub(crate) struct SidecarLimits {
-    /// The controller's limit mode (kebab-case).
-    pub(crate) mode: String,
-    /// The plant's limit mode, if the plant obeyed limits.
-    pub(crate) plant_mode: Option<String>,
-    /// Per-joint torque limit (N m).
-    pub(crate) torque_limit_nm: f64,
-    /// Battery voltage (V).
-    pub(crate) battery_voltage_v: f64,
-    /// Battery power limit (W).
-    pub(crate) battery_power_w: f64,
-}
-
-/// The parts of the JSON sidecar the plots use (other keys are ignored).
-#[derive(Clone, Debug, Deserialize)]
-pub(crate) struct Sidecar {
-    /// One of [`SCHEMA_VERSIONS`].
-    pub(crate) schema_version: u32,
-    /// Reference (jump) name.
-    pub(crate) reference: String,
-    /// What chose the actions.
-    #[serde(default)]
-    pub(crate) policy: String,
-    /// Flight start (s).
-    pub(crate) flight_start_s: f64,
-    /// Landing controller start (s).
-    pub(crate) landing_start_s: f64,
-    /// Limits.
-    pub(crate) limits: SidecarLimits,
-}
 
 /// A vertical line: a phase that starts at `t_s`.
 #[derive(Clone, Debug, PartialEq)]
@@ -60,7 +24,7 @@ pub(crate) struct Trace {
     /// The CSV file.
     pub(crate) path: PathBuf,
     /// The sidecar.
-    pub(crate) meta: Sidecar,
+    pub(crate) meta: TraceMeta,
     /// Time (s).
     pub(crate) t_s: Vec<f64>,
     /// Thigh voltage demand (V).
@@ -89,14 +53,11 @@ pub(crate) enum TorqueSignal {
     Applied,
 }
 
-/// The sidecar of `csv` (`episode_<k>.csv` -> `episode_<k>.json`).
-pub(crate) fn sidecar_path(csv: &Path) -> PathBuf {
-    csv.with_extension("json")
-}
-
-/// Reads a trace CSV and its sidecar for `leg` (`FR`, `FL`, `RR`, `RL`).
+/// Reads a trace CSV and its sidecar for `leg` (`FR`, `FL`, `RR`, `RL`). The sidecar may be of
+/// any schema version jump-data reads (`TRACE_SCHEMA_VERSIONS_READ`: version 2 added CSV
+/// columns this reader does not use, so version-1 traces still plot).
 pub(crate) fn read_trace(csv: &Path, leg: &str, torque: TorqueSignal) -> anyhow::Result<Trace> {
-    let json = sidecar_path(csv);
+    let json = TraceMeta::path_of(csv);
     let text = std::fs::read_to_string(&json).with_context(|| {
         format!(
             "reading {} (the sidecar of {}, with the limits and phase times)",
@@ -104,27 +65,7 @@ pub(crate) fn read_trace(csv: &Path, leg: &str, torque: TorqueSignal) -> anyhow:
             csv.display()
         )
     })?;
-    let meta: Sidecar = serde_json::from_str(&text)
-        .with_context(|| format!("{}: not a trace sidecar", json.display()))?;
-    if !SCHEMA_VERSIONS.contains(&meta.schema_version) {
-        bail!(
-            "{}: schema_version {} (this jumpctl reads versions {SCHEMA_VERSIONS:?})",
-            json.display(),
-            meta.schema_version
-        );
-    }
-    let l = &meta.limits;
-    for (name, v) in [
-        ("limits.torque_limit_nm", l.torque_limit_nm),
-        ("limits.battery_voltage_v", l.battery_voltage_v),
-        ("limits.battery_power_w", l.battery_power_w),
-        ("flight_start_s", meta.flight_start_s),
-        ("landing_start_s", meta.landing_start_s),
-    ] {
-        if !v.is_finite() {
-            bail!("{}: {name} = {v} is not finite", json.display());
-        }
-    }
+    let meta = TraceMeta::from_json_str(&text, &json)?;
     let table = Table::read(csv)?;
     table.require_rows()?;
     let t_s = table.numbers("t_s")?;
@@ -200,7 +141,6 @@ impl Trace {
         let l = &self.meta.limits;
         let plant = l
             .plant_mode
-            .as_deref()
             .map_or(String::new(), |p| format!(", plant {p}"));
         let policy = match self.meta.policy.as_str() {
             "" => String::new(),
@@ -214,5 +154,67 @@ impl Trace {
             ),
         };
         format!("{}{plant}, {}{policy}", l.mode, self.meta.reference)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A sidecar as `jumpctl eval` writes it, without the `policy` key (which the reader has
+    /// always let default to empty).
+    fn sidecar(version: u32) -> String {
+        format!(
+            r#"{{"schema_version": {version}, "reference": "jump_x0.60_z0.20", "seed": 3,
+            "noise": {{"block_heights_m": [0, 0, 0, 0], "mass_scale": 1, "inertia_scale": 1}},
+            "blocks": [], "platform": null, "goal": {{"x_m": 0.6, "z_m": 0.2, "pitch_rad": 0}},
+            "flight_start_s": 0.002, "landing_start_s": 0.003,
+            "limits": {{"mode": "voltage", "plant_mode": "voltage-and-power",
+                        "torque_limit_nm": 33.5, "battery_voltage_v": 21.5,
+                        "battery_power_w": 1290.0}}, "report": null}}"#
+        )
+    }
+
+    #[test]
+    fn sidecars_of_schema_1_and_2_read_and_others_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let csv = dir.path().join("episode_0.csv");
+        // the columns of a version-1 trace this plot reads (no foot or force columns)
+        std::fs::write(
+            &csv,
+            "t_s,volt_FR_thigh_v,tau_cmd_FR_thigh_nm,volt_FR_calf_v,tau_cmd_FR_calf_nm,power_cmd_w\n\
+             0.001,1,2,3,4,5\n0.002,1,2,3,4,5\n",
+        )
+        .unwrap();
+        let json = TraceMeta::path_of(&csv);
+        for version in [1, 2] {
+            std::fs::write(&json, sidecar(version)).unwrap();
+            let t = read_trace(&csv, "FR", TorqueSignal::Commanded).unwrap();
+            assert_eq!(t.meta.schema_version, version);
+            assert_eq!(t.meta.policy, "");
+            assert_eq!(
+                t.default_label(),
+                "voltage, plant voltage-and-power, jump_x0.60_z0.20"
+            );
+            assert_eq!(t.thigh_nm, [2.0, 2.0]);
+            assert_eq!(t.phases.len(), 2, "{:?}", t.phases);
+        }
+        std::fs::write(&json, sidecar(3)).unwrap();
+        let err = read_trace(&csv, "FR", TorqueSignal::Commanded)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("episode_0.json") && err.contains("schema_version 3"),
+            "{err}"
+        );
+        assert!(err.contains("[1, 2]"), "{err}");
+        std::fs::write(&json, sidecar(2).replace("\"mode\": \"voltage\",", "")).unwrap();
+        let err = read_trace(&csv, "FR", TorqueSignal::Commanded)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("episode_0.json") && err.contains("missing field `mode`"),
+            "{err}"
+        );
     }
 }

@@ -509,7 +509,8 @@ mod tests {
     fn jump_qp_matches_clarabel() {
         use crate::model::PlanarModel;
         use crate::settings::{HessianApproximation, TrajoptSettings};
-        use crate::transcription::{JumpGoal, Transcription};
+        use crate::transcription::Transcription;
+        use jump_data::JumpGoal;
         let tr = Transcription::new(
             &PlanarModel::a1(),
             &TrajoptSettings::default(),

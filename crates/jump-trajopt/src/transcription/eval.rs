@@ -896,7 +896,7 @@ mod tests {
     use super::*;
     use crate::model::PlanarModel;
     use crate::settings::TrajoptSettings;
-    use crate::transcription::JumpGoal;
+    use jump_data::JumpGoal;
 
     fn problem(power: bool) -> Transcription {
         // the torque-rate rows ride along so the Jacobian test covers them

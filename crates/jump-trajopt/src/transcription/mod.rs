@@ -45,65 +45,29 @@ use crate::error::{Error, Result};
 use crate::model::{FOOT_FRONT, FOOT_REAR, NQ, NU, PlanarModel};
 use crate::motor::MotorConstants;
 use crate::settings::{Collocation, TrajoptSettings};
+use jump_data::{JumpGoal, Phase};
 
-/// A jump target: trunk displacement from the initial crouch to touchdown.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct JumpGoal {
-    /// Forward distance, m.
-    pub x_m: f64,
-    /// Height of the landing platform above the take-off ground, m.
-    pub z_m: f64,
-}
+/// Range of goals this optimizer accepts (`solve` returns [`Error::GoalOutOfRange`] outside).
+pub const GOAL_RANGE: &str = "0 <= x <= 1.2 m, 0 <= z <= 0.6 m";
 
-impl JumpGoal {
-    /// Range of goals this optimizer accepts (`solve` returns [`Error::GoalOutOfRange`] outside).
-    pub const RANGE: &'static str = "0 <= x <= 1.2 m, 0 <= z <= 0.6 m";
-
-    /// Check the goal against [`Self::RANGE`].
-    ///
-    /// # Errors
-    /// [`Error::GoalOutOfRange`].
-    pub fn validate(&self) -> Result<()> {
-        let ok = self.x_m.is_finite()
-            && self.z_m.is_finite()
-            && (0.0..=1.2).contains(&self.x_m)
-            && (0.0..=0.6).contains(&self.z_m);
-        if ok {
-            Ok(())
-        } else {
-            Err(Error::GoalOutOfRange {
-                x_m: self.x_m,
-                z_m: self.z_m,
-                range: Self::RANGE,
-            })
-        }
+/// Checks `goal` against [`GOAL_RANGE`].
+///
+/// # Errors
+/// [`Error::GoalOutOfRange`].
+pub(crate) fn check_goal(goal: &JumpGoal) -> Result<()> {
+    let ok = goal.x_m.is_finite()
+        && goal.z_m.is_finite()
+        && (0.0..=1.2).contains(&goal.x_m)
+        && (0.0..=0.6).contains(&goal.z_m);
+    if ok {
+        Ok(())
+    } else {
+        Err(Error::GoalOutOfRange {
+            x_m: goal.x_m,
+            z_m: goal.z_m,
+            range: GOAL_RANGE,
+        })
     }
-}
-
-/// Contact phase.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Phase {
-    /// Both feet on the ground.
-    DoubleContact,
-    /// Rear foot only.
-    RearContact,
-    /// No contact.
-    Flight,
-}
-
-impl Phase {
-    /// Feet in contact (front, rear).
-    pub fn contacts(self) -> [bool; 2] {
-        match self {
-            Phase::DoubleContact => [true, true],
-            Phase::RearContact => [false, true],
-            Phase::Flight => [false, false],
-        }
-    }
-
-    pub(crate) const ALL: [Phase; 3] = [Phase::DoubleContact, Phase::RearContact, Phase::Flight];
 }
 
 /// One knot of the transcription.
@@ -198,7 +162,7 @@ impl Transcription {
         goal: JumpGoal,
     ) -> Result<Self> {
         let steps = settings.validate()?;
-        goal.validate()?;
+        check_goal(&goal)?;
         let motor = MotorConstants::new(&settings.motor)?;
         let dt = settings.dt_s;
         let [t0, c0] = settings.initial_joints_rad;

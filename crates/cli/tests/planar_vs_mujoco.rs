@@ -1,7 +1,9 @@
 //! The planar jump model (jump-trajopt) against MuJoCo's 3-D A1 in flight: the same state and
 //! joint torques must give the same accelerations, since the optimizer plans with the first and
 //! the env tracks in the second. Joint damping and friction are off in the scene (the planar
-//! model has neither), the robot is high above the floor, hips at zero, left = right.
+//! model has neither), the robot is high above the floor, hips at zero, left = right. It needs
+//! both the optimizer and the simulator, which only the composers link (simulator build).
+#![cfg(feature = "mujoco")]
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::print_stderr)]
 
 use a1_model::{JointId, Leg, NUM_JOINTS};

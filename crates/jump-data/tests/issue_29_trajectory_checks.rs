@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use a1_model::{JointId, Robot};
-use jump_trajopt::{Error, JumpTrajectory};
+use jump_data::{Error, JumpTrajectory};
 use serde_json::Value;
 
 fn library() -> std::path::PathBuf {
@@ -18,7 +18,7 @@ fn committed_json() -> Value {
     serde_json::from_str(&text).unwrap()
 }
 
-fn parse(v: &Value) -> jump_trajopt::Result<JumpTrajectory> {
+fn parse(v: &Value) -> jump_data::Result<JumpTrajectory> {
     JumpTrajectory::from_json_str(&v.to_string(), Path::new("edited.json"))
 }
 

@@ -1,23 +1,29 @@
 //! Per-tick episode traces: what the controller asked for, what the limits let through, what
-//! the robot did, at 1 kHz. Turned on with [`crate::JumpEnv::set_record_trace`]; the format of
-//! the files [`EpisodeTrace::write`] produces is documented in `docs/trace-format.md` at the
-//! repository root (CSV rows + a JSON sidecar).
+//! the robot did, at 1 kHz. jump-env records them; [`EpisodeTrace::write`] produces the files
+//! documented in `docs/trace-format.md` at the repository root (CSV rows + a JSON sidecar,
+//! [`TraceMeta`]), and [`TraceMeta::load`] reads a sidecar back (`jumpctl plot trace`,
+//! `jumpctl render --trace`).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use a1_model::{JointId, Leg, NUM_JOINTS, NUM_LEGS};
+use a1_model::{JointId, Leg, NUM_JOINTS, NUM_LEGS, PlanarPose};
 use motor_limits::LimitMode;
 use serde::{Deserialize, Serialize};
-use sim_mujoco::{Block, Platform};
 
-use crate::error::{Error, Result};
-use crate::noise::NoiseSample;
-use crate::reference::PlanarPose;
-use crate::report::EpisodeReport;
+use crate::error::{Error, Result, read_text, write_atomic};
+use crate::report::{EpisodeReport, NoiseSample};
+use crate::scene::{Block, Platform};
 
-/// Trace file schema version (`docs/trace-format.md`).
+/// What the errors call a trace's files.
+const WHAT: &str = "trace file";
+
+/// Trace file schema version written by this build (`docs/trace-format.md`).
 pub const TRACE_SCHEMA_VERSION: u32 = 2;
+
+/// The trace schema versions [`TraceMeta::load`] reads: version 2 added the CSV's foot positions
+/// and forces; the sidecar is the same in both.
+pub const TRACE_SCHEMA_VERSIONS_READ: [u32; 2] = [1, 2];
 
 /// Which part of the episode a tick belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -100,13 +106,16 @@ pub struct TraceLimits {
 /// What the rows need to be read: the JSON sidecar.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TraceMeta {
-    /// [`TRACE_SCHEMA_VERSION`].
+    /// [`TRACE_SCHEMA_VERSION`] when written by this build; one of
+    /// [`TRACE_SCHEMA_VERSIONS_READ`] when read.
     pub schema_version: u32,
     /// Reference name.
     pub reference: String,
     /// Reset seed.
     pub seed: u64,
-    /// What chose the actions (e.g. "feedforward" or a policy path); set by the caller.
+    /// What chose the actions (e.g. "feedforward" or a policy path); set by the caller. Empty
+    /// when the sidecar does not say.
+    #[serde(default)]
     pub policy: String,
     /// Noise drawn.
     pub noise: NoiseSample,
@@ -135,11 +144,6 @@ pub struct EpisodeTrace {
     pub rows: Vec<TraceRow>,
 }
 
-fn joint_short_name(j: JointId) -> String {
-    let u = j.unitree_name();
-    u.strip_suffix("_joint").map(str::to_owned).unwrap_or(u)
-}
-
 /// The CSV header, in column order.
 pub fn trace_csv_header() -> Vec<String> {
     let mut h: Vec<String> = ["t_s", "phase", "base_x_m", "base_y_m", "base_z_m"]
@@ -152,7 +156,7 @@ pub fn trace_csv_header() -> Vec<String> {
     for s in ["base_roll_rad", "base_pitch_rad", "base_yaw_rad"] {
         h.push(s.into());
     }
-    let joints: Vec<String> = JointId::ALL.iter().map(|&j| joint_short_name(j)).collect();
+    let joints: Vec<&str> = JointId::ALL.iter().map(|j| j.short_name()).collect();
     for (prefix, suffix) in [
         ("q", "rad"),
         ("qdot", "rad_s"),
@@ -223,29 +227,67 @@ impl EpisodeTrace {
     /// file, then renamed), creating `dir`. Returns the CSV path.
     ///
     /// # Errors
-    /// [`Error::Io`] naming the path.
+    /// [`Error::Io`] / [`Error::Json`] naming the path.
     pub fn write(&self, dir: &Path, k: usize) -> Result<PathBuf> {
         std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+            what: WHAT,
             path: dir.to_path_buf(),
             source,
         })?;
         let csv = dir.join(format!("episode_{k}.csv"));
         let json = dir.join(format!("episode_{k}.json"));
-        let meta = serde_json::to_string_pretty(&self.meta).map_err(|e| Error::Io {
+        let meta = serde_json::to_string_pretty(&self.meta).map_err(|source| Error::Json {
+            what: WHAT,
             path: json.clone(),
-            source: std::io::Error::other(e),
+            source,
         })?;
-        write_atomic(&csv, self.to_csv().as_bytes())?;
-        write_atomic(&json, meta.as_bytes())?;
+        write_atomic(WHAT, &csv, self.to_csv().as_bytes())?;
+        write_atomic(WHAT, &json, meta.as_bytes())?;
         Ok(csv)
     }
 }
 
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    atomic_file::write_atomic(path, bytes).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })
+impl TraceMeta {
+    /// The sidecar of a trace's CSV file: `episode_<k>.csv` -> `episode_<k>.json`.
+    pub fn path_of(csv: &Path) -> PathBuf {
+        csv.with_extension("json")
+    }
+
+    /// Reads and checks a JSON sidecar (`episode_<k>.json`).
+    ///
+    /// # Errors
+    /// [`Error::Io`], and as [`TraceMeta::from_json_str`].
+    pub fn load(path: &Path) -> Result<Self> {
+        Self::from_json_str(&read_text(WHAT, path)?, path)
+    }
+
+    /// Parses and checks the text of a sidecar (`path` is only used in errors): the schema
+    /// version must be one of [`TRACE_SCHEMA_VERSIONS_READ`] (checked before the rest is
+    /// parsed). Keys this build does not know are ignored; every number is finite (JSON has no
+    /// NaN, a NaN limit written as `null` is an error).
+    ///
+    /// # Errors
+    /// [`Error::Json`] naming the missing or mistyped field, [`Error::UnknownTraceVersion`].
+    pub fn from_json_str(text: &str, path: &Path) -> Result<Self> {
+        #[derive(Deserialize)]
+        struct Version {
+            schema_version: u32,
+        }
+        let json = |source| Error::Json {
+            what: "trace sidecar",
+            path: path.to_path_buf(),
+            source,
+        };
+        let v: Version = serde_json::from_str(text).map_err(json)?;
+        if !TRACE_SCHEMA_VERSIONS_READ.contains(&v.schema_version) {
+            return Err(Error::UnknownTraceVersion {
+                path: path.to_path_buf(),
+                found: v.schema_version,
+                readable: &TRACE_SCHEMA_VERSIONS_READ,
+            });
+        }
+        serde_json::from_str(text).map_err(json)
+    }
 }
 
 #[cfg(test)]

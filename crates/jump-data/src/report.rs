@@ -1,9 +1,30 @@
 //! [`EpisodeReport`]: what happened in one episode, as the env, the evaluation and the traces
-//! record it.
+//! record it; [`NoiseSample`]: the noise an episode drew.
 
+use a1_model::NUM_LEGS;
 use serde::{Deserialize, Serialize};
 
-use crate::noise::NoiseSample;
+/// One episode's noise.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct NoiseSample {
+    /// Height of the block under each foot (m), a1-model leg order; 0 = no block. With the
+    /// front-rear layout the two front (and the two rear) heights are equal and stand for one
+    /// block under the pair.
+    pub block_heights_m: [f64; NUM_LEGS],
+    /// Trunk mass scale.
+    pub mass_scale: f64,
+    /// Trunk inertia scale.
+    pub inertia_scale: f64,
+}
+
+impl NoiseSample {
+    /// No noise at all.
+    pub const NONE: NoiseSample = NoiseSample {
+        block_heights_m: [0.0; NUM_LEGS],
+        mass_scale: 1.0,
+        inertia_scale: 1.0,
+    };
+}
 
 /// What happened in one episode.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -16,13 +37,13 @@ pub struct EpisodeReport {
     pub noise: NoiseSample,
     /// Starts rejected (trunk tilted beyond `max_start_tilt_rad`) and drawn anew.
     pub start_redraws: u32,
-    /// The MDP's terminal reward (see [`crate::EnvSettings::reward_timing`]); `-w` if unstable.
+    /// The MDP's terminal reward (jump-env's `EnvSettings::reward_timing`); `-w` if unstable.
     pub reward: f64,
     /// Body position error to the goal at the end of the trajectory (m; None if the simulator
     /// became unstable before it).
     pub end_position_error_m: Option<f64>,
     /// Orientation distance to the goal at the end of the trajectory (rad; the env's
-    /// [`crate::OrientationError`]; None if unstable before it).
+    /// `OrientationError`; None if unstable before it).
     pub end_orientation_error_rad: Option<f64>,
     /// The reward's formula applied after the landing hold (`-w` if unstable).
     pub post_hold_score: f64,

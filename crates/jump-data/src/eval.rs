@@ -1,0 +1,135 @@
+//! [`EvalSummary`]: an evaluation's episodes in one record, as `jumpctl eval` writes it to
+//! `summary.json` and `jumpctl report` reads it back ([`EvalSummary::load`]).
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result, read_text};
+use crate::report::EpisodeReport;
+
+/// What the errors call a summary file.
+const WHAT: &str = "evaluation summary";
+
+/// Mean and standard deviation.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MeanStd {
+    /// Mean.
+    pub mean: f64,
+    /// Population standard deviation.
+    pub std: f64,
+}
+
+impl MeanStd {
+    /// Of `xs` (zeros for an empty slice).
+    pub fn of(xs: &[f64]) -> Self {
+        if xs.is_empty() {
+            return Self::default();
+        }
+        let n = xs.len() as f64;
+        let mean = xs.iter().sum::<f64>() / n;
+        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n;
+        Self {
+            mean,
+            std: var.sqrt(),
+        }
+    }
+}
+
+/// The summary of an evaluation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EvalSummary {
+    /// Number of episodes.
+    pub episodes: usize,
+    /// The MDP's terminal reward (by default the paper's score at the end of the trajectory).
+    pub reward: MeanStd,
+    /// The same formula after the landing hold.
+    pub post_hold_score: MeanStd,
+    /// Fraction of episodes that landed (within 5 cm and 10 degrees after the hold).
+    pub landed_rate: f64,
+    /// Episodes whose trunk ended the hold upside down.
+    pub flips: usize,
+    /// Position error at the end of the trajectory (m; unstable episodes left out).
+    pub end_position_error_m: MeanStd,
+    /// Landing position error after the hold (m).
+    pub landing_error_m: MeanStd,
+    /// Peak voltage demand per episode (V).
+    pub peak_voltage_v: MeanStd,
+    /// Largest peak voltage demand over all episodes (V).
+    pub max_peak_voltage_v: f64,
+    /// Peak total power per episode (W).
+    pub peak_power_w: MeanStd,
+    /// Largest peak total power over all episodes (W).
+    pub max_peak_power_w: f64,
+    /// Episodes cut by a simulator instability.
+    pub unstable: usize,
+    /// Starts rejected for their tilt and drawn anew, over all episodes.
+    pub start_redraws: u64,
+}
+
+impl EvalSummary {
+    /// Summarizes `reports`.
+    pub fn of(reports: &[EpisodeReport]) -> Self {
+        let col = |f: fn(&EpisodeReport) -> f64| reports.iter().map(f).collect::<Vec<_>>();
+        let max = |xs: &[f64]| xs.iter().fold(0.0_f64, |m, &x| m.max(x));
+        let v = col(|r| r.peak_voltage_v);
+        let p = col(|r| r.peak_power_w);
+        let end: Vec<f64> = reports
+            .iter()
+            .filter_map(|r| r.end_position_error_m)
+            .collect();
+        Self {
+            episodes: reports.len(),
+            reward: MeanStd::of(&col(|r| r.reward)),
+            post_hold_score: MeanStd::of(&col(|r| r.post_hold_score)),
+            landed_rate: if reports.is_empty() {
+                0.0
+            } else {
+                reports.iter().filter(|r| r.landed).count() as f64 / reports.len() as f64
+            },
+            flips: reports.iter().filter(|r| r.flipped).count(),
+            end_position_error_m: MeanStd::of(&end),
+            landing_error_m: MeanStd::of(&col(|r| r.landing_error_m)),
+            peak_voltage_v: MeanStd::of(&v),
+            max_peak_voltage_v: max(&v),
+            peak_power_w: MeanStd::of(&p),
+            max_peak_power_w: max(&p),
+            unstable: reports.iter().filter(|r| r.unstable).count(),
+            start_redraws: reports.iter().map(|r| u64::from(r.start_redraws)).sum(),
+        }
+    }
+
+    /// Reads a `summary.json`.
+    ///
+    /// # Errors
+    /// [`Error::Io`], [`Error::Json`] (not a summary: a missing or mistyped field, named; a
+    /// mean written as `null` for NaN included).
+    pub fn load(path: &Path) -> Result<Self> {
+        Self::from_json_str(&read_text(WHAT, path)?, path)
+    }
+
+    /// Parses the text of a `summary.json` (`path` is only used in errors).
+    ///
+    /// # Errors
+    /// As [`EvalSummary::load`], without the I/O error.
+    pub fn from_json_str(text: &str, path: &Path) -> Result<Self> {
+        serde_json::from_str(text).map_err(|source| Error::Json {
+            what: WHAT,
+            path: path.to_path_buf(),
+            source,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mean_std_of_known_values() {
+        let m = MeanStd::of(&[1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(m.mean, 2.5);
+        assert!((m.std - 1.25_f64.sqrt()).abs() < 1e-15);
+        assert_eq!(MeanStd::of(&[]), MeanStd::default());
+    }
+}

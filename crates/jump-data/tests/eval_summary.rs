@@ -1,0 +1,64 @@
+//! Evaluation summaries: the record of a set of episodes round-trips through `summary.json`,
+//! and a file that is not one is refused naming the file and the field.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use jump_data::{EpisodeReport, Error, EvalSummary, NoiseSample};
+
+fn report(seed: u64, landed: bool, peak_power_w: f64) -> EpisodeReport {
+    EpisodeReport {
+        seed,
+        reference: "jump_x0.60_z0.20".into(),
+        noise: NoiseSample::NONE,
+        start_redraws: 1,
+        reward: if landed { 90.0 } else { 10.0 },
+        end_position_error_m: Some(0.02),
+        end_orientation_error_rad: Some(0.05),
+        post_hold_score: 80.0,
+        landing_error_m: 0.03,
+        final_roll_deg: 1.0,
+        final_pitch_deg: -2.0,
+        landed,
+        flipped: !landed,
+        peak_voltage_v: 20.0,
+        peak_power_w,
+        unstable: false,
+        policy_steps: 42,
+    }
+}
+
+#[test]
+fn a_summary_of_episodes_round_trips() {
+    let s = EvalSummary::of(&[report(0, true, 1000.0), report(1, false, 1200.0)]);
+    assert_eq!(s.episodes, 2);
+    assert_eq!(s.landed_rate, 0.5);
+    assert_eq!(s.flips, 1);
+    assert_eq!((s.reward.mean, s.reward.std), (50.0, 40.0));
+    assert_eq!(s.max_peak_power_w, 1200.0);
+    assert_eq!(s.start_redraws, 2);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("summary.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&s).unwrap()).unwrap();
+    assert_eq!(EvalSummary::load(&path).unwrap(), s);
+}
+
+#[test]
+fn a_file_that_is_no_summary_is_refused_with_the_field() {
+    let s = EvalSummary::of(&[report(0, true, 1000.0)]);
+    let mut v = serde_json::to_value(&s).unwrap();
+    v.as_object_mut().unwrap().remove("landed_rate");
+    let err = EvalSummary::from_json_str(&v.to_string(), "run/summary.json".as_ref()).unwrap_err();
+    assert!(matches!(err, Error::Json { .. }), "{err}");
+    let text = err.to_string();
+    assert!(
+        text.contains("run/summary.json") && text.contains("missing field `landed_rate`"),
+        "{text}"
+    );
+    let mut v = serde_json::to_value(&s).unwrap();
+    v["reward"]["mean"] = serde_json::Value::Null; // what serde_json writes for a NaN mean
+    let text = EvalSummary::from_json_str(&v.to_string(), "run/summary.json".as_ref())
+        .unwrap_err()
+        .to_string();
+    assert!(text.contains("run/summary.json"), "{text}");
+    let err = EvalSummary::load("no/such/summary.json".as_ref()).unwrap_err();
+    assert!(matches!(err, Error::Io { .. }), "{err}");
+}
