@@ -49,7 +49,9 @@ pub struct EvalSummary {
     pub landed_rate: f64,
     /// Episodes whose trunk ended the hold upside down.
     pub flips: usize,
-    /// Position error at the end of the trajectory (m; unstable episodes left out).
+    /// Position error at the end of the trajectory (m; unstable episodes left out). Zero when
+    /// a summary does not record it.
+    #[serde(default)]
     pub end_position_error_m: MeanStd,
     /// Landing position error after the hold (m).
     pub landing_error_m: MeanStd,
@@ -63,7 +65,9 @@ pub struct EvalSummary {
     pub max_peak_power_w: f64,
     /// Episodes cut by a simulator instability.
     pub unstable: usize,
-    /// Starts rejected for their tilt and drawn anew, over all episodes.
+    /// Starts rejected for their tilt and drawn anew, over all episodes. Zero when a summary
+    /// does not record it.
+    #[serde(default)]
     pub start_redraws: u64,
 }
 

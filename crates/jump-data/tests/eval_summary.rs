@@ -59,6 +59,13 @@ fn a_file_that_is_no_summary_is_refused_with_the_field() {
         .unwrap_err()
         .to_string();
     assert!(text.contains("run/summary.json"), "{text}");
+    // the two counts the report does not show may be absent (hand-written summaries)
+    let mut v = serde_json::to_value(&s).unwrap();
+    let o = v.as_object_mut().unwrap();
+    o.remove("end_position_error_m");
+    o.remove("start_redraws");
+    let short = EvalSummary::from_json_str(&v.to_string(), "run/summary.json".as_ref()).unwrap();
+    assert_eq!((short.start_redraws, short.landed_rate), (0, s.landed_rate));
     let err = EvalSummary::load("no/such/summary.json".as_ref()).unwrap_err();
     assert!(matches!(err, Error::Io { .. }), "{err}");
 }

@@ -286,8 +286,7 @@ mod tests {
             "landing_error_m": {"mean": 0.071, "std": 0.02},
             "peak_voltage_v": {"mean": 20.1, "std": 1.0}, "max_peak_voltage_v": 21.5,
             "peak_power_w": {"mean": 1100.0, "std": 50.0}, "max_peak_power_w": 1290.0,
-            "end_position_error_m": {"mean": 0.05, "std": 0.01},
-            "unstable": 2, "start_redraws": 0}"#;
+            "unstable": 2}"#;
         std::fs::write(dir.path().join("summary.json"), s).unwrap();
         let spec = format!("learned@blocks-10cm={}", dir.path().display());
         let r = read_eval(&spec).unwrap();
