@@ -1,34 +1,22 @@
 //! [`SimPlant`]: the MuJoCo back end of [`jump_runner::RobotIo`]. A write is one physics step;
 //! the plant's actuator effects ([`PlantActuation`]: delay, the plant's own motor limits,
-//! strength) act between the command and the simulated joint torques, as a real robot's motors
-//! would.
-
-use std::collections::VecDeque;
+//! strength; motor-limits' [`Actuator`]) act between the command and the simulated joint
+//! torques, as a real robot's motors would.
 
 use a1_model::{NUM_JOINTS, RobotState};
 use jump_runner::{IoError, MotorCommand, RobotIo};
-use motor_limits::{LimitMode, MotorModel};
+use motor_limits::{Actuator, LimitMode, MotorModel};
 use sim_mujoco::Sim;
 
 use crate::error::{Error, Result};
 use crate::settings::PlantActuation;
 
-/// The actuator chain between a command and the simulated torques.
-#[derive(Clone, Debug)]
-struct Actuation {
-    delay_s: f64,
-    strength: f64,
-    limits: Option<LimitMode>,
-    motors: MotorModel,
-    /// Commanded torques, newest first (only with a delay).
-    delay_line: VecDeque<[f64; NUM_JOINTS]>,
-}
-
 /// A simulated robot: a [`Sim`] behind [`RobotIo`], with an optional actuator chain.
 #[derive(Debug)]
 pub struct SimPlant {
     sim: Sim,
-    actuation: Option<Actuation>,
+    actuator: Option<Actuator<NUM_JOINTS>>,
+    /// The motors' torque limit of the damping mode (N m).
     torque_limit_nm: f64,
     applied_nm: [f64; NUM_JOINTS],
 }
@@ -39,7 +27,7 @@ impl SimPlant {
     pub fn ideal(sim: Sim, torque_limit_nm: f64) -> Self {
         Self {
             sim,
-            actuation: None,
+            actuator: None,
             torque_limit_nm,
             applied_nm: [0.0; NUM_JOINTS],
         }
@@ -68,13 +56,17 @@ impl SimPlant {
                 });
             }
         }
-        self.actuation = Some(Actuation {
-            delay_s: actuation.delay_s,
-            strength: actuation.strength,
-            limits,
-            motors,
-            delay_line: VecDeque::with_capacity((actuation.delay_s / 1e-3) as usize + 3),
-        });
+        // The env steps control and physics in lockstep at 1 kHz (`EnvSettings::validate`).
+        let actuator = Actuator::new(
+            actuation.delay_s,
+            1e-3,
+            limits.map(|mode| (motors, mode)),
+            actuation.strength,
+            None,
+        )
+        .map_err(Error::Limits)?;
+        self.actuator = Some(actuator);
+        self.torque_limit_nm = motors.torque_limit_nm();
         Ok(())
     }
 
@@ -98,34 +90,12 @@ impl SimPlant {
         &mut self,
         command: &[f64; NUM_JOINTS],
     ) -> std::result::Result<[f64; NUM_JOINTS], IoError> {
-        let Some(act) = self.actuation.as_mut() else {
+        let Some(actuator) = self.actuator.as_mut() else {
             return Ok(*command);
         };
-        let mut torque = *command;
-        if act.delay_s > 0.0 {
-            let x = act.delay_s / 1e-3;
-            let n = x.floor() as usize;
-            let f = x - n as f64;
-            act.delay_line.push_front(*command);
-            act.delay_line.truncate(n + 2);
-            let line = &act.delay_line;
-            let at = |k: usize| line.get(k).or(line.back()).copied();
-            if let (Some(a), Some(b)) = (at(n), at(n + 1)) {
-                torque = std::array::from_fn(|i| (1.0 - f) * a[i] + f * b[i]);
-            }
-        }
-        if let Some(mode) = act.limits {
-            let qdot = self.sim.joint_velocities();
-            act.motors
-                .apply(mode, &mut torque, &qdot)
-                .map_err(|e| IoError::Refused(e.to_string()))?;
-        }
-        if act.strength != 1.0 {
-            for t in &mut torque {
-                *t *= act.strength;
-            }
-        }
-        Ok(torque)
+        actuator
+            .apply(command, &self.sim.joint_velocities())
+            .map_err(|e| IoError::Refused(e.to_string()))
     }
 }
 
@@ -142,10 +112,7 @@ impl RobotIo for SimPlant {
                 // The drives' damping mode at the true joint speeds, within the motors' torque
                 // limit.
                 let qdot = self.sim.joint_velocities();
-                let lim = self
-                    .actuation
-                    .as_ref()
-                    .map_or(self.torque_limit_nm, |a| a.motors.torque_limit_nm());
+                let lim = self.torque_limit_nm;
                 std::array::from_fn(|i| (-kd_nm_s_per_rad * qdot[i]).clamp(-lim, lim))
             }
         };

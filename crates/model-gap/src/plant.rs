@@ -1,14 +1,12 @@
 //! The simulated robot with a set of [`Effects`]: the scene-level ones (friction, damping,
 //! armature, payload, foot friction, ground softness) go into MuJoCo's [`SceneSettings`]; the
 //! actuator-level ones (delay, strength, voltage and power limits, torque offsets) are applied to
-//! the commanded torques before every step, the motor limits through motor-limits' own code; the
+//! the commanded torques before every step by motor-limits' [`Actuator`]; the
 //! sensor-side ones (encoder offsets) sit between the simulator and its user: a reset takes the
 //! measured angles (the truth is measured minus offset) and the state reports measured angles.
 
-use std::collections::VecDeque;
-
 use a1_model::{JointId, JointKind, Leg, NUM_JOINTS};
-use motor_limits::{LimitMode, MotorModel, MotorParams};
+use motor_limits::{Actuator, LimitMode, MotorModel, MotorParams};
 use sim_mujoco::{InitialState, Payload, RobotState, Scene, SceneSettings, Sim};
 
 use crate::effects::{EffectKind, Effects};
@@ -100,6 +98,20 @@ impl Actuation {
             offset_nm,
         })
     }
+
+    /// The actuator chain of these effects for ticks of `dt_s`, its delay line empty.
+    ///
+    /// # Errors
+    /// [`crate::Error::MotorLimits`] for a delay or strength out of range.
+    pub fn actuator(&self, dt_s: f64) -> Result<Actuator<NUM_JOINTS>> {
+        Ok(Actuator::new(
+            self.delay_s,
+            dt_s,
+            self.limits,
+            self.strength,
+            Some(self.offset_nm),
+        )?)
+    }
 }
 
 /// A scene plus the actuator effects: builds [`PlantSim`]s.
@@ -158,12 +170,12 @@ impl Plant {
     /// # Errors
     /// Simulator errors.
     pub fn sim(&self) -> Result<PlantSim> {
+        let dt_s = self.scene.settings().timestep_s;
         Ok(PlantSim {
             sim: self.scene.sim()?,
-            act: self.actuation,
-            dt_s: self.scene.settings().timestep_s,
+            actuator: self.actuation.actuator(dt_s)?,
+            dt_s,
             substeps: self.substeps,
-            history: VecDeque::new(),
             state: RobotState::default(),
             encoder_offset_rad: self.encoder_offset_rad,
         })
@@ -173,11 +185,10 @@ impl Plant {
 /// One simulation of a [`Plant`]: commands in, state out.
 pub struct PlantSim {
     sim: Sim,
-    act: Actuation,
+    /// The actuator effects, with the past commands of the delay.
+    actuator: Actuator<NUM_JOINTS>,
     dt_s: f64,
     substeps: usize,
-    /// Past commands, newest first (for the delay).
-    history: VecDeque<[f64; NUM_JOINTS]>,
     /// The state as the sensors report it (joint angles with the encoder offsets).
     state: RobotState,
     encoder_offset_rad: [f64; NUM_JOINTS],
@@ -194,7 +205,7 @@ impl std::fmt::Debug for PlantSim {
 impl PlantSim {
     /// Places the robot. `past_commands` are the commands of the ticks before the start, oldest
     /// first (the delay line is filled with them, each held for the plant's substeps; missing
-    /// history repeats the oldest one given, or zero).
+    /// history repeats the oldest one given, or, with none, the first command).
     ///
     /// # Errors
     /// Simulator errors (non-finite state).
@@ -210,22 +221,19 @@ impl PlantSim {
         }
         self.sim.reset(&truth)?;
         self.read_state();
-        self.history.clear();
-        let keep = self.history_needed() + 1;
-        'fill: for c in past_commands.iter().rev() {
-            for _ in 0..self.substeps {
-                if self.history.len() >= keep {
-                    break 'fill;
-                }
-                self.history.push_back(*c);
-            }
-        }
+        let substeps = self.substeps;
+        self.actuator.reset_history(
+            past_commands
+                .iter()
+                .rev()
+                .flat_map(|c| std::iter::repeat_n(*c, substeps)),
+        );
         Ok(())
     }
 
     /// Number of past commands the delay line needs.
     pub fn history_needed(&self) -> usize {
-        (self.act.delay_s / self.dt_s).ceil() as usize + 2
+        self.actuator.history_needed()
     }
 
     /// The torque the motors apply for command `cmd` now (delay, limits, strength, offsets).
@@ -233,32 +241,7 @@ impl PlantSim {
     /// # Errors
     /// Motor-limit errors (non-finite input).
     fn applied_torque(&mut self, cmd: &[f64; NUM_JOINTS]) -> Result<[f64; NUM_JOINTS]> {
-        self.history.push_front(*cmd);
-        let keep = self.history_needed() + 1;
-        self.history.truncate(keep);
-        let mut tau = if self.act.delay_s > 0.0 {
-            let x = self.act.delay_s / self.dt_s;
-            let n = x.floor() as usize;
-            let frac = x - n as f64;
-            let at = |i: usize| {
-                self.history
-                    .get(i)
-                    .or_else(|| self.history.back())
-                    .copied()
-                    .unwrap_or([0.0; NUM_JOINTS])
-            };
-            let (a, b) = (at(n), at(n + 1));
-            std::array::from_fn(|j| (1.0 - frac) * a[j] + frac * b[j])
-        } else {
-            *cmd
-        };
-        if let Some((model, mode)) = &self.act.limits {
-            model.apply(*mode, &mut tau, &self.state.qdot)?;
-        }
-        for (t, o) in tau.iter_mut().zip(&self.act.offset_nm) {
-            *t = *t * self.act.strength + o;
-        }
-        Ok(tau)
+        Ok(self.actuator.apply(cmd, &self.state.qdot)?)
     }
 
     /// One time step with the commanded torques (N m, a1-model order).

@@ -38,6 +38,17 @@ pub enum Error {
         /// The valid names, comma-separated.
         known: String,
     },
+    /// An [`crate::Actuator`] setting is out of range: a delay or strength negative or not
+    /// finite, a tick not positive.
+    #[error(
+        "actuator setting `{name}` is out of range (a delay and a strength must be finite and >= 0, a tick > 0): {value}"
+    )]
+    InvalidActuator {
+        /// `delay_s`, `dt_s` or `strength`.
+        name: &'static str,
+        /// The offending value.
+        value: f64,
+    },
     /// An input torque or speed is NaN or infinite.
     #[error("`{what}[{index}]` is not finite: {value}")]
     NonFinite {
