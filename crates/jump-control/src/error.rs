@@ -5,7 +5,8 @@
 #[non_exhaustive]
 pub enum Error {
     /// A gain, bound or damping in [`crate::ControllerSettings`] is negative, zero where it must
-    /// be positive, or not finite.
+    /// be positive, or not finite (or another tunable of this crate out of its range, such as
+    /// the `max_violation` of [`crate::JumpReference::from_trajectory`]).
     #[error("controller setting `{name}` is invalid ({requirement}): {value}")]
     InvalidSetting {
         /// Field name.
@@ -42,6 +43,15 @@ pub enum Error {
         name: String,
         /// The valid names, comma-separated.
         known: String,
+    },
+    /// A jump reference is unusable: a trajectory file that does not fit the robot, was not
+    /// solved, or has no flight; or non-finite or inconsistent samples.
+    #[error("invalid reference trajectory '{name}': {reason}")]
+    InvalidReference {
+        /// The trajectory's name.
+        name: String,
+        /// Why.
+        reason: String,
     },
     /// The motor limits rejected their parameters or input.
     #[error("motor limits")]

@@ -194,13 +194,10 @@ impl ControllerSettings {
         }
     }
 
-    /// Joint-PD-only landing controller with the lab's gains (Kp 5, Kd 1), no Cartesian PD.
+    /// Joint-PD-only landing controller with the lab's gains (Kp 5, Kd 1), no Cartesian PD:
+    /// [`LandingSettings::lab`] over the high gains.
     pub fn landing() -> Self {
-        Self {
-            joint: JointGains::LANDING,
-            cartesian_enabled: false,
-            ..Self::high_gains()
-        }
+        LandingSettings::lab().controller_settings(&Self::high_gains())
     }
 
     /// Checks gains (finite, `>= 0`), the offset bound (finite, `>= 0`), the damping (finite,
@@ -235,6 +232,59 @@ impl ControllerSettings {
         }
         self.motor.validate()?;
         Ok(())
+    }
+}
+
+/// The landing controller: a joint PD that holds the landing pose after the trajectory ends
+/// ([`LandingSettings::controller_settings`]), as jump-env's episodes and model-gap's jump
+/// recordings run it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LandingSettings {
+    /// Stiffness (N m/rad). Default 100; the lab's code uses 5.
+    pub kp_nm_per_rad: f64,
+    /// Damping (N m s/rad). Default 4; the lab's code uses 1. The damping is applied
+    /// explicitly at the 1 kHz control rate, so it must stay below about 2 I / dt for the
+    /// lightest joint inertia I it acts on: an unloaded calf in the air. With 200 / 10
+    /// the rear calves oscillated at 500 Hz through the whole hold (447 zigzags of
+    /// more than 1 rad/s in 501 ticks after a 0.5 m jump, ±40 N m) and the feet skittered
+    /// 3-7 cm over the ground. Kd 4 leaves one. With Kd at most 5 the stiffness must stay low
+    /// for the body's bounce to be damped; over the 13-jump library (ideal, one episode each,
+    /// high gains) 100 / 4 landed 12 within 5 cm (200 / 10: 10; 200 / 4: 5; 120 / 5: 11;
+    /// 80 / 3: 12), mean reward 91.4 (200 / 10: 93.0). See `docs/decisions/tracking-fidelity.md`.
+    pub kd_nm_s_per_rad: f64,
+    /// How long the landing controller holds the robot before the reward is taken (s).
+    pub settle_s: f64,
+}
+
+impl Default for LandingSettings {
+    fn default() -> Self {
+        Self {
+            kp_nm_per_rad: 100.0,
+            kd_nm_s_per_rad: 4.0,
+            settle_s: 0.5,
+        }
+    }
+}
+
+impl LandingSettings {
+    /// The lab's landing gains ([`JointGains::LANDING`]: Kp 5, Kd 1).
+    pub fn lab() -> Self {
+        Self {
+            kp_nm_per_rad: JointGains::LANDING.kp_nm_per_rad,
+            kd_nm_s_per_rad: JointGains::LANDING.kd_nm_s_per_rad,
+            ..Self::default()
+        }
+    }
+
+    /// The settings of the landing controller of a jump tracked with `tracking`: the same limit
+    /// mode, motors and offset settings, the joint PD with these gains, no Cartesian PD.
+    pub fn controller_settings(&self, tracking: &ControllerSettings) -> ControllerSettings {
+        let mut landing = *tracking;
+        landing.cartesian_enabled = false;
+        landing.joint.kp_nm_per_rad = self.kp_nm_per_rad;
+        landing.joint.kd_nm_s_per_rad = self.kd_nm_s_per_rad;
+        landing
     }
 }
 

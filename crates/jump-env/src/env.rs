@@ -119,14 +119,10 @@ impl JumpEnv {
             r.validate()?;
         }
         let robot = Robot::a1();
-        let mut landing_settings = settings.controller;
-        landing_settings.cartesian_enabled = false;
-        landing_settings.joint.kp_nm_per_rad = settings.landing.kp_nm_per_rad;
-        landing_settings.joint.kd_nm_s_per_rad = settings.landing.kd_nm_s_per_rad;
         let runner = JumpRunner::new(
             robot.clone(),
             settings.controller,
-            landing_settings,
+            settings.landing.controller_settings(&settings.controller),
             RunnerSettings {
                 physics_steps_per_action: settings.physics_steps_per_action,
                 ramp_offsets: settings.ramp_offsets,

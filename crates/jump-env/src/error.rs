@@ -53,6 +53,17 @@ pub enum Error {
     /// The controller rejected its inputs.
     #[error("controller error")]
     Control(#[source] jump_control::Error),
+    /// The env cannot represent some effects of a model overlay
+    /// ([`crate::EnvSettings::with_overlay`]).
+    #[error("the jump environment cannot represent {effects}")]
+    UnsupportedByEnv {
+        /// The effects with their values and the reason, e.g. `encoder-offset-fr-hip = 0.01 rad
+        /// (...)`.
+        effects: String,
+    },
+    /// A model overlay's effects could not be read (an unknown name, a value out of range).
+    #[error("model overlay")]
+    Overlay(#[source] model_gap::Error),
     /// The jump runner failed (a back-end error other than an instability).
     #[error("jump runner")]
     Runner(#[source] jump_runner::Error),
@@ -61,17 +72,25 @@ pub enum Error {
     Limits(#[source] motor_limits::Error),
 }
 
+impl From<jump_control::Error> for Error {
+    fn from(e: jump_control::Error) -> Self {
+        match e {
+            jump_control::Error::InvalidReference { name, reason } => {
+                Self::InvalidReference { name, reason }
+            }
+            other => Self::Control(other),
+        }
+    }
+}
+
 impl From<jump_runner::Error> for Error {
     fn from(e: jump_runner::Error) -> Self {
         match e {
-            jump_runner::Error::InvalidReference { name, reason } => {
-                Self::InvalidReference { name, reason }
-            }
             jump_runner::Error::InvalidSetting { field, reason } => {
                 Self::InvalidSetting { field, reason }
             }
             jump_runner::Error::InvalidAction { reason } => Self::InvalidAction { reason },
-            jump_runner::Error::Control(c) => Self::Control(c),
+            jump_runner::Error::Control(c) => c.into(),
             jump_runner::Error::Limits(l) => Self::Limits(l),
             other => Self::Runner(other),
         }

@@ -4,6 +4,7 @@ mod env;
 mod error;
 mod eval;
 mod noise;
+mod overlay;
 mod plant;
 mod reference;
 mod settings;
@@ -21,6 +22,7 @@ pub use jump_runner::{
     ACTION_DIM, Field, HISTORY_LEN, OBSERVATION_DIM, STATE_DIM, STATE_FIELDS, field_offset,
 };
 pub use noise::{BlockLayout, NoisePreset, NoiseSettings};
+pub use overlay::{EnvOverlay, EnvOverlayOptions};
 pub use plant::SimPlant;
 pub use reference::{
     JumpReference, MAX_ACCEPTED_VIOLATION, PlanarPose, from_trajectory, load_library,

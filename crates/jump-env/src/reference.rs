@@ -1,23 +1,16 @@
-//! Loading the references a jump episode tracks ([`JumpReference`], defined in jump-runner)
-//! from the optimizer's trajectory files.
+//! Loading the references a jump episode tracks ([`JumpReference`], jump-control's) from
+//! trajectory files, one or a library folder of them.
 
+pub use a1_model::PlanarPose;
 use a1_model::Robot;
-use jump_control::ReferenceSample;
-pub use jump_runner::{JumpReference, PlanarPose};
+pub use jump_control::{JumpReference, MAX_ACCEPTED_VIOLATION};
 
 use crate::error::{Error, Result};
 
-/// Largest constraint violation (max norm) of a non-converged trajectory that is still tracked.
-pub const MAX_ACCEPTED_VIOLATION: f64 = 1e-5;
-
-/// Converts an optimized trajectory file (its 1 ms `fine` samples) into a reference.
-/// Foot references are recomputed from the joint references with `robot`'s kinematics
-/// (`p_d = FK(q_d)`, `v_d = J(q_d) qdot_d`), the same kinematics the controller measures with.
-///
-/// A trajectory is accepted when the optimizer converged, or stopped for another reason at a
-/// point whose constraint violation (max norm) is at most `max_violation` (e.g.
-/// [`MAX_ACCEPTED_VIOLATION`]): such a trajectory is physically consistent to that tolerance
-/// even if not proven optimal.
+/// [`JumpReference::from_trajectory`] with this crate's errors: converts an optimized
+/// trajectory file (its 1 ms `fine` samples) into a reference, accepted when the optimizer
+/// converged or stopped at a constraint violation (max norm) of at most `max_violation` (e.g.
+/// [`MAX_ACCEPTED_VIOLATION`]).
 ///
 /// # Errors
 /// [`Error::InvalidSetting`] for a `max_violation` that is NaN or negative;
@@ -32,51 +25,12 @@ pub fn from_trajectory(
     max_violation: f64,
 ) -> Result<JumpReference> {
     check_max_violation(max_violation)?;
-    let bad = |reason: String| Error::InvalidReference {
-        name: name.to_owned(),
-        reason,
-    };
-    t.check_robot(robot, name).map_err(|e| bad(e.to_string()))?;
-    if t.status != jump_data::SolveStatus::Converged
-        && (t.stats.violation_inf.is_nan() || t.stats.violation_inf > max_violation)
-    {
-        return Err(bad(format!(
-            "the optimizer stopped with status {:?} at constraint violation {:.1e} (> {:.0e})",
-            t.status, t.stats.violation_inf, max_violation
-        )));
-    }
-    let f = &t.fine;
-    if (f.dt_s - 0.001).abs() > 1e-12 {
-        return Err(bad(format!(
-            "fine samples every {} s, expected 0.001",
-            f.dt_s
-        )));
-    }
-    let samples: Vec<ReferenceSample> = (0..f.len())
-        .map(|k| ReferenceSample::from_joints(robot, f.q_rad[k], f.qd_rad_s[k], f.tau_nm[k]))
-        .collect();
-    let flight_start_index = f
-        .phase
-        .iter()
-        .position(|p| *p == jump_data::Phase::Flight)
-        .ok_or_else(|| bad("no flight phase".into()))?;
-    let pose = |p: [f64; 3]| PlanarPose {
-        x_m: p[0],
-        z_m: p[1],
-        pitch_rad: p[2],
-    };
-    let landing_q_rad = *f.q_rad.last().ok_or_else(|| bad("no samples".into()))?;
-    let r = JumpReference {
-        name: name.to_owned(),
-        samples,
-        flight_start_index,
-        start: pose(t.initial_trunk),
-        goal: pose(t.landing_trunk),
-        landing_q_rad,
-        platform_height_m: t.goal.z_m,
-    };
-    r.validate()?;
-    Ok(r)
+    Ok(JumpReference::from_trajectory(
+        robot,
+        name,
+        t,
+        max_violation,
+    )?)
 }
 
 /// A `max_violation` (constraint violation, max norm) must be a number >= 0; infinity accepts

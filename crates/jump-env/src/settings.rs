@@ -1,53 +1,13 @@
 //! Tunables of the jump environment.
 
 use jump_control::ControllerSettings;
+pub use jump_control::LandingSettings;
 use motor_limits::{LimitMode, MotorParams};
 use serde::{Deserialize, Serialize};
 use sim_mujoco::SceneSettings;
 
 use crate::error::{Error, Result};
 use crate::noise::NoiseSettings;
-
-/// Joint PD that holds the landing pose after the trajectory ends.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct LandingSettings {
-    /// Stiffness (N m/rad). Default 100; the lab's code uses 5.
-    pub kp_nm_per_rad: f64,
-    /// Damping (N m s/rad). Default 4; the lab's code uses 1. The damping is applied
-    /// explicitly at the 1 kHz control rate, so it must stay below about 2 I / dt for the
-    /// lightest joint inertia I it acts on: an unloaded calf in the air. With 200 / 10
-    /// the rear calves oscillated at 500 Hz through the whole hold (447 zigzags of
-    /// more than 1 rad/s in 501 ticks after a 0.5 m jump, ±40 N m) and the feet skittered
-    /// 3-7 cm over the ground. Kd 4 leaves one. With Kd at most 5 the stiffness must stay low
-    /// for the body's bounce to be damped; over the 13-jump library (ideal, one episode each,
-    /// high gains) 100 / 4 landed 12 within 5 cm (200 / 10: 10; 200 / 4: 5; 120 / 5: 11;
-    /// 80 / 3: 12), mean reward 91.4 (200 / 10: 93.0). See `docs/decisions/tracking-fidelity.md`.
-    pub kd_nm_s_per_rad: f64,
-    /// How long the landing controller holds the robot before the reward is taken (s).
-    pub settle_s: f64,
-}
-
-impl Default for LandingSettings {
-    fn default() -> Self {
-        Self {
-            kp_nm_per_rad: 100.0,
-            kd_nm_s_per_rad: 4.0,
-            settle_s: 0.5,
-        }
-    }
-}
-
-impl LandingSettings {
-    /// The lab's landing gains (Kp 5, Kd 1).
-    pub fn lab() -> Self {
-        Self {
-            kp_nm_per_rad: 5.0,
-            kd_nm_s_per_rad: 1.0,
-            ..Self::default()
-        }
-    }
-}
 
 /// When the terminal reward is taken (kebab-case).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]

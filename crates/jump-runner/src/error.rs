@@ -6,14 +6,6 @@ use crate::io::IoError;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// A reference trajectory is unusable.
-    #[error("invalid reference trajectory '{name}': {reason}")]
-    InvalidReference {
-        /// The trajectory's name.
-        name: String,
-        /// Why.
-        reason: String,
-    },
     /// A setting is out of range.
     #[error("invalid setting {field}: {reason}")]
     InvalidSetting {

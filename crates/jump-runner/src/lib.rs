@@ -3,7 +3,6 @@
 mod error;
 mod io;
 mod observation;
-mod reference;
 pub mod runner;
 pub mod safety;
 
@@ -13,7 +12,9 @@ pub use observation::{
     Field, HISTORY_LEN, OBSERVATION_DIM, Observation, STATE_DIM, STATE_FIELDS, StateValues,
     field_offset,
 };
-pub use reference::{JumpReference, PlanarPose};
+// What a jump tracks is the controller's (jump-control), its poses a1-model's.
+pub use a1_model::PlanarPose;
+pub use jump_control::JumpReference;
 pub use runner::{
     ACTION_DIM, Event, JumpRunner, OffsetPolicy, Run, RunOutcome, RunnerSettings, SacOffsets,
     Stage, Tick, ZeroOffsets, joint_state,

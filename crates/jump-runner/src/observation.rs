@@ -18,10 +18,8 @@
 //! [`OBSERVATION_DIM`] = 12 x 65 = 780. The goal state is the reference's final pose at rest with
 //! its landing joint angles, feet from forward kinematics and all contacts on.
 
-use a1_model::{Leg, NUM_JOINTS, NUM_LEGS, Robot, RobotState};
+use a1_model::{Leg, NUM_JOINTS, NUM_LEGS, PlanarPose, Robot, RobotState};
 use nalgebra::{UnitQuaternion, Vector3};
-
-use crate::reference::PlanarPose;
 
 /// One field of a state: its name, length and normalization scale.
 #[derive(Clone, Copy, Debug, PartialEq)]

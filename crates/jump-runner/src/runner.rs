@@ -19,14 +19,13 @@
 
 use a1_model::{NUM_JOINTS, Robot, RobotState};
 use jump_control::{
-    ControlOutput, ControllerSettings, FootOffsets, JointState, Phase, ReferenceSample,
-    TrackingController,
+    ControlOutput, ControllerSettings, FootOffsets, JointState, JumpReference, Phase,
+    ReferenceSample, TrackingController,
 };
 
 use crate::error::{Error, Result};
 use crate::io::{IoError, MotorCommand, RobotIo};
 use crate::observation::{OBSERVATION_DIM, Observation};
-use crate::reference::JumpReference;
 
 /// Number of action components: a 3-D offset per foot (a1-model leg order), in `[-1, 1]`,
 /// scaled to `±max_offset_m`.

@@ -382,6 +382,23 @@ impl EffectKind {
     pub fn in_library(self) -> bool {
         Self::LIBRARY.contains(&self)
     }
+
+    /// Why this effect is no part of a corrected robot model, if it is not: a simulator given
+    /// the overlay (jump-env's `EnvSettings::with_overlay`) leaves it out. The encoder offsets
+    /// are sensor calibration errors, the FR calf torque offset is a plant-only test effect;
+    /// every other effect is in the scene or the actuators.
+    pub fn outside_robot_model(self) -> Option<&'static str> {
+        if self.is_sensor_side() {
+            Some(
+                "a sensor calibration error: correct the robot's encoder zero (or its logs), the \
+                 simulated robot itself is unchanged",
+            )
+        } else if self == Self::FrCalfTorqueOffset {
+            Some("a plant-only test effect, never part of a corrected model")
+        } else {
+            None
+        }
+    }
 }
 
 /// Names of the encoder offsets, in a1-model joint order.

@@ -249,12 +249,6 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
-    /// The env cannot represent some effects of an overlay (see `Overlay::env_settings`).
-    #[error("the jump environment cannot represent {effects}")]
-    UnsupportedByEnv {
-        /// The effects with their values and the reason, e.g. `actuation-delay = 0.005 s (...)`.
-        effects: String,
-    },
     /// Drawing a plot failed.
     #[error("plot {path}: {message}")]
     Plot {

@@ -383,7 +383,10 @@ impl GapAnalysis {
     }
 }
 
-/// Runs the workflow on `log`.
+/// Runs the workflow on `log`: compares the nominal model ([`compare_nominal`]), decides whether
+/// the gap is real ([`detect`]), names effects greedily round by round ([`Search::round`]),
+/// confirms them or withdraws them ([`Search::conclude`]), and replays the whole log with both
+/// models ([`replay_both`]).
 ///
 /// # Errors
 /// [`Error::WindowDoesNotFit`] for a window (or another length of `settings.compare`) that does
@@ -397,26 +400,142 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
             reason: "the candidate library is empty".into(),
         });
     }
+    let nominal = compare_nominal(log, settings)?;
+    let compare_s = t0.elapsed().as_secs_f64();
+    tracing::info!(
+        s0 = nominal.cost,
+        nominal_noise_floor = nominal.noise_floor,
+        "nominal held-out cost"
+    );
+
+    let t1 = Instant::now();
+    let detection = detect(&nominal, settings);
+    let mut search = Search::start(&nominal, settings, detection);
+    // Below the global bar the candidates are still fitted: a library effect fitted on the fit
+    // windows that removes a large part of the held-out gap is itself the evidence (a
+    // cross-validated test). The typical window's mismatch with the model (the localised
+    // test's scale: median window ratio over the null median) shows a nuisance above the white
+    // noise floor that no effect causes (start-state smoothing bias, coloured noise); an effect
+    // is only named below the global bar if its held-out gain exceeds that whole nuisance (so
+    // absorbing nuisance alone cannot pay) and it removes at least `min_explained_fraction` of
+    // the gap above the nuisance-corrected floor.
+    let worth_fitting =
+        detection != Detection::None || nominal.cost > nominal.noise_floor + nominal.nuisance;
+    if worth_fitting {
+        for round in 0..settings.max_effects {
+            if !search.round(&nominal, settings, detection, round)? {
+                break;
+            }
+        }
+    }
+    let corrected_held = search.conclude(&nominal, settings)?;
+    let fit_s = t1.elapsed().as_secs_f64();
+
+    let t2 = Instant::now();
+    let bd = breakdown(&nominal.prep, &nominal.held_residuals, &corrected_held);
+    let (replay_nominal, replay_corrected) = replay_both(&nominal, &search.current, settings)?;
+    let evaluate_s = t2.elapsed().as_secs_f64();
+    let prep = &nominal.prep;
+    Ok(GapAnalysis {
+        outcome: search.outcome,
+        identified: search.identified,
+        effects: search.current,
+        log_summary: LogSummary {
+            samples: log.len(),
+            duration_s: log.duration_s(),
+            dt_s: prep.dt_s,
+            fit_windows: prep.window_indices(false).len(),
+            held_out_windows: nominal.held.len(),
+            window_s: settings.compare.window_s,
+            sim_substeps: prep.substeps,
+            windows_available: prep.windows_available,
+            has_contacts: log.has_contacts(),
+            base: nominal.base_mount,
+        },
+        nominal_held_out_cost: nominal.cost,
+        noise_floor_cost: nominal.noise_floor,
+        detection,
+        evidence: search.evidence,
+        localized: nominal.localized.clone(),
+        nuisance_cost: nominal.nuisance,
+        final_noise_floor_cost: search.noise_floor,
+        final_held_out_cost: total_cost(&corrected_held),
+        rounds: search.rounds,
+        breakdown: bd,
+        replay_nominal,
+        replay_corrected,
+        window_starts: prep.windows.iter().map(|w| w.start).collect(),
+        smoothing_half_width: prep.smoothing_half_width,
+        noise_sigma: prep.noise_sigma.to_vec(),
+        timings: Timings {
+            compare_s,
+            fit_s,
+            evaluate_s,
+            evaluations: search.evaluations,
+        },
+        held_out_nominal: nominal.held_residuals,
+        held_out_corrected: corrected_held,
+        channel_scale: prep.scale.to_vec(),
+    })
+}
+
+/// The nominal model against the log: the windows and their fit / held-out split, the noise
+/// floor and the localised test. What every later step compares with.
+struct Nominal {
+    /// The windows of the log, with their weights and split.
+    prep: Prepared,
+    /// The scene every plant is built on (fixed base for a robot on a stand).
+    scene: SceneSettings,
+    /// How the trunk was held.
+    base_mount: BaseMount,
+    /// The nominal plant (the settings' base effects).
+    plant: Plant,
+    /// Every window's index.
+    all: Vec<usize>,
+    /// The held-out windows' indices.
+    held: Vec<usize>,
+    /// Noise-only cost of every window, per realization.
+    per_window: Vec<Vec<f64>>,
+    /// The nominal model's held-out residuals.
+    held_residuals: Vec<WindowResidual>,
+    /// Their cost (the nominal held-out cost).
+    cost: f64,
+    /// Expected held-out cost of a perfect model with the sensor noise.
+    noise_floor: f64,
+    /// Every window against its own noise floor.
+    localized: LocalizedTest,
+    /// The mismatch the typical window shows above the white-noise floor (see
+    /// [`GapAnalysis::nuisance_cost`]).
+    nuisance: f64,
+}
+
+/// Compares the nominal model with `log`: cuts the windows, weighs the channels by their noise,
+/// simulates every window, estimates each window's noise-only cost, splits the windows
+/// (stratified by their residual unless `compare.split` says otherwise), and runs the localised
+/// test.
+///
+/// # Errors
+/// As [`analyze`].
+fn compare_nominal(log: &MeasuredLog, settings: &GapSettings) -> Result<Nominal> {
     let mut prep = Prepared::new(log, &settings.compare)?;
     // A log of a robot hung on a stand (`# base=fixed`) is compared and replayed with the trunk
     // held at its logged pose.
     let base_mount = log.base_mount()?;
     let mut scene = settings.scene.clone();
     scene.fixed_base = base_mount == BaseMount::Fixed;
-    let base = &settings.base;
-    let nominal = prep.plant(&scene, base)?;
+    let plant = prep.plant(&scene, &settings.base)?;
     if settings.weight_by_noise {
         prep.calibrate_weights(
-            &nominal,
+            &plant,
             settings.noise_floor_realizations,
             settings.seed ^ 0x5eed_5eed,
         )?;
     }
     let all: Vec<usize> = (0..prep.windows.len()).collect();
-    let nominal_all = prep.simulate(&nominal, &all)?;
+    let nominal_all = prep.simulate(&plant, &all)?;
     // Noise-only costs of every window, per realization: the held-out sum is the noise floor,
     // the per-window values feed the localised test and the stratified split.
-    let per_window = noise_window_realizations(&prep, &nominal, settings, &all)?;
+    let per_window = noise_window_realizations(&prep, &plant, settings, &all)?;
     let window_cost: Vec<f64> = nominal_all.iter().map(WindowResidual::cost).collect();
     if settings.compare.split == WindowSplit::StratifiedByResidual {
         let key: Vec<f64> = window_cost
@@ -427,13 +546,13 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
         prep.stratify(&key);
     }
     let held = prep.window_indices(true);
-    let nominal_held: Vec<WindowResidual> = nominal_all
+    let held_residuals: Vec<WindowResidual> = nominal_all
         .iter()
         .filter(|r| prep.windows[r.window].held_out)
         .cloned()
         .collect();
-    let s0 = total_cost(&nominal_held);
-    let nominal_noise_floor = per_window
+    let cost = total_cost(&held_residuals);
+    let noise_floor = per_window
         .iter()
         .zip(&prep.windows)
         .filter(|(_, w)| w.held_out)
@@ -446,19 +565,28 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
         &per_window,
         settings.localized_alpha,
     );
-    let mut noise_floor = nominal_noise_floor;
-    let mut evaluations = 4;
-    let compare_s = t0.elapsed().as_secs_f64();
-    tracing::info!(s0, nominal_noise_floor, "nominal held-out cost");
+    let nuisance = (localized.scale - 1.0).max(0.0) * noise_floor;
+    Ok(Nominal {
+        prep,
+        scene,
+        base_mount,
+        plant,
+        all,
+        held,
+        per_window,
+        held_residuals,
+        cost,
+        noise_floor,
+        localized,
+        nuisance,
+    })
+}
 
-    let t1 = Instant::now();
-    let mut rounds = Vec::new();
-    let mut identified: Vec<IdentifiedEffect> = Vec::new();
-    let mut current = base.clone();
-    let mut current_fit: Option<Fit> = None;
-    let mut current_cost = s0;
-    let mut current_held = nominal_held.clone();
-    let detection = if s0 > settings.min_gap_over_noise * noise_floor {
+/// Whether the gap is real: globally (the held-out cost above `min_gap_over_noise` x the noise
+/// floor), or localised (enough windows far enough above their own floors), or not.
+fn detect(nominal: &Nominal, settings: &GapSettings) -> Detection {
+    let localized = &nominal.localized;
+    let detection = if nominal.cost > settings.min_gap_over_noise * nominal.noise_floor {
         Detection::Global
     } else if settings.localized_alpha > 0.0
         && localized.significant_windows() >= settings.min_significant_windows.max(1)
@@ -474,343 +602,392 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
         excess = localized.excess,
         "significance"
     );
-    let mut evidence = Evidence::HeldOut;
-    let mut outcome = if detection == Detection::None {
-        Outcome::NoSignificantEffect
-    } else {
-        Outcome::UnexplainedResidual
-    };
-    // Below the global bar the candidates are still fitted: a library effect fitted on the fit
-    // windows that removes a large part of the held-out gap is itself the evidence (a
-    // cross-validated test). The typical window's mismatch with the model (the localised
-    // test's scale: median window ratio over the null median) shows a nuisance above the white
-    // noise floor that no effect causes (start-state smoothing bias, coloured noise); an effect
-    // is only named below the global bar if its held-out gain exceeds that whole nuisance (so
-    // absorbing nuisance alone cannot pay) and it removes at least `min_explained_fraction` of
-    // the gap above the nuisance-corrected floor.
-    let nuisance = (localized.scale - 1.0).max(0.0) * noise_floor;
-    let worth_fitting = detection != Detection::None || s0 > noise_floor + nuisance;
-    if worth_fitting {
-        for round in 0..settings.max_effects {
-            // The gap a candidate must explain: the held-out cost above the noise floor, or
-            // after a localised detection the significant held-out windows' excess if larger.
-            let excess = match detection {
-                _ if round > 0 => (current_cost - noise_floor).max(1e-12),
-                Detection::Global => (current_cost - noise_floor).max(1e-12),
-                Detection::Localized => (current_cost - noise_floor - nuisance)
-                    .max(localized.excess_held_out)
-                    .max(1e-12),
-                Detection::None => (current_cost - noise_floor - nuisance).max(1e-12),
-            };
-            let prior_kinds: Vec<EffectKind> = current_fit
-                .as_ref()
-                .map(|f| f.kinds.clone())
-                .unwrap_or_default();
-            let prior_values: Vec<f64> = current_fit
-                .as_ref()
-                .map(|f| f.values.clone())
-                .unwrap_or_default();
-            let lm_iterations = if round == 0 {
-                settings.fit.max_iterations
+    detection
+}
+
+/// The greedy search's state: the model so far, the rounds run and what was named.
+struct Search {
+    rounds: Vec<Round>,
+    identified: Vec<IdentifiedEffect>,
+    /// The corrected model's effects.
+    current: Effects,
+    /// The joint fit of the named effects.
+    current_fit: Option<Fit>,
+    /// The held-out cost of `current`.
+    current_cost: f64,
+    /// The noise floor of `current`.
+    noise_floor: f64,
+    evidence: Evidence,
+    outcome: Outcome,
+    /// Model evaluations so far (the comparison of the nominal model counts 4).
+    evaluations: usize,
+}
+
+impl Search {
+    /// The nominal model, nothing named yet.
+    fn start(nominal: &Nominal, settings: &GapSettings, detection: Detection) -> Self {
+        Self {
+            rounds: Vec::new(),
+            identified: Vec::new(),
+            current: settings.base.clone(),
+            current_fit: None,
+            current_cost: nominal.cost,
+            noise_floor: nominal.noise_floor,
+            evidence: Evidence::HeldOut,
+            outcome: if detection == Detection::None {
+                Outcome::NoSignificantEffect
             } else {
-                settings.fit.max_iterations.min(5)
-            };
-            // Stage 1: grid scan for every candidate, golden section for the `golden_top` best
-            // by fit cost (no Levenberg-Marquardt yet).
-            let coarse = FitSettings {
-                max_iterations: 0,
-                golden_iterations: 0,
-                ..settings.fit.clone()
-            };
-            let mut fits = Vec::new();
-            for &kind in &settings.library {
-                if prior_kinds.contains(&kind) {
-                    continue;
-                }
-                let mut kinds = prior_kinds.clone();
-                kinds.push(kind);
-                // Companion parameters (the payload's position) are fitted with it, grid-scanned
-                // from the middle of their bounds (the trunk origin).
-                kinds.extend(
-                    kind.companions()
-                        .iter()
-                        .filter(|c| !prior_kinds.contains(c)),
-                );
-                let f = fit(&prep, &scene, base, &kinds, &prior_values, &coarse)?;
-                evaluations += f.evaluations;
-                fits.push((kind, f, false));
-            }
-            let mut order: Vec<usize> = (0..fits.len()).collect();
-            order.sort_by(|&a, &b| fits[a].1.fit_cost.total_cmp(&fits[b].1.fit_cost));
-            let top = match settings.fit.golden_top {
-                0 => fits.len(),
-                n => n,
-            };
-            for &i in order.iter().take(top) {
-                let f = golden_refine(&prep, &scene, base, &fits[i].1, &settings.fit)?;
-                evaluations += f.evaluations;
-                fits[i].1 = f;
-            }
-            // Stage 2: Levenberg-Marquardt (all parameters jointly) for the `refine_top` best
-            // by fit cost; the others cannot win unless the coarse search was far off.
-            order.sort_by(|&a, &b| fits[a].1.fit_cost.total_cmp(&fits[b].1.fit_cost));
-            let top = if settings.fit.refine_top == 0 {
-                fits.len()
-            } else {
-                settings.fit.refine_top
-            };
-            for &i in order.iter().take(top) {
-                refine(
-                    &prep,
-                    &scene,
-                    base,
-                    &mut fits[i],
-                    lm_iterations,
-                    settings,
-                    &mut evaluations,
-                )?;
-            }
-            let mut cands = Vec::new();
-            for (kind, f, refined) in fits {
-                let plant = prep.plant(&scene, &f.effects(base))?;
-                let hc = total_cost(&prep.simulate(&plant, &held)?);
-                evaluations += 1;
-                cands.push(CandidateScore {
-                    kind,
-                    explained_fraction: (current_cost - hc) / excess,
-                    fit: f,
-                    held_out_cost: hc,
-                    refined,
-                });
-                tracing::info!(%kind, hc, refined, "candidate scored");
-            }
-            // A coarse candidate that scores best on the held-out windows is refined too.
-            if let Some(bi) = (0..cands.len())
-                .min_by(|&a, &b| cands[a].held_out_cost.total_cmp(&cands[b].held_out_cost))
-                .filter(|&bi| !cands[bi].refined)
-            {
-                let c = &mut cands[bi];
-                let mut slot = (c.kind, c.fit.clone(), false);
-                refine(
-                    &prep,
-                    &scene,
-                    base,
-                    &mut slot,
-                    lm_iterations,
-                    settings,
-                    &mut evaluations,
-                )?;
-                let plant = prep.plant(&scene, &slot.1.effects(base))?;
-                let hc = total_cost(&prep.simulate(&plant, &held)?);
-                evaluations += 1;
-                c.fit = slot.1;
-                c.refined = true;
-                c.held_out_cost = hc;
-                c.explained_fraction = (current_cost - hc) / excess;
-            }
-            cands.sort_by(|a, b| a.held_out_cost.total_cmp(&b.held_out_cost));
-            let Some(mut best) = cands.first().cloned() else {
-                break;
-            };
-            let mut accepted = if round == 0 {
-                best.explained_fraction >= settings.min_explained_fraction
-                    && (detection == Detection::Global
-                        || current_cost - best.held_out_cost
-                            > nuisance
-                                + settings.min_gain_over_noise_sd * localized.held_out_noise_sd)
-            } else {
-                best.explained_fraction >= settings.min_gain_per_parameter
-                    && current_cost - best.held_out_cost
-                        >= settings.min_gain_over_noise * noise_floor
-            };
-            if round == 0
-                && !accepted
-                && let Some((i, e)) = in_sample_naming(
-                    &prep,
-                    &scene,
-                    base,
-                    &cands,
-                    &localized,
-                    current_cost,
-                    noise_floor,
-                    settings,
-                    &mut evaluations,
-                )?
-            {
-                tracing::info!(kind = %cands[i].kind, ?e, "named on in-sample evidence");
-                best = cands[i].clone();
-                // The named candidate first, as the report lists the round.
-                let c = cands.remove(i);
-                cands.insert(0, c);
-                evidence = e;
-                accepted = true;
-            }
-            rounds.push(Round {
-                base: current.clone(),
-                start_held_out_cost: current_cost,
-                candidates: cands,
-                accepted,
-            });
-            if !accepted {
-                break;
-            }
-            outcome = Outcome::Identified;
-            // Confidence intervals: the cluster-robust ones fail when the evidence sits in a
-            // few windows; the noise-propagated ones (the score's spread under the estimated
-            // sensor noise, simulated) do not. Each parameter keeps the larger.
-            let (se, n_evals) = noise_std_errors(
-                &prep,
-                &scene,
-                base,
-                &best.fit,
-                settings.noise_floor_realizations,
-                settings.seed ^ 0xc1c1_c1c1,
-            )?;
-            evaluations += n_evals;
-            for (a, b) in best.fit.std_errors.iter_mut().zip(se) {
-                *a = if a.is_finite() { a.max(b) } else { b };
-            }
-            if let Some(r) = rounds.last_mut()
-                && let Some(c) = r.candidates.first_mut()
-            {
-                c.fit.std_errors.clone_from(&best.fit.std_errors);
-            }
-            // Re-read every parameter from the joint fit (earlier ones were re-fitted).
-            identified.clear();
-            for (i, &k) in best.fit.kinds.iter().enumerate() {
-                let frac = if k == best.kind {
-                    best.explained_fraction
-                } else {
-                    rounds
-                        .iter()
-                        .find_map(|r| {
-                            r.candidates
-                                .first()
-                                .filter(|c| c.kind == k && r.accepted)
-                                .map(|c| c.explained_fraction)
-                        })
-                        .unwrap_or(0.0)
-                };
-                identified.push(IdentifiedEffect {
-                    kind: k,
-                    value: best.fit.values[i],
-                    std_error: best.fit.std_errors[i],
-                    ci95: best.fit.ci95(i),
-                    explained_fraction: frac,
-                    windows: Vec::new(),
-                });
-            }
-            current = best.fit.effects(base);
-            current_cost = best.held_out_cost;
-            current_fit = Some(best.fit);
-            // The noise floor depends on the dynamics (more vigorous motion amplifies the start
-            // state's noise more): re-estimate it with the corrected model.
-            noise_floor = self::noise_floor(&prep, &prep.plant(&scene, &current)?, settings)?;
-            evaluations += 1;
-            if current_cost <= settings.stop_below_noise_ratio * noise_floor {
-                break;
-            }
+                Outcome::UnexplainedResidual
+            },
+            evaluations: 4,
         }
     }
-    if outcome == Outcome::Identified {
+
+    /// Greedy round `round`: fits and scores every candidate not yet in the model
+    /// ([`Search::score_candidates`]), accepts the best if it pays (or names it on in-sample
+    /// evidence), and adds it to the model ([`Search::add`]). Returns whether to go on.
+    fn round(
+        &mut self,
+        nominal: &Nominal,
+        settings: &GapSettings,
+        detection: Detection,
+        round: usize,
+    ) -> Result<bool> {
+        let (noise_floor, nuisance, localized) =
+            (self.noise_floor, nominal.nuisance, &nominal.localized);
+        // The gap a candidate must explain: the held-out cost above the noise floor, or
+        // after a localised detection the significant held-out windows' excess if larger.
+        let excess = match detection {
+            _ if round > 0 => (self.current_cost - noise_floor).max(1e-12),
+            Detection::Global => (self.current_cost - noise_floor).max(1e-12),
+            Detection::Localized => (self.current_cost - noise_floor - nuisance)
+                .max(localized.excess_held_out)
+                .max(1e-12),
+            Detection::None => (self.current_cost - noise_floor - nuisance).max(1e-12),
+        };
+        let mut cands = self.score_candidates(nominal, settings, round, excess)?;
+        let Some(mut best) = cands.first().cloned() else {
+            return Ok(false);
+        };
+        let mut accepted = if round == 0 {
+            best.explained_fraction >= settings.min_explained_fraction
+                && (detection == Detection::Global
+                    || self.current_cost - best.held_out_cost
+                        > nuisance + settings.min_gain_over_noise_sd * localized.held_out_noise_sd)
+        } else {
+            best.explained_fraction >= settings.min_gain_per_parameter
+                && self.current_cost - best.held_out_cost
+                    >= settings.min_gain_over_noise * noise_floor
+        };
+        if round == 0
+            && !accepted
+            && let Some((i, e)) = in_sample_naming(
+                &nominal.prep,
+                &nominal.scene,
+                &settings.base,
+                &cands,
+                localized,
+                self.current_cost,
+                noise_floor,
+                settings,
+                &mut self.evaluations,
+            )?
+        {
+            tracing::info!(kind = %cands[i].kind, ?e, "named on in-sample evidence");
+            best = cands[i].clone();
+            // The named candidate first, as the report lists the round.
+            let c = cands.remove(i);
+            cands.insert(0, c);
+            self.evidence = e;
+            accepted = true;
+        }
+        self.rounds.push(Round {
+            base: self.current.clone(),
+            start_held_out_cost: self.current_cost,
+            candidates: cands,
+            accepted,
+        });
+        if !accepted {
+            return Ok(false);
+        }
+        self.outcome = Outcome::Identified;
+        self.add(nominal, settings, best)?;
+        // No further effect once the held-out cost is near the noise floor.
+        let near_floor = self.current_cost <= settings.stop_below_noise_ratio * self.noise_floor;
+        Ok(!near_floor)
+    }
+
+    /// Every library candidate not yet in the model, fitted together with the named effects and
+    /// scored on the held-out windows, best (lowest held-out cost) first.
+    fn score_candidates(
+        &mut self,
+        nominal: &Nominal,
+        settings: &GapSettings,
+        round: usize,
+        excess: f64,
+    ) -> Result<Vec<CandidateScore>> {
+        let (prep, scene, base) = (&nominal.prep, &nominal.scene, &settings.base);
+        let prior_kinds: Vec<EffectKind> = self
+            .current_fit
+            .as_ref()
+            .map(|f| f.kinds.clone())
+            .unwrap_or_default();
+        let prior_values: Vec<f64> = self
+            .current_fit
+            .as_ref()
+            .map(|f| f.values.clone())
+            .unwrap_or_default();
+        let lm_iterations = if round == 0 {
+            settings.fit.max_iterations
+        } else {
+            settings.fit.max_iterations.min(5)
+        };
+        // Stage 1: grid scan for every candidate, golden section for the `golden_top` best
+        // by fit cost (no Levenberg-Marquardt yet).
+        let coarse = FitSettings {
+            max_iterations: 0,
+            golden_iterations: 0,
+            ..settings.fit.clone()
+        };
+        let mut fits = Vec::new();
+        for &kind in &settings.library {
+            if prior_kinds.contains(&kind) {
+                continue;
+            }
+            let mut kinds = prior_kinds.clone();
+            kinds.push(kind);
+            // Companion parameters (the payload's position) are fitted with it, grid-scanned
+            // from the middle of their bounds (the trunk origin).
+            kinds.extend(
+                kind.companions()
+                    .iter()
+                    .filter(|c| !prior_kinds.contains(c)),
+            );
+            let f = fit(prep, scene, base, &kinds, &prior_values, &coarse)?;
+            self.evaluations += f.evaluations;
+            fits.push((kind, f, false));
+        }
+        let mut order: Vec<usize> = (0..fits.len()).collect();
+        order.sort_by(|&a, &b| fits[a].1.fit_cost.total_cmp(&fits[b].1.fit_cost));
+        let top = match settings.fit.golden_top {
+            0 => fits.len(),
+            n => n,
+        };
+        for &i in order.iter().take(top) {
+            let f = golden_refine(prep, scene, base, &fits[i].1, &settings.fit)?;
+            self.evaluations += f.evaluations;
+            fits[i].1 = f;
+        }
+        // Stage 2: Levenberg-Marquardt (all parameters jointly) for the `refine_top` best
+        // by fit cost; the others cannot win unless the coarse search was far off.
+        order.sort_by(|&a, &b| fits[a].1.fit_cost.total_cmp(&fits[b].1.fit_cost));
+        let top = if settings.fit.refine_top == 0 {
+            fits.len()
+        } else {
+            settings.fit.refine_top
+        };
+        for &i in order.iter().take(top) {
+            refine(
+                prep,
+                scene,
+                base,
+                &mut fits[i],
+                lm_iterations,
+                settings,
+                &mut self.evaluations,
+            )?;
+        }
+        let mut cands = Vec::new();
+        for (kind, f, refined) in fits {
+            let plant = prep.plant(scene, &f.effects(base))?;
+            let hc = total_cost(&prep.simulate(&plant, &nominal.held)?);
+            self.evaluations += 1;
+            cands.push(CandidateScore {
+                kind,
+                explained_fraction: (self.current_cost - hc) / excess,
+                fit: f,
+                held_out_cost: hc,
+                refined,
+            });
+            tracing::info!(%kind, hc, refined, "candidate scored");
+        }
+        // A coarse candidate that scores best on the held-out windows is refined too.
+        if let Some(bi) = (0..cands.len())
+            .min_by(|&a, &b| cands[a].held_out_cost.total_cmp(&cands[b].held_out_cost))
+            .filter(|&bi| !cands[bi].refined)
+        {
+            let c = &mut cands[bi];
+            let mut slot = (c.kind, c.fit.clone(), false);
+            refine(
+                prep,
+                scene,
+                base,
+                &mut slot,
+                lm_iterations,
+                settings,
+                &mut self.evaluations,
+            )?;
+            let plant = prep.plant(scene, &slot.1.effects(base))?;
+            let hc = total_cost(&prep.simulate(&plant, &nominal.held)?);
+            self.evaluations += 1;
+            c.fit = slot.1;
+            c.refined = true;
+            c.held_out_cost = hc;
+            c.explained_fraction = (self.current_cost - hc) / excess;
+        }
+        cands.sort_by(|a, b| a.held_out_cost.total_cmp(&b.held_out_cost));
+        Ok(cands)
+    }
+
+    /// Adds the accepted candidate `best` to the model: its confidence intervals, the named
+    /// effects re-read from the joint fit, the new held-out cost and noise floor.
+    fn add(
+        &mut self,
+        nominal: &Nominal,
+        settings: &GapSettings,
+        mut best: CandidateScore,
+    ) -> Result<()> {
+        let (prep, scene, base) = (&nominal.prep, &nominal.scene, &settings.base);
+        // Confidence intervals: the cluster-robust ones fail when the evidence sits in a
+        // few windows; the noise-propagated ones (the score's spread under the estimated
+        // sensor noise, simulated) do not. Each parameter keeps the larger.
+        let (se, n_evals) = noise_std_errors(
+            prep,
+            scene,
+            base,
+            &best.fit,
+            settings.noise_floor_realizations,
+            settings.seed ^ 0xc1c1_c1c1,
+        )?;
+        self.evaluations += n_evals;
+        for (a, b) in best.fit.std_errors.iter_mut().zip(se) {
+            *a = if a.is_finite() { a.max(b) } else { b };
+        }
+        if let Some(r) = self.rounds.last_mut()
+            && let Some(c) = r.candidates.first_mut()
+        {
+            c.fit.std_errors.clone_from(&best.fit.std_errors);
+        }
+        // Re-read every parameter from the joint fit (earlier ones were re-fitted).
+        self.identified.clear();
+        for (i, &k) in best.fit.kinds.iter().enumerate() {
+            let frac = if k == best.kind {
+                best.explained_fraction
+            } else {
+                self.rounds
+                    .iter()
+                    .find_map(|r| {
+                        r.candidates
+                            .first()
+                            .filter(|c| c.kind == k && r.accepted)
+                            .map(|c| c.explained_fraction)
+                    })
+                    .unwrap_or(0.0)
+            };
+            self.identified.push(IdentifiedEffect {
+                kind: k,
+                value: best.fit.values[i],
+                std_error: best.fit.std_errors[i],
+                ci95: best.fit.ci95(i),
+                explained_fraction: frac,
+                windows: Vec::new(),
+            });
+        }
+        self.current = best.fit.effects(base);
+        self.current_cost = best.held_out_cost;
+        self.current_fit = Some(best.fit);
+        // The noise floor depends on the dynamics (more vigorous motion amplifies the start
+        // state's noise more): re-estimate it with the corrected model.
+        self.noise_floor = noise_floor(prep, &prep.plant(scene, &self.current)?, settings)?;
+        self.evaluations += 1;
+        Ok(())
+    }
+
+    /// After the rounds: named effects that leave a residual far above the noise are withdrawn
+    /// (the outcome becomes an unexplained residual); otherwise each one's identifying windows
+    /// are found. Returns the corrected model's held-out residuals.
+    fn conclude(
+        &mut self,
+        nominal: &Nominal,
+        settings: &GapSettings,
+    ) -> Result<Vec<WindowResidual>> {
+        let (prep, scene, base) = (&nominal.prep, &nominal.scene, &settings.base);
+        if self.outcome != Outcome::Identified {
+            return Ok(nominal.held_residuals.clone());
+        }
         // The floor estimate is itself noisy (a few windows, one seed): judge against the larger
         // of the nominal and the corrected model's floors.
-        if current_cost > settings.max_final_over_noise * noise_floor.max(nominal_noise_floor) {
+        if self.current_cost
+            > settings.max_final_over_noise * self.noise_floor.max(nominal.noise_floor)
+        {
             // The named effects leave a residual far above the noise: they do not explain the
             // gap, they only absorb part of it. Do not name them.
             tracing::info!(
-                current_cost,
-                noise_floor,
+                current_cost = self.current_cost,
+                noise_floor = self.noise_floor,
                 "named effects leave a real residual"
             );
-            outcome = Outcome::UnexplainedResidual;
-            evidence = Evidence::HeldOut;
-            identified.clear();
-            current = base.clone();
-            noise_floor = nominal_noise_floor;
-        } else {
-            let plant = prep.plant(&scene, &current)?;
-            current_held = prep.simulate(&plant, &held)?;
-            evaluations += 1;
-            // Which windows identified each effect: every window (fit and held-out) simulated
-            // with all named effects and with all but this one; the windows where leaving it out
-            // costs the most, relative to their own noise floor.
-            let with_all: Vec<f64> = prep
-                .simulate(&plant, &all)?
-                .iter()
-                .map(WindowResidual::cost)
-                .collect();
-            evaluations += 1;
-            let floor: Vec<f64> = per_window
-                .iter()
-                .map(|r| r.iter().sum::<f64>() / r.len().max(1) as f64)
-                .collect();
-            for e in &mut identified {
-                let mut without = current.clone();
-                match base.get(e.kind) {
-                    Some(v) => without.set(e.kind, v),
-                    None => {
-                        without.0.remove(&e.kind);
-                    }
-                }
-                let costs = prep.simulate(&prep.plant(&scene, &without)?, &all)?;
-                evaluations += 1;
-                e.windows = identifying_windows(&prep, &costs, &with_all, &floor);
-            }
+            self.outcome = Outcome::UnexplainedResidual;
+            self.evidence = Evidence::HeldOut;
+            self.identified.clear();
+            self.current = base.clone();
+            self.noise_floor = nominal.noise_floor;
+            return Ok(nominal.held_residuals.clone());
         }
+        let plant = prep.plant(scene, &self.current)?;
+        let corrected_held = prep.simulate(&plant, &nominal.held)?;
+        self.evaluations += 1;
+        // Which windows identified each effect: every window (fit and held-out) simulated
+        // with all named effects and with all but this one; the windows where leaving it out
+        // costs the most, relative to their own noise floor.
+        let with_all: Vec<f64> = prep
+            .simulate(&plant, &nominal.all)?
+            .iter()
+            .map(WindowResidual::cost)
+            .collect();
+        self.evaluations += 1;
+        let floor: Vec<f64> = nominal
+            .per_window
+            .iter()
+            .map(|r| r.iter().sum::<f64>() / r.len().max(1) as f64)
+            .collect();
+        for e in &mut self.identified {
+            let mut without = self.current.clone();
+            match base.get(e.kind) {
+                Some(v) => without.set(e.kind, v),
+                None => {
+                    without.0.remove(&e.kind);
+                }
+            }
+            let costs = prep.simulate(&prep.plant(scene, &without)?, &nominal.all)?;
+            self.evaluations += 1;
+            e.windows = identifying_windows(prep, &costs, &with_all, &floor);
+        }
+        Ok(corrected_held)
     }
-    let fit_s = t1.elapsed().as_secs_f64();
+}
 
-    let t2 = Instant::now();
-    let bd = breakdown(&prep, &nominal_held, &current_held);
-    let replay_nominal = full_replay(&prep, &nominal).ok();
-    let replay_corrected = if current == *base {
+/// Open-loop replays of the whole log from its first state: the nominal model and the
+/// corrected one (`corrected`; the same replay when it is the nominal model).
+///
+/// # Errors
+/// Simulator errors building the corrected scene (a failed replay is `None`, not an error).
+fn replay_both(
+    nominal: &Nominal,
+    corrected: &Effects,
+    settings: &GapSettings,
+) -> Result<(Option<ReplayError>, Option<ReplayError>)> {
+    let replay_nominal = full_replay(&nominal.prep, &nominal.plant).ok();
+    let replay_corrected = if *corrected == settings.base {
         replay_nominal.clone()
     } else {
-        full_replay(&prep, &prep.plant(&scene, &current)?).ok()
+        full_replay(
+            &nominal.prep,
+            &nominal.prep.plant(&nominal.scene, corrected)?,
+        )
+        .ok()
     };
-    let evaluate_s = t2.elapsed().as_secs_f64();
-    Ok(GapAnalysis {
-        outcome,
-        identified,
-        effects: current,
-        log_summary: LogSummary {
-            samples: log.len(),
-            duration_s: log.duration_s(),
-            dt_s: prep.dt_s,
-            fit_windows: prep.window_indices(false).len(),
-            held_out_windows: held.len(),
-            window_s: settings.compare.window_s,
-            sim_substeps: prep.substeps,
-            windows_available: prep.windows_available,
-            has_contacts: log.has_contacts(),
-            base: base_mount,
-        },
-        nominal_held_out_cost: s0,
-        noise_floor_cost: nominal_noise_floor,
-        detection,
-        evidence,
-        localized,
-        nuisance_cost: nuisance,
-        final_noise_floor_cost: noise_floor,
-        final_held_out_cost: total_cost(&current_held),
-        rounds,
-        breakdown: bd,
-        replay_nominal,
-        replay_corrected,
-        window_starts: prep.windows.iter().map(|w| w.start).collect(),
-        smoothing_half_width: prep.smoothing_half_width,
-        noise_sigma: prep.noise_sigma.to_vec(),
-        timings: Timings {
-            compare_s,
-            fit_s,
-            evaluate_s,
-            evaluations,
-        },
-        held_out_nominal: nominal_held,
-        held_out_corrected: current_held,
-        channel_scale: prep.scale.to_vec(),
-    })
+    Ok((replay_nominal, replay_corrected))
 }
 
 /// In-sample naming of a strongly localised residual (see `GapSettings::in_sample_min_ratio`):

@@ -19,7 +19,7 @@ pub mod significance;
 pub use effects::{EffectKind, Effects};
 pub use error::{Error, Result};
 pub use identify::{GapAnalysis, GapSettings, Outcome, analyze};
-pub use overlay::{EnvOverlay, EnvOverlayOptions, Overlay, UnsupportedEffect};
+pub use overlay::{Overlay, UnsupportedEffect};
 pub use plant::Plant;
 pub use record::{
     JumpRecordSettings, Protocol, RecordSettings, SensorNoise, load_jump_reference, record,

@@ -4,14 +4,13 @@
 //! strength, voltage and power limits), which SceneSettings cannot hold, are in `[effects]`
 //! together with the scene-level ones, and [`Overlay::plant`] applies all of them.
 //!
-//! [`Overlay::env_settings`] maps an overlay onto jump-env's [`EnvSettings`] (what `jumpctl
-//! eval` and training use) and says which effects the env cannot represent yet.
+//! [`Overlay::robot_effects`] splits the effects into those of the corrected robot and those no
+//! robot model takes (sensor calibration, test effects); jump-env's `EnvSettings::with_overlay`
+//! maps the former onto the env's settings (what `jumpctl eval` and training use).
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use jump_env::EnvSettings;
-use motor_limits::LimitMode;
 use serde::{Deserialize, Serialize};
 use sim_mujoco::SceneSettings;
 
@@ -20,65 +19,16 @@ use crate::error::{Error, Result};
 use crate::log::write::write_atomic;
 use crate::plant::{Plant, scene_settings};
 
-/// Options of [`Overlay::env_settings`].
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct EnvOverlayOptions {
-    /// jump-env's plant limits use the controller's motor constants. With this set, an
-    /// identified battery voltage or power becomes both the plant's limit (`plant_limits`)
-    /// **and** what the controller believes (`controller.motor`), which is what an engineer who
-    /// measured the battery would configure. Off: only the plant gets them.
-    pub limits_into_controller: bool,
-}
-
-/// An effect the env cannot represent.
+/// An effect of an overlay that is no part of a corrected robot model, with the reason
+/// ([`EffectKind::outside_robot_model`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct UnsupportedEffect {
     /// The effect.
     pub kind: EffectKind,
     /// Its value (the effect's unit).
     pub value: f64,
-    /// Why, and what jump-env would need.
+    /// Why it is left out.
     pub reason: String,
-}
-
-/// The env settings for an overlay, and what could not be carried over.
-#[derive(Clone, Debug, PartialEq)]
-pub struct EnvOverlay {
-    /// The base settings with every representable effect applied.
-    pub settings: EnvSettings,
-    /// Effects applied.
-    pub applied: Vec<EffectKind>,
-    /// Effects left out, with the reason.
-    pub unsupported: Vec<UnsupportedEffect>,
-}
-
-impl EnvOverlay {
-    /// The settings if every effect was applied.
-    ///
-    /// # Errors
-    /// [`Error::UnsupportedByEnv`] naming each effect left out and why.
-    pub fn require_complete(self) -> Result<EnvSettings> {
-        if self.unsupported.is_empty() {
-            return Ok(self.settings);
-        }
-        Err(Error::UnsupportedByEnv {
-            effects: self
-                .unsupported
-                .iter()
-                .map(|u| {
-                    format!(
-                        "{} = {} {} ({})",
-                        u.kind,
-                        u.value,
-                        u.kind.info().unit,
-                        u.reason
-                    )
-                })
-                .collect::<Vec<_>>()
-                .join("; "),
-        })
-    }
 }
 
 /// Overlay schema version written by this build.
@@ -137,113 +87,27 @@ impl Overlay {
         Plant::new(&self.scene, &self.effects()?)
     }
 
-    /// jump-env settings with this overlay's effects on top of `base` (e.g.
-    /// `EnvSettings::default()` or the settings `jumpctl eval` built). Only the **effects** are
-    /// applied, to `base.scene` (its time step, blocks and platform stay): joint friction,
-    /// damping, armature, payload, foot friction and ground softness go into the scene;
-    /// actuation delay and motor strength into `plant_actuation`; an identified battery
-    /// voltage or power becomes the plant's limit (`plant_limits`, with
-    /// `plant_actuation.motor`), and also the controller's belief with
-    /// [`EnvOverlayOptions::limits_into_controller`]. Only the plant-only test effect
-    /// `fr-calf-torque-offset` is not representable.
+    /// The effects of the corrected robot (scene and actuators), and the ones that are no part
+    /// of a robot model with the reason ([`EffectKind::outside_robot_model`]): what a simulator
+    /// given this overlay applies, and what it leaves out (jump-env's
+    /// `EnvSettings::with_overlay`).
     ///
     /// # Errors
-    /// [`Error::EffectSpec`] for an unknown effect name.
-    pub fn env_settings(
-        &self,
-        base: &EnvSettings,
-        options: EnvOverlayOptions,
-    ) -> Result<EnvOverlay> {
-        let effects = self.effects()?;
-        let mut settings = base.clone();
-        settings.scene = scene_settings(&base.scene, &effects);
-        let mut applied = Vec::new();
-        let mut unsupported = Vec::new();
-        let mut skip = |kind: EffectKind, value: f64, reason: &str| {
-            unsupported.push(UnsupportedEffect {
-                kind,
-                value,
-                reason: reason.to_owned(),
-            });
-        };
-        let (v, p) = (
-            effects.get(EffectKind::VoltageLimit),
-            effects.get(EffectKind::PowerLimit),
-        );
-        for (&kind, &value) in &effects.0 {
-            match kind {
-                EffectKind::JointFriction
-                | EffectKind::JointDamping
-                | EffectKind::Armature
-                | EffectKind::Payload
-                | EffectKind::PayloadX
-                | EffectKind::PayloadY
-                | EffectKind::PayloadZ
-                | EffectKind::FootFriction
-                | EffectKind::GroundSoftness => applied.push(kind),
-                EffectKind::VoltageLimit | EffectKind::PowerLimit => applied.push(kind),
-                EffectKind::ActuationDelay => {
-                    settings.plant_actuation.delay_s = value;
-                    applied.push(kind);
-                }
-                EffectKind::MotorStrength => {
-                    settings.plant_actuation.strength = value;
-                    applied.push(kind);
-                }
-                EffectKind::EncoderOffsetFrHip
-                | EffectKind::EncoderOffsetFrThigh
-                | EffectKind::EncoderOffsetFrCalf
-                | EffectKind::EncoderOffsetFlHip
-                | EffectKind::EncoderOffsetFlThigh
-                | EffectKind::EncoderOffsetFlCalf
-                | EffectKind::EncoderOffsetRrHip
-                | EffectKind::EncoderOffsetRrThigh
-                | EffectKind::EncoderOffsetRrCalf
-                | EffectKind::EncoderOffsetRlHip
-                | EffectKind::EncoderOffsetRlThigh
-                | EffectKind::EncoderOffsetRlCalf => skip(
+    /// [`Error::EffectSpec`] for an unknown effect name or a value out of range.
+    pub fn robot_effects(&self) -> Result<(Effects, Vec<UnsupportedEffect>)> {
+        let mut robot = Effects::nominal();
+        let mut left_out = Vec::new();
+        for (&kind, &value) in &self.effects()?.0 {
+            match kind.outside_robot_model() {
+                Some(reason) => left_out.push(UnsupportedEffect {
                     kind,
                     value,
-                    "a sensor calibration error: correct the robot's encoder zero (or its logs), \
-                     the simulated robot itself is unchanged",
-                ),
-                EffectKind::FrCalfTorqueOffset => skip(
-                    kind,
-                    value,
-                    "a plant-only test effect, never part of a corrected model",
-                ),
+                    reason: reason.to_owned(),
+                }),
+                None => robot.set(kind, value),
             }
         }
-        if v.is_some() || p.is_some() {
-            // The identified battery: the plant's limits always; what the controller believes
-            // too with `limits_into_controller`.
-            let mut m = settings.controller.motor;
-            if let Some(v) = v {
-                m.battery_voltage_v = v;
-            }
-            if let Some(p) = p {
-                m.battery_power_w = p;
-            }
-            if options.limits_into_controller {
-                settings.controller.motor = m;
-            } else {
-                settings.plant_actuation.motor = Some(m);
-            }
-            let mode = if p.is_some() {
-                LimitMode::VoltageAndPower
-            } else {
-                LimitMode::Voltage
-            };
-            settings.plant_limits = Some(match settings.plant_limits {
-                Some(LimitMode::VoltageAndPower) => LimitMode::VoltageAndPower,
-                _ => mode,
-            });
-        }
-        Ok(EnvOverlay {
-            settings,
-            applied,
-            unsupported,
-        })
+        Ok((robot, left_out))
     }
 
     /// TOML text.

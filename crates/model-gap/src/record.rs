@@ -16,8 +16,10 @@
 use std::path::Path;
 
 use a1_model::{JointKind, NUM_JOINTS, Robot};
-use jump_control::{ControllerSettings, JointState, Phase, ReferenceSample, TrackingController};
-use jump_env::{JumpReference, LandingSettings};
+use jump_control::{
+    ControllerSettings, JointState, JumpReference, LandingSettings, Phase, ReferenceSample,
+    TrackingController,
+};
 use motor_limits::LimitMode;
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::SeedableRng;
@@ -152,7 +154,8 @@ pub struct JumpRecordSettings {
     /// is not already respected by the commands; `voltage-and-power` makes the controller
     /// believe the A1's limits (`motor`), as in jump-env.
     pub controller: ControllerSettings,
-    /// The joint-PD landing hold after the trajectory (jump-env's landing controller).
+    /// The joint-PD landing hold after the trajectory (the landing controller of jump-env's
+    /// episodes).
     pub landing: LandingSettings,
     /// Unlogged settling on the ground holding the first sample (s).
     pub pre_settle_s: f64,
@@ -537,8 +540,8 @@ pub fn record_on(settings: &RecordSettings, plant: &Plant) -> Result<MeasuredLog
     Ok(log)
 }
 
-/// Loads a trajectory file (`assets/trajectories/*.json`) as a reference, accepted
-/// as by jump-env ([`jump_env::from_trajectory`] with [`jump_env::MAX_ACCEPTED_VIOLATION`]).
+/// Loads a trajectory file (`assets/trajectories/*.json`) as a reference, accepted as jump-env
+/// accepts it ([`JumpReference::from_trajectory`] with [`jump_control::MAX_ACCEPTED_VIOLATION`]).
 ///
 /// # Errors
 /// [`Error::Trajectory`] naming the file.
@@ -552,8 +555,13 @@ pub fn load_jump_reference(path: impl AsRef<Path>) -> Result<JumpReference> {
     let name = path
         .file_stem()
         .map_or("trajectory".into(), |s| s.to_string_lossy().into_owned());
-    jump_env::from_trajectory(&Robot::a1(), &name, &t, jump_env::MAX_ACCEPTED_VIOLATION)
-        .map_err(|e| bad(e.to_string()))
+    JumpReference::from_trajectory(
+        &Robot::a1(),
+        &name,
+        &t,
+        jump_control::MAX_ACCEPTED_VIOLATION,
+    )
+    .map_err(|e| bad(e.to_string()))
 }
 
 /// Records a jump: the robot is placed at the reference's start pose, settles for
@@ -648,11 +656,9 @@ pub fn record_jump_on(
         reason: e.to_string(),
     };
     let tracking = TrackingController::new(robot.clone(), j.controller).map_err(ctl_err)?;
-    let mut landing_settings = j.controller;
-    landing_settings.cartesian_enabled = false;
-    landing_settings.joint.kp_nm_per_rad = j.landing.kp_nm_per_rad;
-    landing_settings.joint.kd_nm_s_per_rad = j.landing.kd_nm_s_per_rad;
-    let landing = TrackingController::new(robot.clone(), landing_settings).map_err(ctl_err)?;
+    let landing =
+        TrackingController::new(robot.clone(), j.landing.controller_settings(&j.controller))
+            .map_err(ctl_err)?;
     let first = reference.samples[0];
     let hold = ReferenceSample::hold(&robot, reference.landing_q_rad);
     let mut sim = plant.sim()?;

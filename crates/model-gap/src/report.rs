@@ -69,6 +69,57 @@ pub fn write_report(
     let mut plots = Vec::new();
     let mut md = String::new();
     let w = &mut md;
+    header(w, log_name, a, skipped);
+    verdict(w, a, log);
+    localized_note(w, a, log);
+    identified_effects(w, a);
+    gap_before_and_after(w, a);
+    per_window_plot(w, dir, a, &mut plots)?;
+    let worst = where_the_gap_lives(w, dir, a, &mut plots)?;
+    worst_channel_trace(w, dir, a, log, &worst, &mut plots)?;
+    candidates(w, dir, a, &mut plots)?;
+    let overlay_path = corrected_model(w, dir, a, scene, log_name)?;
+    method(w, a);
+    let report = dir.join("report.md");
+    write_atomic(&report, md.as_bytes())?;
+    let json = dir.join("analysis.json");
+    let text = serde_json::to_string_pretty(a).map_err(|e| Error::Format {
+        path: json.clone(),
+        message: e.to_string(),
+    })?;
+    write_atomic(&json, text.as_bytes())?;
+    Ok(ReportFiles {
+        report,
+        overlay: overlay_path,
+        json,
+        plots,
+    })
+}
+
+/// The held-out cost of the nominal model over the noise floor.
+fn held_out_over_floor(a: &GapAnalysis) -> f64 {
+    a.nominal_held_out_cost / a.noise_floor_cost.max(1e-300)
+}
+
+/// The windows of the localised test above their own noise floors, as "t = .. s (..x its
+/// floor)".
+fn significant_windows(a: &GapAnalysis, log: &MeasuredLog) -> Vec<String> {
+    a.localized
+        .windows
+        .iter()
+        .filter(|e| e.significant)
+        .map(|e| {
+            let t = log
+                .samples
+                .get(a.window_starts.get(e.window).copied().unwrap_or(0))
+                .map_or(f64::NAN, |s| s.time_s);
+            format!("t = {t:.2} s ({:.1}x its floor)", e.ratio)
+        })
+        .collect()
+}
+
+/// The title and what was compared: the log, the windows, the skipped rows.
+fn header(w: &mut String, log_name: &str, a: &GapAnalysis, skipped: &[SkippedRow]) {
     let _ = writeln!(w, "# Model-gap report: `{log_name}`\n");
     let ls = &a.log_summary;
     let _ = writeln!(
@@ -103,23 +154,15 @@ pub fn write_report(
             )
         }
     );
+}
 
+/// "Verdict": what the workflow concluded, and why.
+fn verdict(w: &mut String, a: &GapAnalysis, log: &MeasuredLog) {
     // Verdict.
     let _ = writeln!(w, "## Verdict\n");
-    let ratio = a.nominal_held_out_cost / a.noise_floor_cost.max(1e-300);
+    let ratio = held_out_over_floor(a);
     let loc = &a.localized;
-    let sig: Vec<String> = loc
-        .windows
-        .iter()
-        .filter(|e| e.significant)
-        .map(|e| {
-            let t = log
-                .samples
-                .get(a.window_starts.get(e.window).copied().unwrap_or(0))
-                .map_or(f64::NAN, |s| s.time_s);
-            format!("t = {t:.2} s ({:.1}x its floor)", e.ratio)
-        })
-        .collect();
+    let sig = significant_windows(a, log);
     match a.outcome {
         Outcome::NoSignificantEffect => {
             let _ = writeln!(
@@ -233,7 +276,14 @@ pub fn write_report(
             );
         }
     }
+}
+
+/// After a localised detection: which windows are far above their floors.
+fn localized_note(w: &mut String, a: &GapAnalysis, log: &MeasuredLog) {
     if a.detection == crate::identify::Detection::Localized {
+        let ratio = held_out_over_floor(a);
+        let loc = &a.localized;
+        let sig = significant_windows(a, log);
         let _ = writeln!(
             w,
             "The global held-out gap is only {:.2}x the noise floor (under the {:.1}x bar), but the residual is \
@@ -247,6 +297,10 @@ pub fn write_report(
             loc.excess / loc.noise_total.max(1e-300)
         );
     }
+}
+
+/// The named effects: values, intervals, and the windows that identified each.
+fn identified_effects(w: &mut String, a: &GapAnalysis) {
     if !a.identified.is_empty() {
         let _ = writeln!(
             w,
@@ -308,8 +362,11 @@ pub fn write_report(
              when the evidence sits in one or two windows, where the cluster estimate collapses).\n"
         );
     }
+}
 
-    // Gap numbers.
+/// "The gap, before and after": held-out costs and the full-trajectory replays.
+fn gap_before_and_after(w: &mut String, a: &GapAnalysis) {
+    let ratio = held_out_over_floor(a);
     let _ = writeln!(w, "## The gap, before and after (held-out windows)\n");
     let _ = writeln!(
         w,
@@ -342,8 +399,15 @@ pub fn write_report(
             c.rms_joint_error_rad
         );
     }
+}
 
-    // Plot: per-window held-out cost.
+/// The plot of the held-out cost per window.
+fn per_window_plot(
+    w: &mut String,
+    dir: &Path,
+    a: &GapAnalysis,
+    plots: &mut Vec<PathBuf>,
+) -> Result<()> {
     let p = dir.join("gap_per_window.png");
     let before: Vec<f64> = a.held_out_nominal.iter().map(|r| r.cost()).collect();
     let after: Vec<f64> = a.held_out_corrected.iter().map(|r| r.cost()).collect();
@@ -355,8 +419,17 @@ pub fn write_report(
         );
         plots.push(p);
     }
+    Ok(())
+}
 
-    // Where it lives.
+/// "Where the gap lives": the breakdown tables, the worst channels and their plots. Returns the
+/// channels, worst first.
+fn where_the_gap_lives(
+    w: &mut String,
+    dir: &Path,
+    a: &GapAnalysis,
+    plots: &mut Vec<PathBuf>,
+) -> Result<Vec<usize>> {
     let _ = writeln!(w, "## Where the gap lives\n");
     let tb = a.breakdown.total_before.max(1e-300);
     for dim in [
@@ -461,9 +534,19 @@ pub fn write_report(
         ChannelGroup::ALL.map(|g| g.label()).join(", ")
     );
     plots.push(p);
+    Ok(ch)
+}
 
-    // Trace of the worst channel over the held-out windows.
-    if let Some(&c) = ch.first()
+/// The worst channel (`worst[0]`) over the first held-out windows: measured, nominal, corrected.
+fn worst_channel_trace(
+    w: &mut String,
+    dir: &Path,
+    a: &GapAnalysis,
+    log: &MeasuredLog,
+    worst: &[usize],
+    plots: &mut Vec<PathBuf>,
+) -> Result<()> {
+    if let Some(&c) = worst.first()
         && !a.held_out_nominal.is_empty()
         && a.channel_scale.len() == NUM_CHANNELS
         && a.held_out_nominal
@@ -523,8 +606,11 @@ pub fn write_report(
         );
         plots.push(p);
     }
+    Ok(())
+}
 
-    // Candidates.
+/// "Candidates": every greedy round's table and the first round's plot.
+fn candidates(w: &mut String, dir: &Path, a: &GapAnalysis, plots: &mut Vec<PathBuf>) -> Result<()> {
     let _ = writeln!(w, "## Candidates\n");
     for (ri, r) in a.rounds.iter().enumerate() {
         let _ = writeln!(
@@ -589,8 +675,18 @@ pub fn write_report(
         );
         plots.push(p);
     }
+    Ok(())
+}
 
-    // Overlay.
+/// "The corrected model": writes `model-overlay.toml` and says what the jump env takes from it.
+/// Returns the overlay's path.
+fn corrected_model(
+    w: &mut String,
+    dir: &Path,
+    a: &GapAnalysis,
+    scene: &SceneSettings,
+    log_name: &str,
+) -> Result<PathBuf> {
     let overlay = Overlay::new(scene, &a.effects, log_name);
     let overlay_path = dir.join("model-overlay.toml");
     overlay.write(&overlay_path)?;
@@ -606,28 +702,27 @@ pub fn write_report(
             a.effects.to_spec()
         }
     );
-    let env = overlay.env_settings(
-        &jump_env::EnvSettings::default(),
-        crate::overlay::EnvOverlayOptions::default(),
-    )?;
+    // What a simulator of the robot, such as jump-env's, takes from the overlay.
+    let (applied, unsupported) = overlay.robot_effects()?;
     let _ = writeln!(
         w,
-        "For the jump environment (`jumpctl eval`, training), `Overlay::env_settings` applies {}{}.\n",
-        if env.applied.is_empty() {
+        "For the jump environment (`jumpctl eval`, training), `EnvSettings::with_overlay` applies {}{}.\n",
+        if applied.is_empty() {
             "nothing (no effect)".to_owned()
         } else {
-            env.applied
-                .iter()
+            applied
+                .0
+                .keys()
                 .map(|k| k.name())
                 .collect::<Vec<_>>()
                 .join(", ")
         },
-        if env.unsupported.is_empty() {
+        if unsupported.is_empty() {
             String::new()
         } else {
             format!(
                 "; it cannot represent yet: {}",
-                env.unsupported
+                unsupported
                     .iter()
                     .map(|u| format!("{} ({})", u.kind, u.reason))
                     .collect::<Vec<_>>()
@@ -635,6 +730,11 @@ pub fn write_report(
             )
         }
     );
+    Ok(overlay_path)
+}
+
+/// "Method": how the windows were simulated and scored, and the timings.
+fn method(w: &mut String, a: &GapAnalysis) {
     let _ = writeln!(
         w,
         "## Method\n\nThe log is cut into {} s windows; each is simulated in MuJoCo from the measured state at its start \
@@ -651,18 +751,4 @@ pub fn write_report(
         a.timings.evaluate_s,
         a.timings.evaluations
     );
-    let report = dir.join("report.md");
-    write_atomic(&report, md.as_bytes())?;
-    let json = dir.join("analysis.json");
-    let text = serde_json::to_string_pretty(a).map_err(|e| Error::Format {
-        path: json.clone(),
-        message: e.to_string(),
-    })?;
-    write_atomic(&json, text.as_bytes())?;
-    Ok(ReportFiles {
-        report,
-        overlay: overlay_path,
-        json,
-        plots,
-    })
 }

@@ -5,9 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use model_gap::log::{MeasuredLog, ReadOptions, SkippedRow, read_log};
-use model_gap::{
-    EffectKind, EnvOverlayOptions, GapSettings, Outcome, Overlay, analyze, write_report,
-};
+use model_gap::{EffectKind, GapSettings, Outcome, Overlay, analyze, write_report};
 
 /// Arguments of `jumpctl gap`.
 #[derive(clap::Args, Debug)]
@@ -157,10 +155,8 @@ pub(crate) fn run(args: &GapArgs) -> anyhow::Result<()> {
         }
     }
     let overlay = Overlay::load(&files.overlay)?;
-    let env = overlay.env_settings(
-        &jump_env::EnvSettings::default(),
-        EnvOverlayOptions::default(),
-    )?;
+    let env = jump_env::EnvSettings::default()
+        .with_overlay(&overlay, jump_env::EnvOverlayOptions::default())?;
     if !env.unsupported.is_empty() {
         println!(
             "note: jump-env (eval/train) cannot represent yet: {}",

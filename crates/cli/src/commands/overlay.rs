@@ -7,7 +7,7 @@ use anyhow::Context;
 
 /// `settings` with the overlay's effects on top. An identified battery voltage or power
 /// becomes both the plant's limit and what the controller believes. Effects the env cannot
-/// represent ([`model_gap::Overlay::env_settings`] says which) are an error naming them,
+/// represent ([`jump_env::EnvSettings::with_overlay`] says which) are an error naming them,
 /// unless `partial`, when they are left out with a warning.
 pub(crate) fn apply(
     settings: &jump_env::EnvSettings,
@@ -16,10 +16,10 @@ pub(crate) fn apply(
 ) -> anyhow::Result<jump_env::EnvSettings> {
     let overlay = model_gap::Overlay::load(path)
         .with_context(|| format!("loading the model overlay {}", path.display()))?;
-    let o = overlay
-        .env_settings(
-            settings,
-            model_gap::EnvOverlayOptions {
+    let o = settings
+        .with_overlay(
+            &overlay,
+            jump_env::EnvOverlayOptions {
                 limits_into_controller: true,
             },
         )

@@ -63,7 +63,7 @@ pub(crate) fn assert_identified_alone(kind: EffectKind, value: f64, secs: f64) {
 }
 
 /// The committed flat jump used by the jump tests (0.5 m forward).
-pub(crate) fn jump_reference(name: &str) -> jump_env::JumpReference {
+pub(crate) fn jump_reference(name: &str) -> jump_control::JumpReference {
     let path = format!(
         "{}/../../assets/trajectories/{name}.json",
         env!("CARGO_MANIFEST_DIR")

@@ -1,9 +1,9 @@
-//! An overlay turned into jump-env settings: what is applied, what is reported as not
-//! representable yet.
+//! A model overlay (model-gap's) turned into jump-env settings: what is applied, what is
+//! reported as not representable.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use jump_env::EnvSettings;
-use model_gap::{Effects, EnvOverlayOptions, Error, Overlay};
+use jump_env::{EnvOverlayOptions, EnvSettings, Error};
+use model_gap::{Effects, Overlay};
 use motor_limits::LimitMode;
 use sim_mujoco::SceneSettings;
 
@@ -22,7 +22,7 @@ fn scene_effects_go_into_the_env_scene_and_keep_its_own_settings() {
     let o = overlay(
         "joint-friction=0.9,armature=0.01,payload=1.5,foot-friction=0.4,ground-softness=0.05,joint-damping=0.3",
     );
-    let env = o.env_settings(&base, EnvOverlayOptions::default()).unwrap();
+    let env = base.with_overlay(&o, EnvOverlayOptions::default()).unwrap();
     assert!(env.unsupported.is_empty(), "{:?}", env.unsupported);
     assert_eq!(env.applied.len(), 6);
     let s = &env.settings.scene;
@@ -50,7 +50,7 @@ fn scene_effects_go_into_the_env_scene_and_keep_its_own_settings() {
 fn actuator_effects_go_to_the_plant_and_limits_can_go_into_the_controller() {
     let o = overlay("actuation-delay=0.005,motor-strength=0.9,voltage-limit=18");
     let base = EnvSettings::default();
-    let env = o.env_settings(&base, EnvOverlayOptions::default()).unwrap();
+    let env = base.with_overlay(&o, EnvOverlayOptions::default()).unwrap();
     assert!(env.unsupported.is_empty(), "{:?}", env.unsupported);
     let a = &env.settings.plant_actuation;
     assert_eq!((a.delay_s, a.strength), (0.005, 0.9));
@@ -67,9 +67,9 @@ fn actuator_effects_go_to_the_plant_and_limits_can_go_into_the_controller() {
     env.settings.validate().unwrap();
     assert!(env.clone().require_complete().is_ok());
 
-    let with = o
-        .env_settings(
-            &base,
+    let with = base
+        .with_overlay(
+            &o,
             EnvOverlayOptions {
                 limits_into_controller: true,
             },
@@ -80,16 +80,19 @@ fn actuator_effects_go_to_the_plant_and_limits_can_go_into_the_controller() {
     assert_eq!(with.settings.plant_limits, Some(LimitMode::Voltage));
     assert!(with.unsupported.is_empty());
 
-    let test_only = overlay("fr-calf-torque-offset=1.0")
-        .env_settings(&base, EnvOverlayOptions::default())
+    let test_only = base
+        .with_overlay(
+            &overlay("fr-calf-torque-offset=1.0"),
+            EnvOverlayOptions::default(),
+        )
         .unwrap();
     assert_eq!(test_only.unsupported.len(), 1);
     let err = test_only.require_complete().unwrap_err();
     assert!(matches!(err, Error::UnsupportedByEnv { .. }));
 
-    let p = overlay("power-limit=1000")
-        .env_settings(
-            &base,
+    let p = base
+        .with_overlay(
+            &overlay("power-limit=1000"),
             EnvOverlayOptions {
                 limits_into_controller: true,
             },
