@@ -383,10 +383,9 @@ impl GapAnalysis {
     }
 }
 
-/// Runs the workflow on `log`: compares the nominal model ([`compare_nominal`]), decides whether
-/// the gap is real ([`detect`]), names effects greedily round by round ([`Search::round`]),
-/// confirms them or withdraws them ([`Search::conclude`]), and replays the whole log with both
-/// models ([`replay_both`]).
+/// Runs the workflow on `log`: compares the nominal model with it, decides whether the gap is
+/// real, names effects greedily round by round, confirms them or withdraws them, and replays
+/// the whole log with both models (one private step function each).
 ///
 /// # Errors
 /// [`Error::WindowDoesNotFit`] for a window (or another length of `settings.compare`) that does
