@@ -158,3 +158,48 @@ impl Overlay {
         Ok(o)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The scene and actuator effects are the corrected robot's; the encoder offsets and the
+    /// plant-only test effect are left out, each with its reason.
+    #[test]
+    fn robot_effects_leave_out_sensor_and_test_effects_with_their_reason() {
+        let effects = Effects::parse(
+            "joint-damping=0.3,actuation-delay=0.005,power-limit=1000,\
+             encoder-offset-fr-hip=0.01,fr-calf-torque-offset=1",
+        )
+        .unwrap();
+        let overlay = Overlay::new(&SceneSettings::default(), &effects, "test");
+        let (robot, left_out) = overlay.robot_effects().unwrap();
+        assert_eq!(
+            robot.0.keys().copied().collect::<Vec<_>>(),
+            [
+                EffectKind::JointDamping,
+                EffectKind::ActuationDelay,
+                EffectKind::PowerLimit
+            ]
+        );
+        let kinds: Vec<EffectKind> = left_out.iter().map(|u| u.kind).collect();
+        assert_eq!(
+            kinds,
+            [
+                EffectKind::EncoderOffsetFrHip,
+                EffectKind::FrCalfTorqueOffset
+            ]
+        );
+        assert_eq!(left_out[0].value, 0.01);
+        assert!(left_out[0].reason.contains("sensor calibration"));
+        assert!(left_out[1].reason.contains("plant-only test effect"));
+        for kind in EffectKind::ALL {
+            let outside = kind.outside_robot_model().is_some();
+            assert_eq!(
+                outside,
+                kind.is_sensor_side() || kind == EffectKind::FrCalfTorqueOffset,
+                "{kind}"
+            );
+        }
+    }
+}
