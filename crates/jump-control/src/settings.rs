@@ -1,4 +1,5 @@
-//! [`ControllerSettings`]: gains, offset bound, joint-offset map and motor-limit mode.
+//! [`ControllerSettings`]: gains, offset bound, joint-offset map and motor-limit mode; and
+//! [`LandingSettings`], the landing controller's gains and hold.
 
 use motor_limits::{LimitMode, MotorParams};
 use serde::{Deserialize, Serialize};
