@@ -12,8 +12,8 @@ use anyhow::{Context, bail};
 use jump_control::GainPreset;
 use jump_env::{FeedForward, JumpEnv, NoisePreset};
 use jump_trajopt::{
-    JumpGoal, JumpTrajectory, LibraryConfig, NlpMethod, PlanarModel, Solution, SolveStatus,
-    TrajoptSettings, library_goals, solve,
+    JumpGoal, LibraryConfig, NlpMethod, PlanarModel, Solution, SolveStatus, TrajoptSettings,
+    library_goals, solve,
 };
 
 use crate::commands::fs::write_atomic;
@@ -129,7 +129,7 @@ pub(crate) fn run(args: &JumpArgs) -> anyhow::Result<()> {
     }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
-    let trajectory = JumpTrajectory::from_solution(&robot, &solution, 1e-3)?;
+    let trajectory = solution.to_trajectory(&robot, 1e-3)?;
     let traj_path = args.out.join("trajectory.json");
     trajectory.save(&traj_path)?;
     let name = format!("jump_x{:.3}_z{:.3}", goal.x_m, goal.z_m);
