@@ -19,7 +19,7 @@ R=runs/results
 D=docs/results
 E="--episodes 100 --seed 0 --threads 2"
 RUNS="blocks-10cm-high-fast:0:900005 blocks-10cm-high-fast-10cm:0:650020
-  blocks-10cm-low-fast:0:1850025 ideal-high-fast:0:300000"
+  blocks-10cm-low-fast:0:1850025 ideal-high-fast:0:300000 blocks-10cm-low-parallel:0:1100145"
 # committed policy : noise : gains : training run (config-seed)
 POLICIES="assets/policies/blocks-10cm-high.sacp:blocks-10cm:high:blocks-10cm-high-fast-seed0
   assets/policies/blocks-10cm-high-10cm.sacp:blocks-10cm:high:blocks-10cm-high-fast-10cm-seed0
@@ -69,6 +69,18 @@ for p in $POLICIES; do
   done
 done
 
+# One environment against two in parallel (num_envs = 2, otherwise the same config), per
+# environment step.
+if [ -d $R/blocks-10cm-low-fast-seed0 ] && [ -d $R/blocks-10cm-low-parallel-seed0 ]; then
+  for metric in rolling eval; do
+    $P plot training --group "one environment=$R/blocks-10cm-low-fast-seed0" \
+      --group "two environments=$R/blocks-10cm-low-parallel-seed0" --metric $metric \
+      --baseline "feed-forward, low gains=$R/eval-ff-blocks-10cm-low" \
+      --title "SAC at 50 Hz, blocks-10cm, low gains: 1 vs 2 environments" \
+      --out $D/training-low-parallel-$metric.png
+  done
+fi
+
 # The page.
 set -- --eval
 for noise in ideal blocks-5cm blocks-10cm blocks-10cm-per-foot; do
@@ -92,5 +104,8 @@ for p in $POLICIES; do
     "$D/training-$name-rolling.png=$name: rolling mean of 100 training episodes (exploring policy), baseline dotted" \
     "$D/training-$name-eval.png=$name: deterministic evaluations during training (20 episodes each)"
 done
+[ -f $D/training-low-parallel-rolling.png ] && set -- "$@" \
+  "$D/training-low-parallel-rolling.png=blocks-10cm, low gains, one environment against two in parallel: rolling mean of 100 training episodes" \
+  "$D/training-low-parallel-eval.png=the same: deterministic evaluations during training (20 episodes each)"
 $P report --title "jumpctl results" --out $D/README.md --notes $D/notes.md \
   --command "sh docs/results/regenerate.sh  # all the evaluations, figures and this page" "$@"

@@ -1,0 +1,1 @@
+jumpctl plot training --group 'one environment=runs/results/blocks-10cm-low-fast-seed0' --group 'two environments=runs/results/blocks-10cm-low-parallel-seed0' --metric eval --baseline 'feed-forward, low gains=runs/results/eval-ff-blocks-10cm-low' --title 'SAC at 50 Hz, blocks-10cm, low gains: 1 vs 2 environments' --out docs/results/training-low-parallel-eval.png
