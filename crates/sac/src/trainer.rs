@@ -886,30 +886,12 @@ impl<E: Env + Send> Trainer<E> {
                     return Ok(());
                 }
                 check_step(s, od, self.state.env_steps)?;
-                self.buffer
-                    .push(obs, action, s.reward, &s.obs, s.terminated)?;
-                self.agent.observe(&s.obs);
+                self.store_step(obs, action, s, &sac)?;
                 obs = &s.obs;
                 ret += s.reward;
                 len += 1;
-                self.state.env_steps += 1;
-                let t = self.state.env_steps;
-                if t > sac.learning_starts && t.is_multiple_of(sac.train_freq) {
-                    for _ in 0..sac.gradient_steps {
-                        let st = self.agent.update(&self.buffer)?;
-                        self.log_update(st)?;
-                    }
-                }
                 if i + 1 == ep.steps.len() && (s.terminated || s.truncated) {
-                    let rec = EpisodeRecord {
-                        env_steps: t,
-                        episode: index,
-                        ret,
-                        length: len,
-                        terminated: s.terminated,
-                        failed: s.failed,
-                    };
-                    self.finish_episode(&rec, observer)?;
+                    self.end_episode(index, ret, len, s, observer)?;
                 }
             }
         }
@@ -947,13 +929,34 @@ impl<E: Env + Send> Trainer<E> {
         };
         let s = self.envs[0].step(&action).map_err(env_err::<E>)?;
         check_step(&s, od, self.state.env_steps)?;
-        self.buffer
-            .push(&ep.obs, &action, s.reward, &s.obs, s.terminated)?;
-        self.agent.observe(&s.obs);
+        let Some(mut ep) = self.episode.take() else {
+            return Ok(());
+        };
+        self.store_step(&ep.obs, &action, &s, &sac)?;
         ep.ret += s.reward;
         ep.len += 1;
         ep.obs.clone_from(&s.obs);
-        let (index, ret, len) = (ep.index, ep.ret, ep.len);
+        if s.terminated || s.truncated {
+            self.end_episode(ep.index, ep.ret, ep.len, &s, observer)?;
+            self.run_due_bookkeeping(observer)?;
+        } else {
+            self.episode = Some(ep);
+        }
+        Ok(())
+    }
+
+    /// Stores the transition from `obs` by `action` to `s`, counts the step and runs the
+    /// gradient updates due after it.
+    fn store_step(
+        &mut self,
+        obs: &[f64],
+        action: &[f64],
+        s: &Step,
+        sac: &SacSettings,
+    ) -> Result<()> {
+        self.buffer
+            .push(obs, action, s.reward, &s.obs, s.terminated)?;
+        self.agent.observe(&s.obs);
         self.state.env_steps += 1;
         let t = self.state.env_steps;
         if t > sac.learning_starts && t.is_multiple_of(sac.train_freq) {
@@ -962,20 +965,27 @@ impl<E: Env + Send> Trainer<E> {
                 self.log_update(st)?;
             }
         }
-        if s.terminated || s.truncated {
-            self.episode = None;
-            let rec = EpisodeRecord {
-                env_steps: t,
-                episode: index,
-                ret,
-                length: len,
-                terminated: s.terminated,
-                failed: s.failed,
-            };
-            self.finish_episode(&rec, observer)?;
-            self.run_due_bookkeeping(observer)?;
-        }
         Ok(())
+    }
+
+    /// Logs episode `index`, which ended with the step `last` (return `ret` over `len` steps).
+    fn end_episode(
+        &mut self,
+        index: u64,
+        ret: f64,
+        len: u64,
+        last: &Step,
+        observer: &mut dyn Observer,
+    ) -> Result<()> {
+        let rec = EpisodeRecord {
+            env_steps: self.state.env_steps,
+            episode: index,
+            ret,
+            length: len,
+            terminated: last.terminated,
+            failed: last.failed,
+        };
+        self.finish_episode(&rec, observer)
     }
 
     /// The evaluation and the checkpoint whose step has come (every environment is idle).
