@@ -184,6 +184,25 @@ pub enum Error {
         /// Its radius in m.
         radius_m: f64,
     },
+    /// A robot folder's description file (`robot.toml`) cannot be read or parsed.
+    #[error("robot description `{}`: {message}", path.display())]
+    DescriptionFile {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong (the TOML parser's message names the line and the key).
+        message: String,
+    },
+    /// A robot folder's description has a field with a value no robot can have, or one that
+    /// disagrees with its URDF.
+    #[error("robot description `{}`: `{field}` {reason}", path.display())]
+    InvalidDescription {
+        /// The description file.
+        path: PathBuf,
+        /// The field, as written in the file (e.g. `motor.gear_ratio`).
+        field: String,
+        /// Why it is refused.
+        reason: String,
+    },
     /// A leg segment (calf-joint offset in the thigh frame, or foot offset in the calf frame) has
     /// no length in the sagittal (x-z) plane, so the knee cannot move the foot.
     #[error("joint `{joint}`: leg segment {segment_m:?} m has no length in the x-z plane")]

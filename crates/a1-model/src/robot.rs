@@ -10,7 +10,8 @@ pub const A1_URDF: &str = include_str!("../../../assets/a1/a1.urdf");
 /// Absolute path of the bundled A1 URDF in this checkout (for loaders that want a file, e.g. MuJoCo).
 pub const A1_URDF_PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/a1/a1.urdf");
 
-/// The standing pose of one leg, `[hip, thigh, calf]` in rad, used by [`Robot::home_pose`].
+/// The standing pose of one leg, `[hip, thigh, calf]` in rad, of a robot loaded from a URDF
+/// alone; a robot folder's description sets its own (`stand_pose_rad` in `robot.toml`).
 pub const HOME_LEG_RAD: [f64; 3] = [0.0, 0.9, -1.8];
 
 /// A quadruped with the topology trunk -> hip -> thigh -> calf -> foot per leg, loaded from URDF.
@@ -26,6 +27,7 @@ pub struct Robot {
     pub(crate) links: Vec<LinkInfo>,
     pub(crate) total_mass_kg: f64,
     pub(crate) foot_radius_m: f64,
+    pub(crate) stand_leg_rad: [f64; 3],
     pub(crate) planar: PlanarParams,
     pub(crate) planar_exact: bool,
 }
@@ -95,9 +97,11 @@ impl Robot {
         &self.legs[leg.index()]
     }
 
-    /// Standing pose: [`HOME_LEG_RAD`] = (0, 0.9, -1.8) rad per leg, in [`JointId::ALL`] order.
+    /// Standing pose, the same `[hip, thigh, calf]` per leg, in [`JointId::ALL`] order: the
+    /// robot folder's `stand_pose_rad` (A1: (0, 0.9, -1.8) rad), or [`HOME_LEG_RAD`] for a robot
+    /// loaded from a URDF alone.
     pub fn home_pose(&self) -> [f64; NUM_JOINTS] {
-        std::array::from_fn(|i| HOME_LEG_RAD[i % 3])
+        std::array::from_fn(|i| self.stand_leg_rad[i % 3])
     }
 
     /// Height of the trunk-frame origin over flat ground in the home pose with a level trunk, m:

@@ -2,7 +2,6 @@
 
 use std::collections::HashMap;
 use std::path::Path;
-use std::sync::OnceLock;
 
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 
@@ -11,7 +10,7 @@ use crate::joint::{JointId, JointKind, Leg, NUM_JOINTS, NUM_LEGS};
 use crate::names::JointNameMap;
 use crate::parts::{JointInfo, LegGeometry, LinkInfo};
 use crate::planar::{self, BodyGroup, ZeroPoseBody};
-use crate::robot::{A1_URDF, Robot};
+use crate::robot::Robot;
 
 /// Axis tolerance (after normalization) and rpy tolerance, dimensionless / rad.
 const ANGLE_TOL: f64 = 1e-12;
@@ -500,6 +499,7 @@ pub(crate) fn build(urdf: &urdf_rs::Robot, names: &JointNameMap) -> Result<Robot
         links,
         total_mass_kg,
         foot_radius_m,
+        stand_leg_rad: crate::robot::HOME_LEG_RAD,
         planar,
         planar_exact,
     })
@@ -507,22 +507,14 @@ pub(crate) fn build(urdf: &urdf_rs::Robot, names: &JointNameMap) -> Result<Robot
 
 /// Loading a robot: the bundled A1, URDF text, a URDF file.
 impl Robot {
-    /// The Unitree A1 from the bundled `assets/a1/a1.urdf` with the default (A1) names.
-    ///
-    /// Parsed once per process and cloned afterwards.
+    /// The Unitree A1 from the bundled `assets/a1` folder (its URDF with the default (A1)
+    /// names, its description's stand pose): [`crate::RobotFolder::a1`]'s robot.
     ///
     /// # Panics
     ///
-    /// Only if the bundled URDF is broken, which the crate's tests rule out.
+    /// Only if the bundled files are broken, which the crate's tests rule out.
     pub fn a1() -> Robot {
-        static A1: OnceLock<Robot> = OnceLock::new();
-        A1.get_or_init(
-            || match Robot::from_urdf_str(A1_URDF, &JointNameMap::default()) {
-                Ok(robot) => robot,
-                Err(e) => panic!("the bundled assets/a1/a1.urdf does not load: {e}"),
-            },
-        )
-        .clone()
+        crate::RobotFolder::a1().robot().clone()
     }
 
     /// Parses URDF text.

@@ -1,38 +1,11 @@
 //! [`ControllerSettings`]: gains, offset bound, joint-offset map and motor-limit mode; and
 //! [`LandingSettings`], the landing controller's gains and hold.
 
+pub use a1_model::JointGains;
 use motor_limits::{LimitMode, MotorParams};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-
-/// Diagonal joint PD gains, the same for all 12 joints (the paper's `K_p,joint`, `K_d,joint`).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct JointGains {
-    /// Proportional gain (N m / rad).
-    pub kp_nm_per_rad: f64,
-    /// Derivative gain (N m s / rad).
-    pub kd_nm_s_per_rad: f64,
-}
-
-impl JointGains {
-    /// The paper's "high" joint gains: Kp 300, Kd 3.
-    pub const HIGH: JointGains = JointGains {
-        kp_nm_per_rad: 300.0,
-        kd_nm_s_per_rad: 3.0,
-    };
-    /// The paper's "low" joint gains: Kp 100, Kd 2.
-    pub const LOW: JointGains = JointGains {
-        kp_nm_per_rad: 100.0,
-        kd_nm_s_per_rad: 2.0,
-    };
-    /// The lab code's landing gains: Kp 5, Kd 1.
-    pub const LANDING: JointGains = JointGains {
-        kp_nm_per_rad: 5.0,
-        kd_nm_s_per_rad: 1.0,
-    };
-}
 
 /// The paper's two joint gain sets by name (`high`, `low`; kebab-case in configs and on the
 /// command line).
@@ -88,12 +61,6 @@ impl std::str::FromStr for GainPreset {
                 name: s.to_owned(),
                 known: Self::ALL.map(Self::name).join(", "),
             })
-    }
-}
-
-impl Default for JointGains {
-    fn default() -> Self {
-        Self::HIGH
     }
 }
 

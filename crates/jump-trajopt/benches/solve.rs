@@ -22,7 +22,7 @@ fn bench(c: &mut Criterion) {
                 &m,
                 LibraryConfig::builtin(),
                 &s,
-                &library_goals(),
+                &library_goals(&a1_model::RobotFolder::a1()),
                 true,
                 &mut |_| {},
             )

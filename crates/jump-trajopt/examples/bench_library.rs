@@ -76,7 +76,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 })
             })
             .collect(),
-        None => library_goals(),
+        None => library_goals(&a1_model::RobotFolder::a1()),
     };
     let mut settings: TrajoptSettings = match std::env::var("SETTINGS") {
         Ok(js) => serde_json::from_str(&js)?,

@@ -15,7 +15,7 @@
 #![allow(clippy::print_stdout)]
 
 use jump_trajopt::{
-    FOOT_FRONT, FOOT_REAR, JumpGoal, LIBRARY_GOALS, NQ, NU, PlanarModel, TrajoptSettings, solve,
+    FOOT_FRONT, FOOT_REAR, JumpGoal, NQ, NU, PlanarModel, TrajoptSettings, solve,
 };
 use serde_json::{Value, json};
 
@@ -116,7 +116,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "battery_voltage_v": motor.battery_voltage_v(),
             "battery_power_w": motor.battery_power_w(),
         },
-        "goals": LIBRARY_GOALS.iter().map(|&(x, z)| json!({"x_m": x, "z_m": z})).collect::<Vec<_>>(),
+        "goals": jump_trajopt::library_goals(&a1_model::RobotFolder::a1()).iter().map(|g| json!({"x_m": g.x_m, "z_m": g.z_m})).collect::<Vec<_>>(),
         "initial_standing_height_m": model.standing_height_m(t0, c0),
         "landing_standing_height_m": model.standing_height_m(t1, c1),
         "landing_foot_in_hip_m": model.foot_in_hip_m(t1, c1),

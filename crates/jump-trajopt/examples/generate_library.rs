@@ -39,7 +39,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 })
             })
             .collect(),
-        None => library_goals(),
+        None => library_goals(&a1_model::RobotFolder::a1()),
     };
     let warm = !args.iter().any(|a| a == "--cold");
     let model = PlanarModel::a1();

@@ -18,7 +18,7 @@ mod transcription;
 
 pub use error::{Error, Result};
 pub use library::{
-    LIBRARY_GOALS, LibraryProgress, library_goals, library_settings, save_library, solve_library,
+    LibraryProgress, library_goals, library_settings, save_library, solve_library,
     solve_library_parallel, trajectory_file_name,
 };
 pub use library_config::{GoalOverrides, InteriorPointOverrides, LibraryConfig};

@@ -1,4 +1,5 @@
-//! The 13-jump library of the paper (distance 0.5-0.8 m, height 0-0.4 m).
+//! A robot's jump library: its goals (`robot.toml`'s `[library]`; the A1's are the paper's 13),
+//! their per-goal settings, and solving and saving them.
 
 use std::path::{Path, PathBuf};
 
@@ -7,32 +8,18 @@ use crate::library_config::LibraryConfig;
 use crate::model::PlanarModel;
 use crate::settings::TrajoptSettings;
 use crate::solution::{Solution, solve_with_progress};
+use a1_model::RobotFolder;
 use jump_data::JumpGoal;
 
-/// The 13 goals (x, z) in m: flat 0.5-0.8; onto 0.1 m at 0.5-0.7; 0.2 m at 0.6-0.8; 0.3 m at
-/// 0.6-0.7; 0.4 m at 0.7 (higher platforms need longer jumps: the platform edge must stay ahead
-/// of the initial front foot). Includes the hardware targets (0.6, 0.2), (0.6, 0), (0.7, 0.1).
-pub const LIBRARY_GOALS: [(f64, f64); 13] = [
-    (0.5, 0.0),
-    (0.6, 0.0),
-    (0.7, 0.0),
-    (0.8, 0.0),
-    (0.5, 0.1),
-    (0.6, 0.1),
-    (0.7, 0.1),
-    (0.6, 0.2),
-    (0.7, 0.2),
-    (0.8, 0.2),
-    (0.6, 0.3),
-    (0.7, 0.3),
-    (0.7, 0.4),
-];
-
-/// [`LIBRARY_GOALS`] as [`JumpGoal`]s.
-pub fn library_goals() -> Vec<JumpGoal> {
-    LIBRARY_GOALS
+/// The library goals of `robot`: its description's `[library] goals_m` (the A1: the paper's
+/// 13 jumps, distance 0.5-0.8 m, height 0-0.4 m).
+pub fn library_goals(robot: &RobotFolder) -> Vec<JumpGoal> {
+    robot
+        .description()
+        .library
+        .goals_m
         .iter()
-        .map(|&(x_m, z_m)| JumpGoal { x_m, z_m })
+        .map(|&[x_m, z_m]| JumpGoal { x_m, z_m })
         .collect()
 }
 

@@ -267,9 +267,9 @@ mod tests {
             own.phases.rear_contact_s = 0.25;
             bases.push(own);
         }
-        assert_eq!(library_goals().len(), 13);
+        assert_eq!(library_goals(&a1_model::RobotFolder::a1()).len(), 13);
         for (k, base) in bases.iter().enumerate() {
-            for goal in library_goals() {
+            for goal in library_goals(&a1_model::RobotFolder::a1()) {
                 assert_eq!(
                     config.settings(base, goal),
                     settings_as_coded(base, goal),

@@ -63,7 +63,7 @@ fn the_interior_point_library_replays_open_loop_within_2_cm() {
     let m = PlanarModel::a1();
     let mut settings = TrajoptSettings::default();
     settings.sqp.method = jump_trajopt::NlpMethod::InteriorPoint;
-    let goals = jump_trajopt::library_goals();
+    let goals = jump_trajopt::library_goals(&a1_model::RobotFolder::a1());
     let sols = jump_trajopt::solve_library_parallel(
         &m,
         jump_trajopt::LibraryConfig::builtin(),
