@@ -80,6 +80,13 @@ pub struct LibraryGoals {
     pub z_range_m: [f64; 2],
     /// The library's goals, `[x, z]` in m, each inside the range.
     pub goals_m: Vec<[f64; 2]>,
+    /// The folder of the library's trajectory files, relative to the robot folder (the
+    /// default `--out` of `jumpctl trajopt` and `trajectories` of the commands that read them).
+    pub trajectories: String,
+    /// The library's per-goal solver settings (the format of `jump_trajopt::LibraryConfig`),
+    /// relative to the robot folder; none: every goal is planned with the base settings.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub config: Option<String>,
 }
 
 impl LibraryGoals {
@@ -110,7 +117,8 @@ pub struct RobotFolder {
 }
 
 impl RobotFolder {
-    /// The bundled A1 (`assets/a1`, compiled in). Parsed once per process.
+    /// The bundled A1 (`assets/a1`'s description and URDF, compiled in). Parsed once per
+    /// process.
     ///
     /// # Panics
     /// Only if the bundled files are broken, which the crate's tests rule out.
@@ -119,10 +127,7 @@ impl RobotFolder {
         A1.get_or_init(|| {
             let path = Path::new(A1_DIR).join(DESCRIPTION_FILE);
             match RobotFolder::from_texts(A1_DESCRIPTION, A1_URDF, &path) {
-                Ok(mut f) => {
-                    f.dir = Some(PathBuf::from(A1_DIR));
-                    f
-                }
+                Ok(f) => f,
                 Err(e) => panic!("the bundled assets/a1 does not load: {e}"),
             }
         })
@@ -199,9 +204,23 @@ impl RobotFolder {
         &self.urdf_xml
     }
 
-    /// The folder, when the robot was loaded from one.
+    /// The folder, when the robot was loaded from one (`None` for the bundled A1).
     pub fn dir(&self) -> Option<&Path> {
         self.dir.as_deref()
+    }
+
+    /// `path` of the description (relative to the folder) as a path to open; for the bundled
+    /// A1, relative to `assets/a1` in the working directory (a checkout's root).
+    pub fn resolve(&self, path: &str) -> PathBuf {
+        self.dir
+            .as_deref()
+            .unwrap_or(Path::new("assets/a1"))
+            .join(path)
+    }
+
+    /// The folder of the library's trajectory files (`[library] trajectories`).
+    pub fn trajectories_dir(&self) -> PathBuf {
+        self.resolve(&self.description.library.trajectories)
     }
 }
 

@@ -1,5 +1,6 @@
 //! Robot folders: the bundled A1 and the Go1 load and agree with their URDFs; a broken
 //! description is refused with an error that names the file and the field.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a failed set-up is a failed test
 
 use std::path::{Path, PathBuf};
 

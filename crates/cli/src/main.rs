@@ -11,6 +11,10 @@ use clap::{Parser, Subcommand};
 #[derive(Parser, Debug)]
 #[command(name = "jumpctl", version, about, long_about = None)]
 struct Cli {
+    /// The robot: a folder holding its URDF and `robot.toml` (motor, gains, stand pose, jump
+    /// library). Default: the bundled Unitree A1 (`assets/a1`).
+    #[arg(long, global = true, value_name = "DIR")]
+    robot: Option<std::path::PathBuf>,
     #[command(subcommand)]
     command: Command,
 }
@@ -65,20 +69,21 @@ fn main() -> anyhow::Result<()> {
         .with_writer(std::io::stderr)
         .init();
     let cli = Cli::parse();
+    let robot = commands::Robot::new(cli.robot);
     match cli.command {
         Command::Version => commands::version(),
-        Command::Train(args) => commands::train::run(&args),
-        Command::Trajopt(args) => commands::trajopt::run(&args),
+        Command::Train(args) => commands::train::run(&args, &robot),
+        Command::Trajopt(args) => commands::trajopt::run(&args, &robot),
         Command::Report(args) => commands::report::run(&args),
         Command::Plot(args) => commands::plot::run(&args),
         Command::Render(args) => commands::render::run(&args),
         Command::Export(args) => commands::export::run(&args),
         #[cfg(feature = "mujoco")]
-        Command::Eval(args) => commands::eval::run(&args),
+        Command::Eval(args) => commands::eval::run(&args, &robot),
         #[cfg(feature = "mujoco")]
-        Command::Jump(args) => commands::jump::run(&args),
+        Command::Jump(args) => commands::jump::run(&args, &robot),
         #[cfg(feature = "mujoco")]
-        Command::Stand(args) => commands::stand::run(&args),
+        Command::Stand(args) => commands::stand::run(&args, &robot),
         #[cfg(feature = "mujoco")]
         Command::Bench(args) => commands::bench::run(&args),
         #[cfg(feature = "mujoco")]

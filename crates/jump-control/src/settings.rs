@@ -31,7 +31,15 @@ impl GainPreset {
         }
     }
 
-    /// The joint gains of this set.
+    /// This set's joint gains for `robot` (its `robot.toml`'s `[gains]`).
+    pub fn joint_of(self, robot: &a1_model::RobotDescription) -> JointGains {
+        match self {
+            Self::High => robot.gains.high,
+            Self::Low => robot.gains.low,
+        }
+    }
+
+    /// The paper's joint gains of this set (the A1's; [`GainPreset::joint_of`] for a robot).
     pub fn joint(self) -> JointGains {
         match self {
             Self::High => JointGains::HIGH,

@@ -81,6 +81,20 @@ pub enum Error {
         /// The previous sample's time, s.
         previous_s: f64,
     },
+    /// A file made for one robot is used with another (compared by robot name).
+    #[error(
+        "{what} {context} is for robot `{recorded}`, not for robot `{robot}`: use it with `--robot` of a `{recorded}` folder, or make one for `{robot}`"
+    )]
+    OtherRobot {
+        /// The kind of file (`trajectory`, ...).
+        what: &'static str,
+        /// The file.
+        context: String,
+        /// The robot the file records.
+        recorded: String,
+        /// The robot it was used with.
+        robot: String,
+    },
     /// A trajectory's `joint_names` are not the robot's joints in the robot's order.
     #[error(
         "trajectory {context}: joint_names[{index}] is `{found}`, expected `{expected}` (the robot's joint order): {reason}"

@@ -109,6 +109,9 @@ pub struct TraceMeta {
     /// [`TRACE_SCHEMA_VERSION`] when written by this build; one of
     /// [`TRACE_SCHEMA_VERSIONS_READ`] when read.
     pub schema_version: u32,
+    /// The robot (its `robot.toml` name); empty in traces that do not record it.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub robot: String,
     /// Reference name.
     pub reference: String,
     /// Reset seed.

@@ -1,9 +1,11 @@
-//! The trajectory file the env reads: 12 A1 joints, feet, body path, at 10 ms and 1 ms.
+//! The trajectory file the env reads: a robot's 12 joints, feet, body path, at 10 ms and 1 ms.
 //!
 //! # File format (JSON, `schema_version` 1)
 //! ```text
 //! {
 //!   "schema_version": 1,
+//!   "robot": "a1",                             optional: the robot it was planned for (refused
+//!                                              for a robot of another name)
 //!   "goal": {"x_m": 0.6, "z_m": 0.2},          trunk displacement to touchdown, platform height
 //!   "status": "converged", "stats": {...},     solver outcome (iterations, violation_inf, ...)
 //!   "peak_voltage_v": 21.5, "peak_power_w": 1700.0,
@@ -306,6 +308,11 @@ pub struct JumpTrajectory {
     /// does not record them).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub planned_with: Option<PlanLimits>,
+    /// The robot the jump was planned for (its `robot.toml` name, the URDF's `<robot name>`);
+    /// [`Self::check_robot`] refuses the file for a robot of another name. `None` in files that
+    /// do not record it: those are checked by joint names and limits only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot: Option<String>,
     /// Joint names: the robot's, in [`JointId::ALL`] order ([`a1_model::JOINT_NAMES`] for the A1);
     /// checked by [`Self::check_robot`].
     pub joint_names: Vec<String>,
@@ -387,16 +394,28 @@ impl JumpTrajectory {
         Ok(t)
     }
 
-    /// Checks the file against the robot it is used with: `joint_names` must be `robot`'s
+    /// Checks the file against the robot it is used with: the recorded `robot` (if any) must
+    /// be `robot`'s name, `joint_names` must be `robot`'s
     /// joints in [`JointId::ALL`] order (another robot's names or a permuted order are refused,
     /// since every 12-vector of the file is read in that order), and every joint angle of
     /// `coarse` and `fine` must lie inside the robot's limits widened by
     /// [`JOINT_LIMIT_TOLERANCE_RAD`]. `context` names the file in errors.
     ///
     /// # Errors
-    /// [`Error::JointNames`] naming the first wrong entry, [`Error::JointOutOfLimits`] naming
+    /// [`Error::OtherRobot`] naming both robots, [`Error::JointNames`] naming the first wrong
+    /// entry, [`Error::JointOutOfLimits`] naming
     /// the samples' field, the sample and the joint.
     pub fn check_robot(&self, robot: &Robot, context: &str) -> Result<()> {
+        if let Some(planned_for) = &self.robot
+            && planned_for != robot.name()
+        {
+            return Err(Error::OtherRobot {
+                what: "trajectory",
+                context: context.into(),
+                recorded: planned_for.clone(),
+                robot: robot.name().to_owned(),
+            });
+        }
         for (index, (found, &id)) in self.joint_names.iter().zip(&JointId::ALL).enumerate() {
             let expected = &robot.joint(id).name;
             if found == expected {

@@ -14,6 +14,7 @@ use motor_limits::LimitMode;
 fn meta() -> TraceMeta {
     TraceMeta {
         schema_version: TRACE_SCHEMA_VERSION,
+        robot: "a1".into(),
         reference: "jump_x0.60_z0.20".into(),
         seed: 3,
         policy: "feedforward".into(),

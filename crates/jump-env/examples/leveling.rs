@@ -60,7 +60,17 @@ fn main() {
                 max_offset_m: settings.controller.max_offset_m,
             })
         };
-        let reports = evaluate(&settings, &refs, source.as_ref(), episodes, 0, 2, &|_| {}).unwrap();
+        let reports = evaluate(
+            &a1_model::RobotFolder::a1(),
+            &settings,
+            &refs,
+            source.as_ref(),
+            episodes,
+            0,
+            2,
+            &|_| {},
+        )
+        .unwrap();
         let r: Vec<f64> = reports.iter().map(|r| r.reward).collect();
         let mean = r.iter().sum::<f64>() / r.len() as f64;
         let ok = reports.iter().filter(|r| r.landed).count();

@@ -80,6 +80,8 @@ struct Episode {
 pub struct JumpEnv {
     settings: EnvSettings,
     robot: Robot,
+    /// The robot's URDF text, for the scene.
+    urdf: std::sync::Arc<str>,
     references: Vec<JumpReference>,
     fixed_reference: Option<usize>,
     runner: JumpRunner,
@@ -108,6 +110,20 @@ impl JumpEnv {
     /// # Errors
     /// [`Error::InvalidSetting`], [`Error::InvalidReference`].
     pub fn new(settings: EnvSettings, references: Vec<JumpReference>) -> Result<Self> {
+        Self::with_robot(&a1_model::RobotFolder::a1(), settings, references)
+    }
+
+    /// An environment over `references` (at least one, made for this robot) for `robot`: its
+    /// kinematics and stand pose, and its URDF for the MuJoCo scene. The motor constants and
+    /// gains are the settings' ([`EnvSettings::for_robot`] gives the robot's).
+    ///
+    /// # Errors
+    /// [`Error::InvalidSetting`], [`Error::InvalidReference`].
+    pub fn with_robot(
+        robot: &a1_model::RobotFolder,
+        settings: EnvSettings,
+        references: Vec<JumpReference>,
+    ) -> Result<Self> {
         settings.validate()?;
         if references.is_empty() {
             return Err(Error::InvalidSetting {
@@ -118,7 +134,8 @@ impl JumpEnv {
         for r in &references {
             r.validate()?;
         }
-        let robot = Robot::a1();
+        let urdf: std::sync::Arc<str> = robot.urdf_xml().into();
+        let robot = robot.robot().clone();
         let runner = JumpRunner::new(
             robot.clone(),
             settings.controller,
@@ -142,6 +159,7 @@ impl JumpEnv {
         Ok(Self {
             settings,
             robot,
+            urdf,
             references,
             fixed_reference: None,
             runner,
@@ -225,7 +243,7 @@ impl JumpEnv {
         {
             return Ok(scene.clone());
         }
-        let scene = Scene::build(&self.robot, a1_model::A1_URDF, &settings).map_err(Error::Sim)?;
+        let scene = Scene::build(&self.robot, &self.urdf, &settings).map_err(Error::Sim)?;
         self.cached_scene = Some((settings, scene.clone()));
         Ok(scene)
     }
@@ -356,6 +374,7 @@ impl JumpEnv {
             EpisodeTrace {
                 meta: TraceMeta {
                     schema_version: TRACE_SCHEMA_VERSION,
+                    robot: self.robot.name().to_owned(),
                     reference: r.name.clone(),
                     seed,
                     policy: String::new(),
@@ -680,7 +699,17 @@ pub fn platform_for(robot: &Robot, r: &JumpReference) -> Platform {
     Platform::behind_landing(robot, &r.goal, &r.landing_q_rad, r.platform_height_m)
 }
 
+/// The [`sac::Env::id`] of the jump environment on `robot`: `jump/<robot name>`.
+pub fn env_id(robot: &Robot) -> String {
+    format!("jump/{}", robot.name())
+}
+
 impl Env for JumpEnv {
+    /// [`env_id`]: a checkpoint or policy trained here is refused on another robot.
+    fn id(&self) -> String {
+        env_id(&self.robot)
+    }
+
     type Error = Error;
 
     fn observation_dim(&self) -> usize {

@@ -60,13 +60,15 @@ pub fn run_episode(
     env.last_report().cloned().ok_or(Error::NoEpisode)
 }
 
-/// Evaluates `source` on `episodes` episodes with seeds `seed, seed + 1, ...`, on `threads`
+/// Evaluates `source` on `robot` on `episodes` episodes with seeds `seed, seed + 1, ...`, on `threads`
 /// threads (each with its own env); `progress` is called after each episode with the number
 /// done. The reports come back in seed order, identical for any thread count.
 ///
 /// # Errors
 /// The first environment error.
+#[allow(clippy::too_many_arguments)] // the evaluation's inputs, each its own
 pub fn evaluate(
+    robot: &a1_model::RobotFolder,
     settings: &EnvSettings,
     references: &[JumpReference],
     source: &dyn ActionSource,
@@ -87,7 +89,7 @@ pub fn evaluate(
         (0..episodes)
             .into_par_iter()
             .map_init(
-                || JumpEnv::new(settings.clone(), references.to_vec()),
+                || JumpEnv::with_robot(robot, settings.clone(), references.to_vec()),
                 |env, i| {
                     let env = env.as_mut().map_err(|e| Error::InvalidSetting {
                         field: "env",

@@ -10,7 +10,7 @@ mod reference;
 mod settings;
 mod vec_env;
 
-pub use env::{JumpEnv, RunnerStart, episode_ticks, platform_for};
+pub use env::{JumpEnv, RunnerStart, env_id, episode_ticks, platform_for};
 pub use error::{Error, Result};
 pub use eval::{ActionSource, FeedForward, evaluate, run_episode};
 // The records an episode and an evaluation produce are jump-data's (read without the simulator).

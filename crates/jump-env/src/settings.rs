@@ -159,6 +159,15 @@ impl Default for EnvSettings {
 }
 
 impl EnvSettings {
+    /// The defaults for `robot`: its motor constants for the controller (and so the plant) and
+    /// its high joint gains.
+    pub fn for_robot(robot: &a1_model::RobotFolder) -> Self {
+        let mut s = Self::default();
+        s.controller.motor = robot.description().motor;
+        s.controller.joint = robot.description().gains.high;
+        s
+    }
+
     /// Checks every field.
     ///
     /// # Errors

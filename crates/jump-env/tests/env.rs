@@ -220,10 +220,28 @@ fn evaluation_is_the_same_on_one_and_two_threads() {
     };
     let robot = Robot::a1();
     let refs = vec![JumpReference::hold(&robot, robot.home_pose(), 0.2)];
-    let one =
-        jump_env::evaluate(&settings, &refs, &jump_env::FeedForward, 4, 10, 1, &|_| {}).unwrap();
-    let two =
-        jump_env::evaluate(&settings, &refs, &jump_env::FeedForward, 4, 10, 2, &|_| {}).unwrap();
+    let one = jump_env::evaluate(
+        &a1_model::RobotFolder::a1(),
+        &settings,
+        &refs,
+        &jump_env::FeedForward,
+        4,
+        10,
+        1,
+        &|_| {},
+    )
+    .unwrap();
+    let two = jump_env::evaluate(
+        &a1_model::RobotFolder::a1(),
+        &settings,
+        &refs,
+        &jump_env::FeedForward,
+        4,
+        10,
+        2,
+        &|_| {},
+    )
+    .unwrap();
     assert_eq!(one, two);
     assert_eq!(
         one.iter().map(|r| r.seed).collect::<Vec<_>>(),

@@ -76,7 +76,7 @@ fn trace_hash(t: &EpisodeTrace) -> String {
 enum Actions {
     Zero,
     Random(u64),
-    Policy(sac::Policy),
+    Policy(Box<sac::Policy>),
 }
 
 fn run(env: &mut JumpEnv, seed: u64, actions: &Actions) -> (String, String, usize) {
@@ -145,7 +145,7 @@ fn cases() -> Vec<Case> {
             "blocks-10cm-low-policy",
             low,
             vec![5],
-            Actions::Policy(policy),
+            Actions::Policy(Box::new(policy)),
         ),
     ];
     let mut out = Vec::new();

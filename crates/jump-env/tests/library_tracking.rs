@@ -26,6 +26,7 @@ fn every_library_jump_lands_within_5_cm_and_upright_under_ideal_conditions() {
     let mut failures = Vec::new();
     for r in &library {
         let report = jump_env::evaluate(
+            &a1_model::RobotFolder::a1(),
             &settings,
             std::slice::from_ref(r),
             &FeedForward,

@@ -14,9 +14,7 @@
 //! the numbers below (see its README).
 #![allow(clippy::print_stdout)]
 
-use jump_trajopt::{
-    FOOT_FRONT, FOOT_REAR, JumpGoal, NQ, NU, PlanarModel, TrajoptSettings, solve,
-};
+use jump_trajopt::{FOOT_FRONT, FOOT_REAR, JumpGoal, NQ, NU, PlanarModel, TrajoptSettings, solve};
 use serde_json::{Value, json};
 
 /// A state of the model check: q, qd, qdd, tau and the two feet's (x, z) forces.

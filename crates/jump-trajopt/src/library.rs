@@ -255,7 +255,7 @@ mod tests {
     #[test]
     fn only_four_jumps_get_their_own_settings() {
         let base = TrajoptSettings::default();
-        for goal in library_goals() {
+        for goal in library_goals(&a1_model::RobotFolder::a1()) {
             let s = library_settings(&base, goal);
             assert!(s.validate().is_ok());
             if (goal.x_m, goal.z_m) == (0.7, 0.3) {
@@ -299,7 +299,7 @@ mod tests {
             },
             ..TrajoptSettings::default()
         };
-        for goal in library_goals() {
+        for goal in library_goals(&a1_model::RobotFolder::a1()) {
             let s = library_settings(&base, goal);
             assert!(s.validate().is_ok());
             assert_eq!(s.weights.joint_accel_sq, 1e-7, "{goal:?}");

@@ -242,6 +242,7 @@ impl Solution {
             peak_voltage_v: sol.peak_voltage_v,
             peak_power_w: sol.peak_power_w,
             planned_with: Some(sol.planned_with),
+            robot: Some(robot.name().to_owned()),
             joint_names: JointId::ALL
                 .iter()
                 .map(|&id| robot.joint(id).name.clone())

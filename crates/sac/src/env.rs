@@ -28,6 +28,13 @@ pub trait Env {
     /// Error type of the environment (e.g. a simulator failure).
     type Error: std::error::Error + Send + Sync + 'static;
 
+    /// What the environment is and is for (e.g. `jump/a1`: the jump task on the robot `a1`),
+    /// recorded in checkpoints and policy files: resuming a run, or loading a policy, for an
+    /// environment of another id is refused. Empty (the default): not recorded, not checked.
+    fn id(&self) -> String {
+        String::new()
+    }
+
     /// Length of an observation vector.
     fn observation_dim(&self) -> usize;
 

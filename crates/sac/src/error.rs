@@ -89,6 +89,17 @@ pub enum Error {
         /// Kind that was requested.
         expected: &'static str,
     },
+    /// A checkpoint or policy file made for one environment is used with another
+    /// ([`crate::Env::id`]).
+    #[error("{path}: made for environment `{recorded}`, not for `{found}`")]
+    OtherEnvironment {
+        /// The file involved.
+        path: PathBuf,
+        /// The environment id the file records.
+        recorded: String,
+        /// The environment it was used with.
+        found: String,
+    },
     /// The checkpoint's network or environment shapes differ from the ones expected.
     #[error("checkpoint shape mismatch for {what}: checkpoint has {found}, expected {expected}")]
     ShapeMismatch {

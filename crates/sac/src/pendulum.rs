@@ -55,6 +55,10 @@ fn angle_normalize(x: f64) -> f64 {
 }
 
 impl Env for Pendulum {
+    fn id(&self) -> String {
+        "pendulum".into()
+    }
+
     type Error = std::convert::Infallible;
 
     fn observation_dim(&self) -> usize {

@@ -27,6 +27,8 @@ pub struct Policy {
     actor: Mlp<f32>,
     act_dim: usize,
     normalizer: Option<ObsNormalizer>,
+    /// The environment the policy was trained for ([`crate::Env::id`]; empty: not recorded).
+    env_id: String,
     /// The normalizer's `(mean, 1 / std)`, computed once so that inference does not allocate.
     scale: Option<(Vec<f64>, Vec<f64>)>,
 }
@@ -48,6 +50,8 @@ struct PolicyMeta {
     sizes: Vec<usize>,
     activation: Activation,
     normalizer: Option<NormMeta>,
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    env_id: String,
 }
 
 impl Policy {
@@ -57,8 +61,37 @@ impl Policy {
             actor,
             act_dim,
             normalizer,
+            env_id: String::new(),
             scale,
         }
+    }
+
+    /// The policy, recorded as trained for environment `id` ([`crate::Env::id`]).
+    #[must_use]
+    pub fn with_env_id(mut self, id: impl Into<String>) -> Self {
+        self.env_id = id.into();
+        self
+    }
+
+    /// The environment the policy was trained for (empty: the file does not record it).
+    pub fn env_id(&self) -> &str {
+        &self.env_id
+    }
+
+    /// Checks that the policy (loaded from `path`) may run on environment `id`: refused when
+    /// both are recorded and differ.
+    ///
+    /// # Errors
+    /// [`Error::OtherEnvironment`] naming both.
+    pub fn check_env_id(&self, id: &str, path: &Path) -> Result<()> {
+        if self.env_id.is_empty() || id.is_empty() || self.env_id == id {
+            return Ok(());
+        }
+        Err(Error::OtherEnvironment {
+            path: path.to_path_buf(),
+            recorded: self.env_id.clone(),
+            found: id.to_owned(),
+        })
     }
 
     /// A policy from an actor network (`obs_dim -> 2 * act_dim`: the means, then the log-stds)
@@ -193,6 +226,7 @@ impl Policy {
                 count: n.count,
                 clip: n.clip,
             }),
+            env_id: self.env_id.clone(),
         };
         let mut arrays = vec![("actor", ArrayRef::F32(self.actor.params()))];
         if let Some(n) = &self.normalizer {
@@ -235,7 +269,7 @@ impl Policy {
             None => None,
         };
         r.finish()?;
-        Ok(Self::new(actor, meta.act_dim, normalizer))
+        Ok(Self::new(actor, meta.act_dim, normalizer).with_env_id(meta.env_id))
     }
 
     /// Loads a policy file and checks it fits an environment.

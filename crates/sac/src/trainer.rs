@@ -164,6 +164,9 @@ struct ReplayMeta {
 
 #[derive(Serialize, Deserialize)]
 struct TrainerMeta {
+    /// [`Env::id`] of the run's environments (empty: not recorded).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    env_id: String,
     agent: AgentMeta,
     train: TrainSettings,
     seed: u64,
@@ -349,6 +352,16 @@ fn env_dims<E: Env>(envs: &[E]) -> Result<(usize, usize)> {
     };
     let dims = (first.observation_dim(), first.action_dim());
     for (i, e) in envs.iter().enumerate().skip(1) {
+        if e.id() != first.id() {
+            return Err(Error::InvalidSetting {
+                name: "envs",
+                reason: format!(
+                    "environment {i} is `{}`, environment 0 `{}`: a run trains on one kind",
+                    e.id(),
+                    first.id()
+                ),
+            });
+        }
         if (e.observation_dim(), e.action_dim()) != dims {
             return Err(Error::ShapeMismatch {
                 what: "environment dimensions",
@@ -514,6 +527,14 @@ impl<E: Env> Trainer<E> {
         }
         let lock = lock_run_folder(&run_dir)?;
         let (meta, mut r) = checkpoint::open::<TrainerMeta>(&path, "trainer")?;
+        let env_id = envs[0].id();
+        if !meta.env_id.is_empty() && !env_id.is_empty() && meta.env_id != env_id {
+            return Err(Error::OtherEnvironment {
+                path,
+                recorded: meta.env_id,
+                found: env_id,
+            });
+        }
         let agent = Agent::from_parts(meta.agent, &mut r)?;
         agent.check_dims(env_od, env_ad)?;
         let (od, ad) = (agent.obs_dim(), agent.act_dim());
@@ -553,7 +574,10 @@ impl<E: Env> Trainer<E> {
         let settings = train.cloned().unwrap_or(meta.train);
         settings.validate()?;
         check_env_count(&settings, envs.len())?;
-        agent.policy().save(&run_dir.join(POLICY_FILE))?;
+        agent
+            .policy()
+            .with_env_id(env_id)
+            .save(&run_dir.join(POLICY_FILE))?;
         let step = meta.state.env_steps;
         for name in ["episodes.csv", "losses.csv", "eval.csv"] {
             truncate_log(&run_dir.join(name), step)?;
@@ -707,6 +731,7 @@ impl<E: Env> Trainer<E> {
         self.logs.eval.flush().map_err(self.log_io("eval.csv"))?;
         let with_replay = self.settings.save_replay_buffer;
         let meta = TrainerMeta {
+            env_id: self.envs[0].id(),
             agent: self.agent.meta(),
             train: self.settings.clone(),
             seed: self.seed,
@@ -728,7 +753,10 @@ impl<E: Env> Trainer<E> {
         }
         let path = self.run_dir.join(CHECKPOINT_FILE);
         checkpoint::write(&path, "trainer", &meta, &arrays)?;
-        self.agent.policy().save(&self.run_dir.join(POLICY_FILE))?;
+        self.agent
+            .policy()
+            .with_env_id(self.envs[0].id())
+            .save(&self.run_dir.join(POLICY_FILE))?;
         Ok(path)
     }
 }

@@ -139,7 +139,9 @@ fn resuming_removes_leftover_temporaries_and_brings_the_policy_up_to_the_checkpo
         ]
     );
     let policy = Policy::load(&dir.join(POLICY_FILE)).unwrap();
-    assert_eq!(policy, resumed.agent().policy());
+    // the file records the environment it was trained for
+    assert_eq!(policy.env_id(), "pendulum");
+    assert_eq!(policy, resumed.agent().policy().with_env_id("pendulum"));
     assert_ne!(std::fs::read(dir.join(POLICY_FILE)).unwrap(), stale_policy);
 }
 

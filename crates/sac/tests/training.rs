@@ -160,7 +160,14 @@ fn policy_export_matches_agent_and_round_trips() {
     let mut t = Trainer::new(&sac, &train_settings(400), Pendulum::new(), 3, tmp.path()).unwrap();
     t.run(&mut ()).unwrap();
     let policy = Policy::load_for(&tmp.path().join(POLICY_FILE), 3, 1).unwrap();
-    assert_eq!(&policy, &t.agent().policy());
+    assert_eq!(&policy, &t.agent().policy().with_env_id("pendulum"));
+    // a policy for one environment is refused for another, naming both
+    let err = policy
+        .check_env_id("jump/go1", std::path::Path::new("p.sacp"))
+        .unwrap_err()
+        .to_string();
+    assert_eq!(err, "p.sacp: made for environment `pendulum`, not for `jump/go1`");
+    assert!(policy.check_env_id("pendulum", std::path::Path::new("p.sacp")).is_ok());
     let mut agent = Agent::load(&{
         let p = tmp.path().join("agent.sac");
         t.agent().save(&p).unwrap();

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
-use jump_control::{ControllerSettings, GainPreset};
+use jump_control::GainPreset;
 use jump_env::{
     ActionSource, EnvSettings, EvalSummary, FeedForward, JumpEnv, NoisePreset, evaluate,
     load_library_skipping, run_episode,
@@ -51,7 +51,8 @@ pub(crate) struct EvalArgs {
     /// Worker threads.
     #[arg(long, default_value_t = 2)]
     threads: usize,
-    /// Folder of trajectory files [default: assets/trajectories, or the run's].
+    /// Folder of trajectory files [default: the run's, or the robot's library; the A1's
+    /// assets/trajectories].
     #[arg(long)]
     trajectories: Option<PathBuf>,
     /// Track non-converged trajectories whose constraint violation (max norm) is at most this
@@ -83,31 +84,36 @@ pub(crate) struct EvalArgs {
     out: Option<PathBuf>,
 }
 
-/// What `--run` brings: the run's environment, noise preset, gains and trajectory folder.
+/// What `--run` brings: the run's robot, environment, noise preset, gains and trajectory folder.
 struct RunDefaults {
+    robot: a1_model::RobotFolder,
     env: EnvSettings,
     noise: Option<NoisePreset>,
     gains: Option<GainPreset>,
     trajectories: PathBuf,
 }
 
-fn run_defaults(dir: &std::path::Path) -> anyhow::Result<RunDefaults> {
+fn run_defaults(dir: &std::path::Path, robot_arg: &super::Robot) -> anyhow::Result<RunDefaults> {
     let path = dir.join("config.toml");
     let cfg = crate::commands::train::load_config(&path)
         .with_context(|| format!("--run {}: reading the run's config", dir.display()))?;
-    let env = crate::commands::train::jump_env_settings(&cfg)
+    let robot = crate::commands::train::run_robot(&cfg, robot_arg)
+        .with_context(|| format!("--run {}: the run's robot", dir.display()))?;
+    let env = crate::commands::train::jump_env_settings(&cfg, &robot)
         .with_context(|| format!("--run {}: the run's environment", path.display()))?;
     let (noise, gains) = crate::commands::train::jump_presets(&cfg)
         .with_context(|| format!("--run {}: the run's [jump] presets", path.display()))?;
+    let trajectories = crate::commands::train::run_trajectories(&cfg, &robot);
     Ok(RunDefaults {
+        robot,
         env,
         noise,
         gains,
-        trajectories: cfg.jump.trajectories.clone(),
+        trajectories,
     })
 }
 
-pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
+pub(crate) fn run(args: &EvalArgs, robot_arg: &super::Robot) -> anyhow::Result<()> {
     // Refused before anything is read or written: an evaluation of no episode would write an
     // empty summary.
     anyhow::ensure!(
@@ -126,7 +132,15 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         "--max-violation {}: must be a number >= 0 (a constraint violation, max norm)",
         args.max_violation
     );
-    let from_run = args.run.as_deref().map(run_defaults).transpose()?;
+    let from_run = args
+        .run
+        .as_deref()
+        .map(|d| run_defaults(d, robot_arg))
+        .transpose()?;
+    let folder = match &from_run {
+        Some(r) => r.robot.clone(),
+        None => robot_arg.load()?,
+    };
     let noise = args
         .noise
         .or_else(|| from_run.as_ref().and_then(|r| r.noise))
@@ -141,7 +155,7 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         .trajectories
         .clone()
         .or_else(|| from_run.as_ref().map(|r| r.trajectories.clone()))
-        .unwrap_or_else(|| PathBuf::from("assets/trajectories"));
+        .unwrap_or_else(|| super::trajopt::library_dir(robot_arg, &folder));
     let policy_path = match &args.run {
         Some(dir) => dir.join(sac::POLICY_FILE).to_string_lossy().into_owned(),
         None => args.policy.clone(),
@@ -149,7 +163,7 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     let plant_limits = args.plant_limits;
     let base = match (&args.env_settings, from_run) {
         (_, Some(r)) => r.env,
-        (None, None) => EnvSettings::default(),
+        (None, None) => EnvSettings::for_robot(&folder),
         (Some(p), None) => {
             let text = std::fs::read_to_string(p)
                 .with_context(|| format!("reading --env-settings {}", p.display()))?;
@@ -162,16 +176,16 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     // (offset bound, Cartesian gains, motor constants) from the base settings.
     let mut controller = base.controller;
     if args.gains.is_some() || !run_keeps_its_gains {
-        controller.joint = gains.joint();
+        controller.joint = gains.joint_of(folder.description());
     }
     if let Some(l) = args.limits {
         controller.limit_mode = l;
     } else if args.run.is_none() {
         controller.limit_mode = LimitMode::VoltageAndPower;
     }
-    let gains_label = if controller.joint == ControllerSettings::high_gains().joint {
+    let gains_label = if controller.joint == GainPreset::High.joint_of(folder.description()) {
         "High".to_owned()
-    } else if controller.joint == ControllerSettings::low_gains().joint {
+    } else if controller.joint == GainPreset::Low.joint_of(folder.description()) {
         "Low".to_owned()
     } else {
         format!("{:?}", controller.joint)
@@ -187,8 +201,7 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         None => settings,
     };
     settings.validate()?;
-    let robot = a1_model::Robot::a1();
-    let (refs, skipped) = load_library_skipping(&robot, &trajectories, args.max_violation)
+    let (refs, skipped) = load_library_skipping(folder.robot(), &trajectories, args.max_violation)
         .with_context(|| {
             format!(
                 "loading the jump library from {} (run `jumpctl trajopt --all`)",
@@ -219,8 +232,10 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     let source: &dyn ActionSource = if policy_path == "feedforward" {
         &FeedForward
     } else {
-        policy = sac::Policy::load(std::path::Path::new(&policy_path))
-            .with_context(|| format!("loading the policy {policy_path}"))?;
+        let path = std::path::Path::new(&policy_path);
+        policy =
+            sac::Policy::load(path).with_context(|| format!("loading the policy {policy_path}"))?;
+        policy.check_env_id(&jump_env::env_id(folder.robot()), path)?;
         &policy
     };
     let bar = ProgressBar::new(args.episodes as u64);
@@ -229,6 +244,7 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let reports = evaluate(
+        &folder,
         &settings,
         &refs,
         source,
@@ -333,7 +349,7 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     println!("wrote {}/episodes.csv and summary.json", out.display());
     if args.traces > 0 {
         // Same seeds, same episodes: re-run the first ones with the trace on.
-        let mut env = JumpEnv::new(settings, refs)?;
+        let mut env = JumpEnv::with_robot(&folder, settings, refs)?;
         env.set_record_trace(true);
         let dir = out.join("traces");
         for (k, expected) in reports.iter().enumerate().take(args.traces) {

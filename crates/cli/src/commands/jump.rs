@@ -58,11 +58,12 @@ pub(crate) struct JumpArgs {
 /// The interior point's solution for `goal`: from the cold guess, then, if that did not
 /// converge, warm-started from the nearest library goal's (converged) solution.
 fn plan(
-    model: &PlanarModel,
+    folder: &a1_model::RobotFolder,
+    library: &LibraryConfig,
     settings: &TrajoptSettings,
     goal: JumpGoal,
 ) -> anyhow::Result<(Solution, Option<JumpGoal>)> {
-    let library = LibraryConfig::builtin();
+    let model = &PlanarModel::from_params(&folder.robot().planar_params());
     let own = library.settings(settings, goal);
     let cold = solve(model, &own, goal, None)
         .with_context(|| format!("planning x {} m, z {} m", goal.x_m, goal.z_m))?;
@@ -70,7 +71,7 @@ fn plan(
         return Ok((cold, None));
     }
     let distance = |g: &JumpGoal| (g.x_m - goal.x_m).hypot(g.z_m - goal.z_m);
-    let Some(near) = library_goals()
+    let Some(near) = library_goals(folder)
         .into_iter()
         .min_by(|a, b| distance(a).total_cmp(&distance(b)))
     else {
@@ -92,17 +93,28 @@ fn plan(
     }
 }
 
-pub(crate) fn run(args: &JumpArgs) -> anyhow::Result<()> {
+pub(crate) fn run(args: &JumpArgs, robot_arg: &super::Robot) -> anyhow::Result<()> {
     let t0 = Instant::now();
     let goal = JumpGoal {
         x_m: args.x,
         z_m: args.z,
     };
-    let robot = a1_model::Robot::a1();
-    let model = PlanarModel::from_params(&robot.planar_params());
-    let mut settings = TrajoptSettings::default();
+    let folder = robot_arg.load()?;
+    let range = &folder.description().library;
+    if !range.contains(goal.x_m, goal.z_m) {
+        eprintln!(
+            "note: x {} m, z {} m lies outside robot {}'s library range ({})",
+            goal.x_m,
+            goal.z_m,
+            folder.name(),
+            range.range_text()
+        );
+    }
+    let robot = folder.robot().clone();
+    let mut settings = super::trajopt::planner_settings(None, &folder)?;
     settings.sqp.method = args.method;
-    let (solution, warm_from) = plan(&model, &settings, goal)?;
+    let library = super::trajopt::library_config(None, robot_arg, &folder)?;
+    let (solution, warm_from) = plan(&folder, &library, &settings, goal)?;
     let planned_s = t0.elapsed().as_secs_f64();
     let warm = warm_from.map_or(String::new(), |g| {
         format!(", warm-started from x {:.2} m, z {:.2} m", g.x_m, g.z_m)
@@ -135,20 +147,16 @@ pub(crate) fn run(args: &JumpArgs) -> anyhow::Result<()> {
     let name = format!("jump_x{:.3}_z{:.3}", goal.x_m, goal.z_m);
     let reference =
         jump_env::from_trajectory(&robot, &name, &trajectory, jump_env::MAX_ACCEPTED_VIOLATION)?;
-    let env_settings = jump_env::EnvSettings {
-        noise: args.noise.settings(),
-        controller: jump_control::ControllerSettings {
-            joint: args.gains.joint(),
-            ..jump_control::ControllerSettings::default()
-        },
-        ..jump_env::EnvSettings::default()
-    };
-    let mut env = JumpEnv::new(env_settings, vec![reference])?;
+    let mut env_settings = jump_env::EnvSettings::for_robot(&folder);
+    env_settings.noise = args.noise.settings();
+    env_settings.controller.joint = args.gains.joint_of(folder.description());
+    let mut env = JumpEnv::with_robot(&folder, env_settings, vec![reference])?;
     env.set_record_trace(true);
     let (report, source) = match &args.policy {
         Some(p) => {
             let policy = sac::Policy::load(p)
                 .with_context(|| format!("loading the policy {}", p.display()))?;
+            policy.check_env_id(&jump_env::env_id(&robot), p)?;
             (
                 jump_env::run_episode(&mut env, &policy, args.seed)?,
                 p.display().to_string(),

@@ -1,4 +1,4 @@
-//! `jumpctl stand`: the A1 holds its home pose under a joint PD.
+//! `jumpctl stand`: the robot (`--robot`, default the A1) holds its stand pose under a joint PD.
 
 use a1_model::{JointId, Leg, NUM_JOINTS};
 use anyhow::Context;
@@ -10,18 +10,18 @@ pub(crate) struct StandArgs {
     /// How long to stand (s).
     #[arg(long, default_value_t = 5.0)]
     seconds: f64,
-    /// Joint PD stiffness (N m/rad).
-    #[arg(long, default_value_t = 300.0)]
-    kp: f64,
-    /// Joint PD damping (N m s/rad).
-    #[arg(long, default_value_t = 3.0)]
-    kd: f64,
+    /// Joint PD stiffness (N m/rad; default: the robot's high gains, the A1's 300).
+    #[arg(long)]
+    kp: Option<f64>,
+    /// Joint PD damping (N m s/rad; default: the robot's high gains, the A1's 3).
+    #[arg(long)]
+    kd: Option<f64>,
     /// Print a line every this many seconds.
     #[arg(long, default_value_t = 0.5)]
     every: f64,
 }
 
-pub(crate) fn run(args: &StandArgs) -> anyhow::Result<()> {
+pub(crate) fn run(args: &StandArgs, robot: &super::Robot) -> anyhow::Result<()> {
     anyhow::ensure!(
         args.seconds.is_finite() && args.seconds > 0.0,
         "--seconds must be a positive number, got {}",
@@ -32,16 +32,22 @@ pub(crate) fn run(args: &StandArgs) -> anyhow::Result<()> {
         "--every must be positive, got {}",
         args.every
     );
-    let scene = Scene::a1(&SceneSettings::default()).context("building the A1 scene")?;
+    let folder = robot.load()?;
+    let high = folder.description().gains.high;
+    let (kp, kd) = (
+        args.kp.unwrap_or(high.kp_nm_per_rad),
+        args.kd.unwrap_or(high.kd_nm_s_per_rad),
+    );
+    let scene = Scene::build(folder.robot(), folder.urdf_xml(), &SceneSettings::default())
+        .with_context(|| format!("building the {} scene", folder.name()))?;
     let robot = scene.robot();
     let home = robot.home_pose();
     let nominal = robot.nominal_standing_height_m();
     let mut sim = scene.sim()?;
     sim.reset(&InitialState::at_rest(nominal, home))?;
     println!(
-        "A1 standing under joint PD (Kp {}, Kd {}), nominal base height {:.4} m, total mass {:.3} kg",
-        args.kp,
-        args.kd,
+        "{} standing under joint PD (Kp {kp}, Kd {kd}), nominal base height {:.4} m, total mass {:.3} kg",
+        folder.name(),
         nominal,
         scene.total_mass_kg()
     );
@@ -72,7 +78,7 @@ pub(crate) fn run(args: &StandArgs) -> anyhow::Result<()> {
         }
         for id in JointId::ALL {
             let i = id.index();
-            tau[i] = args.kp * (home[i] - state.q[i]) - args.kd * state.qdot[i];
+            tau[i] = kp * (home[i] - state.q[i]) - kd * state.qdot[i];
         }
         sim.step(&tau)
             .with_context(|| format!("simulating at t = {:.3} s", state.time_s))?;

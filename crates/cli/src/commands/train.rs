@@ -33,6 +33,10 @@ pub(crate) enum EnvKind {
 pub(crate) struct TrainConfig {
     /// Run seed.
     pub(crate) seed: u64,
+    /// The robot folder (URDF + `robot.toml`) of a jump run; `--robot` sets it. Default: the
+    /// bundled A1.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(crate) robot: Option<PathBuf>,
     /// Environment.
     pub(crate) env: EnvKind,
     /// SAC settings (paper Table II by default).
@@ -47,8 +51,10 @@ pub(crate) struct TrainConfig {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub(crate) struct JumpConfig {
-    /// Folder of trajectory files (`jumpctl trajopt --all` writes `assets/trajectories`).
-    pub(crate) trajectories: PathBuf,
+    /// Folder of trajectory files [default: the robot's `[library] trajectories`; the A1's
+    /// `assets/trajectories`, which `jumpctl trajopt --all` writes].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(crate) trajectories: Option<PathBuf>,
     /// Noise preset name (jump-env's `NoisePreset`, e.g. `ideal`, `blocks-10cm`); overrides
     /// `env.noise`.
     pub(crate) noise: Option<String>,
@@ -67,7 +73,7 @@ pub(crate) struct JumpConfig {
 impl Default for JumpConfig {
     fn default() -> Self {
         Self {
-            trajectories: PathBuf::from("assets/trajectories"),
+            trajectories: None,
             noise: None,
             gains: None,
             max_violation: 1e-5,
@@ -243,8 +249,25 @@ fn merge_into(into: &mut toml::Table, over: toml::Table) {
     }
 }
 
-pub(crate) fn run(args: &TrainArgs) -> anyhow::Result<()> {
-    let (cfg, out, start) = plan(args)?;
+pub(crate) fn run(args: &TrainArgs, robot: &super::Robot) -> anyhow::Result<()> {
+    let (mut cfg, out, start) = plan(args)?;
+    match (robot.dir(), &cfg.robot, &start) {
+        (Some(d), _, Start::Fresh) => cfg.robot = Some(d.to_path_buf()),
+        (Some(d), recorded, Start::Resume { .. }) if recorded.as_deref() != Some(d) => {
+            let given = super::load_robot(Some(d))?;
+            let theirs = super::load_robot(recorded.as_deref())?;
+            if given.name() != theirs.name() {
+                bail!(
+                    "--robot {}: the run in {} trains robot `{}`, not robot `{}`",
+                    d.display(),
+                    out.display(),
+                    theirs.name(),
+                    given.name()
+                );
+            }
+        }
+        _ => {}
+    }
     match cfg.env {
         EnvKind::Pendulum => {
             let envs = (0..cfg.train.num_envs).map(|_| Pendulum::new()).collect();
@@ -252,6 +275,37 @@ pub(crate) fn run(args: &TrainArgs) -> anyhow::Result<()> {
         }
         EnvKind::Jump => train_jump(&cfg, &out, &start),
     }
+}
+
+/// The robot of a run: its config's `robot` (the bundled A1 without one). With `--robot`, the
+/// two must be the same robot.
+///
+/// # Errors
+/// A robot folder that does not load; a `--robot` of another robot, naming both.
+pub(crate) fn run_robot(
+    cfg: &TrainConfig,
+    robot: &super::Robot,
+) -> anyhow::Result<a1_model::RobotFolder> {
+    let theirs = super::load_robot(cfg.robot.as_deref())?;
+    if let Some(d) = robot.dir() {
+        let given = super::load_robot(Some(d))?;
+        if given.name() != theirs.name() {
+            bail!(
+                "--robot {}: robot `{}`, but the run is of robot `{}`",
+                d.display(),
+                given.name(),
+                theirs.name()
+            );
+        }
+    }
+    Ok(theirs)
+}
+
+/// The trajectory folder of a run: `[jump] trajectories`, else the robot's library.
+pub(crate) fn run_trajectories(cfg: &TrainConfig, folder: &a1_model::RobotFolder) -> PathBuf {
+    cfg.jump.trajectories.clone().unwrap_or_else(|| {
+        super::trajopt::library_dir(&super::Robot::new(cfg.robot.clone()), folder)
+    })
 }
 
 /// How a run starts: fresh, or resumed (with the recorded config it replaces, if it changed).
@@ -440,18 +494,26 @@ pub(crate) fn jump_presets(
     Ok((noise, gains))
 }
 
-/// The environment settings of a jump run: `[jump.env]` with the `noise`, `gains` and
-/// `model_overlay` of `[jump]` applied (what `jumpctl train` builds, and `jumpctl eval --run`).
+/// The environment settings of a jump run: the robot's defaults
+/// (`jump_env::EnvSettings::for_robot`: its motor constants and high gains) with `[jump.env]`
+/// over them, then the `noise`, `gains` and `model_overlay` of `[jump]` applied (what `jumpctl
+/// train` builds, and `jumpctl eval --run`).
 #[cfg(feature = "mujoco")]
-pub(crate) fn jump_env_settings(cfg: &TrainConfig) -> anyhow::Result<jump_env::EnvSettings> {
-    let mut settings: jump_env::EnvSettings = serde_json::from_value(cfg.jump.env.clone())
-        .context("[jump.env]: not valid environment settings")?;
+pub(crate) fn jump_env_settings(
+    cfg: &TrainConfig,
+    robot: &a1_model::RobotFolder,
+) -> anyhow::Result<jump_env::EnvSettings> {
+    let mut base = serde_json::to_value(jump_env::EnvSettings::for_robot(robot))
+        .context("serializing the robot's environment settings")?;
+    merge_json(&mut base, &cfg.jump.env);
+    let mut settings: jump_env::EnvSettings =
+        serde_json::from_value(base).context("[jump.env]: not valid environment settings")?;
     let (noise, gains) = jump_presets(cfg)?;
     if let Some(n) = noise {
         settings.noise = n.settings();
     }
     if let Some(g) = gains {
-        settings.controller.joint = g.joint();
+        settings.controller.joint = g.joint_of(robot.description());
     }
     if let Some(p) = &cfg.jump.model_overlay {
         settings = crate::commands::overlay::apply(&settings, p, cfg.jump.partial_overlay)?;
@@ -459,23 +521,42 @@ pub(crate) fn jump_env_settings(cfg: &TrainConfig) -> anyhow::Result<jump_env::E
     Ok(settings)
 }
 
+/// `over` written onto `base`: tables key by key (recursively), anything else replaced.
+#[cfg(feature = "mujoco")]
+fn merge_json(base: &mut serde_json::Value, over: &serde_json::Value) {
+    match (base, over) {
+        (serde_json::Value::Object(b), serde_json::Value::Object(o)) => {
+            for (k, v) in o {
+                match b.get_mut(k) {
+                    Some(slot) => merge_json(slot, v),
+                    None => {
+                        b.insert(k.clone(), v.clone());
+                    }
+                }
+            }
+        }
+        (b, o) => *b = o.clone(),
+    }
+}
+
 #[cfg(feature = "mujoco")]
 fn train_jump(cfg: &TrainConfig, out: &Path, start: &Start) -> anyhow::Result<()> {
-    let settings = jump_env_settings(cfg)?;
-    let robot = a1_model::Robot::a1();
+    let folder = super::load_robot(cfg.robot.as_deref())?;
+    let settings = jump_env_settings(cfg, &folder)?;
+    let trajectories = run_trajectories(cfg, &folder);
     let (refs, skipped) =
-        jump_env::load_library_skipping(&robot, &cfg.jump.trajectories, cfg.jump.max_violation)
+        jump_env::load_library_skipping(folder.robot(), &trajectories, cfg.jump.max_violation)
             .with_context(|| {
                 format!(
                     "loading {} (run `jumpctl trajopt --all`)",
-                    cfg.jump.trajectories.display()
+                    trajectories.display()
                 )
             })?;
     for s in &skipped {
         eprintln!("warning: left out: {s}");
     }
     let envs = (0..cfg.train.num_envs)
-        .map(|_| jump_env::JumpEnv::new(settings.clone(), refs.clone()))
+        .map(|_| jump_env::JumpEnv::with_robot(&folder, settings.clone(), refs.clone()))
         .collect::<Result<Vec<_>, _>>()?;
     train(cfg, envs, out, start)
 }

@@ -1,5 +1,7 @@
-//! `jumpctl trajopt`: optimize one jump (`--x 0.6 --z 0.2`) or the whole 13-jump library
-//! (`--all`) and save the trajectory files the environment reads.
+//! `jumpctl trajopt`: optimize one jump (`--x 0.6 --z 0.2`) or the robot's whole library
+//! (`--all`; the A1's 13 jumps) and save the trajectory files the environment reads. The robot
+//! (`--robot`) gives the planar model, the motor constants (unless `--settings` has its own
+//! `[motor]`), the library's goals, its per-goal settings and its folder.
 
 use std::path::PathBuf;
 
@@ -13,7 +15,8 @@ use jump_trajopt::{
 /// Arguments of `jumpctl trajopt`.
 #[derive(clap::Args, Debug)]
 pub(crate) struct TrajoptArgs {
-    /// Optimize the whole library of 13 jumps (0.5–0.8 m, 0–0.4 m).
+    /// Optimize the robot's whole library (`robot.toml`'s `[library] goals_m`; the A1: 13 jumps,
+    /// 0.5–0.8 m, 0–0.4 m).
     #[arg(long, conflicts_with_all = ["x", "z"])]
     all: bool,
     /// Forward distance of one jump (m).
@@ -22,14 +25,15 @@ pub(crate) struct TrajoptArgs {
     /// Platform height of one jump (m).
     #[arg(long, default_value_t = 0.0)]
     z: f64,
-    /// Folder for the trajectory files.
-    #[arg(long, default_value = "assets/trajectories")]
-    out: PathBuf,
+    /// Folder for the trajectory files [default: the robot's `[library] trajectories`; the
+    /// A1's `assets/trajectories`].
+    #[arg(long)]
+    out: Option<PathBuf>,
     /// Optimizer settings (TOML); defaults otherwise.
     #[arg(long)]
     settings: Option<PathBuf>,
     /// The library's per-goal settings (TOML, the format of `assets/trajectories/library.toml`)
-    /// [default: that committed file, compiled in].
+    /// [default: the robot's `[library] config`; the A1's that committed file, compiled in].
     #[arg(long)]
     library_config: Option<PathBuf>,
     /// Constrain the battery power (1290 W) in the optimizer: `yes` or `no` (also `true`,
@@ -53,28 +57,22 @@ pub(crate) struct TrajoptArgs {
     no_warm_start: bool,
 }
 
-pub(crate) fn run(args: &TrajoptArgs) -> anyhow::Result<()> {
-    let mut settings = match &args.settings {
-        Some(p) => {
-            let text =
-                std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
-            toml::from_str::<TrajoptSettings>(&text)
-                .with_context(|| format!("parsing {}", p.display()))?
-        }
-        None => TrajoptSettings::default(),
-    };
+pub(crate) fn run(args: &TrajoptArgs, robot: &super::Robot) -> anyhow::Result<()> {
+    let folder = robot.load()?;
+    let mut settings = planner_settings(args.settings.as_deref(), &folder)?;
     if let Some(on) = args.power_limit {
         settings.power_limit = on;
     }
     if let Some(method) = args.method {
         settings.sqp.method = method;
     }
-    let library = match &args.library_config {
-        Some(p) => LibraryConfig::load(p)?,
-        None => LibraryConfig::builtin().clone(),
-    };
+    let library = library_config(args.library_config.as_deref(), robot, &folder)?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| library_dir(robot, &folder));
     let goals = match (args.all, args.x) {
-        (true, _) => library_goals(),
+        (true, _) => library_goals(&folder),
         (false, Some(x)) => vec![JumpGoal {
             x_m: x,
             z_m: args.z,
@@ -101,8 +99,7 @@ pub(crate) fn run(args: &TrajoptArgs) -> anyhow::Result<()> {
             );
         }
     }
-    let robot = a1_model::Robot::a1();
-    let model = PlanarModel::from_params(&robot.planar_params());
+    let model = PlanarModel::from_params(&folder.robot().planar_params());
     let bar = ProgressBar::new(goals.len() as u64);
     bar.set_style(
         ProgressStyle::with_template("{elapsed_precise} [{bar:20}] {pos}/{len} jumps | {msg}")
@@ -144,8 +141,8 @@ pub(crate) fn run(args: &TrajoptArgs) -> anyhow::Result<()> {
     .context("optimizing")?;
     let wall_s = wall.elapsed().as_secs_f64();
     bar.finish_and_clear();
-    let paths = save_library(&robot, &args.out, &solutions)
-        .with_context(|| format!("saving into {}", args.out.display()))?;
+    let paths = save_library(folder.robot(), &out, &solutions)
+        .with_context(|| format!("saving into {}", out.display()))?;
     println!(
         "{:>6} {:>6}  {:<14} {:>5} {:>10} {:>8} {:>8} {:>8}",
         "x (m)", "z (m)", "status", "iter", "violation", "time (s)", "peak V", "peak W"
@@ -173,6 +170,62 @@ pub(crate) fn run(args: &TrajoptArgs) -> anyhow::Result<()> {
         println!("  {}", p.display());
     }
     Ok(())
+}
+
+/// The optimizer's settings: the `--settings` file (or the defaults) with the robot's motor
+/// constants, unless the file has its own `[motor]`.
+///
+/// # Errors
+/// A file that cannot be read or parsed.
+pub(crate) fn planner_settings(
+    file: Option<&std::path::Path>,
+    folder: &a1_model::RobotFolder,
+) -> anyhow::Result<TrajoptSettings> {
+    let (mut settings, own_motor) = match file {
+        Some(p) => {
+            let text =
+                std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+            let table: toml::Table =
+                toml::from_str(&text).with_context(|| format!("parsing {}", p.display()))?;
+            let s = toml::from_str::<TrajoptSettings>(&text)
+                .with_context(|| format!("parsing {}", p.display()))?;
+            (s, table.contains_key("motor"))
+        }
+        None => (TrajoptSettings::default(), false),
+    };
+    if !own_motor {
+        settings.motor = folder.description().motor;
+    }
+    Ok(settings)
+}
+
+/// The per-goal settings of the library: the `explicit` file, else the robot's `[library]
+/// config` (none: no exceptions), or the committed A1 file compiled in for the bundled A1.
+///
+/// # Errors
+/// A file that cannot be read or parsed.
+pub(crate) fn library_config(
+    explicit: Option<&std::path::Path>,
+    robot: &super::Robot,
+    folder: &a1_model::RobotFolder,
+) -> anyhow::Result<LibraryConfig> {
+    Ok(
+        match (explicit, robot.dir(), &folder.description().library.config) {
+            (Some(p), _, _) => LibraryConfig::load(p)?,
+            (None, None, _) => LibraryConfig::builtin().clone(),
+            (None, Some(_), Some(c)) => LibraryConfig::load(&folder.resolve(c))?,
+            (None, Some(_), None) => LibraryConfig::default(),
+        },
+    )
+}
+
+/// The robot's library folder: `[library] trajectories` of `--robot`, or `assets/trajectories`
+/// (relative to the working directory) for the bundled A1.
+pub(crate) fn library_dir(robot: &super::Robot, folder: &a1_model::RobotFolder) -> PathBuf {
+    match robot.dir() {
+        None => PathBuf::from("assets/trajectories"),
+        Some(_) => folder.trajectories_dir(),
+    }
 }
 
 #[cfg(test)]
