@@ -166,8 +166,15 @@ fn policy_export_matches_agent_and_round_trips() {
         .check_env_id("jump/go1", std::path::Path::new("p.sacp"))
         .unwrap_err()
         .to_string();
-    assert_eq!(err, "p.sacp: made for environment `pendulum`, not for `jump/go1`");
-    assert!(policy.check_env_id("pendulum", std::path::Path::new("p.sacp")).is_ok());
+    assert_eq!(
+        err,
+        "p.sacp: made for environment `pendulum`, not for `jump/go1`"
+    );
+    assert!(
+        policy
+            .check_env_id("pendulum", std::path::Path::new("p.sacp"))
+            .is_ok()
+    );
     let mut agent = Agent::load(&{
         let p = tmp.path().join("agent.sac");
         t.agent().save(&p).unwrap();

@@ -1,0 +1,210 @@
+//! Two robots through the same commands (simulator build): the A1 and the Go1 folders each
+//! stand, plan a jump, track it and take a short training run with `--robot DIR` and nothing
+//! else robot-specific; a trajectory or a policy of one robot is refused for the other, with
+//! a message naming both.
+#![cfg(feature = "mujoco")]
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn jumpctl() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_jumpctl"));
+    c.current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
+    c
+}
+
+fn ok(o: &Output) -> String {
+    let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        o.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    stdout
+}
+
+fn refused(o: &Output) -> String {
+    assert!(
+        !o.status.success(),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// `(robot folder, name, a library goal x in m, nominal standing height in m)`.
+const ROBOTS: [(&str, &str, f64, f64); 2] = [
+    ("assets/a1", "a1", 0.6, 0.4 * 0.621_609_968_270_664_4 + 0.02),
+    (
+        "assets/go1",
+        "go1",
+        0.5,
+        0.426 * 0.621_609_968_270_664_4 + 0.02,
+    ),
+];
+
+/// Stand, plan, track, train: the same code path for each robot.
+fn stand_plan_track_train(dir: &str, name: &str, x_m: f64, height_m: f64, tmp: &Path) {
+    // stand: the robot's own stand pose and nominal height (cos 0.9 = 0.6216...)
+    let out = ok(&jumpctl()
+        .args(["stand", "--robot", dir, "--seconds", "0.5"])
+        .output()
+        .unwrap());
+    assert!(out.starts_with(&format!("{name} standing")), "{out}");
+    let last = out.lines().last().unwrap();
+    let final_m: f64 = last.split_whitespace().nth(3).unwrap().parse().unwrap();
+    assert!(
+        (final_m - height_m).abs() < 0.006,
+        "{name}: {last} vs {height_m}"
+    );
+
+    // plan one library jump with the interior point; the file records the robot
+    let lib = tmp.join(format!("{name}-lib"));
+    let out = ok(&jumpctl()
+        .args(["trajopt", "--robot", dir, "--method", "interior-point"])
+        .args(["--x", &x_m.to_string(), "--out"])
+        .arg(&lib)
+        .output()
+        .unwrap());
+    assert!(out.contains("Converged"), "{out}");
+    let file = lib.join(format!("jump_x{x_m:.2}_z0.00.json"));
+    let traj = jump_trajopt::JumpTrajectory::load(&file).unwrap();
+    assert_eq!(traj.robot.as_deref(), Some(name));
+
+    // track it once under ideal conditions with the feed-forward controller
+    let eval = tmp.join(format!("{name}-eval"));
+    ok(&jumpctl()
+        .args(["eval", "--robot", dir, "--episodes", "1", "--threads", "1"])
+        .arg("--trajectories")
+        .arg(&lib)
+        .arg("--out")
+        .arg(&eval)
+        .output()
+        .unwrap());
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(eval.join("summary.json")).unwrap()).unwrap();
+    let reward = summary["reward"]["mean"].as_f64().unwrap();
+    assert!(reward > 90.0, "{name}: feed-forward reward {reward}");
+
+    // a short training run; its policy records the robot
+    let cfg = tmp.join(format!("{name}-train.toml"));
+    std::fs::write(
+        &cfg,
+        format!(
+            "seed = 1\nenv = \"jump\"\n[jump]\nnoise = \"ideal\"\ntrajectories = {:?}\n\
+             [sac]\nhidden_sizes = [16, 16]\nlearning_starts = 40\nbatch_size = 16\n\
+             [train]\ntotal_steps = 60\neval_every_steps = 0\ncheckpoint_every_steps = 1000\n",
+            lib.display().to_string()
+        ),
+    )
+    .unwrap();
+    let run = tmp.join(format!("{name}-run"));
+    ok(&jumpctl()
+        .args(["train", "--robot", dir, "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&run)
+        .output()
+        .unwrap());
+    let policy = sac::Policy::load(&run.join(sac::POLICY_FILE)).unwrap();
+    assert_eq!(policy.env_id(), format!("jump/{name}"));
+    let recorded = std::fs::read_to_string(run.join("config.toml")).unwrap();
+    assert!(
+        recorded.contains(&format!("robot = \"{dir}\"")),
+        "{recorded}"
+    );
+}
+
+#[test]
+fn the_a1_and_the_go1_stand_plan_track_and_train_through_the_same_commands() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (dir, name, x, h) in ROBOTS {
+        stand_plan_track_train(dir, name, x, h, tmp.path());
+    }
+    // each robot's files are refused for the other, naming both robots
+    for ((dir, name, ..), (_, other, x, _)) in [(ROBOTS[0], ROBOTS[1]), (ROBOTS[1], ROBOTS[0])] {
+        let err = refused(
+            &jumpctl()
+                .args(["eval", "--robot", dir, "--episodes", "1", "--trajectories"])
+                .arg(tmp.path().join(format!("{other}-lib")))
+                .output()
+                .unwrap(),
+        );
+        assert!(
+            err.contains(&format!(
+                "jump_x{x:.2}_z0.00.json is for robot `{other}`, not for robot `{name}`"
+            )),
+            "{err}"
+        );
+        let err = refused(
+            &jumpctl()
+                .args(["eval", "--robot", dir, "--episodes", "1", "--policy"])
+                .arg(
+                    tmp.path()
+                        .join(format!("{other}-run"))
+                        .join(sac::POLICY_FILE),
+                )
+                .output()
+                .unwrap(),
+        );
+        assert!(
+            err.contains(&format!(
+                "made for environment `jump/{other}`, not for `jump/{name}`"
+            )),
+            "{err}"
+        );
+    }
+    // a run of one robot does not resume on the other
+    let err = refused(
+        &jumpctl()
+            .args(["train", "--robot", "assets/go1", "--resume", "--out"])
+            .arg(tmp.path().join("a1-run"))
+            .output()
+            .unwrap(),
+    );
+    assert!(err.contains("trains robot `a1`, not robot `go1`"), "{err}");
+}
+
+/// The committed A1 policies record their robot, so the Go1 refuses them.
+#[test]
+fn a_committed_a1_policy_is_refused_for_the_go1() {
+    let err = refused(
+        &jumpctl()
+            .args(["eval", "--robot", "assets/go1", "--episodes", "1"])
+            .args(["--policy", "assets/policies/blocks-10cm-low.sacp"])
+            .output()
+            .unwrap(),
+    );
+    assert!(
+        err.contains("blocks-10cm-low.sacp: made for environment `jump/a1`, not for `jump/go1`"),
+        "{err}"
+    );
+}
+
+/// A broken robot folder is an error naming the file and the field, not a crash.
+#[test]
+fn a_broken_robot_folder_is_refused_by_field() {
+    let tmp = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/go1");
+    for f in ["go1.urdf", "robot.toml"] {
+        std::fs::copy(root.join(f), tmp.path().join(f)).unwrap();
+    }
+    let toml = std::fs::read_to_string(tmp.path().join("robot.toml")).unwrap();
+    std::fs::write(
+        tmp.path().join("robot.toml"),
+        toml.replace("torque_limit_nm = 23.7", "torque_limit_nm = 33.5"),
+    )
+    .unwrap();
+    let err = refused(
+        &jumpctl()
+            .args(["stand", "--seconds", "0.1", "--robot"])
+            .arg(tmp.path())
+            .output()
+            .unwrap(),
+    );
+    assert!(
+        err.contains("`motor.torque_limit_nm` is 33.5 N m, above the URDF's effort limit 23.7 N m"),
+        "{err}"
+    );
+}
