@@ -1,47 +1,21 @@
-//! The Go1 (`assets/go1/go1.urdf`) in MuJoCo: the scene builds from the same URDF text, its
-//! masses are the URDF's, and joint PD holds the stand pose on flat ground.
+//! The Go1 (`assets/go1`) in MuJoCo: joint PD holds the stand pose on flat ground (its masses
+//! are checked with the A1's in `scene.rs`).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use a1_model::{JointNameMap, NUM_JOINTS, Robot};
+use a1_model::NUM_JOINTS;
 use nalgebra::Vector3;
 use sim_mujoco::{InitialState, Scene, SceneSettings};
 
-const GO1_URDF_PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/go1/go1.urdf");
+const GO1_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/go1");
 
 fn go1_scene() -> Scene {
-    let urdf_text = std::fs::read_to_string(GO1_URDF_PATH).unwrap();
-    let robot = Robot::from_urdf_str(&urdf_text, &JointNameMap::default()).unwrap();
-    Scene::build(&robot, &urdf_text, &SceneSettings::default()).unwrap()
+    let folder = a1_model::RobotFolder::load(GO1_DIR).unwrap();
+    Scene::build(folder.robot(), folder.urdf_xml(), &SceneSettings::default()).unwrap()
 }
 
 /// Joint PD towards `target`: Kp 300 N m/rad, Kd 3 N m s/rad.
 fn pd(target: &[f64; NUM_JOINTS], q: &[f64; NUM_JOINTS], qd: &[f64; NUM_JOINTS]) -> [f64; 12] {
     std::array::from_fn(|i| 300.0 * (target[i] - q[i]) - 3.0 * qd[i])
-}
-
-#[test]
-fn masses_in_mujoco_equal_the_urdf() {
-    let scene = go1_scene();
-    let robot = scene.robot();
-    assert_eq!(robot.name(), "go1");
-    for link in robot.links() {
-        let m = scene
-            .body_mass_kg(&link.name)
-            .unwrap_or_else(|| panic!("no body {}", link.name));
-        assert!(
-            (m - link.mass_kg).abs() < 1e-12,
-            "{}: MuJoCo {m} vs URDF {}",
-            link.name,
-            link.mass_kg
-        );
-    }
-    assert!((scene.total_mass_kg() - robot.total_mass_kg()).abs() < 1e-9);
-    // trunk 5.204 + 4 x (0.591 + 0.92 + 0.131 + 0.06)
-    assert!(
-        (scene.total_mass_kg() - 12.012).abs() < 1e-9,
-        "{}",
-        scene.total_mass_kg()
-    );
 }
 
 #[test]

@@ -85,27 +85,35 @@ fn foot_positions_and_jacobians_equal_mujoco_on_1000_random_configurations() {
     assert!(worst_jac < 1e-9, "worst Jacobian difference {worst_jac:e}");
 }
 
+/// For both robot folders (the A1, 12.453 kg; the Go1, 5.204 + 4 x (0.591 + 0.92 + 0.131 +
+/// 0.06) = 12.012 kg), MuJoCo's body masses are the URDF's.
 #[test]
 fn masses_in_mujoco_equal_the_urdf() {
-    let scene = a1_scene();
-    let robot = scene.robot();
-    for link in robot.links() {
-        let m = scene
-            .body_mass_kg(&link.name)
-            .unwrap_or_else(|| panic!("no body {}", link.name));
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets");
+    for (dir, total_kg) in [("a1", 12.453), ("go1", 12.012)] {
+        let folder = a1_model::RobotFolder::load(format!("{root}/{dir}")).unwrap();
+        let scene =
+            Scene::build(folder.robot(), folder.urdf_xml(), &SceneSettings::default()).unwrap();
+        let robot = scene.robot();
+        assert_eq!(robot.name(), dir);
+        for link in robot.links() {
+            let m = scene
+                .body_mass_kg(&link.name)
+                .unwrap_or_else(|| panic!("{dir}: no body {}", link.name));
+            assert!(
+                (m - link.mass_kg).abs() < 1e-12,
+                "{dir} {}: MuJoCo {m} vs URDF {}",
+                link.name,
+                link.mass_kg
+            );
+        }
+        assert!((scene.total_mass_kg() - robot.total_mass_kg()).abs() < 1e-9);
         assert!(
-            (m - link.mass_kg).abs() < 1e-12,
-            "{}: MuJoCo {m} vs URDF {}",
-            link.name,
-            link.mass_kg
+            (scene.total_mass_kg() - total_kg).abs() < 1e-9,
+            "{dir}: {}",
+            scene.total_mass_kg()
         );
     }
-    assert!((scene.total_mass_kg() - robot.total_mass_kg()).abs() < 1e-9);
-    assert!(
-        (scene.total_mass_kg() - 12.453).abs() < 1e-9,
-        "{}",
-        scene.total_mass_kg()
-    );
 }
 
 #[test]
