@@ -87,8 +87,8 @@ fn main() -> anyhow::Result<()> {
         #[cfg(feature = "mujoco")]
         Command::Bench(args) => commands::bench::run(&args),
         #[cfg(feature = "mujoco")]
-        Command::Record(args) => commands::record::run(&args),
+        Command::Record(args) => commands::record::run(&args, &robot),
         #[cfg(feature = "mujoco")]
-        Command::Gap(args) => commands::gap::run(&args),
+        Command::Gap(args) => commands::gap::run(&args, &robot),
     }
 }

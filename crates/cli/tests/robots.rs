@@ -208,3 +208,65 @@ fn a_broken_robot_folder_is_refused_by_field() {
         "{err}"
     );
 }
+
+/// The gap workflow on the Go1: a recorded jump log records its robot, `jumpctl gap` on the Go1
+/// names and fits the hidden motor weakness, and the A1 refuses the log.
+#[test]
+fn the_gap_workflow_runs_on_the_go1_and_refuses_its_log_for_the_a1() {
+    let tmp = tempfile::tempdir().unwrap();
+    let log = tmp.path().join("go1.csv");
+    ok(&jumpctl()
+        .args(["record", "--robot", "assets/go1", "--protocol", "jump"])
+        .args([
+            "--trajectory",
+            "assets/go1/trajectories/jump_x0.50_z0.00.json",
+        ])
+        .args([
+            "--jumps",
+            "2",
+            "--plant-effect",
+            "motor-strength=0.85",
+            "--out",
+        ])
+        .arg(&log)
+        .output()
+        .unwrap());
+    let text = std::fs::read_to_string(&log).unwrap();
+    assert!(
+        text.lines().any(|l| l == "# robot=go1"),
+        "the log names its robot"
+    );
+    let err = refused(
+        &jumpctl()
+            .args(["gap", "--measured"])
+            .arg(&log)
+            .arg("--out")
+            .arg(tmp.path().join("a1-gap"))
+            .output()
+            .unwrap(),
+    );
+    assert!(
+        err.contains("recorded on robot `go1`, not on robot `a1`"),
+        "{err}"
+    );
+    let out = ok(&jumpctl()
+        .args([
+            "gap",
+            "--robot",
+            "assets/go1",
+            "--max-windows",
+            "40",
+            "--measured",
+        ])
+        .arg(&log)
+        .arg("--out")
+        .arg(tmp.path().join("go1-gap"))
+        .output()
+        .unwrap());
+    let line = out
+        .lines()
+        .find(|l| l.starts_with("identified motor-strength"))
+        .unwrap_or_else(|| panic!("{out}"));
+    let value: f64 = line.split_whitespace().nth(3).unwrap().parse().unwrap();
+    assert!((value - 0.85).abs() < 0.01, "{line}");
+}

@@ -227,6 +227,8 @@ pub struct Prepared {
     pub weights: Vec<[f64; NUM_CHANNELS]>,
     /// Settings used.
     pub settings: CompareSettings,
+    /// The robot the log is compared with (its URDF and motor constants).
+    pub robot: a1_model::RobotFolder,
 }
 
 /// Residuals of one window: `samples[i]` is the normalized residual (sim - measured, divided by
@@ -464,6 +466,19 @@ impl Prepared {
     /// log too short for two windows; [`Error::NotEnoughData`] if the log has fewer than two
     /// rows or its time step exceeds 10 ms.
     pub fn new(log: &MeasuredLog, settings: &CompareSettings) -> Result<Self> {
+        Self::for_robot(&a1_model::RobotFolder::a1(), log, settings)
+    }
+
+    /// [`Prepared::new`] for `robot`: its plants and the windows' excitation (peak voltage
+    /// and power from its motor constants) are the robot's.
+    ///
+    /// # Errors
+    /// As [`Prepared::new`].
+    pub fn for_robot(
+        robot: &a1_model::RobotFolder,
+        log: &MeasuredLog,
+        settings: &CompareSettings,
+    ) -> Result<Self> {
         let ok = |v: f64| v.is_finite() && v > 0.0;
         if !(ok(settings.window_s)
             && ok(settings.sample_interval_s)
@@ -570,10 +585,11 @@ impl Prepared {
         let available = starts.len();
         let noise_sigma = estimate_noise(s);
         if available > settings.max_windows {
-            let robot = a1_model::Robot::a1();
             let excitations: Vec<_> = starts
                 .iter()
-                .map(|&(_, k0)| selection::excitation(s, k0, steps, &robot))
+                .map(|&(_, k0)| {
+                    selection::excitation(s, k0, steps, robot.robot(), &robot.description().motor)
+                })
                 .collect();
             let digests: Vec<u64> = starts
                 .iter()
@@ -637,6 +653,7 @@ impl Prepared {
             noise_sigma,
             scale,
             settings: settings.clone(),
+            robot: robot.clone(),
         })
     }
 
@@ -669,7 +686,7 @@ impl Prepared {
     pub fn plant(&self, scene: &sim_mujoco::SceneSettings, effects: &Effects) -> Result<Plant> {
         let mut scene = scene.clone();
         scene.timestep_s = self.sim_timestep_s();
-        Ok(Plant::new(&scene, effects)?.with_substeps(self.substeps))
+        Ok(Plant::for_robot(&self.robot, &scene, effects)?.with_substeps(self.substeps))
     }
 
     /// Indices of the fit (`held_out = false`) or held-out windows.

@@ -392,6 +392,36 @@ impl GapAnalysis {
 /// not fit the log, [`Error::NotEnoughData`] for a log of fewer than two rows,
 /// [`Error::InvalidSetting`], simulator errors building scenes.
 pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis> {
+    analyze_for(&a1_model::RobotFolder::a1(), log, settings)
+}
+
+/// [`analyze`] with `robot` as the model: its URDF and motor constants. A log that records its
+/// robot (`# robot=<name>`) is refused for a robot of another name.
+///
+/// # Errors
+/// As [`analyze`]; [`Error::InvalidSetting`] (`robot`) naming both robots.
+pub fn analyze_for(
+    robot: &a1_model::RobotFolder,
+    log: &MeasuredLog,
+    settings: &GapSettings,
+) -> Result<GapAnalysis> {
+    // a joined log keeps each part's key as `log<i>.robot`
+    let suffix = format!(".{}", crate::log::ROBOT_META_KEY);
+    if let Some(recorded) = log
+        .meta
+        .iter()
+        .filter(|(k, _)| k.as_str() == crate::log::ROBOT_META_KEY || k.ends_with(&suffix))
+        .map(|(_, v)| v)
+        .find(|v| v.as_str() != robot.name())
+    {
+        return Err(Error::InvalidSetting {
+            field: "robot",
+            reason: format!(
+                "the log was recorded on robot `{recorded}`, not on robot `{}`",
+                robot.name()
+            ),
+        });
+    }
     let t0 = Instant::now();
     if settings.library.is_empty() {
         return Err(Error::InvalidSetting {
@@ -399,7 +429,7 @@ pub fn analyze(log: &MeasuredLog, settings: &GapSettings) -> Result<GapAnalysis>
             reason: "the candidate library is empty".into(),
         });
     }
-    let nominal = compare_nominal(log, settings)?;
+    let nominal = compare_nominal(robot, log, settings)?;
     let compare_s = t0.elapsed().as_secs_f64();
     tracing::info!(
         s0 = nominal.cost,
@@ -515,8 +545,12 @@ struct Nominal {
 ///
 /// # Errors
 /// As [`analyze`].
-fn compare_nominal(log: &MeasuredLog, settings: &GapSettings) -> Result<Nominal> {
-    let mut prep = Prepared::new(log, &settings.compare)?;
+fn compare_nominal(
+    robot: &a1_model::RobotFolder,
+    log: &MeasuredLog,
+    settings: &GapSettings,
+) -> Result<Nominal> {
+    let mut prep = Prepared::for_robot(robot, log, &settings.compare)?;
     // A log of a robot hung on a stand (`# base=fixed`) is compared and replayed with the trunk
     // held at its logged pose.
     let base_mount = log.base_mount()?;

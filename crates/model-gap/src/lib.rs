@@ -18,11 +18,11 @@ pub mod significance;
 
 pub use effects::{EffectKind, Effects};
 pub use error::{Error, Result};
-pub use identify::{GapAnalysis, GapSettings, Outcome, analyze};
+pub use identify::{GapAnalysis, GapSettings, Outcome, analyze, analyze_for};
 pub use overlay::{Overlay, UnsupportedEffect};
 pub use plant::Plant;
 pub use record::{
-    JumpRecordSettings, Protocol, RecordSettings, SensorNoise, load_jump_reference, record,
-    record_jump, record_jump_on, record_on,
+    JumpRecordSettings, Protocol, RecordSettings, SensorNoise, load_jump_reference,
+    load_jump_reference_for, record, record_jump, record_jump_on, record_on,
 };
 pub use report::{ReportFiles, write_report};

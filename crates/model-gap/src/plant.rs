@@ -58,18 +58,19 @@ pub struct Actuation {
 }
 
 impl Actuation {
-    /// The actuator part of `effects`.
+    /// The actuator part of `effects` on motors of constants `motor` (the battery limits the
+    /// effects identify replace the motor's).
     ///
     /// # Errors
     /// [`crate::Error::MotorLimits`] if the motor constants are invalid (e.g. a zero voltage).
-    pub fn new(effects: &Effects) -> Result<Self> {
+    pub fn new(effects: &Effects, motor: &MotorParams) -> Result<Self> {
         let v = effects.get(EffectKind::VoltageLimit);
         let p = effects.get(EffectKind::PowerLimit);
         let limits = if v.is_some() || p.is_some() {
             let params = MotorParams {
                 battery_voltage_v: v.unwrap_or(UNLIMITED_VOLTAGE_V),
                 battery_power_w: p.unwrap_or(UNLIMITED_POWER_W),
-                ..MotorParams::a1()
+                ..*motor
             };
             let mode = if p.is_some() {
                 LimitMode::VoltageAndPower
@@ -126,17 +127,33 @@ pub struct Plant {
 }
 
 impl Plant {
-    /// The A1 with `effects` on top of `base` scene settings.
+    /// The bundled A1 with `effects` on top of `base` scene settings.
+    ///
+    /// # Errors
+    /// As [`Plant::for_robot`].
+    pub fn new(base: &SceneSettings, effects: &Effects) -> Result<Self> {
+        Self::for_robot(&a1_model::RobotFolder::a1(), base, effects)
+    }
+
+    /// `robot` (its URDF and motor constants) with `effects` on top of `base` scene settings.
     ///
     /// # Errors
     /// [`crate::Error::EffectSpec`] for an effect outside its physical range
     /// ([`Effects::check`]), simulator errors building the scene, motor-limit errors.
-    pub fn new(base: &SceneSettings, effects: &Effects) -> Result<Self> {
+    pub fn for_robot(
+        robot: &a1_model::RobotFolder,
+        base: &SceneSettings,
+        effects: &Effects,
+    ) -> Result<Self> {
         effects.check()?;
-        let scene = Scene::a1(&scene_settings(base, effects))?;
+        let scene = Scene::build(
+            robot.robot(),
+            robot.urdf_xml(),
+            &scene_settings(base, effects),
+        )?;
         Ok(Self {
             scene,
-            actuation: Actuation::new(effects)?,
+            actuation: Actuation::new(effects, &robot.description().motor)?,
             effects: effects.clone(),
             substeps: 1,
             encoder_offset_rad: effects.encoder_offsets_rad(),
@@ -311,11 +328,15 @@ mod tests {
     #[test]
     fn voltage_limit_uses_motor_limits() {
         let e = Effects::parse("voltage-limit=10").unwrap_or_default();
-        let a = Actuation::new(&e).unwrap();
+        let a = Actuation::new(&e, &MotorParams::a1()).unwrap();
         let (model, mode) = a.limits.unwrap();
         assert_eq!(mode, LimitMode::Voltage);
         assert_eq!(model.battery_voltage_v(), 10.0);
-        let p = Actuation::new(&Effects::parse("power-limit=300").unwrap_or_default()).unwrap();
+        let p = Actuation::new(
+            &Effects::parse("power-limit=300").unwrap_or_default(),
+            &MotorParams::a1(),
+        )
+        .unwrap();
         assert_eq!(p.limits.unwrap().1, LimitMode::VoltageAndPower);
     }
 }

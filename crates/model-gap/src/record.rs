@@ -433,9 +433,14 @@ fn check_common(settings: &RecordSettings) -> Result<()> {
     Ok(())
 }
 
-fn add_meta(log: &mut MeasuredLog, settings: &RecordSettings, effects: &Effects) {
+fn add_meta(log: &mut MeasuredLog, settings: &RecordSettings, plant: &Plant) {
+    let effects = plant.effects();
     log.meta
         .insert("source".into(), "jumpctl record (MuJoCo)".into());
+    log.meta.insert(
+        crate::log::ROBOT_META_KEY.into(),
+        plant.scene().robot().name().into(),
+    );
     log.meta
         .insert("protocol".into(), settings.protocol.to_string());
     log.meta.insert("plant_effects".into(), effects.to_spec());
@@ -456,10 +461,10 @@ fn add_meta(log: &mut MeasuredLog, settings: &RecordSettings, effects: &Effects)
 fn add_jump_meta(
     log: &mut MeasuredLog,
     settings: &RecordSettings,
-    effects: &Effects,
+    plant: &Plant,
     reference: &JumpReference,
 ) {
-    add_meta(log, settings, effects);
+    add_meta(log, settings, plant);
     log.meta.insert("trajectory".into(), reference.name.clone());
     log.meta.insert(
         "controller_limit_mode".into(),
@@ -536,7 +541,7 @@ pub fn record_on(settings: &RecordSettings, plant: &Plant) -> Result<MeasuredLog
         }))
     };
     let mut log = run(settings, &mut sim, settle, ticks, &mut control)?;
-    add_meta(&mut log, settings, plant.effects());
+    add_meta(&mut log, settings, plant);
     Ok(log)
 }
 
@@ -546,6 +551,14 @@ pub fn record_on(settings: &RecordSettings, plant: &Plant) -> Result<MeasuredLog
 /// # Errors
 /// [`Error::Trajectory`] naming the file.
 pub fn load_jump_reference(path: impl AsRef<Path>) -> Result<JumpReference> {
+    load_jump_reference_for(&Robot::a1(), path)
+}
+
+/// [`load_jump_reference`] for `robot` (a file planned for another robot is refused).
+///
+/// # Errors
+/// [`Error::Trajectory`] naming the file.
+pub fn load_jump_reference_for(robot: &Robot, path: impl AsRef<Path>) -> Result<JumpReference> {
     let path = path.as_ref();
     let bad = |message: String| Error::Trajectory {
         path: path.to_path_buf(),
@@ -555,13 +568,8 @@ pub fn load_jump_reference(path: impl AsRef<Path>) -> Result<JumpReference> {
     let name = path
         .file_stem()
         .map_or("trajectory".into(), |s| s.to_string_lossy().into_owned());
-    JumpReference::from_trajectory(
-        &Robot::a1(),
-        &name,
-        &t,
-        jump_control::MAX_ACCEPTED_VIOLATION,
-    )
-    .map_err(|e| bad(e.to_string()))
+    JumpReference::from_trajectory(robot, &name, &t, jump_control::MAX_ACCEPTED_VIOLATION)
+        .map_err(|e| bad(e.to_string()))
 }
 
 /// Records a jump: the robot is placed at the reference's start pose, settles for
@@ -646,7 +654,7 @@ pub fn record_jump_on(
         let mut log = MeasuredLog::concat(logs);
         // One set of metadata for the whole log (concat keeps every part's, prefixed).
         log.meta.clear();
-        add_jump_meta(&mut log, settings, plant.effects(), reference);
+        add_jump_meta(&mut log, settings, plant, reference);
         log.meta.insert("jumps".into(), j.jumps.to_string());
         return Ok(log);
     }
@@ -702,7 +710,7 @@ pub fn record_jump_on(
         Ok(out.map_err(ctl_err)?.torque_nm)
     };
     let mut log = run(settings, &mut sim, settle, ticks, &mut control)?;
-    add_jump_meta(&mut log, settings, plant.effects(), reference);
+    add_jump_meta(&mut log, settings, plant, reference);
     Ok(log)
 }
 

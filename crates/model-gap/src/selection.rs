@@ -56,8 +56,14 @@ impl Excitation {
 }
 
 /// The excitation of the window of rows `k0..=k0 + steps` (clamped to the log).
-pub fn excitation(samples: &[Sample], k0: usize, steps: usize, robot: &Robot) -> Excitation {
-    let motor = MotorModel::new(MotorParams::a1()).ok();
+pub fn excitation(
+    samples: &[Sample],
+    k0: usize,
+    steps: usize,
+    robot: &Robot,
+    motor: &MotorParams,
+) -> Excitation {
+    let motor = MotorModel::new(*motor).ok();
     let end = (k0 + steps + 1).min(samples.len());
     let rows = &samples[k0.min(end)..end];
     let mut e = Excitation {

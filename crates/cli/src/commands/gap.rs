@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use model_gap::log::{MeasuredLog, ReadOptions, SkippedRow, read_log};
-use model_gap::{EffectKind, GapSettings, Outcome, Overlay, analyze, write_report};
+use model_gap::{EffectKind, GapSettings, Outcome, Overlay, analyze_for, write_report};
 
 /// Arguments of `jumpctl gap`.
 #[derive(clap::Args, Debug)]
@@ -54,7 +54,8 @@ pub(crate) struct GapArgs {
     model_overlay: Option<PathBuf>,
 }
 
-pub(crate) fn run(args: &GapArgs) -> anyhow::Result<()> {
+pub(crate) fn run(args: &GapArgs, robot: &super::Robot) -> anyhow::Result<()> {
+    let folder = robot.load()?;
     let options = ReadOptions {
         skip_corrupt_rows: args.skip_corrupt_rows,
         max_skipped_rows: args.max_skipped_rows,
@@ -101,7 +102,7 @@ pub(crate) fn run(args: &GapArgs) -> anyhow::Result<()> {
             .context("parsing --library")?;
     }
     let t = std::time::Instant::now();
-    let analysis = analyze(&log, &settings).context("analysing the model gap")?;
+    let analysis = analyze_for(&folder, &log, &settings).context("analysing the model gap")?;
     let name = args
         .measured
         .iter()

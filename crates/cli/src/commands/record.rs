@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::Context;
 use model_gap::log::write_log;
 use model_gap::{
-    Effects, Overlay, Plant, Protocol, RecordSettings, SensorNoise, load_jump_reference,
+    Effects, Overlay, Plant, Protocol, RecordSettings, SensorNoise, load_jump_reference_for,
     record_jump_on, record_on,
 };
 use motor_limits::LimitMode;
@@ -78,7 +78,8 @@ pub(crate) struct RecordArgs {
     kd: f64,
 }
 
-pub(crate) fn run(args: &RecordArgs) -> anyhow::Result<()> {
+pub(crate) fn run(args: &RecordArgs, robot: &super::Robot) -> anyhow::Result<()> {
+    let folder = robot.load()?;
     let protocol = args.protocol;
     anyhow::ensure!(
         args.noise_scale.is_finite() && args.noise_scale >= 0.0,
@@ -123,13 +124,14 @@ pub(crate) fn run(args: &RecordArgs) -> anyhow::Result<()> {
         "--fixed-base is for stand, sweep and mixed: a jump needs a floating base"
     );
     settings.scene.fixed_base = args.fixed_base;
-    let plant = Plant::new(&settings.scene, &effects).context("building the plant")?;
+    let plant =
+        Plant::for_robot(&folder, &settings.scene, &effects).context("building the plant")?;
     let log = if protocol == Protocol::Jump {
         let path = args
             .trajectory
             .as_ref()
             .context("--protocol jump needs --trajectory <file.json> (see assets/trajectories/)")?;
-        let reference = load_jump_reference(path)?;
+        let reference = load_jump_reference_for(folder.robot(), path)?;
         record_jump_on(&settings, &reference, &plant).context("simulating the jump")?
     } else {
         anyhow::ensure!(

@@ -73,6 +73,10 @@ impl Sample {
 /// or `# base=fixed` (hung on a stand).
 pub const BASE_META_KEY: &str = "base";
 
+/// The metadata key naming the robot a log was recorded on (`# robot=a1`): `jumpctl gap`
+/// refuses the log for a robot of another name.
+pub const ROBOT_META_KEY: &str = "robot";
+
 /// How the robot's trunk was held while the log was recorded (the `# base=...` metadata line).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
