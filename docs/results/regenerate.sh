@@ -19,12 +19,14 @@ R=runs/results
 D=docs/results
 E="--episodes 100 --seed 0 --threads 2"
 RUNS="blocks-10cm-high-fast:0:900005 blocks-10cm-high-fast-10cm:0:650020
-  blocks-10cm-low-fast:0:1850025 ideal-high-fast:0:300000 blocks-10cm-low-parallel:0:1100145"
+  blocks-10cm-low-fast:0:1850025 ideal-high-fast:0:300000 blocks-10cm-low-parallel:0:1100145
+  blocks-10cm-low-parallel-utd1:0:UTD1_STEPS go1-blocks-10cm-low:0:GO1_STEPS"
 # committed policy : noise : gains : training run (config-seed)
 POLICIES="assets/policies/blocks-10cm-high.sacp:blocks-10cm:high:blocks-10cm-high-fast-seed0
   assets/policies/blocks-10cm-high-10cm.sacp:blocks-10cm:high:blocks-10cm-high-fast-10cm-seed0
   assets/policies/blocks-10cm-low.sacp:blocks-10cm:low:blocks-10cm-low-fast-seed0
-  assets/policies/ideal-high.sacp:ideal:high:ideal-high-fast-seed0"
+  assets/policies/ideal-high.sacp:ideal:high:ideal-high-fast-seed0
+  assets/policies/go1-blocks-10cm-low.sacp:blocks-10cm:low:go1-blocks-10cm-low-seed0"
 mkdir -p $R
 
 if [ -z "${SKIP_EVAL:-}" ]; then
@@ -43,13 +45,20 @@ for noise in ideal blocks-5cm blocks-10cm blocks-10cm-per-foot; do
     $J eval --noise $noise --gains $g $E --out $R/eval-ff-$noise-$g
   done
 done
+# The Go1's feed-forward baseline (assets/go1, its own library).
+for noise in ideal blocks-10cm; do
+  for g in high low; do
+    $J eval --robot assets/go1 --noise $noise --gains $g $E --out $R/eval-ff-go1-$noise-$g
+  done
+done
 # Every committed policy on the same 100 episodes (a policy's own env settings, when it has
-# a <name>.env.toml beside it, e.g. its offset bound).
+# a <name>.env.toml beside it, e.g. its offset bound; the Go1's with --robot assets/go1).
 for p in $POLICIES; do
   f=$(echo $p | cut -d: -f1); noise=$(echo $p | cut -d: -f2); g=$(echo $p | cut -d: -f3)
   name=$(basename $f .sacp); extra=""
   [ -f $f ] || { echo "no policy $f: not evaluated"; continue; }
   [ -f assets/policies/$name.env.toml ] && extra="--env-settings assets/policies/$name.env.toml"
+  case $name in go1-*) extra="$extra --robot assets/go1" ;; esac
   $J eval --policy $f --noise $noise --gains $g $extra $E --out $R/eval-policy-$name
 done
 
@@ -62,9 +71,10 @@ for p in $POLICIES; do
   f=$(echo $p | cut -d: -f1); noise=$(echo $p | cut -d: -f2); g=$(echo $p | cut -d: -f3)
   run=$(echo $p | cut -d: -f4); name=$(basename $f .sacp)
   [ -f $f ] && [ -d $R/$run ] || { echo "skipping the figures of $name: no policy or no run folder $R/$run"; continue; }
+  ff=$R/eval-ff-$noise-$g; case $name in go1-*) ff=$R/eval-ff-go1-$noise-$g ;; esac
   for metric in rolling eval; do
     $P plot training --group "SAC, $g gains=$R/$run" --metric $metric \
-      --baseline "feed-forward, $g gains=$R/eval-ff-$noise-$g" \
+      --baseline "feed-forward, $g gains=$ff" \
       --title "SAC at 50 Hz, $noise, $g gains ($name)" --out $D/training-$name-$metric.png
   done
 done
@@ -81,10 +91,25 @@ if [ -d $R/blocks-10cm-low-fast-seed0 ] && [ -d $R/blocks-10cm-low-parallel-seed
   done
 fi
 
+# One gradient step per 4 environment steps against one per step (Table II's replay ratio),
+# both on two environments.
+if [ -d $R/blocks-10cm-low-parallel-seed0 ] && [ -d $R/blocks-10cm-low-parallel-utd1-seed0 ]; then
+  for metric in rolling eval; do
+    $P plot training --group "1 update per 4 steps=$R/blocks-10cm-low-parallel-seed0" \
+      --group "1 update per step=$R/blocks-10cm-low-parallel-utd1-seed0" --metric $metric \
+      --baseline "feed-forward, low gains=$R/eval-ff-blocks-10cm-low" \
+      --title "SAC at 50 Hz, blocks-10cm, low gains, 2 environments: replay ratio" \
+      --out $D/training-low-utd1-$metric.png
+  done
+fi
+
 # The page.
 set -- --eval
 for noise in ideal blocks-5cm blocks-10cm blocks-10cm-per-foot; do
   for g in high low; do set -- "$@" "feed-forward $g@$noise=$R/eval-ff-$noise-$g"; done
+done
+for noise in ideal blocks-10cm; do
+  for g in high low; do set -- "$@" "Go1 feed-forward $g@$noise=$R/eval-ff-go1-$noise-$g"; done
 done
 for p in $POLICIES; do
   f=$(echo $p | cut -d: -f1); noise=$(echo $p | cut -d: -f2); g=$(echo $p | cut -d: -f3)
@@ -107,5 +132,8 @@ done
 [ -f $D/training-low-parallel-rolling.png ] && set -- "$@" \
   "$D/training-low-parallel-rolling.png=blocks-10cm, low gains, one environment against two in parallel: rolling mean of 100 training episodes" \
   "$D/training-low-parallel-eval.png=the same: deterministic evaluations during training (20 episodes each)"
+[ -f $D/training-low-utd1-rolling.png ] && set -- "$@" \
+  "$D/training-low-utd1-rolling.png=blocks-10cm, low gains, two environments, one gradient step per 4 environment steps against one per step: rolling mean of 100 training episodes" \
+  "$D/training-low-utd1-eval.png=the same: deterministic evaluations during training (20 episodes each)"
 $P report --title "jumpctl results" --out $D/README.md --notes $D/notes.md \
   --command "sh docs/results/regenerate.sh  # all the evaluations, figures and this page" "$@"

@@ -62,8 +62,14 @@ fn lengths_follow_the_log_rate_and_long_logs_are_capped() {
         .iter()
         .max_by(|a, b| {
             let v = |w: &model_gap::compare::Window| {
-                model_gap::selection::excitation(&log.samples, w.start, w.steps, &robot)
-                    .peak_voltage_v
+                model_gap::selection::excitation(
+                    &log.samples,
+                    w.start,
+                    w.steps,
+                    &robot,
+                    &motor_limits::MotorParams::a1(),
+                )
+                .peak_voltage_v
             };
             v(a).total_cmp(&v(b))
         })
