@@ -1,0 +1,1 @@
+jumpctl plot training --group 'SAC, low gains=runs/results/go1-blocks-10cm-low-seed0' --metric rolling --baseline 'feed-forward, low gains=runs/results/eval-ff-go1-blocks-10cm-low' --title 'SAC at 50 Hz, blocks-10cm, low gains (go1-blocks-10cm-low)' --out docs/results/training-go1-blocks-10cm-low-rolling.png
