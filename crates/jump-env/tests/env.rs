@@ -220,28 +220,20 @@ fn evaluation_is_the_same_on_one_and_two_threads() {
     };
     let robot = Robot::a1();
     let refs = vec![JumpReference::hold(&robot, robot.home_pose(), 0.2)];
-    let one = jump_env::evaluate(
-        &a1_model::RobotFolder::a1(),
-        &settings,
-        &refs,
-        &jump_env::FeedForward,
-        4,
-        10,
-        1,
-        &|_| {},
-    )
-    .unwrap();
-    let two = jump_env::evaluate(
-        &a1_model::RobotFolder::a1(),
-        &settings,
-        &refs,
-        &jump_env::FeedForward,
-        4,
-        10,
-        2,
-        &|_| {},
-    )
-    .unwrap();
+    let on_threads = |threads| {
+        jump_env::evaluate(
+            &a1_model::RobotFolder::a1(),
+            &settings,
+            &refs,
+            &jump_env::FeedForward,
+            4,
+            10,
+            threads,
+            &|_| {},
+        )
+        .unwrap()
+    };
+    let (one, two) = (on_threads(1), on_threads(2));
     assert_eq!(one, two);
     assert_eq!(
         one.iter().map(|r| r.seed).collect::<Vec<_>>(),
