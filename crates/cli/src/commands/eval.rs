@@ -155,7 +155,7 @@ pub(crate) fn run(args: &EvalArgs, robot_arg: &super::Robot) -> anyhow::Result<(
         .trajectories
         .clone()
         .or_else(|| from_run.as_ref().map(|r| r.trajectories.clone()))
-        .unwrap_or_else(|| super::trajopt::library_dir(robot_arg, &folder));
+        .unwrap_or_else(|| super::trajopt::library_dir(robot_arg.dir(), &folder));
     let policy_path = match &args.run {
         Some(dir) => dir.join(sac::POLICY_FILE).to_string_lossy().into_owned(),
         None => args.policy.clone(),

@@ -251,22 +251,12 @@ fn merge_into(into: &mut toml::Table, over: toml::Table) {
 
 pub(crate) fn run(args: &TrainArgs, robot: &super::Robot) -> anyhow::Result<()> {
     let (mut cfg, out, start) = plan(args)?;
-    match (robot.dir(), &cfg.robot, &start) {
-        (Some(d), _, Start::Fresh) => cfg.robot = Some(d.to_path_buf()),
-        (Some(d), recorded, Start::Resume { .. }) if recorded.as_deref() != Some(d) => {
-            let given = super::load_robot(Some(d))?;
-            let theirs = super::load_robot(recorded.as_deref())?;
-            if given.name() != theirs.name() {
-                bail!(
-                    "--robot {}: the run in {} trains robot `{}`, not robot `{}`",
-                    d.display(),
-                    out.display(),
-                    theirs.name(),
-                    given.name()
-                );
-            }
+    match (robot.dir(), &start) {
+        (Some(d), Start::Fresh) => cfg.robot = Some(d.to_path_buf()),
+        (Some(_), Start::Resume { .. }) => {
+            run_robot(&cfg, robot).with_context(|| format!("resuming {}", out.display()))?;
         }
-        _ => {}
+        (None, _) => {}
     }
     match cfg.env {
         EnvKind::Pendulum => {
@@ -291,10 +281,10 @@ pub(crate) fn run_robot(
         let given = super::load_robot(Some(d))?;
         if given.name() != theirs.name() {
             bail!(
-                "--robot {}: robot `{}`, but the run is of robot `{}`",
+                "--robot {}: the run trains robot `{}`, not robot `{}`",
                 d.display(),
-                given.name(),
-                theirs.name()
+                theirs.name(),
+                given.name()
             );
         }
     }
@@ -303,9 +293,10 @@ pub(crate) fn run_robot(
 
 /// The trajectory folder of a run: `[jump] trajectories`, else the robot's library.
 pub(crate) fn run_trajectories(cfg: &TrainConfig, folder: &a1_model::RobotFolder) -> PathBuf {
-    cfg.jump.trajectories.clone().unwrap_or_else(|| {
-        super::trajopt::library_dir(&super::Robot::new(cfg.robot.clone()), folder)
-    })
+    cfg.jump
+        .trajectories
+        .clone()
+        .unwrap_or_else(|| super::trajopt::library_dir(cfg.robot.as_deref(), folder))
 }
 
 /// How a run starts: fresh, or resumed (with the recorded config it replaces, if it changed).
@@ -503,11 +494,13 @@ pub(crate) fn jump_env_settings(
     cfg: &TrainConfig,
     robot: &a1_model::RobotFolder,
 ) -> anyhow::Result<jump_env::EnvSettings> {
-    let mut base = serde_json::to_value(jump_env::EnvSettings::for_robot(robot))
+    let mut base = toml::Table::try_from(jump_env::EnvSettings::for_robot(robot))
         .context("serializing the robot's environment settings")?;
-    merge_json(&mut base, &cfg.jump.env);
-    let mut settings: jump_env::EnvSettings =
-        serde_json::from_value(base).context("[jump.env]: not valid environment settings")?;
+    let over = toml::Table::try_from(&cfg.jump.env).context("[jump.env]: not a table")?;
+    merge_into(&mut base, over);
+    let mut settings: jump_env::EnvSettings = base
+        .try_into()
+        .context("[jump.env]: not valid environment settings")?;
     let (noise, gains) = jump_presets(cfg)?;
     if let Some(n) = noise {
         settings.noise = n.settings();
@@ -519,24 +512,6 @@ pub(crate) fn jump_env_settings(
         settings = crate::commands::overlay::apply(&settings, p, cfg.jump.partial_overlay)?;
     }
     Ok(settings)
-}
-
-/// `over` written onto `base`: tables key by key (recursively), anything else replaced.
-#[cfg(feature = "mujoco")]
-fn merge_json(base: &mut serde_json::Value, over: &serde_json::Value) {
-    match (base, over) {
-        (serde_json::Value::Object(b), serde_json::Value::Object(o)) => {
-            for (k, v) in o {
-                match b.get_mut(k) {
-                    Some(slot) => merge_json(slot, v),
-                    None => {
-                        b.insert(k.clone(), v.clone());
-                    }
-                }
-            }
-        }
-        (b, o) => *b = o.clone(),
-    }
 }
 
 #[cfg(feature = "mujoco")]

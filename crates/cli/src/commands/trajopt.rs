@@ -70,7 +70,7 @@ pub(crate) fn run(args: &TrajoptArgs, robot: &super::Robot) -> anyhow::Result<()
     let out = args
         .out
         .clone()
-        .unwrap_or_else(|| library_dir(robot, &folder));
+        .unwrap_or_else(|| library_dir(robot.dir(), &folder));
     let goals = match (args.all, args.x) {
         (true, _) => library_goals(&folder),
         (false, Some(x)) => vec![JumpGoal {
@@ -221,8 +221,11 @@ pub(crate) fn library_config(
 
 /// The robot's library folder: `[library] trajectories` of `--robot`, or `assets/trajectories`
 /// (relative to the working directory) for the bundled A1.
-pub(crate) fn library_dir(robot: &super::Robot, folder: &a1_model::RobotFolder) -> PathBuf {
-    match robot.dir() {
+pub(crate) fn library_dir(
+    dir: Option<&std::path::Path>,
+    folder: &a1_model::RobotFolder,
+) -> PathBuf {
+    match dir {
         None => PathBuf::from("assets/trajectories"),
         Some(_) => folder.trajectories_dir(),
     }
