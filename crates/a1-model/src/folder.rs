@@ -5,7 +5,7 @@
 //! assets/a1/
 //!   a1.urdf      the links, joints, limits and collision primitives
 //!   robot.toml   name = "a1", urdf = "a1.urdf", stand_pose_rad, foot_radius_m,
-//!                [motor], [gains.high], [gains.low], [library]
+//!                [motor], [gains.high], [gains.low], [gains.landing], [library]
 //! ```
 //!
 //! [`RobotFolder::load`] reads both and checks them against each other: the description's
@@ -60,7 +60,8 @@ pub struct RobotDescription {
     pub library: LibraryGoals,
 }
 
-/// The robot's `high` and `low` joint gain sets.
+/// The robot's joint gain sets: `high` and `low` for tracking, `landing` for the hold after
+/// touchdown.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GainSets {
@@ -68,6 +69,10 @@ pub struct GainSets {
     pub high: JointGains,
     /// Compliant tracking (the A1: the paper's Kp 100, Kd 2).
     pub low: JointGains,
+    /// The landing controller's joint PD gains (the A1: Kp 100, Kd 4). The damping acts
+    /// explicitly at the 1 kHz control rate, so it must stay below about `2 I / dt` for the
+    /// lightest joint inertia `I` it acts on (an unloaded calf in the air).
+    pub landing: JointGains,
 }
 
 /// The jump goals of a robot: the range on-demand jumps may ask for and the library's goals.
@@ -247,7 +252,7 @@ fn parse_description(text: &str, path: &Path) -> Result<RobotDescription> {
         keys_of(&MotorParams::default()),
     )?;
     let gains = table.get("gains").and_then(toml::Value::as_table);
-    for set in ["high", "low"] {
+    for set in ["high", "low", "landing"] {
         required(
             &format!("gains.{set}"),
             gains.and_then(|g| g.get(set)),
@@ -345,7 +350,11 @@ impl RobotDescription {
                 ));
             }
         }
-        for (set, g) in [("high", self.gains.high), ("low", self.gains.low)] {
+        for (set, g) in [
+            ("high", self.gains.high),
+            ("low", self.gains.low),
+            ("landing", self.gains.landing),
+        ] {
             for (name, v, min) in [
                 ("kp_nm_per_rad", g.kp_nm_per_rad, f64::MIN_POSITIVE),
                 ("kd_nm_s_per_rad", g.kd_nm_s_per_rad, 0.0),

@@ -77,6 +77,13 @@ fn a_missing_motor_constant_is_an_error_not_the_a1s_value() {
     );
     let m = message(load_edited(|t| t.replace("kd_nm_s_per_rad = 2.0\n", "")));
     assert!(m.contains("[gains.low] lacks `kd_nm_s_per_rad`"), "{m}");
+    let m = message(load_edited(|t| t.replace("kd_nm_s_per_rad = 4.0\n", "")));
+    assert!(m.contains("[gains.landing] lacks `kd_nm_s_per_rad`"), "{m}");
+    let m = message(load_edited(|t| {
+        let i = t.find("[gains.landing]").expect("the A1 has landing gains");
+        t[..i].to_owned() + &t[i..].replacen("[gains.landing]", "[gains.spare]", 1)
+    }));
+    assert!(m.contains("landing"), "{m}");
 }
 
 #[test]

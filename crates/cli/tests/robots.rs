@@ -86,6 +86,9 @@ fn stand_plan_track_train(dir: &str, name: &str, x_m: f64, height_m: f64, tmp: &
         serde_json::from_str(&std::fs::read_to_string(eval.join("summary.json")).unwrap()).unwrap();
     let reward = summary["reward"]["mean"].as_f64().unwrap();
     assert!(reward > 90.0, "{name}: feed-forward reward {reward}");
+    // and it comes to rest within 5 cm and 10 degrees of the goal (the robot's landing gains)
+    let landed = summary["landed_rate"].as_f64().unwrap();
+    assert_eq!(landed, 1.0, "{name}: landed {landed}");
 
     // a short training run; its policy records the robot
     let cfg = tmp.join(format!("{name}-train.toml"));
@@ -180,6 +183,45 @@ fn a_committed_a1_policy_is_refused_for_the_go1() {
         err.contains("blocks-10cm-low.sacp: made for environment `jump/a1`, not for `jump/go1`"),
         "{err}"
     );
+}
+
+/// `--env-settings` is merged over the robot's defaults: a file naming only the landing hold's
+/// length (its default) leaves the Go1's episode unchanged, motor and landing gains included.
+#[test]
+fn env_settings_keep_the_robots_own_defaults() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("env.toml");
+    std::fs::write(&file, "[landing]\nsettle_s = 0.5\n").unwrap();
+    let summary = |extra: &[&std::ffi::OsStr], out: &str| -> serde_json::Value {
+        let out = tmp.path().join(out);
+        ok(&jumpctl()
+            .args([
+                "eval",
+                "--robot",
+                "assets/go1",
+                "--episodes",
+                "1",
+                "--threads",
+                "1",
+            ])
+            .args(extra)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap());
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+    };
+    let plain = summary(&[], "plain");
+    let with = summary(&["--env-settings".as_ref(), file.as_os_str()], "with");
+    for key in [
+        "reward",
+        "post_hold_score",
+        "landing_error_m",
+        "peak_power_w",
+    ] {
+        assert_eq!(plain[key], with[key], "{key}");
+    }
+    assert_eq!(with["landed_rate"].as_f64(), Some(1.0));
 }
 
 /// A broken robot folder is an error naming the file and the field, not a crash.

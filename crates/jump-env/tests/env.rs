@@ -621,3 +621,25 @@ fn tilted_starts_are_redrawn_and_counted() {
     }
     assert!(redraws >= 10, "{redraws}");
 }
+
+/// A robot folder's motor, high gains and landing gains become the env's defaults; the A1's are
+/// exactly [`EnvSettings::default`].
+#[test]
+fn a_robot_folder_sets_the_motor_and_the_tracking_and_landing_gains() {
+    assert_eq!(
+        EnvSettings::for_robot(&a1_model::RobotFolder::a1()),
+        EnvSettings::default()
+    );
+    let go1 = a1_model::RobotFolder::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/go1"))
+        .unwrap();
+    let s = EnvSettings::for_robot(&go1);
+    let d = go1.description();
+    assert_eq!(s.controller.motor, d.motor);
+    assert_eq!(s.controller.motor.torque_limit_nm, 23.7);
+    assert_eq!(s.controller.joint, d.gains.high);
+    assert_eq!(
+        (s.landing.kp_nm_per_rad, s.landing.kd_nm_s_per_rad),
+        (80.0, 6.0)
+    );
+    assert_eq!(s.landing.settle_s, EnvSettings::default().landing.settle_s);
+}

@@ -152,7 +152,8 @@ pub struct JumpRecordSettings {
     /// The tracking controller. Default: the paper's high gains with the controller's limit
     /// mode `saturate` (torque clip only), so that a hidden voltage or power limit of the plant
     /// is not already respected by the commands; `voltage-and-power` makes the controller
-    /// believe the A1's limits (`motor`), as in jump-env.
+    /// believe the limits of its `motor` (the robot's with [`JumpRecordSettings::for_robot`]),
+    /// as in jump-env.
     pub controller: ControllerSettings,
     /// The joint-PD landing hold after the trajectory (the landing controller of jump-env's
     /// episodes).
@@ -189,6 +190,20 @@ impl Default for JumpRecordSettings {
             jumps: 1,
             jump_stagger_s: 0.05,
         }
+    }
+}
+
+impl JumpRecordSettings {
+    /// The defaults for `robot`: its motor constants for the controller, its high joint gains
+    /// and its landing gains (the A1's equal [`Default`]).
+    pub fn for_robot(robot: &a1_model::RobotFolder) -> Self {
+        let mut s = Self::default();
+        let d = robot.description();
+        s.controller.motor = d.motor;
+        s.controller.joint = d.gains.high;
+        s.landing.kp_nm_per_rad = d.gains.landing.kp_nm_per_rad;
+        s.landing.kd_nm_s_per_rad = d.gains.landing.kd_nm_s_per_rad;
+        s
     }
 }
 
@@ -717,6 +732,26 @@ pub fn record_jump_on(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The recorder's controller takes the robot's motor and gains; the A1's are the defaults.
+    #[test]
+    fn a_jump_recording_takes_the_robots_motor_and_gains() {
+        let a1 = a1_model::RobotFolder::a1();
+        assert_eq!(
+            JumpRecordSettings::for_robot(&a1),
+            JumpRecordSettings::default()
+        );
+        let go1 =
+            a1_model::RobotFolder::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/go1"))
+                .unwrap();
+        let s = JumpRecordSettings::for_robot(&go1);
+        assert_eq!(s.controller.motor, go1.description().motor);
+        assert_eq!(s.controller.limit_mode, LimitMode::Saturate);
+        assert_eq!(
+            (s.landing.kp_nm_per_rad, s.landing.kd_nm_s_per_rad),
+            (80.0, 6.0)
+        );
+    }
 
     /// Every protocol's name is one string: serde name, `Display` and `FromStr`; an unknown
     /// name lists the known ones.

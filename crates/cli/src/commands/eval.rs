@@ -59,9 +59,10 @@ pub(crate) struct EvalArgs {
     /// (a number >= 0).
     #[arg(long, default_value_t = jump_env::MAX_ACCEPTED_VIOLATION)]
     max_violation: f64,
-    /// Environment settings (TOML, the fields of `jump_env::EnvSettings`, e.g.
-    /// `[scene]\nground_solref = [0.005, 1.0]`) used as the base; the controller gains and
-    /// limit mode, the noise and the plant limits always come from the flags above.
+    /// Environment settings (TOML, fields of `jump_env::EnvSettings`, e.g.
+    /// `[scene]\nground_solref = [0.005, 1.0]`) merged over the robot's defaults (its motor,
+    /// gains and landing gains); the controller gains and limit mode, the noise and the plant
+    /// limits always come from the flags above.
     #[arg(long)]
     env_settings: Option<PathBuf>,
     /// A corrected model from `jumpctl gap` (`overlay.toml`): its effects are applied to the
@@ -167,9 +168,10 @@ pub(crate) fn run(args: &EvalArgs, robot_arg: &super::Robot) -> anyhow::Result<(
         (Some(p), None) => {
             let text = std::fs::read_to_string(p)
                 .with_context(|| format!("reading --env-settings {}", p.display()))?;
-            toml::from_str::<EnvSettings>(&text).with_context(|| {
-                format!("--env-settings {}: not valid env settings", p.display())
-            })?
+            let over: toml::Table = toml::from_str(&text)
+                .with_context(|| format!("--env-settings {}: not TOML", p.display()))?;
+            crate::commands::train::env_settings_over_robot(&folder, over)
+                .with_context(|| format!("--env-settings {}", p.display()))?
         }
     };
     // The gains and the limit mode come from the flags; everything else of the controller

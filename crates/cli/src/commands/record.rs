@@ -97,6 +97,7 @@ pub(crate) fn run(args: &RecordArgs, robot: &super::Robot) -> anyhow::Result<()>
         noise: SensorNoise::scaled(args.noise_scale),
         seed: args.seed,
         fixed_base: args.fixed_base,
+        jump: model_gap::JumpRecordSettings::for_robot(&folder),
         ..RecordSettings::default()
     };
     settings.jump.controller.limit_mode = args.controller_limits;

@@ -494,13 +494,8 @@ pub(crate) fn jump_env_settings(
     cfg: &TrainConfig,
     robot: &a1_model::RobotFolder,
 ) -> anyhow::Result<jump_env::EnvSettings> {
-    let mut base = toml::Table::try_from(jump_env::EnvSettings::for_robot(robot))
-        .context("serializing the robot's environment settings")?;
     let over = toml::Table::try_from(&cfg.jump.env).context("[jump.env]: not a table")?;
-    merge_into(&mut base, over);
-    let mut settings: jump_env::EnvSettings = base
-        .try_into()
-        .context("[jump.env]: not valid environment settings")?;
+    let mut settings = env_settings_over_robot(robot, over).context("[jump.env]")?;
     let (noise, gains) = jump_presets(cfg)?;
     if let Some(n) = noise {
         settings.noise = n.settings();
@@ -512,6 +507,22 @@ pub(crate) fn jump_env_settings(
         settings = crate::commands::overlay::apply(&settings, p, cfg.jump.partial_overlay)?;
     }
     Ok(settings)
+}
+
+/// The robot's default environment settings (`jump_env::EnvSettings::for_robot`) with `over`
+/// merged over them, table by table (a run's `[jump.env]`, `jumpctl eval --env-settings`).
+///
+/// # Errors
+/// `over` is not valid environment settings (an unknown key, a wrong type).
+#[cfg(feature = "mujoco")]
+pub(crate) fn env_settings_over_robot(
+    robot: &a1_model::RobotFolder,
+    over: toml::Table,
+) -> anyhow::Result<jump_env::EnvSettings> {
+    let mut base = toml::Table::try_from(jump_env::EnvSettings::for_robot(robot))
+        .context("serializing the robot's environment settings")?;
+    merge_into(&mut base, over);
+    base.try_into().context("not valid environment settings")
 }
 
 #[cfg(feature = "mujoco")]
