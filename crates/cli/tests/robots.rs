@@ -311,4 +311,36 @@ fn the_gap_workflow_runs_on_the_go1_and_refuses_its_log_for_the_a1() {
         .unwrap_or_else(|| panic!("{out}"));
     let value: f64 = line.split_whitespace().nth(3).unwrap().parse().unwrap();
     assert!((value - 0.85).abs() < 0.01, "{line}");
+
+    // the corrected model records its robot: the Go1 takes it, the A1 refuses it
+    let overlay = tmp.path().join("go1-gap").join("model-overlay.toml");
+    let o = model_gap::Overlay::load(&overlay).unwrap();
+    assert_eq!(o.robot, "go1");
+    ok(&jumpctl()
+        .args([
+            "eval",
+            "--robot",
+            "assets/go1",
+            "--episodes",
+            "1",
+            "--threads",
+            "1",
+        ])
+        .arg("--model-overlay")
+        .arg(&overlay)
+        .arg("--out")
+        .arg(tmp.path().join("go1-corrected"))
+        .output()
+        .unwrap());
+    let err = refused(
+        &jumpctl()
+            .args(["eval", "--episodes", "1", "--model-overlay"])
+            .arg(&overlay)
+            .output()
+            .unwrap(),
+    );
+    assert!(
+        err.contains("corrects robot `go1`, not robot `a1`"),
+        "{err}"
+    );
 }

@@ -9,6 +9,7 @@ use sim_mujoco::SceneSettings;
 
 fn overlay(spec: &str) -> Overlay {
     Overlay::new(
+        "a1",
         &SceneSettings::default(),
         &Effects::parse(spec).unwrap(),
         "test",

@@ -288,6 +288,8 @@ pub struct Timings {
 /// Everything the workflow found.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GapAnalysis {
+    /// The robot the model is of (its `robot.toml` name); the overlay records it.
+    pub robot: String,
     /// Verdict.
     pub outcome: Outcome,
     /// Effects added, in order.
@@ -466,6 +468,7 @@ pub fn analyze_for(
     let evaluate_s = t2.elapsed().as_secs_f64();
     let prep = &nominal.prep;
     Ok(GapAnalysis {
+        robot: robot.name().to_owned(),
         outcome: search.outcome,
         identified: search.identified,
         effects: search.current,

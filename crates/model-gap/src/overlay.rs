@@ -40,6 +40,11 @@ pub const OVERLAY_SCHEMA_VERSION: u32 = 1;
 pub struct Overlay {
     /// Schema version (1).
     pub schema_version: u32,
+    /// The robot whose nominal model the effects correct (its `robot.toml` name; an overlay
+    /// without the key is the A1's, the only robot before robots were folders). Applying it to
+    /// another robot is refused ([`Overlay::check_robot`]).
+    #[serde(default = "a1_name")]
+    pub robot: String,
     /// Where it came from (e.g. the log path).
     #[serde(default)]
     pub source: String,
@@ -49,11 +54,22 @@ pub struct Overlay {
     pub scene: SceneSettings,
 }
 
+/// The robot of an overlay that does not name one.
+fn a1_name() -> String {
+    "a1".to_owned()
+}
+
 impl Overlay {
-    /// The overlay of `effects` on top of the `base` scene.
-    pub fn new(base: &SceneSettings, effects: &Effects, source: impl Into<String>) -> Self {
+    /// The overlay of `effects` on top of `robot`'s `base` scene.
+    pub fn new(
+        robot: &str,
+        base: &SceneSettings,
+        effects: &Effects,
+        source: impl Into<String>,
+    ) -> Self {
         Self {
             schema_version: OVERLAY_SCHEMA_VERSION,
+            robot: robot.to_owned(),
             source: source.into(),
             effects: effects
                 .0
@@ -78,13 +94,32 @@ impl Overlay {
         Ok(e)
     }
 
-    /// A plant with every effect (scene and actuator level). The scene comes from the effects on
-    /// top of `self.scene` with the same values, so both agree.
+    /// Refuses the overlay for a robot other than its own.
     ///
     /// # Errors
-    /// Effect names, simulator errors.
-    pub fn plant(&self) -> Result<Plant> {
-        Plant::new(&self.scene, &self.effects()?)
+    /// [`Error::InvalidSetting`] (`robot`) naming both robots.
+    pub fn check_robot(&self, robot: &str) -> Result<()> {
+        if self.robot == robot {
+            return Ok(());
+        }
+        Err(Error::InvalidSetting {
+            field: "robot",
+            reason: format!(
+                "the model overlay corrects robot `{}`, not robot `{robot}`",
+                self.robot
+            ),
+        })
+    }
+
+    /// `robot` with every effect (scene and actuator level): its URDF and motor constants
+    /// ([`Plant::for_robot`]). The scene comes from the effects on top of `self.scene` with the
+    /// same values, so both agree.
+    ///
+    /// # Errors
+    /// [`Overlay::check_robot`], effect names, simulator errors.
+    pub fn plant(&self, robot: &a1_model::RobotFolder) -> Result<Plant> {
+        self.check_robot(robot.name())?;
+        Plant::for_robot(robot, &self.scene, &self.effects()?)
     }
 
     /// The effects of the corrected robot (scene and actuators), and the ones that are no part
@@ -120,9 +155,10 @@ impl Overlay {
             message: e.to_string(),
         })?;
         Ok(format!(
-            "# jumpctl model overlay: the nominal A1 plus the effects identified by `jumpctl gap`.\n\
+            "# jumpctl model overlay: the nominal `{}` plus the effects identified by `jumpctl gap`.\n\
              # [scene] is a complete sim_mujoco::SceneSettings; [effects] lists every effect, including\n\
-             # the actuator-level ones (delay, strength, voltage/power limits) that the scene cannot hold.\n{body}"
+             # the actuator-level ones (delay, strength, voltage/power limits) that the scene cannot hold.\n{body}",
+            self.robot
         ))
     }
 
@@ -172,7 +208,7 @@ mod tests {
              encoder-offset-fr-hip=0.01,fr-calf-torque-offset=1",
         )
         .unwrap();
-        let overlay = Overlay::new(&SceneSettings::default(), &effects, "test");
+        let overlay = Overlay::new("a1", &SceneSettings::default(), &effects, "test");
         let (robot, left_out) = overlay.robot_effects().unwrap();
         assert_eq!(
             robot.0.keys().copied().collect::<Vec<_>>(),

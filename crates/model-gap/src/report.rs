@@ -687,14 +687,14 @@ fn corrected_model(
     scene: &SceneSettings,
     log_name: &str,
 ) -> Result<PathBuf> {
-    let overlay = Overlay::new(scene, &a.effects, log_name);
+    let overlay = Overlay::new(&a.robot, scene, &a.effects, log_name);
     let overlay_path = dir.join("model-overlay.toml");
     overlay.write(&overlay_path)?;
     let _ = writeln!(
         w,
         "## The corrected model\n\n`model-overlay.toml` holds the nominal model plus the identified effects ({}). Its `[scene]` table \
          is a complete `SceneSettings`; `[effects]` also lists actuator-level effects. Load it with \
-         `model_gap::Overlay::load(path)?.plant()?` (every effect), or deserialize only its `[scene]` table into a \
+         `model_gap::Overlay::load(path)?.plant(&robot)?` (every effect), or deserialize only its `[scene]` table into a \
          `SceneSettings` (scene-level effects only).\n",
         if a.effects.is_empty() {
             "none: the nominal model".to_owned()

@@ -224,6 +224,7 @@ fn a_payload_outside_its_physical_range_is_refused() {
     );
     let dir = tempfile::tempdir().unwrap();
     let good = Overlay::new(
+        "a1",
         &SceneSettings::default(),
         &Effects::single(EffectKind::Payload, 1.5),
         "test",

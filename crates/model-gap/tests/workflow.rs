@@ -68,7 +68,8 @@ fn hidden_damping_is_named_fitted_and_written_to_a_loadable_overlay_and_report()
     let overlay = Overlay::load(&files.overlay).unwrap();
     assert_eq!(overlay.effects().unwrap(), a.effects);
     assert_eq!(overlay.scene.joint_damping_nm_s_per_rad, Some(e.value));
-    let plant = overlay.plant().unwrap();
+    assert_eq!(overlay.robot, "a1");
+    let plant = overlay.plant(&a1_model::RobotFolder::a1()).unwrap();
     assert_eq!(plant.effects(), &a.effects);
 }
 

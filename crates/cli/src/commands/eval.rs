@@ -199,7 +199,9 @@ pub(crate) fn run(args: &EvalArgs, robot_arg: &super::Robot) -> anyhow::Result<(
         ..base
     };
     let settings = match &args.model_overlay {
-        Some(p) => crate::commands::overlay::apply(&settings, p, args.partial_overlay)?,
+        Some(p) => {
+            crate::commands::overlay::apply(&settings, folder.name(), p, args.partial_overlay)?
+        }
         None => settings,
     };
     settings.validate()?;

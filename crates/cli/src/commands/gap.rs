@@ -89,6 +89,8 @@ pub(crate) fn run(args: &GapArgs, robot: &super::Robot) -> anyhow::Result<()> {
     settings.seed = args.seed;
     if let Some(p) = &args.model_overlay {
         let o = Overlay::load(p).with_context(|| format!("loading {}", p.display()))?;
+        o.check_robot(folder.name())
+            .with_context(|| format!("--model-overlay {}", p.display()))?;
         settings.base = o.effects()?;
         let dt = settings.scene.timestep_s;
         settings.scene = o.scene.clone();
@@ -156,7 +158,7 @@ pub(crate) fn run(args: &GapArgs, robot: &super::Robot) -> anyhow::Result<()> {
         }
     }
     let overlay = Overlay::load(&files.overlay)?;
-    let env = jump_env::EnvSettings::default()
+    let env = jump_env::EnvSettings::for_robot(&folder)
         .with_overlay(&overlay, jump_env::EnvOverlayOptions::default())?;
     if !env.unsupported.is_empty() {
         println!(

@@ -11,11 +11,15 @@ use anyhow::Context;
 /// unless `partial`, when they are left out with a warning.
 pub(crate) fn apply(
     settings: &jump_env::EnvSettings,
+    robot: &str,
     path: &Path,
     partial: bool,
 ) -> anyhow::Result<jump_env::EnvSettings> {
     let overlay = model_gap::Overlay::load(path)
         .with_context(|| format!("loading the model overlay {}", path.display()))?;
+    overlay
+        .check_robot(robot)
+        .with_context(|| format!("model overlay {}", path.display()))?;
     let o = settings
         .with_overlay(
             &overlay,

@@ -109,6 +109,8 @@ pub(crate) fn run(args: &RecordArgs, robot: &super::Robot) -> anyhow::Result<()>
     );
     if let Some(p) = &args.model_overlay {
         let o = Overlay::load(p).with_context(|| format!("loading {}", p.display()))?;
+        o.check_robot(folder.name())
+            .with_context(|| format!("--model-overlay {}", p.display()))?;
         let mut all = o.effects()?;
         for (k, v) in &effects.0 {
             all.set(*k, *v);

@@ -504,7 +504,8 @@ pub(crate) fn jump_env_settings(
         settings.controller.joint = g.joint_of(robot.description());
     }
     if let Some(p) = &cfg.jump.model_overlay {
-        settings = crate::commands::overlay::apply(&settings, p, cfg.jump.partial_overlay)?;
+        settings =
+            crate::commands::overlay::apply(&settings, robot.name(), p, cfg.jump.partial_overlay)?;
     }
     Ok(settings)
 }
