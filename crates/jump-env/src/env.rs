@@ -207,6 +207,11 @@ impl JumpEnv {
         self.last_report.as_ref()
     }
 
+    /// The robot the environment simulates (its kinematics and name).
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+
     /// The robot's current state: of the running episode, or the final state of the last one
     /// (None before the first reset).
     pub fn robot_state(&self) -> Option<&RobotState> {

@@ -35,12 +35,15 @@ pub(crate) fn build_env(
     trajectories: Option<(&[PathBuf], f64)>,
     reference_index: Option<usize>,
 ) -> Result<JumpEnv> {
-    let settings = args.settings()?;
+    let folder = args.folder()?;
+    let settings = args.settings(&folder)?;
     let references = match trajectories {
-        Some((paths, max_violation)) => trajectory_references(paths, max_violation)?,
-        None => hold_references(hold_seconds)?,
+        Some((paths, max_violation)) => {
+            trajectory_references(folder.robot(), paths, max_violation)?
+        }
+        None => hold_references(folder.robot(), hold_seconds)?,
     };
-    let mut env = JumpEnv::new(settings, references)?;
+    let mut env = JumpEnv::with_robot(&folder, settings, references)?;
     env.set_fixed_reference(reference_index)?;
     Ok(env)
 }
@@ -51,7 +54,7 @@ impl PyJumpEnv {
     #[new]
     #[pyo3(signature = (*, settings_json=None, noise=None, limit_mode=None, plant_limits=None,
         hold_seconds=1.0, trajectories=None, max_violation=jump_env::MAX_ACCEPTED_VIOLATION,
-        reference_index=None))]
+        reference_index=None, robot=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         settings_json: Option<&str>,
@@ -62,8 +65,10 @@ impl PyJumpEnv {
         trajectories: Option<Vec<PathBuf>>,
         max_violation: f64,
         reference_index: Option<usize>,
+        robot: Option<PathBuf>,
     ) -> PyResult<Self> {
         let args = EnvArgs {
+            robot: robot.as_deref(),
             settings_json,
             noise,
             limit_mode,

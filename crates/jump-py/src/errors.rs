@@ -47,6 +47,10 @@ pub enum Error {
     /// The motor limits refused their inputs.
     #[error(transparent)]
     Limits(#[from] motor_limits::Error),
+    /// A robot folder (`robot=`) that does not load: a missing or malformed `robot.toml` or
+    /// URDF.
+    #[error(transparent)]
+    Robot(#[from] a1_model::Error),
     /// An array of the wrong shape.
     #[error("`{what}` has shape {got:?}, expected {expected}")]
     Shape {
@@ -152,6 +156,10 @@ impl From<Error> for PyErr {
             Error::Gap(g) => match g {
                 model_gap::Error::Io { .. } => PyOSError::new_err(text),
                 model_gap::Error::Sim(_) => SimulationError::new_err(text),
+                _ => PyValueError::new_err(text),
+            },
+            Error::Robot(r) => match r {
+                a1_model::Error::Io { .. } => PyOSError::new_err(text),
                 _ => PyValueError::new_err(text),
             },
             Error::NotImplemented { .. } => PyNotImplementedError::new_err(text),

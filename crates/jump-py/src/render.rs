@@ -61,9 +61,8 @@ pub(crate) fn render_env(env: &JumpEnv, width_px: u32, height_px: u32) -> Result
             obstacles.push(Obstacle::platform(p.near_edge_x_m, p.length_m, p.height_m));
         }
     }
-    let robot = a1_model::Robot::a1();
     Ok(render_side_view(
-        &robot,
+        env.robot(),
         &frame,
         &obstacles,
         &env_view(width_px, height_px),

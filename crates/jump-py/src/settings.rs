@@ -1,8 +1,8 @@
 //! Building the environment's settings and references from the constructor's arguments.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use a1_model::Robot;
+use a1_model::{Robot, RobotFolder};
 use jump_data::JumpTrajectory;
 use jump_env::{EnvSettings, JumpReference, NoisePreset};
 use motor_limits::{LimitMode, MotorParams};
@@ -99,7 +99,10 @@ fn merge(base: &mut serde_json::Value, patch: serde_json::Value) {
 /// What the environment constructors accept.
 #[derive(Debug, Default)]
 pub(crate) struct EnvArgs<'a> {
-    /// A JSON object overlaid on [`EnvSettings::default`] (unknown fields are refused).
+    /// The robot folder (URDF + `robot.toml`); `None`: the bundled A1.
+    pub(crate) robot: Option<&'a Path>,
+    /// A JSON object overlaid on the robot's defaults ([`EnvSettings::for_robot`]; unknown
+    /// fields are refused).
     pub(crate) settings_json: Option<&'a str>,
     /// A noise preset name; replaces `settings.noise`.
     pub(crate) noise: Option<&'a str>,
@@ -110,9 +113,17 @@ pub(crate) struct EnvArgs<'a> {
 }
 
 impl EnvArgs<'_> {
-    /// The resolved settings (validated by `JumpEnv::new`).
-    pub(crate) fn settings(&self) -> Result<EnvSettings> {
-        let mut settings = EnvSettings::default();
+    /// The robot folder.
+    pub(crate) fn folder(&self) -> Result<RobotFolder> {
+        Ok(match self.robot {
+            Some(dir) => RobotFolder::load(dir)?,
+            None => RobotFolder::a1(),
+        })
+    }
+
+    /// The resolved settings for `folder` (validated by `JumpEnv::with_robot`).
+    pub(crate) fn settings(&self, folder: &RobotFolder) -> Result<EnvSettings> {
+        let mut settings = EnvSettings::for_robot(folder);
         if let Some(json) = self.settings_json {
             settings = overlay(&settings, json, "env settings")?;
         }
@@ -133,17 +144,17 @@ impl EnvArgs<'_> {
     }
 }
 
-/// A hold of the A1's home pose for `hold_seconds`: the reference when no trajectory is given.
-pub(crate) fn hold_references(hold_seconds: f64) -> Result<Vec<JumpReference>> {
+/// A hold of the robot's home pose for `hold_seconds`: the reference when no trajectory is
+/// given.
+pub(crate) fn hold_references(robot: &Robot, hold_seconds: f64) -> Result<Vec<JumpReference>> {
     if !(hold_seconds.is_finite() && hold_seconds > 0.0 && hold_seconds <= 60.0) {
         return Err(Error::Argument {
             name: "hold_seconds",
             reason: format!("{hold_seconds} is not in (0, 60]"),
         });
     }
-    let robot = Robot::a1();
     Ok(vec![JumpReference::hold(
-        &robot,
+        robot,
         robot.home_pose(),
         hold_seconds,
     )])
@@ -154,6 +165,7 @@ pub(crate) fn hold_references(hold_seconds: f64) -> Result<Vec<JumpReference>> {
 /// A trajectory the optimizer did not prove converged is accepted when its constraint
 /// violation (max norm) is at most `max_violation`.
 pub(crate) fn trajectory_references(
+    robot: &Robot,
     paths: &[PathBuf],
     max_violation: f64,
 ) -> Result<Vec<JumpReference>> {
@@ -163,11 +175,10 @@ pub(crate) fn trajectory_references(
             reason: format!("{max_violation} must be finite and >= 0"),
         });
     }
-    let robot = Robot::a1();
     let mut references = Vec::new();
     for path in paths {
         if path.is_dir() {
-            references.extend(jump_env::load_library(&robot, path, max_violation)?);
+            references.extend(jump_env::load_library(robot, path, max_violation)?);
         } else {
             let trajectory = JumpTrajectory::load(path)?;
             let name = path.file_stem().map_or_else(
@@ -175,7 +186,7 @@ pub(crate) fn trajectory_references(
                 |s| s.to_string_lossy().into_owned(),
             );
             references.push(jump_env::from_trajectory(
-                &robot,
+                robot,
                 &name,
                 &trajectory,
                 max_violation,

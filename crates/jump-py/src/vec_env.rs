@@ -84,7 +84,7 @@ impl PyJumpVecEnv {
     #[pyo3(signature = (num_envs, *, threads=None, settings_json=None, noise=None,
         limit_mode=None, plant_limits=None, hold_seconds=1.0, trajectories=None,
         max_violation=jump_env::MAX_ACCEPTED_VIOLATION,
-        reference_index=None))]
+        reference_index=None, robot=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         num_envs: usize,
@@ -97,6 +97,7 @@ impl PyJumpVecEnv {
         trajectories: Option<Vec<PathBuf>>,
         max_violation: f64,
         reference_index: Option<usize>,
+        robot: Option<PathBuf>,
     ) -> PyResult<Self> {
         if !(1..=1024).contains(&num_envs) {
             return Err(Error::Argument {
@@ -115,6 +116,7 @@ impl PyJumpVecEnv {
             .into());
         }
         let args = EnvArgs {
+            robot: robot.as_deref(),
             settings_json,
             noise,
             limit_mode,

@@ -49,6 +49,7 @@ class RustJumpEnv:
         trajectories: list[str] | None = None,
         max_violation: float = 1e-5,
         reference_index: int | None = None,
+        robot: str | None = None,
     ) -> None: ...
     def reset(self, seed: int) -> npt.NDArray[np.float64]: ...
     def step(
@@ -77,6 +78,7 @@ class RustJumpVecEnv:
         trajectories: list[str] | None = None,
         max_violation: float = 1e-5,
         reference_index: int | None = None,
+        robot: str | None = None,
     ) -> None: ...
     @property
     def num_envs(self) -> int: ...

@@ -60,7 +60,10 @@ class JumpEnv(gym.Env[np.ndarray, np.ndarray]):
         max_violation: a trajectory the optimizer did not report converged is tracked only if
             its constraint violation (max norm) is at most this; otherwise ``ValueError``.
         reference_index: always track this reference (None: pick one at random per episode).
-        settings: a dict overlaid on the Rust ``EnvSettings`` defaults (nested dicts merge),
+        robot: a robot folder (its URDF and ``robot.toml``, e.g. ``"assets/go1"``); None: the
+            bundled A1. Its motor, gains and landing gains are the settings' defaults, and
+            trajectories planned for another robot raise ``ValueError`` naming both.
+        settings: a dict overlaid on the robot's ``EnvSettings`` defaults (nested dicts merge),
             e.g. ``{"landing": {"settle_s": 0.2}, "reward_weight": 50.0}``; unknown fields raise
             ``ValueError``.
         render_mode: None (``render()`` returns None) or ``"rgb_array"``: ``render()`` returns
@@ -87,6 +90,7 @@ class JumpEnv(gym.Env[np.ndarray, np.ndarray]):
         trajectories: Any = None,
         max_violation: float = 1e-5,
         reference_index: int | None = None,
+        robot: str | os.PathLike[str] | None = None,
         settings: dict[str, Any] | None = None,
         render_mode: str | None = None,
         render_width: int = 480,
@@ -111,6 +115,7 @@ class JumpEnv(gym.Env[np.ndarray, np.ndarray]):
             trajectories=_trajectory_paths(trajectories),
             max_violation=float(max_violation),
             reference_index=reference_index,
+            robot=None if robot is None else os.fspath(robot),
         )
         self.observation_space = spaces.Box(
             -np.inf, np.inf, shape=(_a1jump.OBSERVATION_DIM,), dtype=np.float64

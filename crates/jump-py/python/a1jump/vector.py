@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from typing import Any
 
 import numpy as np
@@ -42,6 +43,7 @@ class JumpVecEnv(VectorEnv):
         trajectories: Any = None,
         max_violation: float = 1e-5,
         reference_index: int | None = None,
+        robot: str | os.PathLike[str] | None = None,
         settings: dict[str, Any] | None = None,
         render_mode: str | None = None,
     ) -> None:
@@ -61,6 +63,7 @@ class JumpVecEnv(VectorEnv):
             trajectories=_trajectory_paths(trajectories),
             max_violation=float(max_violation),
             reference_index=reference_index,
+            robot=None if robot is None else os.fspath(robot),
         )
         self.num_envs = num_envs
         self.threads: int = self._env.threads

@@ -172,3 +172,28 @@ def test_actions_are_clipped_to_the_unit_box():
     env.reset(seed=2)
     one = env.step(np.ones(12))[0]
     assert np.array_equal(big, one)
+
+
+def test_a_robot_folder_runs_its_own_jumps_and_refuses_another_robots():
+    from pathlib import Path
+
+    repo = Path(__file__).resolve().parents[4]
+    go1 = repo / "assets" / "go1"
+    env = JumpEnv(robot=go1, trajectories=go1 / "trajectories", reference_index=0)
+    # the Go1's motor (23.7 N m) and landing gains are the settings' defaults
+    assert env.settings["controller"]["motor"]["torque_limit_nm"] == 23.7
+    assert env.settings["landing"]["kd_nm_s_per_rad"] == 6.0
+    env.reset(seed=0)
+    terminated = False
+    while not terminated:
+        _, reward, terminated, _, info = env.step(np.zeros(12))
+    assert reward > 90.0 and info["report"]["landed"]
+    # an A1 trajectory is refused for the Go1, naming both robots
+    a1_jump = repo / "assets" / "trajectories" / "jump_x0.60_z0.00.json"
+    with pytest.raises(ValueError, match="robot `a1`, not for robot `go1`"):
+        JumpEnv(robot=go1, trajectories=a1_jump)
+    with pytest.raises(ValueError, match="robot.toml"):
+        JumpEnv(robot=repo / "assets")
+    vec = a1jump.JumpVecEnv(2, robot=go1, trajectories=go1 / "trajectories")
+    obs, _ = vec.reset(seed=0)
+    assert obs.shape == (2, a1jump.OBSERVATION_DIM)
