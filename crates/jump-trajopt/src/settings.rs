@@ -409,6 +409,16 @@ impl Default for TrajoptSettings {
     }
 }
 
+impl TrajoptSettings {
+    /// The defaults with `robot`'s motor and battery constants (the A1's equal [`Default`]).
+    pub fn for_robot(robot: &a1_model::RobotFolder) -> Self {
+        Self {
+            motor: robot.description().motor,
+            ..Self::default()
+        }
+    }
+}
+
 /// Number of grid steps of a duration, if it is a positive whole multiple of `dt_s`.
 pub(crate) fn steps_on_grid(phase: &'static str, duration_s: f64, dt_s: f64) -> Result<usize> {
     let err = Error::PhaseNotOnGrid {

@@ -194,6 +194,7 @@ fn from_trace(path: &Path) -> anyhow::Result<Jump> {
 ///
 /// # Errors
 /// As `jumpctl render --trace`.
+#[cfg(feature = "mujoco")]
 pub(crate) fn strip_of_trace(
     robot: &Robot,
     trace: &Path,

@@ -292,6 +292,7 @@ pub(crate) fn run_robot(
 }
 
 /// The trajectory folder of a run: `[jump] trajectories`, else the robot's library.
+#[cfg(feature = "mujoco")]
 pub(crate) fn run_trajectories(cfg: &TrainConfig, folder: &a1_model::RobotFolder) -> PathBuf {
     cfg.jump
         .trajectories

@@ -181,19 +181,15 @@ pub(crate) fn planner_settings(
     file: Option<&std::path::Path>,
     folder: &a1_model::RobotFolder,
 ) -> anyhow::Result<TrajoptSettings> {
-    let (mut settings, own_motor) = match file {
-        Some(p) => {
-            let text =
-                std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
-            let table: toml::Table =
-                toml::from_str(&text).with_context(|| format!("parsing {}", p.display()))?;
-            let s = toml::from_str::<TrajoptSettings>(&text)
-                .with_context(|| format!("parsing {}", p.display()))?;
-            (s, table.contains_key("motor"))
-        }
-        None => (TrajoptSettings::default(), false),
+    let Some(p) = file else {
+        return Ok(TrajoptSettings::for_robot(folder));
     };
-    if !own_motor {
+    let text = std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+    let table: toml::Table =
+        toml::from_str(&text).with_context(|| format!("parsing {}", p.display()))?;
+    let mut settings = toml::from_str::<TrajoptSettings>(&text)
+        .with_context(|| format!("parsing {}", p.display()))?;
+    if !table.contains_key("motor") {
         settings.motor = folder.description().motor;
     }
     Ok(settings)

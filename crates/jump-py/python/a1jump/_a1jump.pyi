@@ -26,7 +26,11 @@ def apply_limits(
 ) -> npt.NDArray[np.float64]: ...
 
 def solve_jump_json(
-    x_m: float, z_m: float, settings_json: str | None = None, save_path: str | None = None
+    x_m: float,
+    z_m: float,
+    settings_json: str | None = None,
+    save_path: str | None = None,
+    robot: str | None = None,
 ) -> str: ...
 
 def record_gap_log(path: str, effects: str = "", settings_json: str | None = None) -> int: ...

@@ -17,6 +17,7 @@ def solve_jump(
     *,
     settings: dict[str, Any] | None = None,
     save: str | os.PathLike[str] | None = None,
+    robot: str | os.PathLike[str] | None = None,
 ) -> dict[str, Any]:
     """Optimizes the jump from the crouch to a landing ``x_m`` ahead and ``z_m`` up (m) with
     the planar 5-link model, direct collocation and SQP (Rust ``jump_trajopt::solve``; the GIL
@@ -26,7 +27,10 @@ def solve_jump(
         x_m, z_m: the goal (trunk displacement to touchdown, platform height), m.
         settings: a dict overlaid on ``TrajoptSettings`` defaults, e.g.
             ``{"sqp": {"max_iterations": 20}, "power_limit": True}``.
-        save: write the 1 ms trajectory file here (what ``JumpEnv(trajectories=...)`` loads).
+        save: write the 1 ms trajectory file here (what ``JumpEnv(trajectories=...)`` loads);
+            it records the robot.
+        robot: a robot folder (URDF + ``robot.toml``, e.g. ``"assets/go1"``): its planar model
+            and motor constants (``settings`` is merged over them); None: the bundled A1.
 
     Returns:
         ``status`` ("converged", "max-iterations", ...: non-convergence is not an error),
@@ -46,6 +50,7 @@ def solve_jump(
         float(z_m),
         json.dumps(settings) if settings is not None else None,
         os.fspath(save) if save is not None else None,
+        os.fspath(robot) if robot is not None else None,
     )
     solution = json.loads(raw)
     knots = solution.pop("knots")

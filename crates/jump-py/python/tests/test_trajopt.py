@@ -72,3 +72,22 @@ def test_solve_jump_bad_input():
         solve_jump(float("nan"), 0.2)
     with pytest.raises(ValueError, match="unknown field `max_iter`"):
         solve_jump(0.6, 0.2, settings={"sqp": {"max_iter": 3}})
+
+
+def test_solve_jump_plans_for_a_robot_folder_and_its_file_records_the_robot(tmp_path):
+    import json
+    from pathlib import Path
+
+    go1 = Path(__file__).resolve().parents[4] / "assets" / "go1"
+    path = tmp_path / "go1_x0.50_z0.00.json"
+    sol = solve_jump(
+        0.5, 0.0, settings={"sqp": {"method": "interior-point"}}, save=path, robot=go1
+    )
+    assert sol["status"] == "converged"
+    # planned within the Go1's battery (21.6 V; the A1's is 21.5 V) and for the Go1
+    assert sol["peak_voltage_v"] <= 21.6 + 1e-6
+    assert json.loads(path.read_text())["robot"] == "go1"
+    env = JumpEnv(robot=go1, trajectories=path)
+    with pytest.raises(ValueError, match="robot `go1`, not for robot `a1`"):
+        JumpEnv(trajectories=path)
+    env.reset(seed=0)
