@@ -69,6 +69,82 @@ pub struct EvalSummary {
     /// does not record it.
     #[serde(default)]
     pub start_redraws: u64,
+    /// The episodes by their block step (front minus rear block height,
+    /// [`BLOCK_STEP_EDGES_M`]); empty when no episode starts on blocks.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub by_block_step: Vec<BlockStepBin>,
+}
+
+/// The inner edges of the block-step bins (m): steps below -5 cm, -5 to -2 cm, within ±2 cm,
+/// 2 to 5 cm and above 5 cm. A 5 cm step pitches the A1 by about 8 degrees at the start.
+pub const BLOCK_STEP_EDGES_M: [f64; 4] = [-0.05, -0.02, 0.02, 0.05];
+
+/// The episodes whose block step (front minus rear block height,
+/// [`crate::NoiseSample::block_step_m`]) lies in `[lower_m, upper_m)`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BlockStepBin {
+    /// Lower edge (m); `None`: open below.
+    pub lower_m: Option<f64>,
+    /// Upper edge (m); `None`: open above.
+    pub upper_m: Option<f64>,
+    /// Episodes in the bin.
+    pub episodes: usize,
+    /// Their reward.
+    pub reward: MeanStd,
+    /// Fraction of them that landed.
+    pub landed_rate: f64,
+    /// How many of them flipped.
+    pub flips: usize,
+}
+
+impl BlockStepBin {
+    /// The bins of `reports` over [`BLOCK_STEP_EDGES_M`]; empty when no episode has blocks.
+    pub fn of(reports: &[EpisodeReport]) -> Vec<Self> {
+        if !reports.iter().any(|r| r.noise.has_blocks()) {
+            return Vec::new();
+        }
+        let e = BLOCK_STEP_EDGES_M;
+        let mut bounds = vec![(None, Some(e[0]))];
+        bounds.extend(e.windows(2).map(|w| (Some(w[0]), Some(w[1]))));
+        bounds.push((Some(e[e.len() - 1]), None));
+        bounds
+            .into_iter()
+            .map(|(lower_m, upper_m)| {
+                let inside: Vec<&EpisodeReport> = reports
+                    .iter()
+                    .filter(|r| {
+                        let s = r.noise.block_step_m();
+                        lower_m.is_none_or(|l| s >= l) && upper_m.is_none_or(|u| s < u)
+                    })
+                    .collect();
+                let n = inside.len();
+                Self {
+                    lower_m,
+                    upper_m,
+                    episodes: n,
+                    reward: MeanStd::of(&inside.iter().map(|r| r.reward).collect::<Vec<_>>()),
+                    landed_rate: if n == 0 {
+                        0.0
+                    } else {
+                        inside.iter().filter(|r| r.landed).count() as f64 / n as f64
+                    },
+                    flips: inside.iter().filter(|r| r.flipped).count(),
+                }
+            })
+            .collect()
+    }
+
+    /// The bin's range in cm, e.g. `< -5 cm`, `-5 to -2 cm`, `>= 5 cm`.
+    pub fn label(&self) -> String {
+        let cm = |m: f64| format!("{:+}", (m * 100.0).round());
+        match (self.lower_m, self.upper_m) {
+            (None, Some(u)) => format!("< {} cm", cm(u)),
+            (Some(l), None) => format!(">= {} cm", cm(l)),
+            (Some(l), Some(u)) => format!("{} to {} cm", cm(l), cm(u)),
+            (None, None) => "all".to_owned(),
+        }
+    }
 }
 
 impl EvalSummary {
@@ -100,6 +176,7 @@ impl EvalSummary {
             max_peak_power_w: max(&p),
             unstable: reports.iter().filter(|r| r.unstable).count(),
             start_redraws: reports.iter().map(|r| u64::from(r.start_redraws)).sum(),
+            by_block_step: BlockStepBin::of(reports),
         }
     }
 

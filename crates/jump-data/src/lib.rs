@@ -8,7 +8,7 @@ mod trace;
 mod trajectory;
 
 pub use error::{Error, Result};
-pub use eval::{EvalSummary, MeanStd};
+pub use eval::{BLOCK_STEP_EDGES_M, BlockStepBin, EvalSummary, MeanStd};
 pub use report::{EpisodeReport, NoiseSample};
 pub use scene::{Block, Platform};
 pub use trace::{

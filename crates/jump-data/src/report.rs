@@ -24,6 +24,22 @@ impl NoiseSample {
         mass_scale: 1.0,
         inertia_scale: 1.0,
     };
+
+    /// The front feet's mean block height minus the rear feet's (m): positive starts the trunk
+    /// pitched nose-up, negative nose-down.
+    pub fn block_step_m(&self) -> f64 {
+        let mut step = 0.0;
+        for leg in a1_model::Leg::ALL {
+            let h = self.block_heights_m[leg.index()];
+            step += if leg.is_front() { h / 2.0 } else { -h / 2.0 };
+        }
+        step
+    }
+
+    /// True when any foot starts on a block.
+    pub fn has_blocks(&self) -> bool {
+        self.block_heights_m.iter().any(|&h| h != 0.0)
+    }
 }
 
 /// What happened in one episode.

@@ -69,3 +69,59 @@ fn a_file_that_is_no_summary_is_refused_with_the_field() {
     let err = EvalSummary::load("no/such/summary.json".as_ref()).unwrap_err();
     assert!(matches!(err, Error::Io { .. }), "{err}");
 }
+
+/// Episodes on blocks are binned by their block step (front minus rear height); without blocks
+/// there are no bins.
+#[test]
+fn episodes_on_blocks_are_binned_by_their_block_step() {
+    assert!(
+        EvalSummary::of(&[report(0, true, 1000.0)])
+            .by_block_step
+            .is_empty()
+    );
+    let on = |front: f64, rear: f64, landed: bool| {
+        let mut r = report(0, landed, 1000.0);
+        r.noise.block_heights_m = [front, front, rear, rear];
+        r
+    };
+    let reports = [
+        on(0.0, 0.08, false), // -8 cm
+        on(0.01, 0.04, true), // -3 cm
+        on(0.03, 0.03, true), // 0
+        on(0.05, 0.04, true), // +1 cm
+        on(0.09, 0.0, false), // +9 cm
+        on(0.07, 0.0, true),  // +7 cm
+    ];
+    let s = EvalSummary::of(&reports);
+    let bins = &s.by_block_step;
+    assert_eq!(
+        bins.iter().map(|b| b.episodes).collect::<Vec<_>>(),
+        [1, 1, 2, 0, 2]
+    );
+    assert_eq!(
+        bins.iter()
+            .map(jump_data::BlockStepBin::label)
+            .collect::<Vec<_>>(),
+        [
+            "< -5 cm",
+            "-5 to -2 cm",
+            "-2 to +2 cm",
+            "+2 to +5 cm",
+            ">= +5 cm"
+        ]
+    );
+    assert_eq!((bins[0].reward.mean, bins[0].flips), (10.0, 1));
+    assert_eq!((bins[4].reward.mean, bins[4].landed_rate), (50.0, 0.5));
+    assert_eq!(
+        (bins[3].reward, bins[3].landed_rate),
+        (Default::default(), 0.0)
+    );
+    // a per-foot layout: the mean of the front pair minus the mean of the rear pair
+    let mut r = report(0, true, 1000.0);
+    r.noise.block_heights_m = [0.1, 0.0, 0.02, 0.0];
+    assert!((r.noise.block_step_m() - 0.04).abs() < 1e-15);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("summary.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&s).unwrap()).unwrap();
+    assert_eq!(EvalSummary::load(&path).unwrap(), s);
+}

@@ -301,6 +301,20 @@ pub(crate) fn run(args: &EvalArgs, robot_arg: &super::Robot) -> anyhow::Result<(
         s.peak_power_w.mean, s.max_peak_power_w
     );
     println!("unstable        {:>8}", s.unstable);
+    if !s.by_block_step.is_empty() {
+        println!("by block step (front minus rear block height):");
+        for b in &s.by_block_step {
+            println!(
+                "  {:<13} {:>4} episodes  reward {:>7.2} ± {:<6.2} landed {:>5.1} %  flips {}",
+                b.label(),
+                b.episodes,
+                b.reward.mean,
+                b.reward.std,
+                100.0 * b.landed_rate,
+                b.flips
+            );
+        }
+    }
     let out = args.out.clone().unwrap_or_else(|| {
         PathBuf::from(
             format!(

@@ -71,6 +71,8 @@ pub(crate) struct EvalRow {
     pub(crate) peak_power_w: (f64, f64),
     /// Episodes cut by a simulator instability.
     pub(crate) unstable: u64,
+    /// The episodes by block step (empty without blocks).
+    pub(crate) by_block_step: Vec<jump_data::BlockStepBin>,
 }
 
 /// Reads `spec` (`dir`, `label=dir` or `policy@setting=dir`).
@@ -94,7 +96,35 @@ pub(crate) fn read_eval(spec: &str) -> anyhow::Result<EvalRow> {
         peak_voltage_v: (s.peak_voltage_v.mean, s.max_peak_voltage_v),
         peak_power_w: (s.peak_power_w.mean, s.max_peak_power_w),
         unstable: s.unstable as u64,
+        by_block_step: s.by_block_step,
     })
+}
+
+/// The reward by block step of the rows on blocks (Markdown; empty when none is), one column
+/// per bin: mean reward and the bin's episodes.
+pub(crate) fn block_step_table(rows: &[EvalRow]) -> String {
+    let Some(first) = rows.iter().find(|r| !r.by_block_step.is_empty()) else {
+        return String::new();
+    };
+    let mut md = String::from("| policy | setting |");
+    for b in &first.by_block_step {
+        let _ = write!(md, " {} |", b.label());
+    }
+    md.push_str("\n|---|---|");
+    md.push_str(&"---|".repeat(first.by_block_step.len()));
+    md.push('\n');
+    for r in rows.iter().filter(|r| !r.by_block_step.is_empty()) {
+        let _ = write!(md, "| {} | {} |", r.policy, r.setting);
+        for b in &r.by_block_step {
+            if b.episodes == 0 {
+                md.push_str(" - |");
+            } else {
+                let _ = write!(md, " {:.1} ({}) |", b.reward.mean, b.episodes);
+            }
+        }
+        md.push('\n');
+    }
+    md
 }
 
 /// The evaluation table (Markdown).
@@ -241,6 +271,17 @@ pub(crate) fn run(args: &ReportArgs) -> anyhow::Result<()> {
              up axis below the horizon after the hold. Peak voltage and power: per episode, of \
              the commanded torques; mean over episodes and the largest.\n\n",
         );
+        let steps = block_step_table(&rows);
+        if !steps.is_empty() {
+            md.push_str("### Reward by block step\n\n");
+            md.push_str(&steps);
+            md.push_str(
+                "\nThe episodes on blocks by their block step: the front feet's block height minus \
+                 the rear feet's (a positive step starts the trunk pitched nose-up). Mean reward \
+                 (episodes in the bin); rows of the same robot, noise and episode seeds hold \
+                 the same starts.\n\n",
+            );
+        }
     }
     if !args.trains.is_empty() {
         md.push_str("## Training runs\n\n| run | env steps | episodes | mean return, last 20 episodes | last deterministic eval |\n|---|---|---|---|---|\n");
@@ -277,6 +318,45 @@ pub(crate) fn run(args: &ReportArgs) -> anyhow::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Rows on blocks get one column per block-step bin (mean reward and episodes); rows
+    /// without blocks are left out, and without any the table is empty.
+    #[test]
+    fn the_block_step_table_shows_each_bin_of_the_rows_on_blocks() {
+        let bin = |lower_m, upper_m, episodes, mean| jump_data::BlockStepBin {
+            lower_m,
+            upper_m,
+            episodes,
+            reward: jump_data::MeanStd { mean, std: 1.0 },
+            landed_rate: 0.5,
+            flips: 0,
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let write = |name: &str, bins: Vec<jump_data::BlockStepBin>| {
+            let mut s = jump_data::EvalSummary::of(&[]);
+            s.by_block_step = bins;
+            let d = dir.path().join(name);
+            std::fs::create_dir_all(&d).unwrap();
+            std::fs::write(d.join("summary.json"), serde_json::to_string(&s).unwrap()).unwrap();
+            format!("{name}@setting={}", d.display())
+        };
+        let ideal = read_eval(&write("ideal", vec![])).unwrap();
+        assert_eq!(block_step_table(std::slice::from_ref(&ideal)), "");
+        let blocks = read_eval(&write(
+            "blocks",
+            vec![
+                bin(None, Some(-0.05), 12, 44.81),
+                bin(Some(-0.05), None, 0, 0.0),
+            ],
+        ))
+        .unwrap();
+        let t = block_step_table(&[ideal, blocks]);
+        assert_eq!(
+            t,
+            "| policy | setting | < -5 cm | >= -5 cm |\n|---|---|---|---|\n\
+             | blocks | setting | 44.8 (12) | - |\n"
+        );
+    }
 
     #[test]
     fn eval_rows_read_every_number_and_name_missing_keys() {
