@@ -76,7 +76,7 @@ fn main() -> anyhow::Result<()> {
         Command::Trajopt(args) => commands::trajopt::run(&args, &robot),
         Command::Report(args) => commands::report::run(&args),
         Command::Plot(args) => commands::plot::run(&args),
-        Command::Render(args) => commands::render::run(&args),
+        Command::Render(args) => commands::render::run(&args, &robot),
         Command::Export(args) => commands::export::run(&args),
         #[cfg(feature = "mujoco")]
         Command::Eval(args) => commands::eval::run(&args, &robot),

@@ -224,6 +224,72 @@ fn env_settings_keep_the_robots_own_defaults() {
     assert_eq!(with["landed_rate"].as_f64(), Some(1.0));
 }
 
+/// `jumpctl render` draws a Go1 trace and trajectory with `--robot assets/go1` and refuses them
+/// for the A1, naming both robots.
+#[test]
+fn render_draws_the_robot_of_the_trace_and_refuses_another() {
+    let tmp = tempfile::tempdir().unwrap();
+    let eval = tmp.path().join("eval");
+    ok(&jumpctl()
+        .args([
+            "eval",
+            "--robot",
+            "assets/go1",
+            "--episodes",
+            "1",
+            "--threads",
+            "1",
+        ])
+        .args(["--traces", "1", "--out"])
+        .arg(&eval)
+        .output()
+        .unwrap());
+    let trace = eval.join("traces").join("episode_0.csv");
+    let small = [
+        "--frames", "3", "--width", "96", "--height", "64", "--fps", "10",
+    ];
+    let out = ok(&jumpctl()
+        .args(["render", "--robot", "assets/go1", "--trace"])
+        .arg(&trace)
+        .args(small)
+        .arg("--out")
+        .arg(tmp.path().join("go1-pics"))
+        .output()
+        .unwrap());
+    assert!(out.contains("strip.png"), "{out}");
+    let err = refused(
+        &jumpctl()
+            .args(["render", "--trace"])
+            .arg(&trace)
+            .args(small)
+            .arg("--out")
+            .arg(tmp.path().join("a1-pics"))
+            .output()
+            .unwrap(),
+    );
+    assert!(
+        err.contains("recorded on robot `go1`, not on robot `a1`"),
+        "{err}"
+    );
+    let err = refused(
+        &jumpctl()
+            .args([
+                "render",
+                "--trajectory",
+                "assets/go1/trajectories/jump_x0.50_z0.00.json",
+            ])
+            .args(small)
+            .arg("--out")
+            .arg(tmp.path().join("a1-traj"))
+            .output()
+            .unwrap(),
+    );
+    assert!(
+        err.contains("is for robot `go1`, not for robot `a1`"),
+        "{err}"
+    );
+}
+
 /// A broken robot folder is an error naming the file and the field, not a crash.
 #[test]
 fn a_broken_robot_folder_is_refused_by_field() {

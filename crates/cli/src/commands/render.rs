@@ -96,19 +96,30 @@ fn from_trajectory(robot: &Robot, path: &Path) -> anyhow::Result<Jump> {
 /// The part of the trace's JSON sidecar that the picture needs (other fields are ignored).
 #[derive(Deserialize)]
 struct SidecarScene {
+    /// The robot the trace was recorded on (empty in traces that do not record it).
+    #[serde(default)]
+    robot: String,
     #[serde(default)]
     blocks: Vec<Block>,
     #[serde(default)]
     platform: Option<Platform>,
 }
 
-fn from_trace(path: &Path) -> anyhow::Result<Jump> {
+fn from_trace(robot: &Robot, path: &Path) -> anyhow::Result<Jump> {
     let sidecar = path.with_extension("json");
     let scene: SidecarScene = serde_json::from_str(
         &std::fs::read_to_string(&sidecar)
             .with_context(|| format!("reading the trace's sidecar {}", sidecar.display()))?,
     )
     .with_context(|| format!("parsing {}", sidecar.display()))?;
+    if !scene.robot.is_empty() && scene.robot != robot.name() {
+        bail!(
+            "{} was recorded on robot `{}`, not on robot `{}` (pass its folder with --robot)",
+            path.display(),
+            scene.robot,
+            robot.name()
+        );
+    }
     let mut obstacles: Vec<Obstacle> = scene
         .blocks
         .iter()
@@ -201,7 +212,7 @@ pub(crate) fn strip_of_trace(
     frames: usize,
     out_png: &Path,
 ) -> anyhow::Result<(u32, u32)> {
-    let jump = from_trace(trace)?;
+    let jump = from_trace(robot, trace)?;
     let strip = snapshot_strip(
         robot,
         &jump.frames,
@@ -230,12 +241,13 @@ fn read_view(args: &RenderArgs) -> anyhow::Result<View> {
     Ok(view)
 }
 
-pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
-    let robot = Robot::a1();
+pub(crate) fn run(args: &RenderArgs, robot: &super::Robot) -> anyhow::Result<()> {
+    let folder = robot.load()?;
+    let robot = folder.robot();
     let view = read_view(args)?;
     let (jump, source) = match (&args.trajectory, &args.trace) {
-        (Some(p), None) => (from_trajectory(&robot, p)?, p),
-        (None, Some(p)) => (from_trace(p)?, p),
+        (Some(p), None) => (from_trajectory(robot, p)?, p),
+        (None, Some(p)) => (from_trace(robot, p)?, p),
         _ => bail!("give exactly one of --trajectory and --trace"),
     };
     if !(args.fps.is_finite() && args.fps > 0.0) {
@@ -246,7 +258,7 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let n = jump.frames.len();
     let duration_s = jump.tick_s * (n - 1) as f64;
 
-    let strip = snapshot_strip(&robot, &jump.frames, &jump.obstacles, args.frames, &view)
+    let strip = snapshot_strip(robot, &jump.frames, &jump.obstacles, args.frames, &view)
         .with_context(|| format!("drawing the strip of {}", source.display()))?;
     let strip_path = args.out.join("strip.png");
     strip
