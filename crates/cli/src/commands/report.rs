@@ -46,33 +46,15 @@ fn read(path: &Path) -> anyhow::Result<String> {
     std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))
 }
 
-/// One evaluation: the columns of the table from a summary.json of `jumpctl eval`.
+/// One evaluation: its labels and the summary.json `jumpctl eval` wrote.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct EvalRow {
     /// Policy column.
     pub(crate) policy: String,
     /// Setting column.
     pub(crate) setting: String,
-    /// Episodes.
-    pub(crate) episodes: u64,
-    /// Reward mean, std.
-    pub(crate) reward: (f64, f64),
-    /// The reward's formula after the landing hold: mean, std.
-    pub(crate) post_hold_score: (f64, f64),
-    /// Fraction landed (within 5 cm and 10 degrees after the hold), in [0, 1].
-    pub(crate) landed_rate: f64,
-    /// Episodes that ended upside down.
-    pub(crate) flips: u64,
-    /// Landing error mean, std (m).
-    pub(crate) landing_error_m: (f64, f64),
-    /// Peak voltage demand: mean over episodes, max (V).
-    pub(crate) peak_voltage_v: (f64, f64),
-    /// Peak power: mean over episodes, max (W).
-    pub(crate) peak_power_w: (f64, f64),
-    /// Episodes cut by a simulator instability.
-    pub(crate) unstable: u64,
-    /// The episodes by block step (empty without blocks).
-    pub(crate) by_block_step: Vec<jump_data::BlockStepBin>,
+    /// The evaluation.
+    pub(crate) summary: EvalSummary,
 }
 
 /// Reads `spec` (`dir`, `label=dir` or `policy@setting=dir`).
@@ -82,40 +64,30 @@ pub(crate) fn read_eval(spec: &str) -> anyhow::Result<EvalRow> {
         _ => (spec, spec),
     };
     let (policy, setting) = label.split_once('@').unwrap_or((label, "-"));
-    let path = Path::new(dir).join("summary.json");
-    let s = EvalSummary::load(&path)?;
+    let summary = EvalSummary::load(&Path::new(dir).join("summary.json"))?;
     Ok(EvalRow {
         policy: policy.to_owned(),
         setting: setting.to_owned(),
-        episodes: s.episodes as u64,
-        reward: (s.reward.mean, s.reward.std),
-        post_hold_score: (s.post_hold_score.mean, s.post_hold_score.std),
-        landed_rate: s.landed_rate,
-        flips: s.flips as u64,
-        landing_error_m: (s.landing_error_m.mean, s.landing_error_m.std),
-        peak_voltage_v: (s.peak_voltage_v.mean, s.max_peak_voltage_v),
-        peak_power_w: (s.peak_power_w.mean, s.max_peak_power_w),
-        unstable: s.unstable as u64,
-        by_block_step: s.by_block_step,
+        summary,
     })
 }
 
 /// The reward by block step of the rows on blocks (Markdown; empty when none is), one column
 /// per bin: mean reward and the bin's episodes.
 pub(crate) fn block_step_table(rows: &[EvalRow]) -> String {
-    let Some(first) = rows.iter().find(|r| !r.by_block_step.is_empty()) else {
+    let Some(first) = rows.iter().find(|r| !r.summary.by_block_step.is_empty()) else {
         return String::new();
     };
     let mut md = String::from("| policy | setting |");
-    for b in &first.by_block_step {
+    for b in &first.summary.by_block_step {
         let _ = write!(md, " {} |", b.label());
     }
     md.push_str("\n|---|---|");
-    md.push_str(&"---|".repeat(first.by_block_step.len()));
+    md.push_str(&"---|".repeat(first.summary.by_block_step.len()));
     md.push('\n');
-    for r in rows.iter().filter(|r| !r.by_block_step.is_empty()) {
+    for r in rows.iter().filter(|r| !r.summary.by_block_step.is_empty()) {
         let _ = write!(md, "| {} | {} |", r.policy, r.setting);
-        for b in &r.by_block_step {
+        for b in &r.summary.by_block_step {
             if b.episodes == 0 {
                 md.push_str(" - |");
             } else {
@@ -134,25 +106,26 @@ pub(crate) fn eval_table(rows: &[EvalRow]) -> String {
          |---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in rows {
+        let s = &r.summary;
         let _ = writeln!(
             md,
             "| {} | {} | {} | {:.1} ± {:.1} | {:.1} ± {:.1} | {:.0} % | {} | {:.3} ± {:.3} | {:.1}, {:.1} | {:.0}, {:.0} | {} |",
             r.policy,
             r.setting,
-            r.episodes,
-            r.reward.0,
-            r.reward.1,
-            r.post_hold_score.0,
-            r.post_hold_score.1,
-            100.0 * r.landed_rate,
-            r.flips,
-            r.landing_error_m.0,
-            r.landing_error_m.1,
-            r.peak_voltage_v.0,
-            r.peak_voltage_v.1,
-            r.peak_power_w.0,
-            r.peak_power_w.1,
-            r.unstable
+            s.episodes,
+            s.reward.mean,
+            s.reward.std,
+            s.post_hold_score.mean,
+            s.post_hold_score.std,
+            100.0 * s.landed_rate,
+            s.flips,
+            s.landing_error_m.mean,
+            s.landing_error_m.std,
+            s.peak_voltage_v.mean,
+            s.max_peak_voltage_v,
+            s.peak_power_w.mean,
+            s.max_peak_power_w,
+            s.unstable
         );
     }
     md
@@ -374,9 +347,12 @@ mod tests {
             (r.policy.as_str(), r.setting.as_str()),
             ("learned", "blocks-10cm")
         );
-        assert_eq!(r.episodes, 100);
-        assert_eq!(r.reward, (42.5, 3.25));
-        assert_eq!(r.peak_power_w, (1100.0, 1290.0));
+        assert_eq!(r.summary.episodes, 100);
+        assert_eq!((r.summary.reward.mean, r.summary.reward.std), (42.5, 3.25));
+        assert_eq!(
+            (r.summary.peak_power_w.mean, r.summary.max_peak_power_w),
+            (1100.0, 1290.0)
+        );
         let t = eval_table(&[r]);
         assert!(
             t.contains("| learned | blocks-10cm | 100 | 42.5 ± 3.2 | 12.5 ± 40.0 | 31 % | 7 | 0.071 ± 0.020 | 20.1, 21.5 | 1100, 1290 | 2 |"),
