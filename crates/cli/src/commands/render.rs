@@ -283,7 +283,7 @@ pub(crate) fn run(args: &RenderArgs, robot: &super::Robot) -> anyhow::Result<()>
         if (n - 1) % every != 0 {
             picked.push(jump.frames[n - 1]);
         }
-        let images = render_sequence(&robot, &picked, &jump.obstacles, &view)
+        let images = render_sequence(robot, &picked, &jump.obstacles, &view)
             .with_context(|| format!("drawing the animation of {}", source.display()))?;
         let gif_path = args.out.join("jump.gif");
         write_gif(&gif_path, &images, args.fps)
