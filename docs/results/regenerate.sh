@@ -20,7 +20,7 @@ D=docs/results
 E="--episodes 100 --seed 0 --threads 2"
 RUNS="blocks-10cm-high-fast:0:900005 blocks-10cm-high-fast-10cm:0:650020
   blocks-10cm-low-fast:0:1850025 ideal-high-fast:0:300000 blocks-10cm-low-parallel:0:1100145
-  blocks-10cm-low-parallel-utd1:0:500145 go1-blocks-10cm-low:0:300000"
+  blocks-10cm-low-parallel-utd1:0:1150145 go1-blocks-10cm-low:0:300000"
 # committed policy : noise : gains : training run (config-seed)
 POLICIES="assets/policies/blocks-10cm-high.sacp:blocks-10cm:high:blocks-10cm-high-fast-seed0
   assets/policies/blocks-10cm-high-10cm.sacp:blocks-10cm:high:blocks-10cm-high-fast-10cm-seed0
