@@ -185,6 +185,18 @@ fn a_committed_a1_policy_is_refused_for_the_go1() {
     );
 }
 
+/// `jumpctl eval --robot assets/go1 --episodes 1 --threads 1 <extra> --out <out>`.
+fn eval_go1_once(extra: &[&std::ffi::OsStr], out: &Path) -> String {
+    ok(&jumpctl()
+        .args(["eval", "--robot", "assets/go1", "--episodes", "1"])
+        .args(["--threads", "1"])
+        .args(extra)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap())
+}
+
 /// `--env-settings` is merged over the robot's defaults: a file naming only the landing hold's
 /// length (its default) leaves the Go1's episode unchanged, motor and landing gains included.
 #[test]
@@ -194,21 +206,7 @@ fn env_settings_keep_the_robots_own_defaults() {
     std::fs::write(&file, "[landing]\nsettle_s = 0.5\n").unwrap();
     let summary = |extra: &[&std::ffi::OsStr], out: &str| -> serde_json::Value {
         let out = tmp.path().join(out);
-        ok(&jumpctl()
-            .args([
-                "eval",
-                "--robot",
-                "assets/go1",
-                "--episodes",
-                "1",
-                "--threads",
-                "1",
-            ])
-            .args(extra)
-            .arg("--out")
-            .arg(&out)
-            .output()
-            .unwrap());
+        eval_go1_once(extra, &out);
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
     };
     let plain = summary(&[], "plain");
@@ -230,20 +228,7 @@ fn env_settings_keep_the_robots_own_defaults() {
 fn render_draws_the_robot_of_the_trace_and_refuses_another() {
     let tmp = tempfile::tempdir().unwrap();
     let eval = tmp.path().join("eval");
-    ok(&jumpctl()
-        .args([
-            "eval",
-            "--robot",
-            "assets/go1",
-            "--episodes",
-            "1",
-            "--threads",
-            "1",
-        ])
-        .args(["--traces", "1", "--out"])
-        .arg(&eval)
-        .output()
-        .unwrap());
+    eval_go1_once(&["--traces".as_ref(), "1".as_ref()], &eval);
     let trace = eval.join("traces").join("episode_0.csv");
     let small = [
         "--frames", "3", "--width", "96", "--height", "64", "--fps", "10",

@@ -162,6 +162,17 @@ impl ControllerSettings {
         }
     }
 
+    /// The defaults for `robot`: its motor constants and its high joint gains (the A1's equal
+    /// [`ControllerSettings::high_gains`]).
+    pub fn for_robot(robot: &a1_model::RobotFolder) -> Self {
+        let d = robot.description();
+        Self {
+            joint: d.gains.high,
+            motor: d.motor,
+            ..Self::high_gains()
+        }
+    }
+
     /// The paper's "low" joint gains (Kp 100, Kd 2) with the Cartesian PD.
     pub fn low_gains() -> Self {
         Self {
@@ -244,6 +255,17 @@ impl Default for LandingSettings {
 }
 
 impl LandingSettings {
+    /// The defaults with `robot`'s landing gains (`[gains.landing]`; the A1's equal
+    /// [`Default`]).
+    pub fn for_robot(robot: &a1_model::RobotFolder) -> Self {
+        let g = robot.description().gains.landing;
+        Self {
+            kp_nm_per_rad: g.kp_nm_per_rad,
+            kd_nm_s_per_rad: g.kd_nm_s_per_rad,
+            ..Self::default()
+        }
+    }
+
     /// The lab's landing gains ([`JointGains::LANDING`]: Kp 5, Kd 1).
     pub fn lab() -> Self {
         Self {

@@ -162,13 +162,11 @@ impl EnvSettings {
     /// The defaults for `robot`: its motor constants for the controller (and so the plant), its
     /// high joint gains and its landing gains.
     pub fn for_robot(robot: &a1_model::RobotFolder) -> Self {
-        let mut s = Self::default();
-        let d = robot.description();
-        s.controller.motor = d.motor;
-        s.controller.joint = d.gains.high;
-        s.landing.kp_nm_per_rad = d.gains.landing.kp_nm_per_rad;
-        s.landing.kd_nm_s_per_rad = d.gains.landing.kd_nm_s_per_rad;
-        s
+        Self {
+            controller: ControllerSettings::for_robot(robot),
+            landing: LandingSettings::for_robot(robot),
+            ..Self::default()
+        }
     }
 
     /// Checks every field.

@@ -197,13 +197,14 @@ impl JumpRecordSettings {
     /// The defaults for `robot`: its motor constants for the controller, its high joint gains
     /// and its landing gains (the A1's equal [`Default`]).
     pub fn for_robot(robot: &a1_model::RobotFolder) -> Self {
-        let mut s = Self::default();
-        let d = robot.description();
-        s.controller.motor = d.motor;
-        s.controller.joint = d.gains.high;
-        s.landing.kp_nm_per_rad = d.gains.landing.kp_nm_per_rad;
-        s.landing.kd_nm_s_per_rad = d.gains.landing.kd_nm_s_per_rad;
-        s
+        Self {
+            controller: ControllerSettings {
+                limit_mode: LimitMode::Saturate,
+                ..ControllerSettings::for_robot(robot)
+            },
+            landing: LandingSettings::for_robot(robot),
+            ..Self::default()
+        }
     }
 }
 
